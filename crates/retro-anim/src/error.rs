@@ -1,0 +1,132 @@
+//! The one error type of the core crate.
+
+use core::fmt;
+
+/// Result alias used throughout the crate.
+pub type Result<T> = core::result::Result<T, Error>;
+
+/// Everything that can go wrong while reading or checking a file.
+///
+/// Every variant names the field being read and where it sits, so that a user can look at the
+/// offending bytes with a hex editor.
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Error {
+    /// The input ended before `field` could be read.
+    UnexpectedEof {
+        /// What was being read.
+        field: &'static str,
+        /// Byte offset where the field starts.
+        offset: usize,
+        /// Bytes the field needs.
+        needed: usize,
+        /// Bytes that were left.
+        available: usize,
+    },
+    /// A count asks for more elements than the rest of the input could hold.
+    CountTooLarge {
+        /// The count field.
+        field: &'static str,
+        /// Byte offset of the count.
+        offset: usize,
+        /// The stored count.
+        count: u64,
+        /// The largest count the remaining bytes can justify.
+        max: u64,
+    },
+    /// A version word the reader does not know.
+    UnknownVersion {
+        /// What kind of file.
+        format: &'static str,
+        /// Byte offset of the version word.
+        offset: usize,
+        /// The stored value.
+        found: u32,
+    },
+    /// A field holds a value the layout cannot accept.
+    BadValue {
+        /// The field.
+        field: &'static str,
+        /// Byte offset of the field.
+        offset: usize,
+        /// Why the value is wrong.
+        reason: String,
+    },
+    /// The v2 bitstream ended before every key was read.
+    BitstreamOverrun {
+        /// Bit offset (from the first bitstream bit) of the field that could not be read.
+        bit_offset: u64,
+        /// Byte offset of the bitstream in the file.
+        stream_offset: usize,
+        /// Key ordinal being read.
+        key: u32,
+        /// Channel index being read.
+        channel: usize,
+    },
+    /// Stored counts disagree with each other, so the data cannot be decoded.
+    Inconsistent {
+        /// The field whose value disagrees.
+        field: &'static str,
+        /// Byte offset of that field.
+        offset: usize,
+        /// What disagrees with what.
+        reason: String,
+    },
+    /// An operation needs a value the caller passed wrongly (encoders, builders).
+    InvalidInput(String),
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::UnexpectedEof {
+                field,
+                offset,
+                needed,
+                available,
+            } => write!(
+                f,
+                "unexpected end of file reading {field} at byte 0x{offset:X}: needs {needed} bytes, {available} left"
+            ),
+            Error::CountTooLarge {
+                field,
+                offset,
+                count,
+                max,
+            } => write!(
+                f,
+                "{field} at byte 0x{offset:X} is {count}, but the remaining bytes hold at most {max}"
+            ),
+            Error::UnknownVersion {
+                format,
+                offset,
+                found,
+            } => write!(
+                f,
+                "unknown {format} version {found} at byte 0x{offset:X}"
+            ),
+            Error::BadValue {
+                field,
+                offset,
+                reason,
+            } => write!(f, "bad {field} at byte 0x{offset:X}: {reason}"),
+            Error::BitstreamOverrun {
+                bit_offset,
+                stream_offset,
+                key,
+                channel,
+            } => write!(
+                f,
+                "bitstream (at byte 0x{stream_offset:X}) ends at bit {bit_offset} while reading key {key} of channel {channel}"
+            ),
+            Error::Inconsistent {
+                field,
+                offset,
+                reason,
+            } => write!(f, "inconsistent {field} at byte 0x{offset:X}: {reason}"),
+            Error::InvalidInput(s) => write!(f, "invalid input: {s}"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}

@@ -1,0 +1,31 @@
+//! Read, write, verify and decode the animations of Retro Studios' Metroid Prime (GameCube).
+//!
+//! The crate works on byte slices and never does I/O. Parsing never panics: every malformed
+//! input gives an [`Error`] naming the field and its byte (or bit) offset, and no count is
+//! allocated for before it is checked against the bytes that remain.
+//!
+//! ```
+//! use retro_anim::{Anim, DecodeMode};
+//! let bytes = include_bytes!("../../../samples/v2_spec_example.anim");
+//! let anim = Anim::parse(bytes)?;
+//! assert_eq!(anim.write(), bytes.to_vec()); // byte-exact
+//! let decoded = anim.decode(DecodeMode::Engine)?;
+//! assert_eq!(decoded.frames, vec![0, 1, 3]);
+//! # Ok::<(), retro_anim::Error>(())
+//! ```
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod anim;
+pub mod animation;
+pub mod bits;
+pub mod bytes;
+pub mod error;
+pub mod json;
+pub mod math;
+pub mod verify;
+
+pub use anim::{Anim, CharAnimTime, DecodeMode};
+pub use animation::{Animation, Channel};
+pub use error::{Error, Result};

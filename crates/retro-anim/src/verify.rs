@@ -1,0 +1,457 @@
+//! Checks an ANIM against the rules the GameCube engine relies on (spec §14.2), beyond what
+//! parsing needs.
+
+use crate::anim::v0::{map_entry, AnimV0, BONE_MAP_OFFSET};
+use crate::anim::v2::{AnimV2, BITMAP_COUNT_OFFSET, BITMAP_OFFSET};
+use crate::anim::{Anim, DecodeMode};
+use crate::animation::Animation;
+
+/// How serious a finding is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Severity {
+    /// Unusual, but the engine copes (an odd header word, a width above 16).
+    Warning,
+    /// The engine reads garbage, crashes or shows something else than intended.
+    Error,
+}
+
+/// One broken rule.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Finding {
+    /// Error or warning.
+    pub severity: Severity,
+    /// Short rule name, e.g. `bitmap-last-frame`.
+    pub rule: &'static str,
+    /// Byte offset of the field concerned.
+    pub offset: usize,
+    /// What is wrong.
+    pub message: String,
+}
+
+struct Findings(Vec<Finding>);
+
+impl Findings {
+    fn error(&mut self, rule: &'static str, offset: usize, message: String) {
+        self.0.push(Finding {
+            severity: Severity::Error,
+            rule,
+            offset,
+            message,
+        });
+    }
+    fn warn(&mut self, rule: &'static str, offset: usize, message: String) {
+        self.0.push(Finding {
+            severity: Severity::Warning,
+            rule,
+            offset,
+            message,
+        });
+    }
+}
+
+/// Verifies a parsed file against the bytes it came from: the byte-exact rewrite and every
+/// engine rule. An empty result means the file passes.
+pub fn verify(anim: &Anim, original: &[u8]) -> Vec<Finding> {
+    let mut f = Findings(Vec::new());
+    let written = anim.write();
+    if written != original {
+        let at = written
+            .iter()
+            .zip(original)
+            .position(|(a, b)| a != b)
+            .unwrap_or(written.len().min(original.len()));
+        f.error(
+            "roundtrip",
+            at,
+            format!("rewriting the file differs from the input at byte 0x{at:X}"),
+        );
+    }
+    let trailing = anim.trailing();
+    let end = original.len() - trailing.len().min(original.len());
+    if let Some(i) = trailing.iter().position(|&b| b != 0xFF) {
+        f.warn(
+            "trailing-data",
+            end + i,
+            format!("{} bytes follow the last field and not all are 0xFF padding", trailing.len()),
+        );
+    } else if trailing.len() >= 32 {
+        f.warn(
+            "trailing-data",
+            end,
+            format!("{} bytes of 0xFF padding (a PAK pads to 32 at most)", trailing.len()),
+        );
+    }
+    match anim {
+        Anim::V0(a) => verify_v0(a, &mut f),
+        Anim::V2(a) => verify_v2(a, &mut f),
+    }
+    f.0
+}
+
+fn check_evnt(evnt: u32, offset: usize, f: &mut Findings) {
+    if evnt == 0xFFFF_FFFF {
+        f.error(
+            "evnt-none",
+            offset,
+            "EVNT id 0xFFFFFFFF is looked up as an asset by the engine; \"none\" is 0".into(),
+        );
+    }
+}
+
+/// Consecutive stored keys must lie in the same hemisphere, or the engine's slerp (which never
+/// flips) turns the long way round (spec §6).
+fn check_hemispheres(decoded: &Animation, offset_of: impl Fn(usize) -> usize, f: &mut Findings) {
+    for (ci, c) in decoded.channels.iter().enumerate() {
+        for (k, pair) in c.rotations.windows(2).enumerate() {
+            let [a, b] = [pair[0], pair[1]];
+            let dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+            if dot < 0.0 {
+                f.error(
+                    "hemisphere",
+                    offset_of(ci),
+                    format!(
+                        "bone {}: keys {k} and {} (frames {} and {}) are in opposite hemispheres (dot {dot:.4}); the engine blends the long way round",
+                        c.bone_id,
+                        k + 1,
+                        decoded.frames.get(k).copied().unwrap_or(0),
+                        decoded.frames.get(k + 1).copied().unwrap_or(0),
+                    ),
+                );
+                break;
+            }
+        }
+    }
+}
+
+fn verify_v0(a: &AnimV0, f: &mut Findings) {
+    let off = a.offsets();
+    for (t, at, name) in [(&a.duration, 0x04 + 4, "duration"), (&a.interval, 0x0C + 4, "interval")] {
+        let want = if t.seconds == 0.0 { 2 } else { 0 };
+        if t.kind != want {
+            f.error(
+                "time-type",
+                at,
+                format!(
+                    "{name} {} carries type word {}, the engine expects {want}",
+                    t.seconds, t.kind
+                ),
+            );
+        }
+    }
+    if !(a.interval.seconds > 0.0) {
+        f.error("interval", 0x0C, format!("interval {} is not positive", a.interval.seconds));
+    }
+    if a.bone_map.len() != 100 {
+        f.error(
+            "v0-bone-map",
+            BONE_MAP_OFFSET - 4,
+            format!(
+                "bone map has {} entries; the engine indexes 100",
+                a.bone_map.len()
+            ),
+        );
+    }
+    if a.key_count == 0 {
+        f.error("key-count", 0x14, "no keys".into());
+    }
+    let k = u64::from(a.key_count);
+    if f64::from(a.duration.seconds) > k as f64 * f64::from(a.interval.seconds) * (1.0 + 1e-6) {
+        f.error(
+            "v0-duration",
+            0x04,
+            format!(
+                "duration {} exceeds key count × interval = {}; the engine reads past the keys",
+                a.duration.seconds,
+                k as f64 * f64::from(a.interval.seconds)
+            ),
+        );
+    }
+    for (bone, &b) in a.bone_map.iter().enumerate() {
+        if map_entry(b).is_some() && bone >= 100 {
+            f.error(
+                "bone-id",
+                BONE_MAP_OFFSET + bone,
+                format!("bone {bone} is animated; ids must be below 100"),
+            );
+        }
+    }
+    let mut pointed = vec![0u32; a.translation_map.len()];
+    for &b in &a.bone_map {
+        if let Some(c) = map_entry(b) {
+            if let Some(p) = pointed.get_mut(c) {
+                *p += 1;
+            }
+        }
+    }
+    for (c, &n) in pointed.iter().enumerate() {
+        if n > 1 {
+            f.warn(
+                "v0-shared-channel",
+                off.translation_map + c,
+                format!("{n} bones share channel {c}"),
+            );
+        }
+    }
+    let channel_bones = a.channel_bones();
+    let bone3 = a.bone_map.get(3).copied().and_then(map_entry);
+    match bone3 {
+        None => f.error(
+            "root-motion",
+            BONE_MAP_OFFSET + 3,
+            "bone 3 is not animated; the engine reads its translation for root motion".into(),
+        ),
+        Some(c) => {
+            if a.translation_map.get(c).copied().and_then(map_entry).is_none() {
+                f.error(
+                    "root-motion",
+                    off.translation_map + c.min(a.translation_map.len()),
+                    "bone 3 has no translation; the engine reads it for root motion".into(),
+                );
+            }
+        }
+    }
+    check_evnt(a.evnt_id, off.evnt, f);
+    match a.decode() {
+        Err(e) => f.error("decode", 0, e.to_string()),
+        Ok(d) => {
+            let _ = channel_bones;
+            check_hemispheres(&d, |c| off.rotation_count + 4 + 16 * c * a.key_count as usize, f);
+        }
+    }
+}
+
+fn verify_v2(a: &AnimV2, f: &mut Findings) {
+    let off = a.offsets();
+    let n = a.channels.len() as u32;
+    if a.header_word0 != 1 {
+        f.warn("header-word", 0x0C, format!("header word 0 is {}, every known file has 1", a.header_word0));
+    }
+    if a.header_word8 != 1 {
+        f.warn("header-word", 0x2C, format!("header word 8 is {}, every known file has 1", a.header_word8));
+    }
+    if a.root_bone_id != 3 {
+        f.warn("root-bone-id", 0x18, format!("root bone id is {}, MP1 uses 3", a.root_bone_id));
+    }
+    if a.header_channel_count != n {
+        f.error(
+            "channel-count",
+            0x28,
+            format!("header channel count {} differs from the {n} descriptors", a.header_channel_count),
+        );
+    }
+    if a.ignored_word != n {
+        f.warn(
+            "ignored-word",
+            off.ignored_word,
+            format!("word after the bitmap is {}; writers store the channel count {n}", a.ignored_word),
+        );
+    }
+    check_evnt(a.evnt_id, 0x08, f);
+    if !(a.interval > 0.0) {
+        f.error("interval", 0x14, format!("interval {} is not positive", a.interval));
+    }
+
+    // Bitmap (spec §4.3).
+    let last = (0.5f32 + a.duration / a.interval) as u32;
+    if !a.frame_bit(0) {
+        f.error("bitmap-frame0", BITMAP_OFFSET, "bit 0 (frame 0) is not set".into());
+    }
+    if !a.frame_bit(last) || last >= a.bitmap_bit_count {
+        f.error(
+            "bitmap-last-frame",
+            BITMAP_OFFSET + 4 * (last / 32) as usize,
+            format!(
+                "the last frame {last} = round(duration / interval) is not keyed inside the {}-bit bitmap",
+                a.bitmap_bit_count
+            ),
+        );
+    }
+    if a.bitmap_bit_count != last.wrapping_add(1) {
+        f.error(
+            "bitmap-bit-count",
+            BITMAP_COUNT_OFFSET,
+            format!("bit count {} should be last frame + 1 = {}", a.bitmap_bit_count, last.wrapping_add(1)),
+        );
+    }
+    for (wi, &w) in a.key_bitmap.iter().enumerate() {
+        let base = wi as u64 * 32;
+        let above = if base > u64::from(last) {
+            w
+        } else if base + 32 > u64::from(last) + 1 {
+            w & !((1u64 << (u64::from(last) + 1 - base)) - 1) as u32
+        } else {
+            0
+        };
+        if above != 0 {
+            f.error(
+                "bitmap-extra-bits",
+                BITMAP_OFFSET + 4 * wi,
+                format!("frames above the last frame {last} are keyed (word {wi} = 0x{w:08X})"),
+            );
+            break;
+        }
+    }
+    let keyed = a.keyed_frames().len() as u64;
+    let k = a.key_count();
+    if keyed != u64::from(k) + 1 {
+        f.error(
+            "key-count",
+            BITMAP_OFFSET,
+            format!("{keyed} frames are keyed, but the first channel's key count {k} needs {}", k + 1),
+        );
+    }
+    if k == 0 {
+        f.error("key-count", off.channel_count, "no key after frame 0".into());
+    }
+
+    // Channels (spec §4.2).
+    let mut seen = [false; 256];
+    let mut bone3_translated = None;
+    for (i, c) in a.channels.iter().enumerate() {
+        let at = off.descriptors[i];
+        if c.bone_id >= 100 {
+            f.error("bone-id", at, format!("channel {i}: bone id {} is not below 100", c.bone_id));
+        } else if seen[c.bone_id as usize] {
+            f.error("bone-id", at, format!("channel {i}: bone id {} appears twice", c.bone_id));
+        } else {
+            seen[c.bone_id as usize] = true;
+        }
+        match c.rotation {
+            None => f.error(
+                if i == 0 { "first-channel-rotation" } else { "rotation-missing" },
+                at + 4,
+                format!("channel {i} (bone {}) has no rotation", c.bone_id),
+            ),
+            Some(b) if u32::from(b.key_count) != k => f.error(
+                "key-count",
+                at + 4,
+                format!("channel {i}: rotation key count {} differs from K = {k}", b.key_count),
+            ),
+            _ => {}
+        }
+        if let Some(b) = c.translation {
+            if u32::from(b.key_count) != k {
+                f.error(
+                    "key-count",
+                    at + 6 + if c.rotation.is_some() { 9 } else { 0 },
+                    format!("channel {i}: translation key count {} differs from K = {k}", b.key_count),
+                );
+            }
+        }
+        if c.bone_id == 3 {
+            bone3_translated = Some(c.translation.is_some());
+        }
+        for (block, tr) in [(c.rotation, false), (c.translation, true)] {
+            let Some(b) = block else { continue };
+            for (j, comp) in b.components.iter().enumerate() {
+                if comp.bits > 16 {
+                    let rule_at = at + c.bit_count_offset(tr, j);
+                    let msg = format!(
+                        "channel {i} component {j}: {} bits (16 always suffice for 16-bit accumulators)",
+                        comp.bits
+                    );
+                    if comp.bits > 32 {
+                        f.error("bit-width", rule_at, msg);
+                    } else {
+                        f.warn("bit-width", rule_at, msg);
+                    }
+                }
+            }
+        }
+    }
+    match bone3_translated {
+        None => f.error(
+            "root-motion",
+            off.channel_count,
+            "no channel for bone 3; the engine reads its translation for root motion".into(),
+        ),
+        Some(false) => f.error(
+            "root-motion",
+            off.channel_count,
+            "bone 3 has no translation; the engine reads it for root motion".into(),
+        ),
+        Some(true) => {}
+    }
+
+    // Scratch size (spec §4.8).
+    let need = a.scratch_need();
+    if u64::from(a.scratch_size) < need {
+        f.error(
+            "scratch-size",
+            0x04,
+            format!("scratch size {} is below the {need} bytes the engine copies", a.scratch_size),
+        );
+    }
+    // Unused bits of the last word.
+    let used = a.bits_per_key() * u64::from(k);
+    let total = a.bitstream.len() as u64 * 32;
+    if used < total && used / 32 < a.bitstream.len() as u64 {
+        let wi = (used / 32) as usize;
+        let mask = !((1u64 << (used % 32)) - 1) as u32;
+        let extra = a.bitstream[wi] & mask;
+        let later = a.bitstream[wi + 1..].iter().any(|&w| w != 0);
+        if extra != 0 || later {
+            f.warn(
+                "padding-bits",
+                off.bitstream + 4 * wi,
+                "unused bits at the end of the bitstream are not 0".into(),
+            );
+        }
+    }
+
+    // Integer ranges (spec §4.6, §14.2 item 4).
+    match a.deltas() {
+        Err(e) => f.error("decode", off.bitstream, e.to_string()),
+        Ok(deltas) => {
+            for (i, (c, d)) in a.channels.iter().zip(&deltas).enumerate() {
+                let at = off.descriptors[i];
+                if let Some(b) = c.rotation {
+                    let mut acc = b.components.map(|x| i64::from(x.initial));
+                    check_range(&acc, true, i, 0, at, f);
+                    for (key, v) in d.rotation.iter().enumerate() {
+                        for j in 0..3 {
+                            acc[j] += i64::from(v[j]);
+                        }
+                        if !check_range(&acc, true, i, key + 1, at, f) {
+                            break;
+                        }
+                    }
+                }
+                if let (Some(b), Some(tv)) = (c.translation, &d.translation) {
+                    let mut acc = b.components.map(|x| i64::from(x.initial));
+                    for (key, v) in tv.iter().enumerate() {
+                        for j in 0..3 {
+                            acc[j] += i64::from(v[j]);
+                        }
+                        if !check_range(&acc, false, i, key + 1, at, f) {
+                            break;
+                        }
+                    }
+                }
+            }
+            match a.decode(DecodeMode::Engine) {
+                Ok(d) => check_hemispheres(&d, |c| off.descriptors[c], f),
+                Err(e) => f.error("decode", off.bitstream, e.to_string()),
+            }
+        }
+    }
+}
+
+/// Reports (once per channel) an accumulator leaving the s16 range; returns whether it is fine.
+fn check_range(acc: &[i64; 3], rotation: bool, ch: usize, key: usize, at: usize, f: &mut Findings) -> bool {
+    let lo = if rotation { -32767 } else { -32768 };
+    for (j, &v) in acc.iter().enumerate() {
+        if v < lo || v > 32767 {
+            f.error(
+                "s16-range",
+                at,
+                format!(
+                    "channel {ch} {} component {j} reaches {v} at key {key}; the engine's 16-bit accumulator wraps",
+                    if rotation { "rotation" } else { "translation" }
+                ),
+            );
+            return false;
+        }
+    }
+    true
+}

@@ -1,0 +1,115 @@
+//! The shared test vectors (`tests-data/vectors`): exact decodes, byte-exact rewrites, errors.
+
+use retro_anim::{json, verify, Anim, DecodeMode};
+use serde_json::Value;
+use std::path::PathBuf;
+
+fn dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests-data/vectors")
+}
+
+fn manifest() -> Vec<Value> {
+    let text = std::fs::read_to_string(dir().join("manifest.json")).expect("manifest");
+    let m: Value = serde_json::from_str(&text).expect("manifest json");
+    m["cases"].as_array().expect("cases").clone()
+}
+
+fn anim_cases() -> Vec<Value> {
+    manifest()
+        .into_iter()
+        .filter(|c| !matches!(c["kind"].as_str(), Some("malformed") | Some("cinf")))
+        .collect()
+}
+
+fn read(name: &str) -> Vec<u8> {
+    std::fs::read(dir().join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+#[test]
+fn every_well_formed_anim_rewrites_byte_exact() {
+    let cases = anim_cases();
+    assert!(cases.len() >= 12);
+    for c in cases {
+        let input = read(c["files"]["input"].as_str().unwrap());
+        let anim = Anim::parse(&input).unwrap_or_else(|e| panic!("{}: {e}", c["name"]));
+        assert_eq!(anim.write(), input, "{}", c["name"]);
+    }
+}
+
+fn check_decode(mode: DecodeMode, key: &str, with_ints: bool) {
+    for c in anim_cases() {
+        let name = c["name"].as_str().unwrap();
+        let input = read(c["files"]["input"].as_str().unwrap());
+        let expected = String::from_utf8(read(c["files"][key].as_str().unwrap())).unwrap();
+        let decoded = Anim::parse(&input).unwrap().decode(mode).unwrap();
+        let got = json::animation(&decoded, with_ints);
+        // Text equality implies every f32 bit pattern, id and flag matches; on a mismatch, show
+        // the first differing line.
+        if got.trim_end() != expected.trim_end() {
+            let line = got
+                .lines()
+                .zip(expected.lines())
+                .position(|(a, b)| a != b)
+                .unwrap_or(0);
+            panic!(
+                "{name} ({key}) differs at line {line}:\n got: {}\nwant: {}",
+                got.lines().nth(line).unwrap_or(""),
+                expected.lines().nth(line).unwrap_or("")
+            );
+        }
+        // And the values parse back to the same f32s (the JSON is not just similar text).
+        let a: Value = serde_json::from_str(&got).unwrap();
+        let b: Value = serde_json::from_str(&expected).unwrap();
+        assert_eq!(a, b, "{name}");
+    }
+}
+
+#[test]
+fn engine_decode_matches_vectors_exactly() {
+    check_decode(DecodeMode::Engine, "engine", true);
+}
+
+#[test]
+fn precise_decode_matches_vectors_exactly() {
+    check_decode(DecodeMode::Precise, "precise", false);
+}
+
+#[test]
+fn malformed_inputs_give_errors() {
+    let bad: Vec<_> = manifest()
+        .into_iter()
+        .filter(|c| c["kind"] == "malformed")
+        .collect();
+    assert_eq!(bad.len(), 5);
+    for c in bad {
+        let input = read(c["files"]["input"].as_str().unwrap());
+        let result = Anim::parse(&input).and_then(|a| a.decode(DecodeMode::Engine));
+        let err = result.expect_err(c["name"].as_str().unwrap());
+        // Every error names a byte offset.
+        assert!(err.to_string().contains("0x") || err.to_string().contains("bit"), "{err}");
+    }
+}
+
+#[test]
+fn spec_example_passes_verify() {
+    let input = read("v2_spec_example.anim");
+    let anim = Anim::parse(&input).unwrap();
+    let findings = verify::verify(&anim, &input);
+    let errors: Vec<_> = findings
+        .iter()
+        .filter(|f| f.severity == verify::Severity::Error)
+        .collect();
+    assert!(errors.is_empty(), "{errors:?}");
+}
+
+#[test]
+fn v2_rewrites_keep_every_field() {
+    // Change one byte of the bitstream's unused bits and of the padding: both survive.
+    let mut input = read("v2_spec_example.anim");
+    let last = input.len() - 1;
+    input[last] |= 0x80; // an unused high bit of the last word? (bits 29..31 of word 1)
+    input.extend_from_slice(&[0xFF; 13]);
+    let anim = Anim::parse(&input).unwrap();
+    assert_eq!(anim.write(), input);
+    assert_eq!(anim.trailing().len(), 13);
+}
