@@ -119,11 +119,10 @@ impl<'a> ByteReader<'a> {
         count: u64,
         elem_size: usize,
     ) -> Result<()> {
-        let max = if elem_size == 0 {
-            u64::MAX
-        } else {
-            (self.remaining() / elem_size) as u64
-        };
+        let max = self
+            .remaining()
+            .checked_div(elem_size)
+            .map_or(u64::MAX, |m| m as u64);
         if count > max {
             return Err(Error::CountTooLarge {
                 field,

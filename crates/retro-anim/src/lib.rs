@@ -21,9 +21,12 @@ pub mod anim;
 pub mod animation;
 pub mod bits;
 pub mod bytes;
+pub mod cinf;
 pub mod error;
+pub mod evnt;
 pub mod json;
 pub mod math;
+/// Engine-rule checks (spec §14.2).
 pub mod verify;
 
 pub use anim::{Anim, CharAnimTime, DecodeMode};

@@ -181,8 +181,18 @@ mod tests {
 
     #[test]
     fn slerp_spec_example() {
-        let a = [f32::from_bits(0x3F7C_1C9B), 0.0, 0.0, f32::from_bits(0x3E31_CB50)];
-        let b = [f32::from_bits(0x3F5D_B61D), 0.0, 0.0, f32::from_bits(0x3EFF_F822)];
+        let a = [
+            f32::from_bits(0x3F7C_1C9B),
+            0.0,
+            0.0,
+            f32::from_bits(0x3E31_CB50),
+        ];
+        let b = [
+            f32::from_bits(0x3F5D_B61D),
+            0.0,
+            0.0,
+            f32::from_bits(0x3EFF_F822),
+        ];
         let r = slerp_engine(a, b, 0.25);
         assert_eq!(r[0].to_bits(), 0x3F77_4783);
         assert_eq!(r[3].to_bits(), 0x3E84_7F80);

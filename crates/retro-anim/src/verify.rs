@@ -72,13 +72,19 @@ pub fn verify(anim: &Anim, original: &[u8]) -> Vec<Finding> {
         f.warn(
             "trailing-data",
             end + i,
-            format!("{} bytes follow the last field and not all are 0xFF padding", trailing.len()),
+            format!(
+                "{} bytes follow the last field and not all are 0xFF padding",
+                trailing.len()
+            ),
         );
     } else if trailing.len() >= 32 {
         f.warn(
             "trailing-data",
             end,
-            format!("{} bytes of 0xFF padding (a PAK pads to 32 at most)", trailing.len()),
+            format!(
+                "{} bytes of 0xFF padding (a PAK pads to 32 at most)",
+                trailing.len()
+            ),
         );
     }
     match anim {
@@ -100,7 +106,11 @@ fn check_evnt(evnt: u32, offset: usize, f: &mut Findings) {
 
 /// Consecutive stored keys must lie in the same hemisphere, or the engine's slerp (which never
 /// flips) turns the long way round (spec §6).
-fn check_hemispheres(decoded: &Animation, offset_of: impl Fn(usize) -> usize, f: &mut Findings) {
+fn check_hemispheres(
+    decoded: &Animation,
+    offset_of: impl Fn(usize, usize) -> usize,
+    f: &mut Findings,
+) {
     for (ci, c) in decoded.channels.iter().enumerate() {
         for (k, pair) in c.rotations.windows(2).enumerate() {
             let [a, b] = [pair[0], pair[1]];
@@ -108,7 +118,7 @@ fn check_hemispheres(decoded: &Animation, offset_of: impl Fn(usize) -> usize, f:
             if dot < 0.0 {
                 f.error(
                     "hemisphere",
-                    offset_of(ci),
+                    offset_of(ci, k + 1),
                     format!(
                         "bone {}: keys {k} and {} (frames {} and {}) are in opposite hemispheres (dot {dot:.4}); the engine blends the long way round",
                         c.bone_id,
@@ -125,7 +135,10 @@ fn check_hemispheres(decoded: &Animation, offset_of: impl Fn(usize) -> usize, f:
 
 fn verify_v0(a: &AnimV0, f: &mut Findings) {
     let off = a.offsets();
-    for (t, at, name) in [(&a.duration, 0x04 + 4, "duration"), (&a.interval, 0x0C + 4, "interval")] {
+    for (t, at, name) in [
+        (&a.duration, 0x04 + 4, "duration"),
+        (&a.interval, 0x0C + 4, "interval"),
+    ] {
         let want = if t.seconds == 0.0 { 2 } else { 0 };
         if t.kind != want {
             f.error(
@@ -138,8 +151,12 @@ fn verify_v0(a: &AnimV0, f: &mut Findings) {
             );
         }
     }
-    if !(a.interval.seconds > 0.0) {
-        f.error("interval", 0x0C, format!("interval {} is not positive", a.interval.seconds));
+    if a.interval.seconds.is_nan() || a.interval.seconds <= 0.0 {
+        f.error(
+            "interval",
+            0x0C,
+            format!("interval {} is not positive", a.interval.seconds),
+        );
     }
     if a.bone_map.len() != 100 {
         f.error(
@@ -192,7 +209,6 @@ fn verify_v0(a: &AnimV0, f: &mut Findings) {
             );
         }
     }
-    let channel_bones = a.channel_bones();
     let bone3 = a.bone_map.get(3).copied().and_then(map_entry);
     match bone3 {
         None => f.error(
@@ -201,7 +217,12 @@ fn verify_v0(a: &AnimV0, f: &mut Findings) {
             "bone 3 is not animated; the engine reads its translation for root motion".into(),
         ),
         Some(c) => {
-            if a.translation_map.get(c).copied().and_then(map_entry).is_none() {
+            if a.translation_map
+                .get(c)
+                .copied()
+                .and_then(map_entry)
+                .is_none()
+            {
                 f.error(
                     "root-motion",
                     off.translation_map + c.min(a.translation_map.len()),
@@ -214,8 +235,8 @@ fn verify_v0(a: &AnimV0, f: &mut Findings) {
     match a.decode() {
         Err(e) => f.error("decode", 0, e.to_string()),
         Ok(d) => {
-            let _ = channel_bones;
-            check_hemispheres(&d, |c| off.rotation_count + 4 + 16 * c * a.key_count as usize, f);
+            let k = a.key_count as usize;
+            check_hemispheres(&d, |c, key| off.rotation_count + 4 + 16 * (c * k + key), f);
         }
     }
 }
@@ -224,37 +245,69 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
     let off = a.offsets();
     let n = a.channels.len() as u32;
     if a.header_word0 != 1 {
-        f.warn("header-word", 0x0C, format!("header word 0 is {}, every known file has 1", a.header_word0));
+        f.warn(
+            "header-word",
+            0x0C,
+            format!(
+                "header word 0 is {}, every known file has 1",
+                a.header_word0
+            ),
+        );
     }
     if a.header_word8 != 1 {
-        f.warn("header-word", 0x2C, format!("header word 8 is {}, every known file has 1", a.header_word8));
+        f.warn(
+            "header-word",
+            0x2C,
+            format!(
+                "header word 8 is {}, every known file has 1",
+                a.header_word8
+            ),
+        );
     }
     if a.root_bone_id != 3 {
-        f.warn("root-bone-id", 0x18, format!("root bone id is {}, MP1 uses 3", a.root_bone_id));
+        f.warn(
+            "root-bone-id",
+            0x18,
+            format!("root bone id is {}, MP1 uses 3", a.root_bone_id),
+        );
     }
     if a.header_channel_count != n {
         f.error(
             "channel-count",
             0x28,
-            format!("header channel count {} differs from the {n} descriptors", a.header_channel_count),
+            format!(
+                "header channel count {} differs from the {n} descriptors",
+                a.header_channel_count
+            ),
         );
     }
     if a.ignored_word != n {
         f.warn(
             "ignored-word",
             off.ignored_word,
-            format!("word after the bitmap is {}; writers store the channel count {n}", a.ignored_word),
+            format!(
+                "word after the bitmap is {}; writers store the channel count {n}",
+                a.ignored_word
+            ),
         );
     }
     check_evnt(a.evnt_id, 0x08, f);
-    if !(a.interval > 0.0) {
-        f.error("interval", 0x14, format!("interval {} is not positive", a.interval));
+    if a.interval.is_nan() || a.interval <= 0.0 {
+        f.error(
+            "interval",
+            0x14,
+            format!("interval {} is not positive", a.interval),
+        );
     }
 
     // Bitmap (spec §4.3).
     let last = (0.5f32 + a.duration / a.interval) as u32;
     if !a.frame_bit(0) {
-        f.error("bitmap-frame0", BITMAP_OFFSET, "bit 0 (frame 0) is not set".into());
+        f.error(
+            "bitmap-frame0",
+            BITMAP_OFFSET,
+            "bit 0 (frame 0) is not set".into(),
+        );
     }
     if !a.frame_bit(last) || last >= a.bitmap_bit_count {
         f.error(
@@ -270,7 +323,11 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
         f.error(
             "bitmap-bit-count",
             BITMAP_COUNT_OFFSET,
-            format!("bit count {} should be last frame + 1 = {}", a.bitmap_bit_count, last.wrapping_add(1)),
+            format!(
+                "bit count {} should be last frame + 1 = {}",
+                a.bitmap_bit_count,
+                last.wrapping_add(1)
+            ),
         );
     }
     for (wi, &w) in a.key_bitmap.iter().enumerate() {
@@ -297,11 +354,18 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
         f.error(
             "key-count",
             BITMAP_OFFSET,
-            format!("{keyed} frames are keyed, but the first channel's key count {k} needs {}", k + 1),
+            format!(
+                "{keyed} frames are keyed, but the first channel's key count {k} needs {}",
+                k + 1
+            ),
         );
     }
     if k == 0 {
-        f.error("key-count", off.channel_count, "no key after frame 0".into());
+        f.error(
+            "key-count",
+            off.channel_count,
+            "no key after frame 0".into(),
+        );
     }
 
     // Channels (spec §4.2).
@@ -310,22 +374,37 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
     for (i, c) in a.channels.iter().enumerate() {
         let at = off.descriptors[i];
         if c.bone_id >= 100 {
-            f.error("bone-id", at, format!("channel {i}: bone id {} is not below 100", c.bone_id));
+            f.error(
+                "bone-id",
+                at,
+                format!("channel {i}: bone id {} is not below 100", c.bone_id),
+            );
         } else if seen[c.bone_id as usize] {
-            f.error("bone-id", at, format!("channel {i}: bone id {} appears twice", c.bone_id));
+            f.error(
+                "bone-id",
+                at,
+                format!("channel {i}: bone id {} appears twice", c.bone_id),
+            );
         } else {
             seen[c.bone_id as usize] = true;
         }
         match c.rotation {
             None => f.error(
-                if i == 0 { "first-channel-rotation" } else { "rotation-missing" },
+                if i == 0 {
+                    "first-channel-rotation"
+                } else {
+                    "rotation-missing"
+                },
                 at + 4,
                 format!("channel {i} (bone {}) has no rotation", c.bone_id),
             ),
             Some(b) if u32::from(b.key_count) != k => f.error(
                 "key-count",
                 at + 4,
-                format!("channel {i}: rotation key count {} differs from K = {k}", b.key_count),
+                format!(
+                    "channel {i}: rotation key count {} differs from K = {k}",
+                    b.key_count
+                ),
             ),
             _ => {}
         }
@@ -334,7 +413,10 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
                 f.error(
                     "key-count",
                     at + 6 + if c.rotation.is_some() { 9 } else { 0 },
-                    format!("channel {i}: translation key count {} differs from K = {k}", b.key_count),
+                    format!(
+                        "channel {i}: translation key count {} differs from K = {k}",
+                        b.key_count
+                    ),
                 );
             }
         }
@@ -379,7 +461,10 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
         f.error(
             "scratch-size",
             0x04,
-            format!("scratch size {} is below the {need} bytes the engine copies", a.scratch_size),
+            format!(
+                "scratch size {} is below the {need} bytes the engine copies",
+                a.scratch_size
+            ),
         );
     }
     // Unused bits of the last word.
@@ -430,7 +515,7 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
                 }
             }
             match a.decode(DecodeMode::Engine) {
-                Ok(d) => check_hemispheres(&d, |c| off.descriptors[c], f),
+                Ok(d) => check_hemispheres(&d, |c, _| off.descriptors[c], f),
                 Err(e) => f.error("decode", off.bitstream, e.to_string()),
             }
         }
@@ -438,7 +523,14 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
 }
 
 /// Reports (once per channel) an accumulator leaving the s16 range; returns whether it is fine.
-fn check_range(acc: &[i64; 3], rotation: bool, ch: usize, key: usize, at: usize, f: &mut Findings) -> bool {
+fn check_range(
+    acc: &[i64; 3],
+    rotation: bool,
+    ch: usize,
+    key: usize,
+    at: usize,
+    f: &mut Findings,
+) -> bool {
     let lo = if rotation { -32767 } else { -32768 };
     for (j, &v) in acc.iter().enumerate() {
         if v < lo || v > 32767 {

@@ -1,4 +1,5 @@
 //! The shared test vectors (`tests-data/vectors`): exact decodes, byte-exact rewrites, errors.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
 
 use retro_anim::{json, verify, Anim, DecodeMode};
 use serde_json::Value;
@@ -86,7 +87,10 @@ fn malformed_inputs_give_errors() {
         let result = Anim::parse(&input).and_then(|a| a.decode(DecodeMode::Engine));
         let err = result.expect_err(c["name"].as_str().unwrap());
         // Every error names a byte offset.
-        assert!(err.to_string().contains("0x") || err.to_string().contains("bit"), "{err}");
+        assert!(
+            err.to_string().contains("0x") || err.to_string().contains("bit"),
+            "{err}"
+        );
     }
 }
 

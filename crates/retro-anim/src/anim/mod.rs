@@ -36,7 +36,11 @@ impl CharAnimTime {
         CharAnimTime { seconds, kind }
     }
 
-    pub(crate) fn read(r: &mut ByteReader<'_>, secs: &'static str, kind: &'static str) -> Result<Self> {
+    pub(crate) fn read(
+        r: &mut ByteReader<'_>,
+        secs: &'static str,
+        kind: &'static str,
+    ) -> Result<Self> {
         Ok(CharAnimTime {
             seconds: r.f32(secs)?,
             kind: r.u32(kind)?,

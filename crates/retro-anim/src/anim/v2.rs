@@ -139,7 +139,11 @@ pub struct V2Offsets {
     pub end: usize,
 }
 
-fn read_block(r: &mut ByteReader<'_>, count: &'static str, names: [&'static str; 2]) -> Result<Option<KeyBlock>> {
+fn read_block(
+    r: &mut ByteReader<'_>,
+    count: &'static str,
+    names: [&'static str; 2],
+) -> Result<Option<KeyBlock>> {
     let key_count = r.u16(count)?;
     if key_count == 0 {
         return Ok(None);
@@ -344,7 +348,11 @@ impl AnimV2 {
     /// The bytes the engine copies into its scratch buffer (spec §4.8, "Need").
     pub fn scratch_need(&self) -> u64 {
         let desc: usize = self.channels.iter().map(|c| c.size()).sum();
-        36 + 4 + 4 * self.key_bitmap.len() as u64 + 4 + desc as u64 + 4 * self.bitstream.len() as u64
+        36 + 4
+            + 4 * self.key_bitmap.len() as u64
+            + 4
+            + desc as u64
+            + 4 * self.bitstream.len() as u64
     }
 
     /// Checks that the descriptors can be decoded by the MP1 reader: every channel has a
@@ -371,7 +379,11 @@ impl AnimV2 {
                             offset: off.descriptors[i] + c.bit_count_offset(translation, j),
                             reason: format!(
                                 "channel {i} {} component {j} has {} bits; at most 32 are possible",
-                                if translation { "translation" } else { "rotation" },
+                                if translation {
+                                    "translation"
+                                } else {
+                                    "rotation"
+                                },
                                 comp.bits
                             ),
                         });
@@ -408,9 +420,9 @@ impl AnimV2 {
                 if let Some(b) = &c.rotation {
                     let s = bits.read_bits(1).ok_or_else(|| overrun(&bits))?;
                     let mut v = [0i32; 4];
-                    for j in 0..3 {
-                        v[j] = bits
-                            .read_signed(u32::from(b.components[j].bits))
+                    for (slot, comp) in v.iter_mut().zip(&b.components) {
+                        *slot = bits
+                            .read_signed(u32::from(comp.bits))
                             .ok_or_else(|| overrun(&bits))?;
                     }
                     v[3] = s as i32;
@@ -418,9 +430,9 @@ impl AnimV2 {
                 }
                 if let (Some(b), Some(tv)) = (&c.translation, d.translation.as_mut()) {
                     let mut v = [0i32; 3];
-                    for j in 0..3 {
-                        v[j] = bits
-                            .read_signed(u32::from(b.components[j].bits))
+                    for (slot, comp) in v.iter_mut().zip(&b.components) {
+                        *slot = bits
+                            .read_signed(u32::from(comp.bits))
                             .ok_or_else(|| overrun(&bits))?;
                     }
                     tv.push(v);
@@ -439,7 +451,8 @@ impl AnimV2 {
             .iter()
             .zip(deltas)
             .map(|(c, d)| {
-                let init = |b: Option<KeyBlock>| b.map_or([0; 3], |b| b.components.map(|x| x.initial));
+                let init =
+                    |b: Option<KeyBlock>| b.map_or([0; 3], |b| b.components.map(|x| x.initial));
                 let mut acc = init(c.rotation);
                 let mut rotation = Vec::with_capacity(d.rotation.len() + 1);
                 rotation.push([acc[0], acc[1], acc[2], 0]);
@@ -492,7 +505,14 @@ impl AnimV2 {
         };
         let tm = self.translation_multiplier;
         let mut channels = Vec::with_capacity(self.channels.len());
-        for (c, ChannelInts { rotation: rv, translation: tv }) in self.channels.iter().zip(ints) {
+        for (
+            c,
+            ChannelInts {
+                rotation: rv,
+                translation: tv,
+            },
+        ) in self.channels.iter().zip(ints)
+        {
             let rotations = rv
                 .iter()
                 .map(|&[x, y, z, s]| dequantise_rotation(kq, sin, x, y, z, s != 0))

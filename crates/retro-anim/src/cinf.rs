@@ -1,0 +1,634 @@
+//! CINF skeletons (spec §8): MP1 `CCharLayoutInfo`, the bone tree with model-space rest
+//! positions, the engine's build order and the bone names.
+//!
+//! ```
+//! use retro_anim::cinf::Cinf;
+//! let bytes = include_bytes!("../../../tests-data/vectors/cinf_named.cinf");
+//! let cinf = Cinf::parse(bytes)?;
+//! assert_eq!(cinf.write(), bytes.to_vec()); // byte-exact, padding included
+//! assert_eq!(cinf.name_of(4).as_deref(), Some("Pelvis"));
+//! assert!(cinf.validate().is_empty());
+//! # Ok::<(), retro_anim::Error>(())
+//! ```
+
+use crate::bytes::{ByteReader, ByteWriter};
+use crate::error::Result;
+use crate::json;
+use core::fmt::{self, Write};
+use std::borrow::Cow;
+use std::collections::HashMap;
+
+/// Parent id of the root bone. It is not a bone: every parent chain ends there (spec §0.2, §7).
+pub const SENTINEL_PARENT: u32 = 2;
+
+/// Bone ids must stay below this, and the bone count at or below it: every engine lookup table
+/// has this many entries (spec §0.2).
+pub const MAX_BONES: u32 = 100;
+
+/// Bytes of a bone without its linked ids: id, parent id, origin, linked count.
+const BONE_FIXED_SIZE: usize = 24;
+/// Smallest name entry: an empty string's NUL and the bone id.
+const NAME_MIN_SIZE: usize = 5;
+
+/// One bone (`CCharLayoutNode`) as stored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bone {
+    /// +0x00: segment id (the engine keeps the low byte; must be < 100).
+    pub id: u32,
+    /// +0x04: parent id; [`SENTINEL_PARENT`] for the root.
+    pub parent_id: u32,
+    /// +0x08: model-space rest position.
+    pub origin: [f32; 3],
+    /// +0x18 count, +0x1C ids: connected bones as stored (the parent when it is a bone, then the
+    /// children).
+    pub linked_ids: Vec<u32>,
+}
+
+impl Bone {
+    /// Bytes this bone takes in the file.
+    pub fn size(&self) -> usize {
+        BONE_FIXED_SIZE + 4 * self.linked_ids.len()
+    }
+}
+
+/// One entry of the name table: a NUL-terminated string, then a bone id.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BoneName {
+    /// The name bytes without the NUL (raw, so round trips are exact).
+    pub name: Vec<u8>,
+    /// The bone the name belongs to.
+    pub bone_id: u32,
+}
+
+impl BoneName {
+    /// The name as text; bytes that are not UTF-8 become U+FFFD.
+    pub fn name_str(&self) -> Cow<'_, str> {
+        String::from_utf8_lossy(&self.name)
+    }
+
+    /// Bytes this entry takes in the file.
+    pub fn size(&self) -> usize {
+        self.name.len() + 1 + 4
+    }
+}
+
+/// A parsed MP1 CINF file: the raw layout, which writes back byte for byte.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Cinf {
+    /// Bones in file order (lookups go by id, not by position).
+    pub bones: Vec<Bone>,
+    /// The segment list: the bones the engine samples and poses, in order.
+    pub build_order: Vec<u32>,
+    /// The name table.
+    pub names: Vec<BoneName>,
+    /// Bytes after the name table (normally 0xFF PAK padding), kept verbatim.
+    pub trailing: Vec<u8>,
+}
+
+/// File offsets of the variable-position parts of a CINF, computed from its layout.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct CinfLayout {
+    /// Start of each bone (its id field), in file order.
+    pub bones: Vec<usize>,
+    /// The segment list's count word (the ids follow it).
+    pub build_order_count: usize,
+    /// The name table's count word.
+    pub name_count: usize,
+    /// Start of each name entry (its string).
+    pub names: Vec<usize>,
+    /// First trailing byte (the end of the structured data).
+    pub trailing: usize,
+}
+
+/// One broken rule found by [`Cinf::validate`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CinfFinding {
+    /// Short rule name, for example `"parent-missing"`.
+    pub rule: &'static str,
+    /// Byte offset of the offending field.
+    pub offset: usize,
+    /// What is wrong, in words.
+    pub message: String,
+}
+
+impl fmt::Display for CinfFinding {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} at byte 0x{:X}: {}",
+            self.rule, self.offset, self.message
+        )
+    }
+}
+
+/// Reads a u32 count and that many u32s, checking the count before allocating.
+fn read_u32s(r: &mut ByteReader<'_>, count: &'static str, elem: &'static str) -> Result<Vec<u32>> {
+    let n = r.count(count, 4)?;
+    let mut v = Vec::with_capacity(n);
+    for _ in 0..n {
+        v.push(r.u32(elem)?);
+    }
+    Ok(v)
+}
+
+impl Cinf {
+    /// Parses a whole CINF file. Bytes after the name table are kept as [`Cinf::trailing`].
+    pub fn parse(data: &[u8]) -> Result<Self> {
+        let mut r = ByteReader::new(data);
+        let n = r.count("bone count", BONE_FIXED_SIZE)?;
+        let mut bones = Vec::with_capacity(n);
+        for _ in 0..n {
+            let id = r.u32("bone id")?;
+            let parent_id = r.u32("bone parent id")?;
+            let origin = [
+                r.f32("bone origin x")?,
+                r.f32("bone origin y")?,
+                r.f32("bone origin z")?,
+            ];
+            let linked_ids = read_u32s(&mut r, "bone linked count", "bone linked id")?;
+            bones.push(Bone {
+                id,
+                parent_id,
+                origin,
+                linked_ids,
+            });
+        }
+        let build_order = read_u32s(&mut r, "segment list count", "segment list id")?;
+        let n = r.count("name count", NAME_MIN_SIZE)?;
+        let mut names = Vec::with_capacity(n);
+        for _ in 0..n {
+            let name = r.cstring("bone name")?;
+            let bone_id = r.u32("bone name id")?;
+            names.push(BoneName { name, bone_id });
+        }
+        let trailing = r.rest().to_vec();
+        Ok(Cinf {
+            bones,
+            build_order,
+            names,
+            trailing,
+        })
+    }
+
+    /// Writes the file back, reproducing the parsed bytes exactly.
+    pub fn write(&self) -> Vec<u8> {
+        let mut w = ByteWriter::new();
+        w.u32(self.bones.len() as u32);
+        for b in &self.bones {
+            w.u32(b.id);
+            w.u32(b.parent_id);
+            for &c in &b.origin {
+                w.f32(c);
+            }
+            w.u32(b.linked_ids.len() as u32);
+            for &l in &b.linked_ids {
+                w.u32(l);
+            }
+        }
+        w.u32(self.build_order.len() as u32);
+        for &id in &self.build_order {
+            w.u32(id);
+        }
+        w.u32(self.names.len() as u32);
+        for n in &self.names {
+            w.cstring(&n.name);
+            w.u32(n.bone_id);
+        }
+        w.bytes(&self.trailing);
+        w.into_vec()
+    }
+
+    /// File offsets of every bone, the two later count words, each name entry and the padding.
+    pub fn layout(&self) -> CinfLayout {
+        let mut pos = 4;
+        let mut bones = Vec::with_capacity(self.bones.len());
+        for b in &self.bones {
+            bones.push(pos);
+            pos += b.size();
+        }
+        let build_order_count = pos;
+        pos += 4 + 4 * self.build_order.len();
+        let name_count = pos;
+        pos += 4;
+        let mut names = Vec::with_capacity(self.names.len());
+        for n in &self.names {
+            names.push(pos);
+            pos += n.size();
+        }
+        CinfLayout {
+            bones,
+            build_order_count,
+            name_count,
+            names,
+            trailing: pos,
+        }
+    }
+
+    /// File offset of each bone (its id field), in file order.
+    pub fn bone_offsets(&self) -> Vec<usize> {
+        self.layout().bones
+    }
+
+    /// The bone with this id (the first one, if the file repeats an id).
+    pub fn bone(&self, id: u32) -> Option<&Bone> {
+        self.bones.iter().find(|b| b.id == id)
+    }
+
+    /// The first name the name table gives this bone, as text (lossy for non-UTF-8 bytes).
+    pub fn name_of(&self, id: u32) -> Option<String> {
+        self.names
+            .iter()
+            .find(|n| n.bone_id == id)
+            .map(|n| n.name_str().into_owned())
+    }
+
+    /// The parent of bone `id` when that parent is itself a bone of the skeleton; `None` for the
+    /// root (parent = sentinel 2), a dangling parent, or an unknown `id`.
+    pub fn parent_of(&self, id: u32) -> Option<u32> {
+        let b = self.bone(id)?;
+        if b.parent_id == SENTINEL_PARENT {
+            return None;
+        }
+        self.bone(b.parent_id).map(|p| p.id)
+    }
+
+    /// The rest local offset of bone `id` (spec §7): `origin − parent origin`, or `origin` when
+    /// the parent is not a bone of the skeleton. Zero for an id the skeleton lacks.
+    pub fn rest_offset(&self, id: u32) -> [f32; 3] {
+        let Some(b) = self.bone(id) else {
+            return [0.0; 3];
+        };
+        match self.parent_of(id).and_then(|p| self.bone(p)) {
+            Some(p) => [
+                b.origin[0] - p.origin[0],
+                b.origin[1] - p.origin[1],
+                b.origin[2] - p.origin[2],
+            ],
+            None => b.origin,
+        }
+    }
+
+    /// Checks the rules the engine relies on: bone count ≤ 100, ids < 100 and unique and not the
+    /// sentinel, parents resolve (or are the sentinel) without cycles, and every id in the build
+    /// order, the name table and the linked lists is a bone. Findings come in file order.
+    pub fn validate(&self) -> Vec<CinfFinding> {
+        let layout = self.layout();
+        let mut out = Vec::new();
+        let mut push = |rule: &'static str, offset: usize, message: String| {
+            out.push(CinfFinding {
+                rule,
+                offset,
+                message,
+            });
+        };
+        if self.bones.len() > MAX_BONES as usize {
+            push(
+                "bone-count",
+                0,
+                format!(
+                    "{} bones, but the engine's tables hold {MAX_BONES}",
+                    self.bones.len()
+                ),
+            );
+        }
+        // First index of each id: lookups go by id, and a repeated id is a finding of its own.
+        let mut index: HashMap<u32, usize> = HashMap::with_capacity(self.bones.len());
+        for (i, (b, &off)) in self.bones.iter().zip(&layout.bones).enumerate() {
+            if b.id >= MAX_BONES {
+                push(
+                    "bone-id-range",
+                    off,
+                    format!("bone id {} is not below {MAX_BONES}", b.id),
+                );
+            }
+            if b.id == SENTINEL_PARENT {
+                push(
+                    "bone-id-sentinel",
+                    off,
+                    format!("bone id {SENTINEL_PARENT} is the sentinel parent, not a bone"),
+                );
+            }
+            if let Some(&first) = index.get(&b.id) {
+                push(
+                    "duplicate-bone-id",
+                    off,
+                    format!("bone id {} already used by bone #{first}", b.id),
+                );
+            } else {
+                index.insert(b.id, i);
+            }
+        }
+        let resolves = |id: u32| id != SENTINEL_PARENT && index.contains_key(&id);
+        let parent_idx: Vec<Option<usize>> = self
+            .bones
+            .iter()
+            .map(|b| {
+                if b.parent_id == SENTINEL_PARENT {
+                    None
+                } else {
+                    index.get(&b.parent_id).copied()
+                }
+            })
+            .collect();
+        for (b, &off) in self.bones.iter().zip(&layout.bones) {
+            if b.parent_id != SENTINEL_PARENT && !resolves(b.parent_id) {
+                push(
+                    "parent-missing",
+                    off + 4,
+                    format!(
+                        "bone {}'s parent {} is neither a bone nor the sentinel {SENTINEL_PARENT}",
+                        b.id, b.parent_id
+                    ),
+                );
+            }
+        }
+        for i in bones_in_cycles(&parent_idx) {
+            let b = &self.bones[i];
+            push(
+                "parent-cycle",
+                layout.bones[i] + 4,
+                format!(
+                    "bone {}'s parent chain loops without reaching the sentinel {SENTINEL_PARENT}",
+                    b.id
+                ),
+            );
+        }
+        for (b, &off) in self.bones.iter().zip(&layout.bones) {
+            for (j, &l) in b.linked_ids.iter().enumerate() {
+                if !resolves(l) {
+                    push(
+                        "linked-id-missing",
+                        off + BONE_FIXED_SIZE + 4 * j,
+                        format!("bone {} links to {l}, which is not a bone", b.id),
+                    );
+                }
+            }
+        }
+        for (j, &id) in self.build_order.iter().enumerate() {
+            if !resolves(id) {
+                push(
+                    "build-order-missing",
+                    layout.build_order_count + 4 + 4 * j,
+                    format!("segment list entry {j} is {id}, which is not a bone"),
+                );
+            }
+        }
+        for (n, &off) in self.names.iter().zip(&layout.names) {
+            if !resolves(n.bone_id) {
+                push(
+                    "name-bone-missing",
+                    off + n.name.len() + 1,
+                    format!(
+                        "name {} belongs to {}, which is not a bone",
+                        json::string(&n.name_str()),
+                        n.bone_id
+                    ),
+                );
+            }
+        }
+        out.sort_by_key(|f| f.offset);
+        out
+    }
+
+    /// The canonical JSON form (`NAME.cinf.json` of the test vectors), byte for byte.
+    pub fn to_json(&self) -> String {
+        let mut s = String::from("{\n");
+        if self.bones.is_empty() {
+            s.push_str(" \"bones\": [],\n");
+        } else {
+            s.push_str(" \"bones\": [\n");
+            for (i, b) in self.bones.iter().enumerate() {
+                let _ = write!(
+                    s,
+                    "  {{\n   \"id\": {},\n   \"parent_id\": {},\n   \"origin\": {},\n   \"linked_ids\": {}\n  }}",
+                    b.id,
+                    b.parent_id,
+                    json::f32_array(&b.origin),
+                    json::int_array(&b.linked_ids)
+                );
+                s.push_str(if i + 1 == self.bones.len() {
+                    "\n"
+                } else {
+                    ",\n"
+                });
+            }
+            s.push_str(" ],\n");
+        }
+        let _ = writeln!(
+            s,
+            " \"build_order\": {},",
+            json::int_array(&self.build_order)
+        );
+        if self.names.is_empty() {
+            s.push_str(" \"names\": [],\n");
+        } else {
+            s.push_str(" \"names\": [\n");
+            for (i, n) in self.names.iter().enumerate() {
+                let _ = write!(
+                    s,
+                    "  {{\n   \"name\": {},\n   \"bone_id\": {}\n  }}",
+                    json::string(&n.name_str()),
+                    n.bone_id
+                );
+                s.push_str(if i + 1 == self.names.len() {
+                    "\n"
+                } else {
+                    ",\n"
+                });
+            }
+            s.push_str(" ],\n");
+        }
+        let _ = write!(s, " \"trailing_ff\": {}\n}}\n", self.trailing.len());
+        s
+    }
+}
+
+/// Indices of the bones that lie on a parent cycle, in ascending order. `parent[i]` is the index
+/// of bone i's parent, or `None` where the chain ends. Linear time: each bone is walked once.
+fn bones_in_cycles(parent: &[Option<usize>]) -> Vec<usize> {
+    const NEW: u8 = 0;
+    const ON_PATH: u8 = 1;
+    const DONE: u8 = 2;
+    let mut state = vec![NEW; parent.len()];
+    let mut in_cycle = vec![false; parent.len()];
+    let mut path = Vec::new();
+    for start in 0..parent.len() {
+        path.clear();
+        let mut cur = Some(start);
+        while let Some(i) = cur {
+            match state.get(i).copied() {
+                Some(NEW) => {
+                    state[i] = ON_PATH;
+                    path.push(i);
+                    cur = parent[i];
+                }
+                Some(ON_PATH) => {
+                    // Back on this walk's own path: everything from `i` on is the loop.
+                    if let Some(p) = path.iter().position(|&j| j == i) {
+                        for &j in &path[p..] {
+                            in_cycle[j] = true;
+                        }
+                    }
+                    break;
+                }
+                _ => break,
+            }
+        }
+        for &j in &path {
+            state[j] = DONE;
+        }
+    }
+    (0..parent.len()).filter(|&i| in_cycle[i]).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::Error;
+
+    fn bone(id: u32, parent_id: u32, origin: [f32; 3], linked_ids: &[u32]) -> Bone {
+        Bone {
+            id,
+            parent_id,
+            origin,
+            linked_ids: linked_ids.to_vec(),
+        }
+    }
+
+    fn sample() -> Cinf {
+        Cinf {
+            bones: vec![
+                bone(3, 2, [0.0, 0.0, 0.0], &[4]),
+                bone(4, 3, [0.0, 0.0, 1.0], &[3, 5]),
+                bone(5, 4, [0.5, 0.0, 1.5], &[4]),
+            ],
+            build_order: vec![3, 4, 5],
+            names: vec![
+                BoneName {
+                    name: b"root".to_vec(),
+                    bone_id: 3,
+                },
+                BoneName {
+                    name: Vec::new(),
+                    bone_id: 5,
+                },
+            ],
+            trailing: vec![0xFF; 3],
+        }
+    }
+
+    #[test]
+    fn round_trip_and_layout() {
+        let c = sample();
+        let bytes = c.write();
+        assert_eq!(Cinf::parse(&bytes), Ok(c.clone()));
+        let l = c.layout();
+        assert_eq!(l.bones, vec![4, 4 + 28, 4 + 28 + 32]);
+        assert_eq!(l.build_order_count, 4 + 28 + 32 + 28);
+        assert_eq!(l.name_count, l.build_order_count + 16);
+        assert_eq!(l.names, vec![l.name_count + 4, l.name_count + 4 + 9]);
+        assert_eq!(l.trailing, bytes.len() - 3);
+        // The layout agrees with the bytes: each bone offset holds that bone's id.
+        for (b, &off) in c.bones.iter().zip(&l.bones) {
+            assert_eq!(bytes[off..off + 4], b.id.to_be_bytes());
+        }
+    }
+
+    #[test]
+    fn helpers() {
+        let c = sample();
+        assert_eq!(c.bone(4).map(|b| b.parent_id), Some(3));
+        assert!(c.bone(9).is_none());
+        assert_eq!(c.name_of(3).as_deref(), Some("root"));
+        assert_eq!(c.name_of(5).as_deref(), Some(""));
+        assert_eq!(c.name_of(4), None);
+        assert_eq!(c.parent_of(3), None);
+        assert_eq!(c.parent_of(5), Some(4));
+        assert_eq!(c.rest_offset(3), [0.0, 0.0, 0.0]);
+        assert_eq!(c.rest_offset(5), [0.5, 0.0, 0.5]);
+        assert_eq!(c.rest_offset(42), [0.0; 3]);
+        assert!(c.validate().is_empty(), "{:?}", c.validate());
+    }
+
+    #[test]
+    fn rest_offset_of_orphan_is_origin() {
+        let mut c = sample();
+        c.bones[2].parent_id = 77;
+        assert_eq!(c.parent_of(5), None);
+        assert_eq!(c.rest_offset(5), [0.5, 0.0, 1.5]);
+    }
+
+    #[test]
+    fn validate_reports_each_rule_at_its_field() {
+        let mut c = sample();
+        c.bones.push(bone(120, 2, [0.0; 3], &[])); // id out of range
+        c.bones.push(bone(4, 3, [0.0; 3], &[])); // duplicate
+        c.bones.push(bone(7, 8, [0.0; 3], &[])); // 7 -> 8 -> 7
+        c.bones.push(bone(8, 7, [0.0; 3], &[50])); // linked id missing
+        c.bones.push(bone(9, 60, [0.0; 3], &[])); // parent missing
+        c.build_order.push(61);
+        c.names.push(BoneName {
+            name: b"x".to_vec(),
+            bone_id: 62,
+        });
+        let l = c.layout();
+        let f = c.validate();
+        let got: Vec<(&str, usize)> = f.iter().map(|f| (f.rule, f.offset)).collect();
+        assert_eq!(
+            got,
+            vec![
+                ("bone-id-range", l.bones[3]),
+                ("duplicate-bone-id", l.bones[4]),
+                ("parent-cycle", l.bones[5] + 4),
+                ("parent-cycle", l.bones[6] + 4),
+                ("linked-id-missing", l.bones[6] + 24),
+                ("parent-missing", l.bones[7] + 4),
+                ("build-order-missing", l.build_order_count + 4 + 12),
+                ("name-bone-missing", l.names[2] + 2),
+            ]
+        );
+        assert!(f[0].to_string().contains("0x"));
+    }
+
+    #[test]
+    fn self_parent_is_a_cycle_and_sentinel_id_is_flagged() {
+        let c = Cinf {
+            bones: vec![bone(3, 3, [0.0; 3], &[]), bone(2, 2, [0.0; 3], &[])],
+            ..Cinf::default()
+        };
+        let rules: Vec<&str> = c.validate().iter().map(|f| f.rule).collect();
+        assert_eq!(rules, vec!["parent-cycle", "bone-id-sentinel"]);
+    }
+
+    #[test]
+    fn huge_counts_fail_before_allocating() {
+        let mut bytes = 0xFFFF_FFFFu32.to_be_bytes().to_vec();
+        bytes.extend_from_slice(&[0; 64]);
+        assert!(matches!(
+            Cinf::parse(&bytes),
+            Err(Error::CountTooLarge {
+                field: "bone count",
+                offset: 0,
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn every_truncation_fails() {
+        let mut c = sample();
+        c.trailing.clear();
+        let bytes = c.write();
+        for n in 0..bytes.len() {
+            assert!(Cinf::parse(&bytes[..n]).is_err(), "length {n}");
+        }
+    }
+
+    #[test]
+    fn json_of_empty_skeleton() {
+        assert_eq!(
+            Cinf::default().to_json(),
+            "{\n \"bones\": [],\n \"build_order\": [],\n \"names\": [],\n \"trailing_ff\": 0\n}\n"
+        );
+    }
+}

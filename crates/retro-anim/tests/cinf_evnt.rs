@@ -1,0 +1,410 @@
+//! CINF vectors (`tests-data/vectors/*.cinf`) and built EVNT files: byte-exact rewrites, the
+//! canonical CINF JSON, validation, truncation and absurd counts, and fuzzed inputs.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+use proptest::prelude::*;
+use retro_anim::cinf::{Bone, BoneName, Cinf};
+use retro_anim::evnt::{BoolPoi, Evnt, Int32Poi, ParticlePoi, PoiBase, SoundPoi};
+use retro_anim::{CharAnimTime, Error};
+use std::path::PathBuf;
+
+fn dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests-data/vectors")
+}
+
+fn read(name: &str) -> Vec<u8> {
+    std::fs::read(dir().join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn cinf_files() -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir())
+        .expect("vector dir")
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(".cinf"))
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn every_cinf_vector_rewrites_byte_exact() {
+    let names = cinf_files();
+    assert!(names.len() >= 7, "{names:?}");
+    for name in names {
+        let input = read(&name);
+        let cinf = Cinf::parse(&input).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(cinf.write(), input, "{name}");
+        // The computed layout ends where the padding starts.
+        assert_eq!(
+            cinf.layout().trailing,
+            input.len() - cinf.trailing.len(),
+            "{name}"
+        );
+        assert!(cinf.trailing.iter().all(|&b| b == 0xFF), "{name}");
+    }
+}
+
+#[test]
+fn cinf_json_matches_vectors_exactly() {
+    for case in ["cinf_named", "cinf_synthetic"] {
+        let cinf = Cinf::parse(&read(&format!("{case}.cinf"))).expect(case);
+        let want = String::from_utf8(read(&format!("{case}.cinf.json"))).expect("utf-8");
+        let got = cinf.to_json();
+        if got.trim() != want.trim() {
+            let line = got
+                .lines()
+                .zip(want.lines())
+                .position(|(a, b)| a != b)
+                .unwrap_or(0);
+            panic!(
+                "{case} differs at line {line}:\n got: {}\nwant: {}",
+                got.lines().nth(line).unwrap_or(""),
+                want.lines().nth(line).unwrap_or("")
+            );
+        }
+        let a: serde_json::Value = serde_json::from_str(&got).expect("json");
+        let b: serde_json::Value = serde_json::from_str(&want).expect("json");
+        assert_eq!(a, b, "{case}");
+        let findings = cinf.validate();
+        assert!(findings.is_empty(), "{case}: {findings:?}");
+    }
+}
+
+#[test]
+fn cinf_named_helpers() {
+    let cinf = Cinf::parse(&read("cinf_named.cinf")).expect("parse");
+    assert_eq!(cinf.name_of(3).as_deref(), Some("Character"));
+    assert_eq!(cinf.name_of(99), None); // the unnamed bone
+    assert_eq!(cinf.parent_of(3), None);
+    assert_eq!(cinf.parent_of(99), Some(12));
+    assert_eq!(cinf.rest_offset(3), [0.0, 0.0, 0.0]);
+    assert_eq!(cinf.rest_offset(4), [0.0, 0.0, 0.9]);
+    let b7 = cinf.bone(7).expect("bone 7").origin;
+    let b5 = cinf.bone(5).expect("bone 5").origin;
+    assert_eq!(
+        cinf.rest_offset(7),
+        [b7[0] - b5[0], b7[1] - b5[1], b7[2] - b5[2]]
+    );
+    let offs = cinf.bone_offsets();
+    assert_eq!(offs[0], 4);
+    assert_eq!(offs.len(), 8);
+}
+
+#[test]
+fn cinf_validate_finds_broken_references() {
+    let mut cinf = Cinf::parse(&read("cinf_named.cinf")).expect("parse");
+    cinf.bones[1].parent_id = 50;
+    cinf.build_order[0] = 51;
+    let findings = cinf.validate();
+    let rules: Vec<_> = findings.iter().map(|f| (f.rule, f.offset)).collect();
+    let layout = cinf.layout();
+    assert_eq!(
+        rules,
+        vec![
+            ("parent-missing", layout.bones[1] + 4),
+            ("build-order-missing", layout.build_order_count + 4),
+        ]
+    );
+    // The offsets point at the stored values.
+    let bytes = cinf.write();
+    let at = |o: usize| u32::from_be_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
+    assert_eq!(at(findings[0].offset), 50);
+    assert_eq!(at(findings[1].offset), 51);
+}
+
+fn built_cinf() -> Cinf {
+    Cinf {
+        bones: vec![
+            Bone {
+                id: 3,
+                parent_id: 2,
+                origin: [0.0, 0.0, 0.0],
+                linked_ids: vec![4],
+            },
+            Bone {
+                id: 4,
+                parent_id: 3,
+                origin: [0.1, -0.0, 1.5],
+                linked_ids: vec![3],
+            },
+        ],
+        build_order: vec![3, 4],
+        names: vec![
+            BoneName {
+                name: b"root".to_vec(),
+                bone_id: 3,
+            },
+            BoneName {
+                name: Vec::new(),
+                bone_id: 4,
+            },
+        ],
+        trailing: Vec::new(),
+    }
+}
+
+fn base(name: &[u8], poi_type: u16, seconds: f32, index: u32) -> PoiBase {
+    PoiBase {
+        unknown: 1,
+        name: name.to_vec(),
+        poi_type,
+        time: CharAnimTime::from_seconds(seconds),
+        index,
+        unique: (index % 2) as u8,
+        weight: 0.75,
+        character_index: if index == 0 { -1 } else { index as i32 },
+        flags: 0x8000_0000 | index,
+    }
+}
+
+fn built_evnts() -> Vec<Evnt> {
+    let full = |version: u32| Evnt {
+        version,
+        bool_pois: vec![
+            BoolPoi {
+                base: base(b"Loop", 0, 0.0, 0),
+                value: 1,
+            },
+            BoolPoi {
+                base: base(b"", 1, 1.25, 1),
+                value: 0,
+            },
+        ],
+        int32_pois: vec![Int32Poi {
+            base: base(b"Fire", 6, 0.5, 2),
+            value: 34,
+            locator: b"R_hand_LCTR".to_vec(),
+        }],
+        particle_pois: vec![
+            ParticlePoi {
+                base: base(b"Dust", 5, 0.3, 3),
+                duration: 12,
+                fourcc: *b"PART",
+                id: 0x1234_5678,
+                locator: b"L_foot".to_vec(),
+                scale: 1.5,
+                parent_mode: 2,
+            },
+            ParticlePoi {
+                base: base(b"", 5, 0.9, 4),
+                duration: 0,
+                fourcc: *b"ELSC",
+                id: 0xFFFF_FFFF,
+                locator: Vec::new(),
+                scale: -0.0,
+                parent_mode: 0,
+            },
+        ],
+        sound_pois: if version >= 2 {
+            vec![SoundPoi {
+                base: base(b"Step", 8, 0.6, 5),
+                sound_id: 0xFFFF,
+                falloff: 0.25,
+                max_distance: 80.0,
+            }]
+        } else {
+            Vec::new()
+        },
+        trailing: Vec::new(),
+    };
+    let mut padded = full(2);
+    padded.trailing = vec![0xFF; 11];
+    vec![
+        Evnt {
+            version: 1,
+            ..Evnt::default()
+        },
+        Evnt::default(),
+        full(1),
+        full(2),
+        padded,
+    ]
+}
+
+#[test]
+fn built_evnts_round_trip() {
+    for e in built_evnts() {
+        let bytes = e.write();
+        let back = Evnt::parse(&bytes).unwrap_or_else(|err| panic!("v{}: {err}", e.version));
+        assert_eq!(back, e);
+        assert_eq!(back.write(), bytes);
+        let json: serde_json::Value = serde_json::from_str(&e.to_json()).expect("valid json");
+        assert_eq!(json["version"], e.version);
+        assert_eq!(json.get("sound_pois").is_some(), e.version >= 2);
+    }
+}
+
+#[test]
+fn version_1_with_sounds_writes_no_sound_section() {
+    let mut e = built_evnts().swap_remove(2);
+    assert_eq!(e.version, 1);
+    let without = e.write();
+    e.sound_pois.push(SoundPoi::default());
+    assert_eq!(e.write(), without);
+}
+
+#[test]
+fn every_truncation_gives_an_error() {
+    let cinf = built_cinf().write();
+    for n in 0..cinf.len() {
+        assert!(Cinf::parse(&cinf[..n]).is_err(), "CINF length {n}");
+    }
+    // The vectors fail at every length that cuts into the structured data.
+    for name in cinf_files() {
+        let input = read(&name);
+        let end = Cinf::parse(&input).expect("parse").layout().trailing;
+        for n in 0..end {
+            assert!(Cinf::parse(&input[..n]).is_err(), "{name} length {n}");
+        }
+    }
+    for e in built_evnts().into_iter().filter(|e| e.trailing.is_empty()) {
+        let bytes = e.write();
+        for n in 0..bytes.len() {
+            assert!(
+                Evnt::parse(&bytes[..n]).is_err(),
+                "EVNT v{} length {n}",
+                e.version
+            );
+        }
+    }
+}
+
+/// Offsets of every count word in a built CINF: bones, each linked list, segment list, names.
+fn cinf_count_offsets(c: &Cinf) -> Vec<usize> {
+    let l = c.layout();
+    let mut v = vec![0];
+    v.extend(l.bones.iter().map(|o| o + 20));
+    v.push(l.build_order_count);
+    v.push(l.name_count);
+    v
+}
+
+#[test]
+fn absurd_counts_fail_before_allocating() {
+    let c = built_cinf();
+    let bytes = c.write();
+    for off in cinf_count_offsets(&c) {
+        let mut bad = bytes.clone();
+        bad[off..off + 4].copy_from_slice(&[0xFF; 4]);
+        // CountTooLarge is raised before the element vector exists, so nothing was allocated
+        // for the count (a 0xFFFFFFFF-element allocation would abort the test instead).
+        let r = Cinf::parse(&bad);
+        assert!(
+            matches!(r, Err(Error::CountTooLarge { offset, count: 0xFFFF_FFFF, .. }) if offset == off),
+            "CINF count at {off}: {r:?}"
+        );
+    }
+    // EVNT: each section count in turn (the file with every kind has no empty section).
+    let e = built_evnts().swap_remove(3);
+    let bytes = e.write();
+    let mut offsets = vec![4];
+    let mut probe = e.clone();
+    // Emptying the later sections one by one shows where each count word sits.
+    probe.sound_pois.clear();
+    probe.particle_pois.clear();
+    probe.int32_pois.clear();
+    let int_count = probe.write().len() - 12;
+    probe = e.clone();
+    probe.sound_pois.clear();
+    probe.particle_pois.clear();
+    let particle_count = probe.write().len() - 8;
+    probe = e.clone();
+    probe.sound_pois.clear();
+    let sound_count = probe.write().len() - 4;
+    offsets.extend([int_count, particle_count, sound_count]);
+    for off in offsets {
+        let mut bad = bytes.clone();
+        let was = u32::from_be_bytes([bad[off], bad[off + 1], bad[off + 2], bad[off + 3]]);
+        assert!(
+            (1..=2).contains(&was),
+            "offset {off} holds {was}, not a count"
+        );
+        bad[off..off + 4].copy_from_slice(&[0xFF; 4]);
+        let r = Evnt::parse(&bad);
+        assert!(
+            matches!(r, Err(Error::CountTooLarge { offset, count: 0xFFFF_FFFF, .. }) if offset == off),
+            "EVNT count at {off}: {r:?}"
+        );
+    }
+}
+
+#[test]
+fn errors_name_an_offset() {
+    // One all-zero bone, then the file ends where the segment list count should be.
+    let mut bytes = vec![0, 0, 0, 1];
+    bytes.extend_from_slice(&[0; 24]);
+    let err = Cinf::parse(&bytes).expect_err("short");
+    assert!(
+        matches!(
+            err,
+            Error::UnexpectedEof {
+                field: "segment list count",
+                offset: 0x1C,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("0x1C"), "{err}");
+    let err = Evnt::parse(&[0, 0, 0, 3]).expect_err("version");
+    assert_eq!(
+        err,
+        Error::UnknownVersion {
+            format: "EVNT",
+            offset: 0,
+            found: 3
+        }
+    );
+}
+
+fn vector_cinfs() -> Vec<Vec<u8>> {
+    cinf_files().iter().map(|n| read(n)).collect()
+}
+
+fn built_evnt_bytes() -> Vec<Vec<u8>> {
+    built_evnts().iter().map(Evnt::write).collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    #[test]
+    fn parsers_never_panic_on_random_bytes(data in proptest::collection::vec(any::<u8>(), 0..512)) {
+        // Whatever parses must write back unchanged: the layout keeps every byte.
+        if let Ok(c) = Cinf::parse(&data) {
+            prop_assert_eq!(c.write(), data.clone());
+        }
+        if let Ok(e) = Evnt::parse(&data) {
+            prop_assert_eq!(e.write(), data.clone());
+        }
+    }
+
+    #[test]
+    fn cinf_parse_survives_bit_flips(which in any::<prop::sample::Index>(), bits in proptest::collection::vec(any::<prop::sample::Index>(), 1..4)) {
+        let files = vector_cinfs();
+        let mut data = files[which.index(files.len())].clone();
+        for b in &bits {
+            let bit = b.index(data.len() * 8);
+            data[bit / 8] ^= 1 << (bit % 8);
+        }
+        if let Ok(c) = Cinf::parse(&data) {
+            prop_assert_eq!(c.write(), data.clone());
+            let _ = c.validate();
+            let _ = c.to_json();
+        }
+    }
+
+    #[test]
+    fn evnt_parse_survives_bit_flips(which in any::<prop::sample::Index>(), bits in proptest::collection::vec(any::<prop::sample::Index>(), 1..4)) {
+        let files = built_evnt_bytes();
+        let mut data = files[which.index(files.len())].clone();
+        for b in &bits {
+            let bit = b.index(data.len() * 8);
+            data[bit / 8] ^= 1 << (bit % 8);
+        }
+        if let Ok(e) = Evnt::parse(&data) {
+            prop_assert_eq!(e.write(), data.clone());
+            let _ = e.to_json();
+        }
+    }
+}
