@@ -399,6 +399,72 @@ pub fn animation(a: &Animation, with_ints: bool) -> String {
     s
 }
 
+/// One bone of one pose sample, for [`pose_document`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseBoneJson {
+    /// Bone id.
+    pub id: u32,
+    /// Local rotation.
+    pub rotation: [f32; 4],
+    /// Local translation from the ANIM, if any.
+    pub translation: Option<[f32; 3]>,
+    /// Model-space rotation and translation (present when posed on a skeleton).
+    pub model: Option<([f32; 4], [f32; 3])>,
+}
+
+/// The pose form (`NAME.pose.json`): times, the skeleton's name, the model-space mode, and per
+/// time every bone.
+pub fn pose_document(
+    times: &[f32],
+    cinf: Option<&str>,
+    model_space: Option<&str>,
+    samples: &[(f32, Vec<PoseBoneJson>)],
+) -> String {
+    let mut s = String::from("{\n \"times\": ");
+    push_f32_array(&mut s, times);
+    let opt = |v: Option<&str>| v.map_or("null".to_string(), string);
+    let _ = write!(
+        s,
+        ",\n \"cinf\": {},\n \"model_space\": {},\n \"samples\": [",
+        opt(cinf),
+        opt(model_space)
+    );
+    for (i, (t, bones)) in samples.iter().enumerate() {
+        s.push_str(if i == 0 { "\n" } else { ",\n" });
+        s.push_str("  {\n   \"time\": ");
+        push_f32(&mut s, *t);
+        s.push_str(",\n   \"bones\": [");
+        for (j, b) in bones.iter().enumerate() {
+            s.push_str(if j == 0 { "\n" } else { ",\n" });
+            let _ = write!(s, "    {{\n     \"id\": {},\n     \"rotation\": ", b.id);
+            push_f32_array(&mut s, &b.rotation);
+            s.push_str(",\n     \"translation\": ");
+            match &b.translation {
+                Some(t) => push_f32_array(&mut s, t),
+                None => s.push_str("null"),
+            }
+            if let Some((r, p)) = &b.model {
+                s.push_str(",\n     \"model_rotation\": ");
+                push_f32_array(&mut s, r);
+                s.push_str(",\n     \"model_translation\": ");
+                push_f32_array(&mut s, p);
+            }
+            s.push_str("\n    }");
+        }
+        s.push_str(if bones.is_empty() {
+            "]\n  }"
+        } else {
+            "\n   ]\n  }"
+        });
+    }
+    s.push_str(if samples.is_empty() {
+        "]\n}\n"
+    } else {
+        "\n ]\n}\n"
+    });
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

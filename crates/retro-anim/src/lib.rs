@@ -17,15 +17,21 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod ancs;
 pub mod anim;
 pub mod animation;
 pub mod bits;
 pub mod bytes;
 pub mod cinf;
+pub mod cmdl;
+pub mod cskr;
 pub mod error;
 pub mod evnt;
 pub mod json;
 pub mod math;
+pub mod pak;
+pub mod pose;
+pub mod sample;
 /// Engine-rule checks (spec §14.2).
 pub mod verify;
 

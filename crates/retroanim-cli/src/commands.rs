@@ -1,7 +1,12 @@
 //! The subcommands. Each works file by file and keeps going after a bad file.
 
+use crate::filetype::FileType;
 use anyhow::{Context, Result};
 use retro_anim::anim::Anim;
+use retro_anim::cinf::Cinf;
+use retro_anim::evnt::Evnt;
+use retro_anim::pose::PoseMode;
+use retro_anim::sample::Interpolation;
 use retro_anim::verify::Severity;
 use retro_anim::{json, DecodeMode};
 use std::fmt::Write as _;
@@ -17,8 +22,82 @@ fn parse_anim(path: &Path, bytes: &[u8]) -> Result<Anim> {
     Anim::parse(bytes).with_context(|| format!("{}", path.display()))
 }
 
-fn parse_anim_bare(bytes: &[u8]) -> Result<Anim> {
-    Ok(Anim::parse(bytes)?)
+pub(crate) fn parse_cinf(path: &Path, bytes: &[u8]) -> Result<Cinf> {
+    Cinf::parse(bytes).with_context(|| format!("{} (CINF)", path.display()))
+}
+
+fn parse_evnt(path: &Path, bytes: &[u8]) -> Result<Evnt> {
+    Evnt::parse(bytes).with_context(|| format!("{} (EVNT)", path.display()))
+}
+
+fn cinf_summary(path: &Path, bytes: &[u8], c: &Cinf) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: CINF skeleton, {} bytes, {} bones, {} in the build order, {} names",
+        path.display(),
+        bytes.len(),
+        c.bones.len(),
+        c.build_order.len(),
+        c.names.len()
+    );
+    for b in &c.bones {
+        let name = c.name_of(b.id).unwrap_or_default();
+        let _ = writeln!(
+            s,
+            "  bone {:>2} {:<16} parent {:>2}  origin ({}, {}, {})",
+            b.id, name, b.parent_id, b.origin[0], b.origin[1], b.origin[2]
+        );
+    }
+    let findings = c.validate();
+    if !findings.is_empty() {
+        let _ = writeln!(s, "  {} problems (run `retroanim verify`)", findings.len());
+    }
+    if !c.trailing.is_empty() {
+        let _ = writeln!(s, "  {} trailing bytes (PAK padding)", c.trailing.len());
+    }
+    s
+}
+
+fn evnt_summary(path: &Path, bytes: &[u8], e: &Evnt) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: EVNT version {}, {} bytes: {} bool, {} int32, {} particle, {} sound events",
+        path.display(),
+        e.version,
+        bytes.len(),
+        e.bool_pois.len(),
+        e.int32_pois.len(),
+        e.particle_pois.len(),
+        e.sound_pois.len()
+    );
+    let mut all: Vec<(f32, &str, String)> = Vec::new();
+    all.extend(
+        e.bool_pois
+            .iter()
+            .map(|p| (p.base.time.seconds, "bool", p.base.name_str())),
+    );
+    all.extend(
+        e.int32_pois
+            .iter()
+            .map(|p| (p.base.time.seconds, "int32", p.base.name_str())),
+    );
+    all.extend(
+        e.particle_pois
+            .iter()
+            .map(|p| (p.base.time.seconds, "particle", p.base.name_str())),
+    );
+    all.extend(
+        e.sound_pois
+            .iter()
+            .map(|p| (p.base.time.seconds, "sound", p.base.name_str())),
+    );
+    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for (t, kind, name) in all {
+        let _ = writeln!(s, "  {t:>8.4} s  {kind:<8} {name}");
+    }
+    s
 }
 
 /// Writes to stdout, treating a closed pipe (`| head`) as success.
@@ -39,10 +118,15 @@ fn status(failed: usize) -> ExitCode {
 }
 
 /// `retroanim info`.
-pub fn info(files: &[std::path::PathBuf]) -> Result<ExitCode> {
+pub fn info(files: &[std::path::PathBuf], forced: Option<FileType>) -> Result<ExitCode> {
     let mut failed = 0;
     for path in files {
-        match read(path).and_then(|b| Ok(anim_summary(path, &b, &parse_anim(path, &b)?))) {
+        let summary = read(path).and_then(|b| match FileType::detect(path, &b, forced) {
+            FileType::Anim => Ok(anim_summary(path, &b, &parse_anim(path, &b)?)),
+            FileType::Cinf => Ok(cinf_summary(path, &b, &parse_cinf(path, &b)?)),
+            FileType::Evnt => Ok(evnt_summary(path, &b, &parse_evnt(path, &b)?)),
+        });
+        match summary {
             Ok(text) => emit(&text)?,
             Err(e) => {
                 failed += 1;
@@ -194,8 +278,19 @@ fn ranges(v: &[u32]) -> String {
 }
 
 /// `retroanim dump`.
-pub fn dump(path: &Path, mode: DecodeMode) -> Result<ExitCode> {
+pub fn dump(path: &Path, mode: DecodeMode, forced: Option<FileType>) -> Result<ExitCode> {
     let bytes = read(path)?;
+    match FileType::detect(path, &bytes, forced) {
+        FileType::Anim => {}
+        FileType::Cinf => {
+            emit(&parse_cinf(path, &bytes)?.to_json())?;
+            return Ok(ExitCode::SUCCESS);
+        }
+        FileType::Evnt => {
+            emit(&parse_evnt(path, &bytes)?.to_json())?;
+            return Ok(ExitCode::SUCCESS);
+        }
+    }
     let anim = parse_anim(path, &bytes)?;
     let decoded = anim
         .decode(mode)
@@ -205,7 +300,16 @@ pub fn dump(path: &Path, mode: DecodeMode) -> Result<ExitCode> {
 }
 
 /// `retroanim verify`.
-pub fn verify(files: &[std::path::PathBuf], warnings: bool) -> Result<ExitCode> {
+pub fn verify(
+    files: &[std::path::PathBuf],
+    warnings: bool,
+    skeleton: Option<&Path>,
+    forced: Option<FileType>,
+) -> Result<ExitCode> {
+    let skeleton = match skeleton {
+        Some(p) => Some(parse_cinf(p, &read(p)?)?),
+        None => None,
+    };
     let mut failed = 0;
     let mut out = String::new();
     for path in files {
@@ -217,33 +321,66 @@ pub fn verify(files: &[std::path::PathBuf], warnings: bool) -> Result<ExitCode> 
                 continue;
             }
         };
-        let anim = match parse_anim_bare(&bytes) {
-            Ok(a) => (a, bytes),
+        let kind = FileType::detect(path, &bytes, forced);
+        let parsed: Result<Vec<(bool, &'static str, usize, String)>, retro_anim::Error> = match kind
+        {
+            FileType::Anim => Anim::parse(&bytes).map(|a| {
+                let mut v: Vec<_> = retro_anim::verify::verify(&a, &bytes)
+                    .into_iter()
+                    .map(|f| (f.severity == Severity::Error, f.rule, f.offset, f.message))
+                    .collect();
+                if let Some(c) = &skeleton {
+                    v.extend(anim_against_skeleton(&a, c));
+                }
+                v
+            }),
+            FileType::Cinf => Cinf::parse(&bytes).map(|c| {
+                let mut v: Vec<_> = c
+                    .validate()
+                    .into_iter()
+                    .map(|f| (true, f.rule, f.offset, f.message))
+                    .collect();
+                if c.write() != bytes {
+                    v.push((
+                        true,
+                        "roundtrip",
+                        0,
+                        "rewriting the file differs from the input".into(),
+                    ));
+                }
+                v
+            }),
+            FileType::Evnt => Evnt::parse(&bytes).map(|e| {
+                if e.write() != bytes {
+                    vec![(
+                        true,
+                        "roundtrip",
+                        0,
+                        "rewriting the file differs from the input".to_string(),
+                    )]
+                } else {
+                    Vec::new()
+                }
+            }),
+        };
+        let findings = match parsed {
+            Ok(f) => f,
             Err(e) => {
                 failed += 1;
-                let _ = writeln!(out, "{}: error [parse] {e:#}", path.display());
+                let _ = writeln!(out, "{}: error [parse] {e}", path.display());
                 continue;
             }
         };
-        let findings = retro_anim::verify::verify(&anim.0, &anim.1);
-        let errors = findings
-            .iter()
-            .filter(|f| f.severity == Severity::Error)
-            .count();
-        for f in &findings {
-            if f.severity == Severity::Error || warnings {
+        let mut errors = 0;
+        // One line per finding: FILE: severity [rule] at 0xOFFSET: message
+        for (error, rule, offset, message) in &findings {
+            errors += usize::from(*error);
+            if *error || warnings {
                 let _ = writeln!(
                     out,
-                    "{}: {} [{}] at 0x{:X}: {}",
+                    "{}: {} [{rule}] at 0x{offset:X}: {message}",
                     path.display(),
-                    if f.severity == Severity::Error {
-                        "error"
-                    } else {
-                        "warning"
-                    },
-                    f.rule,
-                    f.offset,
-                    f.message
+                    if *error { "error" } else { "warning" },
                 );
             }
         }
@@ -255,4 +392,122 @@ pub fn verify(files: &[std::path::PathBuf], warnings: bool) -> Result<ExitCode> 
     }
     emit(&out)?;
     Ok(status(failed))
+}
+
+/// An ANIM checked against the skeleton it will play on.
+fn anim_against_skeleton(a: &Anim, c: &Cinf) -> Vec<(bool, &'static str, usize, String)> {
+    let mut v = Vec::new();
+    let Ok(d) = a.decode(DecodeMode::Engine) else {
+        return v;
+    };
+    let offsets: Vec<usize> = match a {
+        Anim::V2(x) => x.offsets().descriptors,
+        Anim::V0(_) => d
+            .channels
+            .iter()
+            .map(|ch| retro_anim::anim::v0::BONE_MAP_OFFSET + ch.bone_id as usize)
+            .collect(),
+    };
+    for (ch, at) in d.channels.iter().zip(offsets) {
+        if c.bone(ch.bone_id).is_none() {
+            v.push((
+                true,
+                "skeleton-bone",
+                at,
+                format!(
+                    "bone {} is animated but the skeleton has no such bone",
+                    ch.bone_id
+                ),
+            ));
+        }
+    }
+    if c.bone(retro_anim::pose::ROOT_MOTION_BONE).is_none() {
+        v.push((
+            true,
+            "skeleton-root",
+            0,
+            "the skeleton has no bone 3 (the root the engine moves)".into(),
+        ));
+    }
+    v
+}
+
+/// `retroanim pose`.
+pub fn pose(args: &crate::PoseArgs) -> Result<ExitCode> {
+    let bytes = read(&args.anim)?;
+    let anim = parse_anim(&args.anim, &bytes)?
+        .decode(DecodeMode::Engine)
+        .with_context(|| format!("{}", args.anim.display()))?;
+    let cinf = match &args.skeleton {
+        Some(p) => Some(parse_cinf(p, &read(p)?)?),
+        None => None,
+    };
+    let mut times: Vec<f32> = args.time.clone();
+    if args.every_frame {
+        let last = if anim.interval > 0.0 {
+            (0.5f32 + anim.duration / anim.interval) as u32
+        } else {
+            0
+        };
+        // One sample per frame slot; bounded by the file's own frame count.
+        let frames = if anim.format_version == 0 {
+            anim.frames.len() as u32
+        } else {
+            last.min(anim.frames.last().copied().unwrap_or(0)) + 1
+        };
+        times.extend((0..frames).map(|f| f as f32 * anim.interval));
+    }
+    if times.is_empty() {
+        anyhow::bail!("give at least one --time or --every-frame");
+    }
+    let interp = match args.interpolation {
+        crate::InterpArg::Engine => Interpolation::Engine,
+        crate::InterpArg::Smooth => Interpolation::Smooth,
+    };
+    let mode = match args.mode {
+        crate::ModeArg::Engine => PoseMode::Engine,
+        crate::ModeArg::Baked => PoseMode::Baked,
+    };
+    let samples: Vec<(f32, Vec<json::PoseBoneJson>)> = times
+        .iter()
+        .map(|&t| {
+            let bones = match &cinf {
+                Some(c) => retro_anim::pose::pose(&anim, c, t, mode, interp)
+                    .into_iter()
+                    .map(|b| json::PoseBoneJson {
+                        id: b.id,
+                        rotation: b.rotation,
+                        translation: b.translation,
+                        model: Some((b.model_rotation, b.model_translation)),
+                    })
+                    .collect(),
+                None => retro_anim::sample::sample(&anim, t, interp)
+                    .into_iter()
+                    .map(|s| json::PoseBoneJson {
+                        id: s.bone_id,
+                        rotation: s.rotation,
+                        translation: s.translation,
+                        model: None,
+                    })
+                    .collect(),
+            };
+            (t, bones)
+        })
+        .collect();
+    let cinf_name = args
+        .skeleton
+        .as_ref()
+        .and_then(|p| p.file_name())
+        .map(|n| n.to_string_lossy().into_owned());
+    let model_space = cinf.as_ref().map(|_| match mode {
+        PoseMode::Engine => "engine (bone 3 not posed)",
+        PoseMode::Baked => "baked (bone 3 posed)",
+    });
+    emit(&json::pose_document(
+        &times,
+        cinf_name.as_deref(),
+        model_space,
+        &samples,
+    ))?;
+    Ok(ExitCode::SUCCESS)
 }

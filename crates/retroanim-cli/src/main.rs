@@ -6,6 +6,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod commands;
+mod filetype;
+
+use filetype::FileType;
 
 /// Command-line interface.
 #[derive(Parser, Debug)]
@@ -39,11 +42,14 @@ impl From<DecodeArg> for retro_anim::DecodeMode {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// One readable summary per file.
+    /// One readable summary per file (ANIM, CINF or EVNT).
     Info {
         /// Files to summarise.
         #[arg(required = true)]
         files: Vec<PathBuf>,
+        /// The format, when neither the extension nor the content tells.
+        #[arg(long = "type", value_enum)]
+        file_type: Option<FileType>,
     },
     /// The decoded file as canonical JSON on stdout.
     Dump {
@@ -52,6 +58,9 @@ enum Command {
         /// Decode mode for version 2 rotations.
         #[arg(long, value_enum, default_value = "engine")]
         decode: DecodeArg,
+        /// The format, when neither the extension nor the content tells.
+        #[arg(long = "type", value_enum)]
+        file_type: Option<FileType>,
     },
     /// Rewrite each file in memory, compare byte for byte and check the engine's rules.
     Verify {
@@ -61,15 +70,73 @@ enum Command {
         /// Also print warnings (rules the engine tolerates).
         #[arg(long, short)]
         warnings: bool,
+        /// Check animations against this skeleton: every animated bone must exist.
+        #[arg(long)]
+        skeleton: Option<PathBuf>,
+        /// The format, when neither the extension nor the content tells.
+        #[arg(long = "type", value_enum)]
+        file_type: Option<FileType>,
     },
+    /// Sample an animation at given times, as local and (with a skeleton) model-space transforms.
+    Pose(PoseArgs),
+}
+
+/// Arguments of `retroanim pose`.
+#[derive(clap::Args, Debug)]
+pub struct PoseArgs {
+    /// The animation.
+    anim: PathBuf,
+    /// The skeleton to pose on (without it, only local channel values are printed).
+    #[arg(long)]
+    skeleton: Option<PathBuf>,
+    /// A time in seconds (repeatable).
+    #[arg(long, allow_negative_numbers = true)]
+    time: Vec<f32>,
+    /// Also sample every frame slot (0, interval, 2·interval, ...).
+    #[arg(long)]
+    every_frame: bool,
+    /// `engine`: bone 3 is root motion and not posed; `baked`: bone 3 is applied.
+    #[arg(long, value_enum, default_value = "engine")]
+    mode: ModeArg,
+    /// `engine`: the console's slerp (no shortest path); `smooth`: take the short arc.
+    #[arg(long, value_enum, default_value = "engine")]
+    interpolation: InterpArg,
+}
+
+/// Pose mode argument.
+#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
+pub enum ModeArg {
+    /// Bone 3 not posed.
+    Engine,
+    /// Bone 3 applied.
+    Baked,
+}
+
+/// Interpolation argument.
+#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
+pub enum InterpArg {
+    /// The console's slerp.
+    Engine,
+    /// Shortest arc.
+    Smooth,
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Info { files } => commands::info(&files),
-        Command::Dump { file, decode } => commands::dump(&file, decode.into()),
-        Command::Verify { files, warnings } => commands::verify(&files, warnings),
+        Command::Info { files, file_type } => commands::info(&files, file_type),
+        Command::Dump {
+            file,
+            decode,
+            file_type,
+        } => commands::dump(&file, decode.into(), file_type),
+        Command::Verify {
+            files,
+            warnings,
+            skeleton,
+            file_type,
+        } => commands::verify(&files, warnings, skeleton.as_deref(), file_type),
+        Command::Pose(args) => commands::pose(&args),
     };
     match result {
         Ok(code) => code,

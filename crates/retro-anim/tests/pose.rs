@@ -1,0 +1,104 @@
+//! Pose vectors (`NAME.pose.json`): engine sampling and model-space posing within 1e-6.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+use retro_anim::cinf::Cinf;
+use retro_anim::pose::{pose, PoseMode};
+use retro_anim::sample::{sample, Interpolation};
+use retro_anim::{Anim, DecodeMode};
+use serde_json::Value;
+use std::path::PathBuf;
+
+fn dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests-data/vectors")
+}
+
+fn f32s(v: &Value) -> Vec<f32> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap() as f32)
+        .collect()
+}
+
+fn close(name: &str, what: &str, got: &[f32], want: &Value) {
+    let want = f32s(want);
+    assert_eq!(got.len(), want.len(), "{name} {what}");
+    for (g, w) in got.iter().zip(&want) {
+        assert!(
+            (g - w).abs() <= 1e-6,
+            "{name} {what}: got {got:?}, want {want:?}"
+        );
+    }
+}
+
+#[test]
+fn every_pose_vector_matches() {
+    let m: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir().join("manifest.json")).unwrap())
+            .unwrap();
+    let mut checked = 0;
+    for c in m["cases"].as_array().unwrap() {
+        let Some(pose_file) = c["files"]["pose"].as_str() else {
+            continue;
+        };
+        let name = c["name"].as_str().unwrap();
+        let bytes = std::fs::read(dir().join(c["files"]["input"].as_str().unwrap())).unwrap();
+        let anim = Anim::parse(&bytes)
+            .unwrap()
+            .decode(DecodeMode::Engine)
+            .unwrap();
+        let expected: Value =
+            serde_json::from_str(&std::fs::read_to_string(dir().join(pose_file)).unwrap()).unwrap();
+        let cinf = expected["cinf"]
+            .as_str()
+            .map(|f| Cinf::parse(&std::fs::read(dir().join(f)).unwrap()).unwrap());
+        for s in expected["samples"].as_array().unwrap() {
+            let t = s["time"].as_f64().unwrap() as f32;
+            let bones = s["bones"].as_array().unwrap();
+            let label = format!("{name} t={t}");
+            match &cinf {
+                Some(cinf) => {
+                    let got = pose(&anim, cinf, t, PoseMode::Engine, Interpolation::Engine);
+                    assert_eq!(got.len(), bones.len(), "{label}");
+                    for (g, w) in got.iter().zip(bones) {
+                        assert_eq!(u64::from(g.id), w["id"].as_u64().unwrap(), "{label}");
+                        let l = format!("{label} bone {}", g.id);
+                        close(&l, "rotation", &g.rotation, &w["rotation"]);
+                        match g.translation {
+                            Some(tr) => close(&l, "translation", &tr, &w["translation"]),
+                            None => assert!(w["translation"].is_null(), "{l}"),
+                        }
+                        close(
+                            &l,
+                            "model_rotation",
+                            &g.model_rotation,
+                            &w["model_rotation"],
+                        );
+                        close(
+                            &l,
+                            "model_translation",
+                            &g.model_translation,
+                            &w["model_translation"],
+                        );
+                    }
+                }
+                None => {
+                    let got = sample(&anim, t, Interpolation::Engine);
+                    assert_eq!(got.len(), bones.len(), "{label}");
+                    for (g, w) in got.iter().zip(bones) {
+                        assert_eq!(u64::from(g.bone_id), w["id"].as_u64().unwrap());
+                        let l = format!("{label} bone {}", g.bone_id);
+                        close(&l, "rotation", &g.rotation, &w["rotation"]);
+                        match g.translation {
+                            Some(tr) => close(&l, "translation", &tr, &w["translation"]),
+                            None => assert!(w["translation"].is_null(), "{l}"),
+                        }
+                        assert!(w.get("model_rotation").is_none());
+                    }
+                }
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 11 + 11 + 13 + 11 + 14 + 13 + 9);
+}

@@ -1,0 +1,52 @@
+//! Which format a file is: from `--type`, the file extension, or its content.
+
+use clap::ValueEnum;
+use retro_anim::cinf::Cinf;
+use retro_anim::evnt::Evnt;
+use retro_anim::{Anim, DecodeMode};
+use std::path::Path;
+
+/// The formats the CLI reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FileType {
+    /// Animation.
+    Anim,
+    /// Skeleton.
+    Cinf,
+    /// Events.
+    Evnt,
+}
+
+impl FileType {
+    fn from_extension(path: &Path) -> Option<Self> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "anim" => Some(FileType::Anim),
+            "cinf" => Some(FileType::Cinf),
+            "evnt" => Some(FileType::Evnt),
+            _ => None,
+        }
+    }
+
+    /// The type of a file: the forced one, else its extension, else the first format whose
+    /// parser accepts the whole content cleanly.
+    pub fn detect(path: &Path, bytes: &[u8], forced: Option<FileType>) -> FileType {
+        if let Some(t) = forced.or_else(|| Self::from_extension(path)) {
+            return t;
+        }
+        if Anim::parse(bytes)
+            .and_then(|a| a.decode(DecodeMode::Engine))
+            .is_ok()
+        {
+            return FileType::Anim;
+        }
+        if Cinf::parse(bytes).is_ok_and(|c| c.validate().is_empty()) {
+            return FileType::Cinf;
+        }
+        if Evnt::parse(bytes).is_ok() {
+            return FileType::Evnt;
+        }
+        // Nothing fits: report the ANIM parser's error, the most common case.
+        FileType::Anim
+    }
+}
