@@ -1,1 +1,735 @@
-//! (being written)
+//! CSKR skin rules (MP1, containers spec §4; ANIM spec §7 and §12): which bones move each vertex
+//! of a model, with the two trailer counts the engine reads after the rules, and the skinning
+//! rule that turns posed bones into vertex positions.
+//!
+//! ```
+//! use retro_anim::cskr::Cskr;
+//! let bytes = include_bytes!("../../../tests-data/vectors-character/humanoid.cskr");
+//! let cskr = Cskr::parse(bytes)?;
+//! assert_eq!(cskr.write(), bytes.to_vec()); // byte-exact, trailer and padding included
+//! assert_eq!(cskr.vertex_total(), 29);
+//! // Position 5 falls in rule 1 (positions 4..8): two bones share it.
+//! let w = cskr.weights_for(5);
+//! assert_eq!((w[0].bone_id, w[1].bone_id), (4, 5));
+//! # Ok::<(), retro_anim::Error>(())
+//! ```
+
+use crate::bytes::{ByteReader, ByteWriter};
+use crate::cinf::{Cinf, MAX_BONES};
+use crate::error::{Error, Result};
+use crate::json;
+use crate::math::{quat_rotate, Quat, Vec3, IDENTITY};
+use crate::pose::{BonePose, ROOT_MOTION_BONE};
+use crate::verify::{Finding, Severity};
+use core::fmt::Write;
+use std::collections::HashMap;
+
+/// The engine skins with this many weights of each rule and reads the rest without using them
+/// (ASM `StreamInSkinWeighting`).
+pub const ENGINE_WEIGHTS: usize = 3;
+
+/// How far the sum of a rule's used weights may stray from 1 before [`Cskr::validate`] warns.
+pub const WEIGHT_SUM_TOLERANCE: f32 = 1e-3;
+
+/// Smallest rule: its weight count and its vertex count, no weights.
+const RULE_MIN_SIZE: usize = 8;
+/// One weight: bone id and weight.
+const WEIGHT_SIZE: usize = 8;
+/// The trailer word that announces the count form (`FFFFFFFF, count`).
+const COUNT_FORM_MARKER: i32 = -1;
+
+/// One weight of a rule as stored.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Weight {
+    /// CINF bone (segment) id, as stored; the engine uses its low 8 bits.
+    pub bone_id: u32,
+    /// The weight, used as stored (the engine does not normalise).
+    pub weight: f32,
+}
+
+/// One skin rule: a run of consecutive vertices bound to the same weighted bones.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SkinRule {
+    /// Every stored weight, in file order (the engine uses the first [`ENGINE_WEIGHTS`]).
+    pub weights: Vec<Weight>,
+    /// How many consecutive positions (and normals) this rule covers.
+    pub vertex_count: u32,
+}
+
+impl SkinRule {
+    /// The weights the engine uses: the first [`ENGINE_WEIGHTS`].
+    pub fn engine_weights(&self) -> &[Weight] {
+        let n = self.weights.len().min(ENGINE_WEIGHTS);
+        self.weights.get(..n).unwrap_or(&[])
+    }
+
+    /// Bytes this rule takes in the file.
+    pub fn size(&self) -> usize {
+        RULE_MIN_SIZE + WEIGHT_SIZE * self.weights.len()
+    }
+}
+
+/// One of the two trailer counts (vertices, then normals), in either stored form.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TrailerCount {
+    /// Stored as `FFFFFFFF` followed by the u32 count.
+    Count(u32),
+    /// Stored as the count itself followed by that many `x, y, z` f32 triples, which the
+    /// engine reads and discards.
+    Legacy(Vec<Vec3>),
+}
+
+impl TrailerCount {
+    /// The count this trailer announces.
+    pub fn count(&self) -> u64 {
+        match self {
+            TrailerCount::Count(n) => u64::from(*n),
+            TrailerCount::Legacy(v) => v.len() as u64,
+        }
+    }
+
+    /// Bytes this trailer takes in the file.
+    pub fn size(&self) -> usize {
+        match self {
+            TrailerCount::Count(_) => 8,
+            TrailerCount::Legacy(v) => 4 + 12 * v.len(),
+        }
+    }
+
+    fn read(r: &mut ByteReader<'_>, which: &'static str, data: &'static str) -> Result<Self> {
+        let offset = r.offset();
+        let v = r.i32(which)?;
+        if v == COUNT_FORM_MARKER {
+            return Ok(TrailerCount::Count(r.u32(which)?));
+        }
+        // The engine reads 3·v floats for v ≥ 0; any other negative value has no meaning.
+        if v < 0 {
+            return Err(Error::BadValue {
+                field: which,
+                offset,
+                reason: format!("{v} is neither -1 (count form) nor a legacy entry count"),
+            });
+        }
+        r.check_count(which, offset, v as u64, 12)?;
+        let mut out = Vec::with_capacity(v as usize);
+        for _ in 0..v {
+            out.push([r.f32(data)?, r.f32(data)?, r.f32(data)?]);
+        }
+        Ok(TrailerCount::Legacy(out))
+    }
+
+    fn write(&self, w: &mut ByteWriter) {
+        match self {
+            TrailerCount::Count(n) => {
+                w.i32(COUNT_FORM_MARKER);
+                w.u32(*n);
+            }
+            TrailerCount::Legacy(v) => {
+                w.u32(v.len() as u32);
+                for p in v {
+                    for &c in p {
+                        w.f32(c);
+                    }
+                }
+            }
+        }
+    }
+
+    fn push_json(&self, s: &mut String, indent: &str) {
+        match self {
+            TrailerCount::Count(n) => {
+                let _ = write!(
+                    s,
+                    "{{\n{indent} \"form\": \"count\",\n{indent} \"count\": {n}\n{indent}}}"
+                );
+            }
+            TrailerCount::Legacy(v) => {
+                let _ = write!(
+                    s,
+                    "{{\n{indent} \"form\": \"legacy\",\n{indent} \"count\": {},\n{indent} \"legacy\": ",
+                    v.len()
+                );
+                json::push_f32_rows(s, v);
+                let _ = write!(s, "\n{indent}}}");
+            }
+        }
+    }
+}
+
+/// A parsed MP1 CSKR file; writes back byte for byte.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cskr {
+    /// The rules in file order: rule 0 covers the first `vertex_count` positions, and so on.
+    pub rules: Vec<SkinRule>,
+    /// The first trailer: the model's vertex (position) count.
+    pub vertices: TrailerCount,
+    /// The second trailer: the model's normal count.
+    pub normals: TrailerCount,
+    /// Bytes after the trailer (normally 0xFF PAK padding), kept verbatim.
+    pub trailing: Vec<u8>,
+}
+
+/// File offsets of the variable-position parts of a CSKR.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct CskrLayout {
+    /// Start of each rule (its weight count word).
+    pub rules: Vec<usize>,
+    /// The vertex trailer's first word.
+    pub vertices: usize,
+    /// The normal trailer's first word.
+    pub normals: usize,
+    /// First trailing byte.
+    pub trailing: usize,
+}
+
+impl Cskr {
+    /// Parses a whole CSKR file: the rules and both trailer counts. Bytes after the trailer are
+    /// kept as [`Cskr::trailing`].
+    pub fn parse(data: &[u8]) -> Result<Self> {
+        let mut r = ByteReader::new(data);
+        let n = r.count("CSKR rule count", RULE_MIN_SIZE)?;
+        let mut rules = Vec::with_capacity(n);
+        for _ in 0..n {
+            let wn = r.count("CSKR rule weight count", WEIGHT_SIZE)?;
+            let mut weights = Vec::with_capacity(wn);
+            for _ in 0..wn {
+                weights.push(Weight {
+                    bone_id: r.u32("CSKR weight bone id")?,
+                    weight: r.f32("CSKR weight")?,
+                });
+            }
+            let vertex_count = r.u32("CSKR rule vertex count")?;
+            rules.push(SkinRule {
+                weights,
+                vertex_count,
+            });
+        }
+        let vertices =
+            TrailerCount::read(&mut r, "CSKR vertex trailer", "CSKR legacy vertex data")?;
+        let normals = TrailerCount::read(&mut r, "CSKR normal trailer", "CSKR legacy normal data")?;
+        let trailing = r.rest().to_vec();
+        Ok(Cskr {
+            rules,
+            vertices,
+            normals,
+            trailing,
+        })
+    }
+
+    /// Writes the file back, reproducing the parsed bytes exactly.
+    pub fn write(&self) -> Vec<u8> {
+        let mut w = ByteWriter::new();
+        w.u32(self.rules.len() as u32);
+        for rule in &self.rules {
+            w.u32(rule.weights.len() as u32);
+            for wt in &rule.weights {
+                w.u32(wt.bone_id);
+                w.f32(wt.weight);
+            }
+            w.u32(rule.vertex_count);
+        }
+        self.vertices.write(&mut w);
+        self.normals.write(&mut w);
+        w.bytes(&self.trailing);
+        w.into_vec()
+    }
+
+    /// File offsets of every rule, both trailers and the trailing bytes.
+    pub fn layout(&self) -> CskrLayout {
+        let mut pos = 4;
+        let mut rules = Vec::with_capacity(self.rules.len());
+        for r in &self.rules {
+            rules.push(pos);
+            pos += r.size();
+        }
+        let vertices = pos;
+        let normals = vertices + self.vertices.size();
+        CskrLayout {
+            rules,
+            vertices,
+            normals,
+            trailing: normals + self.normals.size(),
+        }
+    }
+
+    /// Sum of the rules' vertex counts: the positions (and normals) the rules cover.
+    pub fn vertex_total(&self) -> u64 {
+        self.rules.iter().map(|r| u64::from(r.vertex_count)).sum()
+    }
+
+    /// For each rule, the half-open range `[first, end)` of position (and normal) indices it
+    /// covers.
+    pub fn rule_ranges(&self) -> Vec<(u64, u64)> {
+        let mut first = 0u64;
+        self.rules
+            .iter()
+            .map(|r| {
+                let end = first + u64::from(r.vertex_count);
+                let range = (first, end);
+                first = end;
+                range
+            })
+            .collect()
+    }
+
+    /// The index of the rule whose range holds position (or normal) `index`, if any.
+    pub fn rule_for(&self, index: usize) -> Option<usize> {
+        let p = index as u64;
+        let mut first = 0u64;
+        for (i, r) in self.rules.iter().enumerate() {
+            let end = first + u64::from(r.vertex_count);
+            if p < end {
+                return Some(i);
+            }
+            first = end;
+        }
+        None
+    }
+
+    /// The weights the engine applies to position (or normal) `index`: the first
+    /// [`ENGINE_WEIGHTS`] of its rule, or nothing when no rule covers it.
+    pub fn weights_for(&self, index: usize) -> &[Weight] {
+        self.rule_for(index)
+            .and_then(|i| self.rules.get(i))
+            .map_or(&[], SkinRule::engine_weights)
+    }
+
+    /// Per-vertex weights for a model with `vertex_count` positions: element `p` is what
+    /// [`Cskr::weights_for`] gives for `p` (up to three `(bone id, weight)` pairs, as stored;
+    /// empty for positions past the last rule).
+    pub fn vertex_weights(&self, vertex_count: usize) -> Vec<&[Weight]> {
+        let mut out = Vec::with_capacity(vertex_count);
+        // Walk the rules once instead of searching per vertex.
+        for rule in &self.rules {
+            let w = rule.engine_weights();
+            for _ in 0..rule.vertex_count {
+                if out.len() == vertex_count {
+                    return out;
+                }
+                out.push(w);
+            }
+        }
+        out.resize(vertex_count, &[]);
+        out
+    }
+
+    /// Checks the skin against its skeleton and model: weights positive with used weights
+    /// summing to about 1 (warnings: the engine uses them as stored), at most
+    /// [`ENGINE_WEIGHTS`] weights per rule (warning), bone ids below 100 and present in `cinf`,
+    /// both trailer counts equal to the rules' total, and, when given, the model's position and
+    /// normal counts equal to that total. Findings come in file order.
+    pub fn validate(
+        &self,
+        cinf: Option<&Cinf>,
+        vertex_count: Option<usize>,
+        normal_count: Option<usize>,
+    ) -> Vec<Finding> {
+        let layout = self.layout();
+        let mut out = Vec::new();
+        let mut push = |severity: Severity, rule: &'static str, offset: usize, message: String| {
+            out.push(Finding {
+                severity,
+                rule,
+                offset,
+                message,
+            });
+        };
+        for (i, (r, &off)) in self.rules.iter().zip(&layout.rules).enumerate() {
+            if r.weights.is_empty() && r.vertex_count > 0 {
+                push(
+                    Severity::Error,
+                    "rule-no-weights",
+                    off,
+                    format!(
+                        "rule {i} binds {} vertices to no bone: they collapse to the origin",
+                        r.vertex_count
+                    ),
+                );
+            }
+            if r.weights.len() > ENGINE_WEIGHTS {
+                push(
+                    Severity::Warning,
+                    "weights-ignored",
+                    off,
+                    format!(
+                        "rule {i} has {} weights; the engine uses the first {ENGINE_WEIGHTS}",
+                        r.weights.len()
+                    ),
+                );
+            }
+            for (j, wt) in r.weights.iter().enumerate() {
+                let at = off + 4 + WEIGHT_SIZE * j;
+                let used = j < ENGINE_WEIGHTS;
+                let used_sev = if used {
+                    Severity::Error
+                } else {
+                    Severity::Warning
+                };
+                if wt.bone_id >= MAX_BONES {
+                    push(
+                        used_sev,
+                        "bone-id-range",
+                        at,
+                        format!(
+                            "rule {i} weight {j} names bone {}, not below {MAX_BONES}",
+                            wt.bone_id
+                        ),
+                    );
+                } else if let Some(c) = cinf {
+                    if c.bone(wt.bone_id).is_none() {
+                        push(
+                            used_sev,
+                            "bone-missing",
+                            at,
+                            format!(
+                                "rule {i} weight {j} names bone {}, which the skeleton lacks",
+                                wt.bone_id
+                            ),
+                        );
+                    }
+                }
+                if !wt.weight.is_finite() || wt.weight < 0.0 {
+                    push(
+                        used_sev,
+                        "weight-positive",
+                        at + 4,
+                        format!("rule {i} weight {j} is {}", json::fmt_f32(wt.weight)),
+                    );
+                } else if wt.weight == 0.0 {
+                    push(
+                        Severity::Warning,
+                        "weight-positive",
+                        at + 4,
+                        format!("rule {i} weight {j} is zero"),
+                    );
+                }
+            }
+            let used = r.engine_weights();
+            if !used.is_empty() {
+                let sum: f32 = used.iter().map(|w| w.weight).sum();
+                if !((sum - 1.0).abs() <= WEIGHT_SUM_TOLERANCE) {
+                    push(
+                        Severity::Warning,
+                        "weight-sum",
+                        off,
+                        format!(
+                            "rule {i}'s used weights sum to {}, not 1 (the engine does not normalise)",
+                            json::fmt_f32(sum)
+                        ),
+                    );
+                }
+            }
+        }
+        let total = self.vertex_total();
+        for (t, off, what) in [
+            (&self.vertices, layout.vertices, "vertex"),
+            (&self.normals, layout.normals, "normal"),
+        ] {
+            if t.count() != total {
+                push(
+                    Severity::Error,
+                    "trailer-count",
+                    off,
+                    format!(
+                        "the {what} trailer says {}, but the rules cover {total}",
+                        t.count()
+                    ),
+                );
+            }
+        }
+        for (n, what) in [(vertex_count, "positions"), (normal_count, "normals")] {
+            if let Some(n) = n {
+                if n as u64 != total {
+                    push(
+                        Severity::Error,
+                        "model-count",
+                        0,
+                        format!("the rules cover {total} vertices, but the model has {n} {what}"),
+                    );
+                }
+            }
+        }
+        if let Some(i) = self.trailing.iter().position(|&b| b != 0xFF) {
+            push(
+                Severity::Warning,
+                "trailing-data",
+                layout.trailing + i,
+                format!(
+                    "{} bytes follow the trailer and not all are 0xFF padding",
+                    self.trailing.len()
+                ),
+            );
+        }
+        out.sort_by_key(|f| f.offset);
+        out
+    }
+
+    /// The canonical JSON form (`NAME.cskr.json` of the character vectors), byte for byte.
+    pub fn to_json(&self) -> String {
+        let mut s = String::from("{\n");
+        if self.rules.is_empty() {
+            s.push_str(" \"rules\": [],\n");
+        } else {
+            s.push_str(" \"rules\": [\n");
+            for (i, r) in self.rules.iter().enumerate() {
+                s.push_str("  {\n   \"weights\": [");
+                let mut buf = itoa::Buffer::new();
+                for (j, w) in r.weights.iter().enumerate() {
+                    if j > 0 {
+                        s.push(',');
+                    }
+                    s.push('[');
+                    s.push_str(buf.format(w.bone_id));
+                    s.push(',');
+                    json::push_f32(&mut s, w.weight);
+                    s.push(']');
+                }
+                let _ = write!(s, "],\n   \"vertex_count\": {}\n  }}", r.vertex_count);
+                s.push_str(if i + 1 == self.rules.len() {
+                    "\n"
+                } else {
+                    ",\n"
+                });
+            }
+            s.push_str(" ],\n");
+        }
+        let ranges: Vec<[u64; 2]> = self.rule_ranges().iter().map(|&(a, b)| [a, b]).collect();
+        let _ = write!(
+            s,
+            " \"vertex_total\": {},\n \"rule_ranges\": ",
+            self.vertex_total()
+        );
+        json::push_int_rows(&mut s, &ranges);
+        s.push_str(",\n \"trailer\": {\n  \"vertices\": ");
+        self.vertices.push_json(&mut s, "  ");
+        s.push_str(",\n  \"normals\": ");
+        self.normals.push_json(&mut s, "  ");
+        let ff = self.trailing.iter().filter(|&&b| b == 0xFF).count();
+        let _ = write!(s, "\n }},\n \"trailing_ff\": {ff}\n}}\n");
+        s
+    }
+
+    /// Skinned positions (ANIM spec §7): position `p` with bind position `v` becomes
+    /// `Σ w·(R_b·(v − origin_b) + P_b)` over the engine weights `(b, w)` of its rule, where
+    /// `R_b, P_b` are bone `b`'s model-space rotation and translation from `bones` and
+    /// `origin_b` its CINF rest position (0 for bone 3, as the engine treats it).
+    ///
+    /// A bone missing from `bones` stays at rest (`R = identity`, `P = origin`); a bone missing
+    /// from `cinf` has origin 0. Positions no rule covers are returned unchanged. The math is
+    /// f32, one rounding per operation.
+    pub fn skin_positions(
+        &self,
+        positions: &[Vec3],
+        cinf: &Cinf,
+        bones: &HashMap<u32, (Quat, Vec3)>,
+    ) -> Vec<Vec3> {
+        let weights = self.vertex_weights(positions.len());
+        positions
+            .iter()
+            .zip(&weights)
+            .enumerate()
+            .map(|(p, (&v, w))| {
+                if self.rule_for(p).is_none() {
+                    return v;
+                }
+                let mut acc = [0.0f32; 3];
+                for wt in w.iter() {
+                    let origin = skin_origin(cinf, wt.bone_id);
+                    let (r, t) = bones
+                        .get(&wt.bone_id)
+                        .copied()
+                        .unwrap_or((IDENTITY, origin));
+                    let local = [v[0] - origin[0], v[1] - origin[1], v[2] - origin[2]];
+                    let moved = quat_rotate(r, local);
+                    for k in 0..3 {
+                        acc[k] += wt.weight * (moved[k] + t[k]);
+                    }
+                }
+                acc
+            })
+            .collect()
+    }
+}
+
+/// The origin skinning subtracts for bone `id`: its CINF rest position, 0 for bone 3 (the
+/// engine treats the root as sitting at the model origin) or for a bone the skeleton lacks.
+pub fn skin_origin(cinf: &Cinf, id: u32) -> Vec3 {
+    if id == ROOT_MOTION_BONE {
+        return [0.0; 3];
+    }
+    cinf.bone(id).map_or([0.0; 3], |b| b.origin)
+}
+
+/// The bone-transform map [`Cskr::skin_positions`] takes, from a posed skeleton
+/// ([`crate::pose::pose`]): bone id → (model rotation, model translation).
+pub fn bone_transforms(poses: &[BonePose]) -> HashMap<u32, (Quat, Vec3)> {
+    poses
+        .iter()
+        .map(|p| (p.id, (p.model_rotation, p.model_translation)))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small() -> Cskr {
+        Cskr {
+            rules: vec![
+                SkinRule {
+                    weights: vec![Weight {
+                        bone_id: 3,
+                        weight: 1.0,
+                    }],
+                    vertex_count: 2,
+                },
+                SkinRule {
+                    weights: vec![
+                        Weight {
+                            bone_id: 4,
+                            weight: 0.5,
+                        },
+                        Weight {
+                            bone_id: 5,
+                            weight: 0.25,
+                        },
+                        Weight {
+                            bone_id: 6,
+                            weight: 0.125,
+                        },
+                        Weight {
+                            bone_id: 7,
+                            weight: 0.125,
+                        },
+                    ],
+                    vertex_count: 1,
+                },
+            ],
+            vertices: TrailerCount::Count(3),
+            normals: TrailerCount::Legacy(vec![[0.0, 0.0, 1.0]; 3]),
+            trailing: vec![0xFF; 4],
+        }
+    }
+
+    #[test]
+    fn round_trip_and_layout() {
+        let c = small();
+        let bytes = c.write();
+        assert_eq!(Cskr::parse(&bytes), Ok(c.clone()));
+        let l = c.layout();
+        assert_eq!(l.rules, vec![4, 4 + 16]);
+        assert_eq!(l.vertices, 20 + 40);
+        assert_eq!(l.normals, 68);
+        assert_eq!(l.trailing, bytes.len() - 4);
+        // The count form starts with FFFFFFFF.
+        assert_eq!(&bytes[60..64], &[0xFF; 4]);
+    }
+
+    #[test]
+    fn vertex_binding_follows_rule_order() {
+        let c = small();
+        assert_eq!(c.rule_ranges(), vec![(0, 2), (2, 3)]);
+        assert_eq!(c.rule_for(0), Some(0));
+        assert_eq!(c.rule_for(1), Some(0));
+        assert_eq!(c.rule_for(2), Some(1));
+        assert_eq!(c.rule_for(3), None);
+        // The fourth weight is kept but not used.
+        assert_eq!(c.weights_for(2).len(), 3);
+        let w = c.vertex_weights(5);
+        assert_eq!(w.len(), 5);
+        assert_eq!(w[1][0].bone_id, 3);
+        assert_eq!(w[2].len(), 3);
+        assert!(w[3].is_empty() && w[4].is_empty());
+        assert_eq!(c.vertex_weights(1).len(), 1);
+    }
+
+    #[test]
+    fn validate_flags_each_rule() {
+        let mut c = small();
+        let f = c.validate(None, Some(3), Some(3));
+        let rules: Vec<_> = f.iter().map(|f| f.rule).collect();
+        assert_eq!(rules, vec!["weights-ignored"], "{f:?}");
+        c.rules[0].weights[0].weight = -1.0;
+        c.rules[1].weights[0].bone_id = 120;
+        c.vertices = TrailerCount::Count(4);
+        let f = c.validate(None, Some(2), None);
+        let rules: Vec<_> = f.iter().map(|f| (f.rule, f.offset)).collect();
+        assert!(rules.contains(&("weight-positive", 12)), "{rules:?}");
+        assert!(rules.contains(&("weight-sum", 4)), "{rules:?}");
+        assert!(rules.contains(&("bone-id-range", 24)), "{rules:?}");
+        assert!(rules.contains(&("trailer-count", 60)), "{rules:?}");
+        assert!(rules.contains(&("model-count", 0)), "{rules:?}");
+    }
+
+    #[test]
+    fn negative_trailer_is_rejected() {
+        let mut b = small().write();
+        b[60..64].copy_from_slice(&(-2i32).to_be_bytes());
+        assert!(matches!(
+            Cskr::parse(&b),
+            Err(Error::BadValue { offset: 60, .. })
+        ));
+    }
+
+    #[test]
+    fn skinning_blends_weighted_bones() {
+        let cinf = Cinf {
+            bones: vec![
+                crate::cinf::Bone {
+                    id: 3,
+                    parent_id: 2,
+                    origin: [5.0, 5.0, 5.0],
+                    linked_ids: vec![],
+                },
+                crate::cinf::Bone {
+                    id: 4,
+                    parent_id: 3,
+                    origin: [0.0, 0.0, 1.0],
+                    linked_ids: vec![],
+                },
+            ],
+            ..Cinf::default()
+        };
+        let c = Cskr {
+            rules: vec![
+                SkinRule {
+                    weights: vec![Weight {
+                        bone_id: 3,
+                        weight: 1.0,
+                    }],
+                    vertex_count: 1,
+                },
+                SkinRule {
+                    weights: vec![
+                        Weight {
+                            bone_id: 4,
+                            weight: 0.5,
+                        },
+                        Weight {
+                            bone_id: 3,
+                            weight: 0.5,
+                        },
+                    ],
+                    vertex_count: 1,
+                },
+            ],
+            vertices: TrailerCount::Count(2),
+            normals: TrailerCount::Count(2),
+            trailing: vec![],
+        };
+        // Bone 4 turned 90° about z and moved to (0, 0, 2); bone 3 stays put.
+        let h = core::f32::consts::FRAC_1_SQRT_2;
+        let mut bones = HashMap::new();
+        bones.insert(4, ([h, 0.0, 0.0, h], [0.0, 0.0, 2.0]));
+        let out = c.skin_positions(&[[1.0, 0.0, 0.0], [1.0, 0.0, 1.0], [7.0; 3]], &cinf, &bones);
+        // Bone 3's origin counts as 0 and it is missing from the map: the vertex stays.
+        assert_eq!(out[0], [1.0, 0.0, 0.0]);
+        // (1,0,1) − (0,0,1) = (1,0,0) → (0,1,0) + (0,0,2), averaged with the unmoved vertex.
+        let want = [0.5, 0.5, 1.5];
+        for k in 0..3 {
+            assert!((out[1][k] - want[k]).abs() < 1e-6, "{:?}", out[1]);
+        }
+        // No rule covers position 2.
+        assert_eq!(out[2], [7.0; 3]);
+    }
+}

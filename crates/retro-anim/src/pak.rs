@@ -1,1 +1,1218 @@
-//! (being written)
+//! MP1 PAK archives (CONTAINERS.md §1): the name table, the resource table, the data blocks, zlib
+//! decompression bounded by the stored size, and a writer that follows the §1.10 checklist.
+//!
+//! An unmodified parse writes back byte for byte (§1.11): the data area after the resource table
+//! is kept verbatim, so stored compressed streams, 0xFF padding, gaps and odd layouts survive.
+//! Editing ([`Pak::with_replaced`], [`Pak::build`]) lays the file out anew, as retail does.
+//!
+//! ```
+//! use retro_anim::pak::{Compression, FourCC, NamedResource, NewResource, Pak};
+//! let bytes = include_bytes!("../../../tests-data/vectors-character/pak_spec_minimal.pak");
+//! let pak = Pak::parse(bytes)?;
+//! assert_eq!(pak.write(), bytes.to_vec()); // byte-exact
+//! assert_eq!(&pak.resource_data(0)?[..4], b"ABCD");
+//! let edited = pak.with_replaced(0, b"a new texture", Compression::Zlib)?;
+//! assert_eq!(&*edited.resource_data(0)?, b"a new texture");
+//! # Ok::<(), retro_anim::Error>(())
+//! ```
+
+use crate::bytes::{ByteReader, ByteWriter};
+use crate::error::{Error, Result};
+use crate::json;
+use core::fmt::{self, Write as _};
+use std::borrow::Cow;
+use std::io::Write as _;
+
+/// The header word every MP1 (and MP2) PAK starts with (§1.2).
+pub const PAK_VERSION: u32 = 0x0003_0005;
+
+/// Largest block size the engine's 17-bit `size / 32` field holds: (2^17 − 1) × 32 (§1.6).
+pub const MAX_BLOCK_SIZE: u32 = 4_194_272;
+
+/// Offsets must stay below this: the engine keeps `offset / 32` in 23 bits (§1.6).
+pub const MAX_OFFSET: u64 = 1 << 28;
+
+/// Largest accepted ratio of a compressed block's stored uncompressed size to the block's length.
+///
+/// Deflate cannot expand data by more than about 1032:1 (a 258-byte match costs at least two
+/// bits), so no valid stream exceeds this; a larger prefix is an absurd size and is rejected
+/// before anything is allocated for it.
+pub const MAX_INFLATE_RATIO: u64 = 1032;
+
+/// Bytes of one resource-table entry.
+const ENTRY_SIZE: usize = 20;
+/// Smallest name-table entry: type, id and an empty name's length word.
+const NAME_MIN_SIZE: usize = 12;
+
+/// A four-character code, stored in reading order (`'TXTR'` = `54 58 54 52`).
+#[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+pub struct FourCC(pub [u8; 4]);
+
+impl FourCC {
+    /// The code from its four bytes, for example `FourCC::new(b"TXTR")`.
+    pub const fn new(b: &[u8; 4]) -> Self {
+        FourCC(*b)
+    }
+
+    /// The code as text; bytes outside ASCII become U+FFFD.
+    pub fn as_str(&self) -> Cow<'_, str> {
+        String::from_utf8_lossy(&self.0)
+    }
+
+    /// Whether it is one of the engine's 38 resource types, exactly as the engine spells it
+    /// (upper case, §1.6).
+    pub fn is_engine_type(&self) -> bool {
+        ENGINE_TYPES.contains(self)
+    }
+}
+
+impl fmt::Display for FourCC {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.as_str())
+    }
+}
+
+impl fmt::Debug for FourCC {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "FourCC({:?})", self.as_str())
+    }
+}
+
+/// The 38 resource types of the MP1 engine's factory table (§1.6, ASM `CFactoryMgr.s`).
+pub const ENGINE_TYPES: [FourCC; 38] = {
+    const NAMES: [&[u8; 4]; 38] = [
+        b"CLSN", b"CMDL", b"CSKR", b"ANIM", b"CINF", b"TXTR", b"PLTT", b"FONT", b"ANCS", b"EVNT",
+        b"MADF", b"MLVL", b"MREA", b"MAPW", b"MAPA", b"SAVW", b"SAVA", b"PART", b"WPSC", b"SWHC",
+        b"DPSC", b"ELSC", b"CRSC", b"AFSM", b"DCLN", b"AGSC", b"ATBL", b"CSNG", b"STRG", b"SCAN",
+        b"PATH", b"DGRP", b"HMAP", b"CTWK", b"FRME", b"HINT", b"MAPU", b"DUMB",
+    ];
+    let mut t = [FourCC([0; 4]); 38];
+    let mut i = 0;
+    while i < 38 {
+        t[i] = FourCC(*NAMES[i]);
+        i += 1;
+    }
+    t
+};
+
+/// Types some consumers read in raw parts, which must stay uncompressed (§1.6, §1.10 item 7).
+pub const NEVER_COMPRESSED: [FourCC; 4] = [
+    FourCC(*b"MREA"),
+    FourCC(*b"CTWK"),
+    FourCC(*b"MAPA"),
+    FourCC(*b"FRME"),
+];
+
+/// One entry of the named-resource table (§1.3).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NamedResource {
+    /// The resource type.
+    pub kind: FourCC,
+    /// The resource id.
+    pub id: u32,
+    /// The name bytes (no terminator; raw, so round trips are exact).
+    pub name: Vec<u8>,
+}
+
+impl NamedResource {
+    /// The name as text; bytes that are not UTF-8 become U+FFFD.
+    pub fn name_str(&self) -> Cow<'_, str> {
+        String::from_utf8_lossy(&self.name)
+    }
+}
+
+/// One 20-byte entry of the resource table (§1.4), as stored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ResourceEntry {
+    /// +0x00: 0 = stored, any other value = zlib (kept raw for byte-exact output).
+    pub compressed_flag: u32,
+    /// +0x04: the resource type.
+    pub kind: FourCC,
+    /// +0x08: the resource id.
+    pub id: u32,
+    /// +0x0C: bytes the block occupies, padding included.
+    pub size: u32,
+    /// +0x10: file offset of the block.
+    pub offset: u32,
+}
+
+impl ResourceEntry {
+    /// Whether the block holds a zlib stream (the engine tests `compressed != 0`).
+    pub fn is_compressed(&self) -> bool {
+        self.compressed_flag != 0
+    }
+}
+
+/// How [`Pak::build`] and [`Pak::with_replaced`] store a resource.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Compression {
+    /// The raw bytes, flag 0.
+    Stored,
+    /// `u32 size` + a zlib stream (level 9), flag 1.
+    Zlib,
+    /// The §1.8 rule: always for TXTR CMDL CSKR ANCS ANIM FONT, from 0x400 bytes for the
+    /// particle types, never otherwise; and only if it saves at least one 32-byte block (PWE).
+    Auto,
+}
+
+/// A resource to lay out with [`Pak::build`].
+#[derive(Debug, Clone, Copy)]
+pub struct NewResource<'a> {
+    /// The resource type (one of [`ENGINE_TYPES`]).
+    pub kind: FourCC,
+    /// The resource id.
+    pub id: u32,
+    /// The uncompressed resource bytes.
+    pub data: &'a [u8],
+    /// How to store it.
+    pub compression: Compression,
+}
+
+/// One broken engine rule found by [`Pak::validate`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PakFinding {
+    /// Short rule name, for example `"size-alignment"`.
+    pub rule: &'static str,
+    /// Byte offset of the offending field.
+    pub offset: usize,
+    /// What is wrong, in words.
+    pub message: String,
+}
+
+impl fmt::Display for PakFinding {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} at byte 0x{:X}: {}",
+            self.rule, self.offset, self.message
+        )
+    }
+}
+
+/// A parsed MP1 PAK. The fields are private so that the tables and the kept data area cannot
+/// drift apart; edits go through [`Pak::with_replaced`] and [`Pak::build`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Pak {
+    version: u32,
+    unused: u32,
+    names: Vec<NamedResource>,
+    resources: Vec<ResourceEntry>,
+    /// File offset where `data` starts: the end of the resource table.
+    data_start: usize,
+    /// Everything after the resource table, verbatim (gap, blocks, anything between or after).
+    data: Vec<u8>,
+}
+
+fn round_up_32(x: usize) -> usize {
+    x.div_ceil(32).saturating_mul(32)
+}
+
+impl Pak {
+    /// Parses a whole PAK. Fails on a wrong header word, a count the file cannot hold, or an
+    /// entry whose block lies outside the data area; engine limits that do not stop reading
+    /// (alignment, sizes, types) are left to [`Pak::validate`].
+    pub fn parse(data: &[u8]) -> Result<Self> {
+        let mut r = ByteReader::new(data);
+        let version = r.u32("PAK version")?;
+        if version != PAK_VERSION {
+            return Err(Error::UnknownVersion {
+                format: "PAK",
+                offset: 0,
+                found: version,
+            });
+        }
+        let unused = r.u32("PAK unused header word")?;
+        let n = r.count("name count", NAME_MIN_SIZE)?;
+        let mut names = Vec::with_capacity(n);
+        for _ in 0..n {
+            let kind = FourCC(r.take(4, "name type")?.try_into().unwrap_or_default());
+            let id = r.u32("name id")?;
+            let len_off = r.offset();
+            let len = r.u32("name length")?;
+            let len = usize::try_from(len).map_err(|_| Error::CountTooLarge {
+                field: "name length",
+                offset: len_off,
+                count: u64::from(len),
+                max: r.remaining() as u64,
+            })?;
+            let name = r.take(len, "name")?.to_vec();
+            names.push(NamedResource { kind, id, name });
+        }
+        let n = r.count("resource count", ENTRY_SIZE)?;
+        let mut resources = Vec::with_capacity(n);
+        for _ in 0..n {
+            let compressed_flag = r.u32("resource compressed flag")?;
+            let kind = FourCC(r.take(4, "resource type")?.try_into().unwrap_or_default());
+            let id = r.u32("resource id")?;
+            let size = r.u32("resource size")?;
+            let offset = r.u32("resource offset")?;
+            resources.push(ResourceEntry {
+                compressed_flag,
+                kind,
+                id,
+                size,
+                offset,
+            });
+        }
+        let data_start = r.offset();
+        let pak = Pak {
+            version,
+            unused,
+            names,
+            resources,
+            data_start,
+            data: r.rest().to_vec(),
+        };
+        for i in 0..pak.resources.len() {
+            pak.block(i)?;
+        }
+        Ok(pak)
+    }
+
+    /// Writes the file: the header, both tables and the kept data area. For an unmodified
+    /// parse this is the input, byte for byte.
+    pub fn write(&self) -> Vec<u8> {
+        let mut w = ByteWriter::new();
+        self.write_tables(&mut w);
+        w.bytes(&self.data);
+        w.into_vec()
+    }
+
+    fn write_tables(&self, w: &mut ByteWriter) {
+        w.u32(self.version);
+        w.u32(self.unused);
+        w.u32(self.names.len() as u32);
+        for n in &self.names {
+            w.bytes(&n.kind.0);
+            w.u32(n.id);
+            w.u32(n.name.len() as u32);
+            w.bytes(&n.name);
+        }
+        w.u32(self.resources.len() as u32);
+        for e in &self.resources {
+            w.u32(e.compressed_flag);
+            w.bytes(&e.kind.0);
+            w.u32(e.id);
+            w.u32(e.size);
+            w.u32(e.offset);
+        }
+    }
+
+    /// The header word (always [`PAK_VERSION`] for a parsed file).
+    pub fn version(&self) -> u32 {
+        self.version
+    }
+
+    /// The second header word (0 in retail; read and ignored by the engine).
+    pub fn unused(&self) -> u32 {
+        self.unused
+    }
+
+    /// The named-resource table, in file order.
+    pub fn names(&self) -> &[NamedResource] {
+        &self.names
+    }
+
+    /// The resource table, in file order.
+    pub fn resources(&self) -> &[ResourceEntry] {
+        &self.resources
+    }
+
+    /// File offset just past the resource table.
+    pub fn table_end(&self) -> usize {
+        self.data_start
+    }
+
+    /// Bytes between the end of the resource table and the first block (the lowest offset);
+    /// the whole rest of the file when there is no resource.
+    pub fn header_gap(&self) -> usize {
+        self.resources
+            .iter()
+            .map(|e| (e.offset as usize).saturating_sub(self.data_start))
+            .min()
+            .unwrap_or(self.data.len())
+    }
+
+    /// The index of the first entry with this type and id.
+    pub fn find(&self, kind: FourCC, id: u32) -> Option<usize> {
+        self.resources
+            .iter()
+            .position(|e| e.kind == kind && e.id == id)
+    }
+
+    /// The first entry with this id, whatever its type.
+    pub fn find_id(&self, id: u32) -> Option<usize> {
+        self.resources.iter().position(|e| e.id == id)
+    }
+
+    /// The first named entry whose name equals `name` ignoring ASCII case, as the engine's
+    /// `GetResIdByName` looks names up (§1.9).
+    pub fn find_name(&self, name: &str) -> Option<&NamedResource> {
+        self.names
+            .iter()
+            .find(|n| n.name.eq_ignore_ascii_case(name.as_bytes()))
+    }
+
+    /// The stored block of entry `index`: `size` bytes at `offset`, padding included.
+    pub fn block(&self, index: usize) -> Result<&[u8]> {
+        let e = self.entry(index)?;
+        let start = (e.offset as usize).checked_sub(self.data_start);
+        let block = start.and_then(|s| self.data.get(s..s.checked_add(e.size as usize)?));
+        block.ok_or_else(|| Error::BadValue {
+            field: "resource offset",
+            offset: self.entry_offset(index) + 16,
+            reason: format!(
+                "resource {index} ({} 0x{:08X}) block 0x{:X}+0x{:X} lies outside the data area \
+                 0x{:X}..0x{:X}",
+                e.kind,
+                e.id,
+                e.offset,
+                e.size,
+                self.data_start,
+                self.data_start + self.data.len()
+            ),
+        })
+    }
+
+    /// The resource bytes of entry `index`: the inflated data of a compressed entry (exactly its
+    /// stored uncompressed size), or the whole block, padding included, of a stored one.
+    pub fn resource_data(&self, index: usize) -> Result<Cow<'_, [u8]>> {
+        let e = self.entry(index)?;
+        let block = self.block(index)?;
+        if e.is_compressed() {
+            Ok(Cow::Owned(inflate_block(block, e.offset as usize)?))
+        } else {
+            Ok(Cow::Borrowed(block))
+        }
+    }
+
+    fn entry(&self, index: usize) -> Result<&ResourceEntry> {
+        self.resources.get(index).ok_or_else(|| {
+            Error::InvalidInput(format!(
+                "resource index {index}, but the PAK has {} resources",
+                self.resources.len()
+            ))
+        })
+    }
+
+    /// File offset of resource-table entry `index`.
+    pub fn entry_offset(&self, index: usize) -> usize {
+        let table = self.data_start - ENTRY_SIZE * self.resources.len();
+        table + ENTRY_SIZE * index
+    }
+
+    /// Lays out a new PAK following §1.10: header `00030005 00000000`, the names, the table,
+    /// zero padding to 32, then one block per resource in order, each 0xFF-padded to 32.
+    /// Rejects types outside [`ENGINE_TYPES`], compressing a [`NEVER_COMPRESSED`] type, and
+    /// blocks or offsets beyond the engine's limits.
+    pub fn build(names: Vec<NamedResource>, resources: &[NewResource<'_>]) -> Result<Pak> {
+        let mut blocks = Vec::with_capacity(resources.len());
+        for (i, res) in resources.iter().enumerate() {
+            if !res.kind.is_engine_type() {
+                return Err(Error::InvalidInput(format!(
+                    "resource {i}: type {:?} is not one of the engine's 38 types",
+                    res.kind.as_str()
+                )));
+            }
+            let (flag, block) = encode_block(res.kind, res.data, res.compression)?;
+            blocks.push((flag, res.kind, res.id, Cow::Owned(block)));
+        }
+        layout(PAK_VERSION, 0, names, blocks)
+    }
+
+    /// A new PAK with entry `index`'s data replaced, laid out anew as [`Pak::build`] does. Every
+    /// other entry keeps its type, id, raw flag and stored block bytes; names, table order and
+    /// the second header word are kept. A stored block gets 0xFF padding to 32 bytes, so
+    /// [`Pak::resource_data`] returns `data` followed by that padding; a compressed one
+    /// returns exactly `data`.
+    pub fn with_replaced(
+        &self,
+        index: usize,
+        data: &[u8],
+        compression: Compression,
+    ) -> Result<Pak> {
+        let target = *self.entry(index)?;
+        let mut blocks = Vec::with_capacity(self.resources.len());
+        for (i, e) in self.resources.iter().enumerate() {
+            if i == index {
+                let (flag, block) = encode_block(target.kind, data, compression)?;
+                blocks.push((flag, e.kind, e.id, Cow::Owned(block)));
+            } else {
+                blocks.push((
+                    e.compressed_flag,
+                    e.kind,
+                    e.id,
+                    Cow::Borrowed(self.block(i)?),
+                ));
+            }
+        }
+        layout(self.version, self.unused, self.names.clone(), blocks)
+    }
+
+    /// Checks the engine limits of §1.6 and §1.7 that parsing does not enforce: offsets and
+    /// sizes multiples of 32, sizes below 4 MiB, offsets below 256 MiB, engine FourCCs in upper
+    /// case, compressed blocks that inflate to exactly their stored size, names that have a
+    /// resource entry. Findings come in file order.
+    pub fn validate(&self) -> Vec<PakFinding> {
+        let mut out = Vec::new();
+        let mut name_off = 12;
+        for n in &self.names {
+            if self.find(n.kind, n.id).is_none() {
+                out.push(PakFinding {
+                    rule: "name-without-resource",
+                    offset: name_off,
+                    message: format!(
+                        "name {} ({} 0x{:08X}) has no resource entry",
+                        json::string(&n.name_str()),
+                        n.kind,
+                        n.id
+                    ),
+                });
+            }
+            name_off += NAME_MIN_SIZE + n.name.len();
+        }
+        for (i, e) in self.resources.iter().enumerate() {
+            let at = self.entry_offset(i);
+            let what = format!("resource {i} ({} 0x{:08X})", e.kind, e.id);
+            let mut push = |rule: &'static str, offset: usize, message: String| {
+                out.push(PakFinding {
+                    rule,
+                    offset,
+                    message,
+                });
+            };
+            if !e.kind.is_engine_type() {
+                let upper = FourCC(e.kind.0.map(|b| b.to_ascii_uppercase()));
+                if upper.is_engine_type() {
+                    push(
+                        "fourcc-case",
+                        at + 4,
+                        format!("{what}: type is not upper case (the engine's table is)"),
+                    );
+                } else {
+                    push(
+                        "fourcc-unknown",
+                        at + 4,
+                        format!(
+                            "{what}: type is not one of the engine's 38 types, so it is misread"
+                        ),
+                    );
+                }
+            }
+            if e.size % 32 != 0 {
+                push(
+                    "size-alignment",
+                    at + 12,
+                    format!(
+                        "{what}: size 0x{:X} is not a multiple of 32 (the engine drops the rest)",
+                        e.size
+                    ),
+                );
+            }
+            if e.size > MAX_BLOCK_SIZE {
+                push(
+                    "size-limit",
+                    at + 12,
+                    format!(
+                        "{what}: size {} exceeds the engine's {MAX_BLOCK_SIZE} bytes",
+                        e.size
+                    ),
+                );
+            }
+            if e.offset % 32 != 0 {
+                push(
+                    "offset-alignment",
+                    at + 16,
+                    format!("{what}: offset 0x{:X} is not a multiple of 32", e.offset),
+                );
+            }
+            if u64::from(e.offset) >= MAX_OFFSET {
+                push(
+                    "offset-limit",
+                    at + 16,
+                    format!(
+                        "{what}: offset 0x{:X} is beyond the engine's 256 MiB",
+                        e.offset
+                    ),
+                );
+            }
+            if e.is_compressed() {
+                if let Err(err) = self.resource_data(i) {
+                    push("zlib", e.offset as usize, format!("{what}: {err}"));
+                }
+            }
+        }
+        out
+    }
+
+    /// The resource listing of `NAME.pak.json` (the test vectors' `header`, `names` and
+    /// `resources` members), byte for byte. Fails when a compressed block does not inflate.
+    pub fn to_listing_json(&self) -> Result<String> {
+        self.to_listing_json_with(&[])
+    }
+
+    /// [`Pak::to_listing_json`] with more top-level members appended after `resources`, each a
+    /// key and an already rendered JSON value whose inner lines are indented for depth 1 (as
+    /// [`crate::ancs::Ancs::extract_characters_json`] renders them).
+    pub fn to_listing_json_with(&self, extra: &[(&str, &str)]) -> Result<String> {
+        let mut names = Vec::with_capacity(self.names.len());
+        for n in &self.names {
+            names.push(Json::obj(vec![
+                ("name", Json::str(&n.name_str())),
+                ("type", Json::str(&n.kind.as_str())),
+                ("id", Json::int(n.id)),
+            ]));
+        }
+        let mut resources = Vec::with_capacity(self.resources.len());
+        for (i, e) in self.resources.iter().enumerate() {
+            let data = self.resource_data(i)?;
+            resources.push(Json::obj(vec![
+                ("index", Json::int(i)),
+                ("id", Json::int(e.id)),
+                ("type", Json::str(&e.kind.as_str())),
+                ("compressed", Json::bool(e.is_compressed())),
+                ("compressed_flag", Json::int(e.compressed_flag)),
+                ("offset", Json::int(e.offset)),
+                ("size", Json::int(e.size)),
+                ("data_size", Json::int(data.len())),
+                ("sha256", Json::str(&sha256_hex(&data))),
+            ]));
+        }
+        let mut members = vec![
+            (
+                "header".to_string(),
+                Json::obj(vec![
+                    ("version", Json::int(self.version)),
+                    ("unused", Json::int(self.unused)),
+                    ("header_gap", Json::int(self.header_gap())),
+                ]),
+            ),
+            ("names".to_string(), Json::Arr(names)),
+            ("resources".to_string(), Json::Arr(resources)),
+        ];
+        for (k, v) in extra {
+            members.push(((*k).to_string(), Json::Raw((*v).to_string())));
+        }
+        let mut s = Json::Obj(members).render(0);
+        s.push('\n');
+        Ok(s)
+    }
+}
+
+/// One block to lay out: raw flag, type, id and the block bytes before padding.
+type Block<'a> = (u32, FourCC, u32, Cow<'a, [u8]>);
+
+/// The §1.10 layout: tables, zero gap to 32, blocks in table order padded with 0xFF to 32.
+fn layout(
+    version: u32,
+    unused: u32,
+    names: Vec<NamedResource>,
+    blocks: Vec<Block<'_>>,
+) -> Result<Pak> {
+    let too_many = |what: &str| Error::InvalidInput(format!("too many {what} for a PAK"));
+    u32::try_from(names.len()).map_err(|_| too_many("names"))?;
+    u32::try_from(blocks.len()).map_err(|_| too_many("resources"))?;
+    let mut table_end = 8 + 4 + 4 + ENTRY_SIZE * blocks.len();
+    for n in &names {
+        u32::try_from(n.name.len()).map_err(|_| too_many("name bytes"))?;
+        table_end += NAME_MIN_SIZE + n.name.len();
+    }
+    let first = round_up_32(table_end);
+    let mut data = vec![0u8; first - table_end];
+    let mut resources = Vec::with_capacity(blocks.len());
+    for (i, (flag, kind, id, block)) in blocks.into_iter().enumerate() {
+        let offset = table_end + data.len();
+        let size = round_up_32(block.len());
+        if size > MAX_BLOCK_SIZE as usize {
+            return Err(Error::InvalidInput(format!(
+                "resource {i} ({kind} 0x{id:08X}): a block of {size} bytes exceeds the engine's \
+                 {MAX_BLOCK_SIZE}"
+            )));
+        }
+        if offset as u64 >= MAX_OFFSET {
+            return Err(Error::InvalidInput(format!(
+                "resource {i} ({kind} 0x{id:08X}) would start at 0x{offset:X}, beyond the \
+                 engine's 256 MiB"
+            )));
+        }
+        data.extend_from_slice(&block);
+        data.resize(data.len() + (size - block.len()), 0xFF);
+        resources.push(ResourceEntry {
+            compressed_flag: flag,
+            kind,
+            id,
+            size: size as u32,
+            offset: offset as u32,
+        });
+    }
+    Ok(Pak {
+        version,
+        unused,
+        names,
+        resources,
+        data_start: table_end,
+        data,
+    })
+}
+
+/// Whether §1.8's rule compresses a `len`-byte resource of type `kind` (before the PWE
+/// "saves a block" check).
+pub fn compressed_by_default(kind: FourCC, len: usize) -> bool {
+    match &kind.0 {
+        b"TXTR" | b"CMDL" | b"CSKR" | b"ANCS" | b"ANIM" | b"FONT" => true,
+        b"PART" | b"ELSC" | b"SWHC" | b"WPSC" | b"DPSC" | b"CRSC" => len >= 0x400,
+        _ => false,
+    }
+}
+
+/// The flag and the unpadded block for `data` stored as `compression` asks.
+fn encode_block(kind: FourCC, data: &[u8], compression: Compression) -> Result<(u32, Vec<u8>)> {
+    match compression {
+        Compression::Stored => Ok((0, data.to_vec())),
+        Compression::Zlib => {
+            if NEVER_COMPRESSED.contains(&kind) {
+                return Err(Error::InvalidInput(format!(
+                    "{kind} resources are read in parts by the engine and must stay uncompressed"
+                )));
+            }
+            Ok((1, compress_block(data)?))
+        }
+        Compression::Auto => {
+            if compressed_by_default(kind, data.len()) {
+                let block = compress_block(data)?;
+                if round_up_32(block.len()) < round_up_32(data.len()) {
+                    return Ok((1, block));
+                }
+            }
+            Ok((0, data.to_vec()))
+        }
+    }
+}
+
+/// A compressed block without padding: `u32 uncompressed size` then a zlib stream (level 9,
+/// header `78 DA`), as §1.7 describes.
+pub fn compress_block(data: &[u8]) -> Result<Vec<u8>> {
+    let len = u32::try_from(data.len())
+        .map_err(|_| Error::InvalidInput("a resource of 4 GiB or more".into()))?;
+    let mut out = Vec::with_capacity(data.len() / 2 + 64);
+    out.extend_from_slice(&len.to_be_bytes());
+    let mut enc = flate2::write::ZlibEncoder::new(out, flate2::Compression::best());
+    let io = |e: std::io::Error| Error::InvalidInput(format!("zlib compression failed: {e}"));
+    enc.write_all(data).map_err(io)?;
+    enc.finish().map_err(io)
+}
+
+/// Inflates a compressed block (`u32 size`, zlib stream, padding) found at file offset `at`.
+///
+/// Never allocates more than the stored size, and rejects a size above [`MAX_INFLATE_RATIO`]
+/// times the block length before allocating. The stream must be zlib-wrapped (raw deflate and
+/// gzip are refused, as by the engine), its Adler-32 must match, and it must inflate to exactly
+/// the stored size.
+pub fn inflate_block(block: &[u8], at: usize) -> Result<Vec<u8>> {
+    let mut r = ByteReader::new(block);
+    let size = r.u32("decompressed size").map_err(|e| match e {
+        Error::UnexpectedEof {
+            field,
+            needed,
+            available,
+            ..
+        } => Error::UnexpectedEof {
+            field,
+            offset: at,
+            needed,
+            available,
+        },
+        other => other,
+    })?;
+    let stream = r.rest();
+    let limit = (block.len() as u64).saturating_mul(MAX_INFLATE_RATIO);
+    if u64::from(size) > limit {
+        return Err(Error::BadValue {
+            field: "decompressed size",
+            offset: at,
+            reason: format!(
+                "{size} bytes from a {}-byte block is beyond the {MAX_INFLATE_RATIO}:1 that \
+                 deflate can reach",
+                block.len()
+            ),
+        });
+    }
+    let size = size as usize;
+    let mut out = vec![0u8; size];
+    let mut d = flate2::Decompress::new(true);
+    let mut spare = [0u8; 1];
+    let bad = |reason: String| Error::BadValue {
+        field: "zlib stream",
+        offset: at + 4,
+        reason,
+    };
+    loop {
+        let in_pos = usize::try_from(d.total_in()).unwrap_or(usize::MAX);
+        let out_pos = usize::try_from(d.total_out()).unwrap_or(usize::MAX);
+        let input = stream.get(in_pos..).unwrap_or(&[]);
+        // Once the prefix's bytes are all out, one spare byte tells "ends here" from "too long".
+        let full = out_pos >= size;
+        let dst: &mut [u8] = if full {
+            &mut spare
+        } else {
+            out.get_mut(out_pos..).unwrap_or(&mut [])
+        };
+        let status = d
+            .decompress(input, dst, flate2::FlushDecompress::Finish)
+            .map_err(|e| bad(format!("invalid zlib data: {e}")))?;
+        if full && d.total_out() > size as u64 {
+            return Err(bad(format!(
+                "the stream inflates to more than the {size} bytes the prefix gives"
+            )));
+        }
+        if status == flate2::Status::StreamEnd {
+            break;
+        }
+        let progressed = d.total_in() as usize != in_pos || d.total_out() as usize != out_pos;
+        if !progressed {
+            return Err(bad(format!(
+                "the stream ends before its end marker (after {} of {size} bytes)",
+                d.total_out()
+            )));
+        }
+    }
+    let got = d.total_out();
+    if got != size as u64 {
+        return Err(Error::BadValue {
+            field: "decompressed size",
+            offset: at,
+            reason: format!("the prefix gives {size} bytes, but the stream inflates to {got}"),
+        });
+    }
+    Ok(out)
+}
+
+/// SHA-256 of `data` (FIPS 180-4), for the listing's checksums.
+pub fn sha256(data: &[u8]) -> [u8; 32] {
+    const K: [u32; 64] = [
+        0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4,
+        0xab1c5ed5, 0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe,
+        0x9bdc06a7, 0xc19bf174, 0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f,
+        0x4a7484aa, 0x5cb0a9dc, 0x76f988da, 0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7,
+        0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967, 0x27b70a85, 0x2e1b2138, 0x4d2c6dfc,
+        0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85, 0xa2bfe8a1, 0xa81a664b,
+        0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070, 0x19a4c116,
+        0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
+        0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7,
+        0xc67178f2,
+    ];
+    let mut h: [u32; 8] = [
+        0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a, 0x510e527f, 0x9b05688c, 0x1f83d9ab,
+        0x5be0cd19,
+    ];
+    let bit_len = (data.len() as u64).wrapping_mul(8);
+    let mut tail = Vec::with_capacity(128);
+    let full = data.len() / 64 * 64;
+    tail.extend_from_slice(data.get(full..).unwrap_or(&[]));
+    tail.push(0x80);
+    while tail.len() % 64 != 56 {
+        tail.push(0);
+    }
+    tail.extend_from_slice(&bit_len.to_be_bytes());
+    let blocks = data
+        .get(..full)
+        .unwrap_or(&[])
+        .chunks_exact(64)
+        .chain(tail.chunks_exact(64));
+    for block in blocks {
+        let mut w = [0u32; 64];
+        for (wi, c) in w.iter_mut().zip(block.chunks_exact(4)) {
+            *wi = u32::from_be_bytes([c[0], c[1], c[2], c[3]]);
+        }
+        for i in 16..64 {
+            let s0 = w[i - 15].rotate_right(7) ^ w[i - 15].rotate_right(18) ^ (w[i - 15] >> 3);
+            let s1 = w[i - 2].rotate_right(17) ^ w[i - 2].rotate_right(19) ^ (w[i - 2] >> 10);
+            w[i] = w[i - 16]
+                .wrapping_add(s0)
+                .wrapping_add(w[i - 7])
+                .wrapping_add(s1);
+        }
+        let [mut a, mut b, mut c, mut d, mut e, mut f, mut g, mut hh] = h;
+        for (&k, &wi) in K.iter().zip(&w) {
+            let s1 = e.rotate_right(6) ^ e.rotate_right(11) ^ e.rotate_right(25);
+            let ch = (e & f) ^ (!e & g);
+            let t1 = hh
+                .wrapping_add(s1)
+                .wrapping_add(ch)
+                .wrapping_add(k)
+                .wrapping_add(wi);
+            let s0 = a.rotate_right(2) ^ a.rotate_right(13) ^ a.rotate_right(22);
+            let maj = (a & b) ^ (a & c) ^ (b & c);
+            let t2 = s0.wrapping_add(maj);
+            hh = g;
+            g = f;
+            f = e;
+            e = d.wrapping_add(t1);
+            d = c;
+            c = b;
+            b = a;
+            a = t1.wrapping_add(t2);
+        }
+        for (x, v) in h.iter_mut().zip([a, b, c, d, e, f, g, hh]) {
+            *x = x.wrapping_add(v);
+        }
+    }
+    let mut out = [0u8; 32];
+    for (o, x) in out.chunks_exact_mut(4).zip(h) {
+        o.copy_from_slice(&x.to_be_bytes());
+    }
+    out
+}
+
+/// [`sha256`] as 64 lower-case hex digits.
+pub fn sha256_hex(data: &[u8]) -> String {
+    let mut s = String::with_capacity(64);
+    for b in sha256(data) {
+        let _ = write!(s, "{b:02x}");
+    }
+    s
+}
+
+/// A JSON value laid out as the test vectors are: objects and arrays holding objects one member
+/// per line, indented one space per level; arrays of scalars on one line without spaces.
+#[derive(Debug, Clone)]
+pub(crate) enum Json {
+    /// A scalar, already spelled (number, string literal, `true`, `null`).
+    Lit(String),
+    /// Already rendered text for depth 1 (not a scalar: never put on one line).
+    Raw(String),
+    /// An array.
+    Arr(Vec<Json>),
+    /// An object, members in order.
+    Obj(Vec<(String, Json)>),
+}
+
+impl Json {
+    pub(crate) fn int<T: itoa::Integer>(v: T) -> Json {
+        Json::Lit(itoa::Buffer::new().format(v).to_string())
+    }
+
+    pub(crate) fn f32(v: f32) -> Json {
+        Json::Lit(json::fmt_f32(v))
+    }
+
+    pub(crate) fn str(s: &str) -> Json {
+        Json::Lit(json::string(s))
+    }
+
+    pub(crate) fn bool(b: bool) -> Json {
+        Json::Lit(if b { "true" } else { "false" }.to_string())
+    }
+
+    pub(crate) fn null() -> Json {
+        Json::Lit("null".to_string())
+    }
+
+    pub(crate) fn obj(members: Vec<(&str, Json)>) -> Json {
+        Json::Obj(
+            members
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect(),
+        )
+    }
+
+    pub(crate) fn ints<T: itoa::Integer + Copy>(v: &[T]) -> Json {
+        Json::Arr(v.iter().map(|&x| Json::int(x)).collect())
+    }
+
+    pub(crate) fn f32s(v: &[f32]) -> Json {
+        Json::Arr(v.iter().map(|&x| Json::f32(x)).collect())
+    }
+
+    /// The text at nesting depth `depth` (inner lines indented by `depth + 1` spaces).
+    pub(crate) fn render(&self, depth: usize) -> String {
+        let mut s = String::new();
+        self.push(&mut s, depth);
+        s
+    }
+
+    fn push(&self, out: &mut String, depth: usize) {
+        match self {
+            Json::Lit(t) | Json::Raw(t) => out.push_str(t),
+            Json::Arr(items) if items.iter().all(|i| matches!(i, Json::Lit(_))) => {
+                out.push('[');
+                for (i, item) in items.iter().enumerate() {
+                    if i > 0 {
+                        out.push(',');
+                    }
+                    item.push(out, depth);
+                }
+                out.push(']');
+            }
+            Json::Arr(items) => {
+                out.push_str("[\n");
+                for (i, item) in items.iter().enumerate() {
+                    if i > 0 {
+                        out.push_str(",\n");
+                    }
+                    indent(out, depth + 1);
+                    item.push(out, depth + 1);
+                }
+                out.push('\n');
+                indent(out, depth);
+                out.push(']');
+            }
+            Json::Obj(members) if members.is_empty() => out.push_str("{}"),
+            Json::Obj(members) => {
+                out.push_str("{\n");
+                for (i, (k, v)) in members.iter().enumerate() {
+                    if i > 0 {
+                        out.push_str(",\n");
+                    }
+                    indent(out, depth + 1);
+                    out.push_str(&json::string(k));
+                    out.push_str(": ");
+                    v.push(out, depth + 1);
+                }
+                out.push('\n');
+                indent(out, depth);
+                out.push('}');
+            }
+        }
+    }
+}
+
+fn indent(out: &mut String, n: usize) {
+    for _ in 0..n {
+        out.push(' ');
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &[u8] =
+        include_bytes!("../../../tests-data/vectors-character/pak_spec_minimal.pak");
+
+    #[test]
+    fn sha256_known_values() {
+        assert_eq!(
+            sha256_hex(b""),
+            "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"
+        );
+        assert_eq!(
+            sha256_hex(b"abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+        assert_eq!(
+            sha256_hex(b"abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1"
+        );
+        // One million 'a' crosses many blocks.
+        assert_eq!(
+            sha256_hex(&vec![b'a'; 1_000_000]),
+            "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0"
+        );
+    }
+
+    #[test]
+    fn minimal_example_parses_and_rewrites() {
+        let pak = Pak::parse(MINIMAL).unwrap();
+        assert_eq!(pak.write(), MINIMAL);
+        assert_eq!(pak.names().len(), 1);
+        assert_eq!(pak.find_name("tEsT").map(|n| n.id), Some(0x1234_5678));
+        assert_eq!(pak.resources()[0].kind, FourCC::new(b"TXTR"));
+        assert_eq!(pak.header_gap(), 12);
+        assert_eq!(pak.entry_offset(0), 0x20);
+        assert!(pak.validate().is_empty());
+    }
+
+    #[test]
+    fn build_reproduces_the_spec_example() {
+        let names = vec![NamedResource {
+            kind: FourCC::new(b"TXTR"),
+            id: 0x1234_5678,
+            name: b"Test".to_vec(),
+        }];
+        let res = [NewResource {
+            kind: FourCC::new(b"TXTR"),
+            id: 0x1234_5678,
+            data: b"ABCD",
+            compression: Compression::Stored,
+        }];
+        assert_eq!(Pak::build(names, &res).unwrap().write(), MINIMAL);
+    }
+
+    #[test]
+    fn zlib_round_trip_and_wrong_prefixes() {
+        let data: Vec<u8> = (0..5000u32).map(|i| (i % 7) as u8).collect();
+        let block = compress_block(&data).unwrap();
+        assert_eq!(&block[4..6], &[0x78, 0xDA]);
+        assert_eq!(inflate_block(&block, 0).unwrap(), data);
+        // Padding after the stream is ignored.
+        let mut padded = block.clone();
+        padded.extend_from_slice(&[0xFF; 20]);
+        assert_eq!(inflate_block(&padded, 0).unwrap(), data);
+        // A prefix too small or too large is an error, not a truncation or garbage.
+        for wrong in [4999u32, 5001, 0] {
+            let mut b = block.clone();
+            b[..4].copy_from_slice(&wrong.to_be_bytes());
+            assert!(inflate_block(&b, 0).is_err(), "{wrong}");
+        }
+        // An absurd prefix fails before allocating.
+        let mut b = block.clone();
+        b[..4].copy_from_slice(&u32::MAX.to_be_bytes());
+        assert!(matches!(
+            inflate_block(&b, 0x40),
+            Err(Error::BadValue {
+                field: "decompressed size",
+                offset: 0x40,
+                ..
+            })
+        ));
+        // A damaged Adler-32 is caught.
+        let mut b = block.clone();
+        let n = b.len();
+        b[n - 1] ^= 1;
+        assert!(inflate_block(&b, 0).is_err());
+        // A truncated stream and a too-short block.
+        assert!(inflate_block(&block[..block.len() - 8], 0).is_err());
+        assert!(inflate_block(&block[..3], 0).is_err());
+    }
+
+    #[test]
+    fn raw_deflate_and_gzip_are_refused() {
+        let data = vec![42u8; 300];
+        let mut raw = flate2::write::DeflateEncoder::new(Vec::new(), flate2::Compression::best());
+        raw.write_all(&data).unwrap();
+        let mut b = 300u32.to_be_bytes().to_vec();
+        b.extend(raw.finish().unwrap());
+        assert!(inflate_block(&b, 0).is_err());
+        let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+        gz.write_all(&data).unwrap();
+        let mut b = 300u32.to_be_bytes().to_vec();
+        b.extend(gz.finish().unwrap());
+        assert!(inflate_block(&b, 0).is_err());
+    }
+
+    #[test]
+    fn empty_resource_compresses() {
+        let block = compress_block(&[]).unwrap();
+        assert_eq!(inflate_block(&block, 0).unwrap(), Vec::<u8>::new());
+    }
+
+    #[test]
+    fn builder_rules() {
+        let mk = |kind: &[u8; 4], compression| NewResource {
+            kind: FourCC::new(kind),
+            id: 1,
+            data: &[1, 2, 3],
+            compression,
+        };
+        assert!(Pak::build(vec![], &[mk(b"txtr", Compression::Stored)]).is_err());
+        assert!(Pak::build(vec![], &[mk(b"XXXX", Compression::Stored)]).is_err());
+        assert!(Pak::build(vec![], &[mk(b"MREA", Compression::Zlib)]).is_err());
+        // Auto keeps a tiny ANIM stored: compressing it would not save a block.
+        let pak = Pak::build(vec![], &[mk(b"ANIM", Compression::Auto)]).unwrap();
+        assert_eq!(pak.resources()[0].compressed_flag, 0);
+        let big = vec![0u8; 4096];
+        let pak = Pak::build(
+            vec![],
+            &[
+                NewResource {
+                    kind: FourCC::new(b"ANIM"),
+                    id: 2,
+                    data: &big,
+                    compression: Compression::Auto,
+                },
+                NewResource {
+                    kind: FourCC::new(b"STRG"),
+                    id: 3,
+                    data: &big,
+                    compression: Compression::Auto,
+                },
+            ],
+        )
+        .unwrap();
+        assert_eq!(pak.resources()[0].compressed_flag, 1);
+        assert_eq!(pak.resources()[1].compressed_flag, 0);
+        assert_eq!(&*pak.resource_data(0).unwrap(), &big[..]);
+        let bytes = pak.write();
+        assert_eq!(bytes.len() % 32, 0);
+        assert_eq!(Pak::parse(&bytes).unwrap(), pak);
+        // Too big for the engine's 17-bit size field.
+        let huge = vec![0u8; MAX_BLOCK_SIZE as usize + 1];
+        assert!(Pak::build(
+            vec![],
+            &[NewResource {
+                kind: FourCC::new(b"STRG"),
+                id: 4,
+                data: &huge,
+                compression: Compression::Stored,
+            }]
+        )
+        .is_err());
+    }
+
+    #[test]
+    fn validator_flags_engine_limits() {
+        let mut bytes = MINIMAL.to_vec();
+        bytes[0x24..0x28].copy_from_slice(b"txtr");
+        bytes[0x2C..0x30].copy_from_slice(&0x1Fu32.to_be_bytes());
+        let pak = Pak::parse(&bytes).unwrap();
+        let rules: Vec<_> = pak.validate().iter().map(|f| f.rule).collect();
+        assert_eq!(
+            rules,
+            ["name-without-resource", "fourcc-case", "size-alignment"]
+        );
+        bytes[0x24..0x28].copy_from_slice(b"QQQQ");
+        let pak = Pak::parse(&bytes).unwrap();
+        assert!(pak.validate().iter().any(|f| f.rule == "fourcc-unknown"));
+    }
+
+    #[test]
+    fn bad_headers_and_blocks_fail() {
+        let mut bytes = MINIMAL.to_vec();
+        bytes[0] = 0x80;
+        assert!(matches!(
+            Pak::parse(&bytes),
+            Err(Error::UnknownVersion { .. })
+        ));
+        // Offset pointing past the end.
+        let mut bytes = MINIMAL.to_vec();
+        bytes[0x30..0x34].copy_from_slice(&0x60u32.to_be_bytes());
+        assert!(matches!(
+            Pak::parse(&bytes),
+            Err(Error::BadValue {
+                field: "resource offset",
+                offset: 0x30,
+                ..
+            })
+        ));
+        // Offset pointing into the tables.
+        let mut bytes = MINIMAL.to_vec();
+        bytes[0x30..0x34].copy_from_slice(&0u32.to_be_bytes());
+        assert!(Pak::parse(&bytes).is_err());
+        // Name length beyond the file.
+        let mut bytes = MINIMAL.to_vec();
+        bytes[0x14..0x18].copy_from_slice(&u32::MAX.to_be_bytes());
+        assert!(Pak::parse(&bytes).is_err());
+    }
+
+    #[test]
+    fn every_truncation_fails() {
+        for n in 0..MINIMAL.len() {
+            assert!(Pak::parse(&MINIMAL[..n]).is_err(), "length {n}");
+        }
+    }
+
+    #[test]
+    fn json_layout() {
+        let j = Json::obj(vec![
+            ("a", Json::ints(&[1, 2])),
+            ("b", Json::Arr(vec![])),
+            ("c", Json::Arr(vec![Json::obj(vec![("d", Json::null())])])),
+        ]);
+        assert_eq!(
+            j.render(0),
+            "{\n \"a\": [1,2],\n \"b\": [],\n \"c\": [\n  {\n   \"d\": null\n  }\n ]\n}"
+        );
+    }
+}

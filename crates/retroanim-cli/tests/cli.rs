@@ -122,3 +122,114 @@ fn verify_passes_good_files_and_names_rule_and_offset_otherwise() {
     );
     assert!(text.contains("v2_spec_example.anim: ok"), "{text}");
 }
+
+#[test]
+fn pose_command_matches_the_pose_vectors() {
+    for name in ["v2_spec_example", "v2_mf_gaps", "v0_bone_order"] {
+        let expected: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(data(&format!("{name}.pose.json"))).unwrap(),
+        )
+        .unwrap();
+        let mut args = vec![
+            "pose".to_string(),
+            data(&format!("{name}.anim")).to_str().unwrap().to_string(),
+            "--skeleton".into(),
+            data(&format!("{name}.cinf")).to_str().unwrap().to_string(),
+        ];
+        for t in expected["times"].as_array().unwrap() {
+            args.push("--time".into());
+            args.push(t.to_string());
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = run(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let got: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(got["cinf"], expected["cinf"]);
+        assert_eq!(got["model_space"], expected["model_space"]);
+        assert_eq!(got["times"], expected["times"]);
+        let (gs, ws) = (
+            got["samples"].as_array().unwrap(),
+            expected["samples"].as_array().unwrap(),
+        );
+        assert_eq!(gs.len(), ws.len());
+        for (g, w) in gs.iter().zip(ws) {
+            let (gb, wb) = (
+                g["bones"].as_array().unwrap(),
+                w["bones"].as_array().unwrap(),
+            );
+            assert_eq!(gb.len(), wb.len());
+            for (g, w) in gb.iter().zip(wb) {
+                assert_eq!(g["id"], w["id"]);
+                for key in [
+                    "rotation",
+                    "translation",
+                    "model_rotation",
+                    "model_translation",
+                ] {
+                    if w[key].is_null() {
+                        assert!(g[key].is_null(), "{name} {key}");
+                        continue;
+                    }
+                    for (a, b) in g[key]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .zip(w[key].as_array().unwrap())
+                    {
+                        let d = (a.as_f64().unwrap() - b.as_f64().unwrap()).abs();
+                        assert!(d <= 1e-6, "{name} {key}: {a} vs {b}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn pose_every_frame_and_baked_mode() {
+    let out = run(&[
+        "pose",
+        data("v2_spec_example.anim").to_str().unwrap(),
+        "--skeleton",
+        data("v2_spec_example.cinf").to_str().unwrap(),
+        "--every-frame",
+        "--mode",
+        "baked",
+    ]);
+    assert!(out.status.success());
+    let got: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // Frames 0..=3 of a 4-slot bitmap.
+    assert_eq!(got["samples"].as_array().unwrap().len(), 4);
+    assert_eq!(got["model_space"], "baked (bone 3 posed)");
+    // Baked: bone 3's translation (0, 0.03, 0) at the last frame moves the root.
+    let last = &got["samples"][3]["bones"][0];
+    assert_eq!(last["id"], 3);
+    let y = last["model_translation"][1].as_f64().unwrap();
+    assert!((y - 0.03).abs() < 1e-6, "{y}");
+    let none = run(&["pose", data("v2_spec_example.anim").to_str().unwrap()]);
+    assert_eq!(none.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&none.stderr).contains("--time"));
+}
+
+#[test]
+fn cinf_and_evnt_are_detected_by_content() {
+    let dir = std::env::temp_dir().join(format!("retroanim-detect-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let copy = dir.join("skeleton.bin");
+    std::fs::copy(data("cinf_named.cinf"), &copy).unwrap();
+    let out = run(&["dump", copy.to_str().unwrap()]);
+    assert!(out.status.success());
+    assert_eq!(
+        out.stdout,
+        std::fs::read(data("cinf_named.cinf.json")).unwrap()
+    );
+    let info = run(&["info", copy.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&info.stdout).contains("CINF skeleton, 384 bytes, 8 bones"));
+    let forced = run(&["info", "--type", "anim", copy.to_str().unwrap()]);
+    assert_eq!(forced.status.code(), Some(1));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

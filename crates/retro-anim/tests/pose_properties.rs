@@ -1,0 +1,189 @@
+//! Properties of sampling and posing over random inputs.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+use proptest::prelude::*;
+use retro_anim::cinf::{Bone, Cinf};
+use retro_anim::math::{slerp_engine, Quat};
+use retro_anim::pose::{pose, PoseMode};
+use retro_anim::sample::{sample, Interpolation};
+use retro_anim::{Animation, Channel};
+
+fn unit_quat() -> impl Strategy<Value = Quat> {
+    (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0)
+        .prop_filter("not degenerate", |(w, x, y, z)| {
+            w * w + x * x + y * y + z * z > 0.01
+        })
+        .prop_map(|(w, x, y, z)| {
+            let n = (w * w + x * x + y * y + z * z).sqrt();
+            [w / n, x / n, y / n, z / n]
+        })
+}
+
+fn norm(q: Quat) -> f32 {
+    (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt()
+}
+
+/// A random animation: `version` 0 (every frame keyed) or 2 (a random subset of frames).
+fn animation() -> impl Strategy<Value = Animation> {
+    (
+        prop::bool::ANY,
+        2usize..12,
+        prop::collection::vec(prop::bool::ANY, 12),
+        1usize..5,
+    )
+        .prop_flat_map(|(v2, nframes, keep, nch)| {
+            let mut frames: Vec<u32> = (0..nframes as u32)
+                .filter(|&f| !v2 || f == 0 || f + 1 == nframes as u32 || keep[f as usize])
+                .collect();
+            frames.dedup();
+            let k = frames.len();
+            let channels = prop::collection::vec(
+                (
+                    prop::collection::vec(unit_quat(), k),
+                    prop::option::of(prop::collection::vec(
+                        prop::array::uniform3(-5.0f32..5.0),
+                        k,
+                    )),
+                ),
+                nch,
+            );
+            (Just(v2), Just(frames), channels)
+        })
+        .prop_map(|(v2, frames, channels)| {
+            let interval = 1.0f32 / 30.0;
+            let last = *frames.last().unwrap();
+            Animation {
+                format_version: if v2 { 2 } else { 0 },
+                duration: if v2 {
+                    last as f32 * interval
+                } else {
+                    (frames.len() - 1) as f32 * interval
+                },
+                interval,
+                root_bone_id: 3,
+                evnt_id: 0,
+                looping: v2.then_some(true),
+                frames,
+                channels: channels
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, (rotations, translations))| Channel {
+                        bone_id: 3 + i as u32,
+                        rotations,
+                        translations,
+                        rotation_ints: None,
+                        translation_ints: None,
+                    })
+                    .collect(),
+            }
+        })
+}
+
+/// A random tree of `n` bones with ids 3.., each parented to an earlier bone.
+fn skeleton() -> impl Strategy<Value = Cinf> {
+    (1usize..10)
+        .prop_flat_map(|n| {
+            (
+                prop::collection::vec(any::<prop::sample::Index>(), n),
+                prop::collection::vec(prop::array::uniform3(-2.0f32..2.0), n),
+            )
+        })
+        .prop_map(|(parents, origins)| {
+            let bones: Vec<Bone> = origins
+                .iter()
+                .enumerate()
+                .map(|(i, &origin)| Bone {
+                    id: 3 + i as u32,
+                    parent_id: if i == 0 {
+                        2
+                    } else {
+                        3 + parents[i].index(i) as u32
+                    },
+                    origin,
+                    linked_ids: Vec::new(),
+                })
+                .collect();
+            Cinf {
+                build_order: bones.iter().map(|b| b.id).collect(),
+                bones,
+                names: Vec::new(),
+                trailing: Vec::new(),
+            }
+        })
+}
+
+proptest! {
+    #[test]
+    fn slerp_output_is_unit_length(a in unit_quat(), b in unit_quat(), t in 0.0f32..=1.0) {
+        let r = slerp_engine(a, b, t);
+        prop_assert!((norm(r) - 1.0).abs() < 4e-6, "{:?} {}", r, norm(r));
+    }
+
+    #[test]
+    fn sampling_at_a_key_time_returns_that_key(anim in animation(), pick in any::<prop::sample::Index>()) {
+        let k = pick.index(anim.frames.len());
+        let ts = anim.frames[k] as f32 * anim.interval;
+        let got = sample(&anim, ts, Interpolation::Engine);
+        for (s, c) in got.iter().zip(&anim.channels) {
+            prop_assert_eq!(s.rotation, c.rotations[k], "key {} frame {}", k, anim.frames[k]);
+            if let Some(t) = &c.translations {
+                let g = s.translation.unwrap();
+                for j in 0..3 {
+                    prop_assert!((g[j] - t[k][j]).abs() <= 1e-6 * t[k][j].abs().max(1.0));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn rest_animation_poses_at_the_cinf_origins(cinf in skeleton(), t in 0.0f32..0.3, v2 in prop::bool::ANY) {
+        let frames: Vec<u32> = (0..10).collect();
+        let anim = Animation {
+            format_version: if v2 { 2 } else { 0 },
+            duration: 9.0 / 30.0,
+            interval: 1.0 / 30.0,
+            root_bone_id: 3,
+            evnt_id: 0,
+            looping: None,
+            channels: cinf
+                .bones
+                .iter()
+                .map(|b| Channel {
+                    bone_id: b.id,
+                    rotations: vec![[1.0, 0.0, 0.0, 0.0]; frames.len()],
+                    translations: None,
+                    rotation_ints: None,
+                    translation_ints: None,
+                })
+                .collect(),
+            frames,
+        };
+        for mode in [PoseMode::Engine, PoseMode::Baked] {
+            for b in pose(&anim, &cinf, t, mode, Interpolation::Engine) {
+                let origin = cinf.bone(b.id).unwrap().origin;
+                prop_assert_eq!(b.model_rotation, [1.0, 0.0, 0.0, 0.0]);
+                for j in 0..3 {
+                    prop_assert!((b.model_translation[j] - origin[j]).abs() < 1e-6);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn smooth_interpolation_never_takes_the_long_arc(a in unit_quat(), b in unit_quat(), t in 0.01f32..0.99) {
+        let anim = Animation {
+            format_version: 2,
+            duration: 1.0 / 30.0,
+            interval: 1.0 / 30.0,
+            root_bone_id: 3,
+            evnt_id: 0,
+            looping: Some(false),
+            frames: vec![0, 1],
+            channels: vec![Channel { bone_id: 3, rotations: vec![a, b], translations: None, rotation_ints: None, translation_ints: None }],
+        };
+        let s = sample(&anim, t / 30.0, Interpolation::Smooth)[0].rotation;
+        // The blended rotation stays within the smaller of the two arcs from a.
+        let dot = |p: Quat, q: Quat| (p[0] * q[0] + p[1] * q[1] + p[2] * q[2] + p[3] * q[3]).abs();
+        prop_assert!(dot(a, s) + 1e-4 >= dot(a, b).min(1.0));
+    }
+}
