@@ -25,6 +25,7 @@ pub mod bytes;
 pub mod cinf;
 pub mod cmdl;
 pub mod cskr;
+pub mod encode;
 pub mod error;
 pub mod evnt;
 pub mod json;

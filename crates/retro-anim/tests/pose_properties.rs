@@ -128,8 +128,8 @@ proptest! {
             prop_assert_eq!(s.rotation, c.rotations[k], "key {} frame {}", k, anim.frames[k]);
             if let Some(t) = &c.translations {
                 let g = s.translation.unwrap();
-                for j in 0..3 {
-                    prop_assert!((g[j] - t[k][j]).abs() <= 1e-6 * t[k][j].abs().max(1.0));
+                for (got, want) in g.iter().zip(&t[k]) {
+                    prop_assert!((got - want).abs() <= 1e-6 * want.abs().max(1.0));
                 }
             }
         }
@@ -162,8 +162,8 @@ proptest! {
             for b in pose(&anim, &cinf, t, mode, Interpolation::Engine) {
                 let origin = cinf.bone(b.id).unwrap().origin;
                 prop_assert_eq!(b.model_rotation, [1.0, 0.0, 0.0, 0.0]);
-                for j in 0..3 {
-                    prop_assert!((b.model_translation[j] - origin[j]).abs() < 1e-6);
+                for (got, want) in b.model_translation.iter().zip(&origin) {
+                    prop_assert!((got - want).abs() < 1e-6);
                 }
             }
         }

@@ -1,0 +1,395 @@
+//! Encoder round trips: encode → engine decode → sample at every original frame stays within
+//! the budget, and every output passes the engine-rule checks.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+use retro_anim::encode::{encode_v0, encode_v2, measure, EncodeOptions};
+use retro_anim::verify::{verify, Severity};
+use retro_anim::{Anim, Animation, Channel, DecodeMode};
+use std::path::PathBuf;
+
+fn vector(name: &str) -> Animation {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests-data/vectors")
+        .join(name);
+    Anim::parse(&std::fs::read(p).unwrap())
+        .unwrap()
+        .decode(DecodeMode::Engine)
+        .unwrap()
+}
+
+fn assert_game_safe(bytes: &[u8], what: &str) {
+    let anim = Anim::parse(bytes).unwrap();
+    let errors: Vec<_> = verify(&anim, bytes)
+        .into_iter()
+        .filter(|f| f.severity == Severity::Error)
+        .collect();
+    assert!(errors.is_empty(), "{what}: {errors:#?}");
+}
+
+fn axis_angle(axis: [f64; 3], deg: f64) -> [f32; 4] {
+    let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+    let h = deg.to_radians() / 2.0;
+    let s = h.sin() / n;
+    [
+        h.cos() as f32,
+        (axis[0] * s) as f32,
+        (axis[1] * s) as f32,
+        (axis[2] * s) as f32,
+    ]
+}
+
+/// Sums of sines per bone, a slow spin through ±180°, and a root walking far from the origin.
+fn synthetic(bones: u32, frames: u32, walk: f32) -> Animation {
+    let channels = (0..bones)
+        .map(|b| {
+            let id = 3 + b;
+            let rotations = (0..frames)
+                .map(|f| {
+                    let t = f64::from(f) / 30.0;
+                    if b == 1 {
+                        // Full turns: passes 180° and beyond.
+                        axis_angle([0.2, 0.3, 1.0], t * 200.0)
+                    } else {
+                        let ph = f64::from(b);
+                        axis_angle(
+                            [(t + ph).sin(), (1.3 * t + ph).cos(), 0.5],
+                            40.0 * (2.0 * t + ph).sin() + 15.0 * (5.1 * t).sin(),
+                        )
+                    }
+                })
+                .collect();
+            let translations = (b == 0 || b % 3 == 2).then(|| {
+                (0..frames)
+                    .map(|f| {
+                        let t = f as f32 / 30.0;
+                        if b == 0 {
+                            [walk * t, 0.1 * (3.0 * t).sin(), 0.02 * t]
+                        } else {
+                            [0.1 + 0.05 * t.sin(), 0.2, 0.01 * (7.0 * t).cos()]
+                        }
+                    })
+                    .collect()
+            });
+            Channel {
+                bone_id: id,
+                rotations,
+                translations,
+                rotation_ints: None,
+                translation_ints: None,
+            }
+        })
+        .collect();
+    Animation {
+        format_version: 2,
+        duration: (frames - 1) as f32 / 30.0,
+        interval: 1.0 / 30.0,
+        root_bone_id: 3,
+        evnt_id: 0,
+        looping: Some(true),
+        frames: (0..frames).collect(),
+        channels,
+    }
+}
+
+#[test]
+fn vectors_reencode_within_budget_and_game_safe() {
+    for name in [
+        "v2_mf_smooth.anim",
+        "v2_mf_gaps.anim",
+        "v2_spec_example.anim",
+        "v0_medium.anim",
+        "v0_small.anim",
+        "v2_mf_random.anim",
+    ] {
+        let a = vector(name);
+        let opts = EncodeOptions::default();
+        let e = encode_v2(&a, &opts, None).unwrap();
+        assert!(
+            e.report.max_rotation_error_deg <= opts.max_rotation_error_deg,
+            "{name} {:?}",
+            e.report
+        );
+        assert!(
+            e.report.max_translation_error <= opts.max_translation_error,
+            "{name} {:?}",
+            e.report
+        );
+        assert_game_safe(&e.bytes, name);
+        // The report is the truth: measuring the written file again gives the same numbers.
+        let again = measure(&a, &Anim::parse(&e.bytes).unwrap(), None).unwrap();
+        assert_eq!(
+            again.max_rotation_error_deg,
+            e.report.max_rotation_error_deg
+        );
+        let base = encode_v2(
+            &a,
+            &EncodeOptions {
+                baseline: true,
+                ..opts.clone()
+            },
+            None,
+        )
+        .unwrap();
+        eprintln!(
+            "{name}: {} bytes ({} of {} frames, {:.4}°) vs baseline {} bytes ({:.4}°)",
+            e.report.bytes,
+            e.report.frames_kept,
+            e.report.frames_total,
+            e.report.max_rotation_error_deg,
+            base.report.bytes,
+            base.report.max_rotation_error_deg
+        );
+    }
+}
+
+#[test]
+fn synthetic_motion_within_budget() {
+    let a = synthetic(8, 90, 0.5);
+    for (r, t) in [(0.05, 0.0005), (0.5, 0.005), (0.01, 0.0001)] {
+        let opts = EncodeOptions {
+            max_rotation_error_deg: r,
+            max_translation_error: t,
+            ..Default::default()
+        };
+        let e = encode_v2(&a, &opts, None).unwrap();
+        assert!(
+            e.report.max_rotation_error_deg <= r && e.report.max_translation_error <= t,
+            "{:?}",
+            e.report
+        );
+        assert_game_safe(&e.bytes, "synthetic");
+    }
+}
+
+#[test]
+fn beats_the_baseline_at_the_same_error() {
+    for a in [
+        synthetic(10, 120, 0.3),
+        vector("v2_mf_smooth.anim"),
+        vector("v0_medium.anim"),
+    ] {
+        let base = encode_v2(
+            &a,
+            &EncodeOptions {
+                baseline: true,
+                ..Default::default()
+            },
+            None,
+        )
+        .unwrap();
+        // At the error the baseline reaches, ours is smaller, and drops frames to get there.
+        let same = EncodeOptions {
+            max_rotation_error_deg: base.report.max_rotation_error_deg,
+            max_translation_error: base.report.max_translation_error.max(1e-4),
+            ..Default::default()
+        };
+        let ours = encode_v2(&a, &same, None).unwrap();
+        assert!(
+            ours.report.bytes < base.report.bytes,
+            "{:?} vs {:?}",
+            ours.report,
+            base.report
+        );
+        assert!(ours.report.max_rotation_error_deg <= base.report.max_rotation_error_deg);
+        // And at the default budget (far below the baseline's error) it is still no larger.
+        let fine = encode_v2(&a, &EncodeOptions::default(), None).unwrap();
+        assert!(
+            fine.report.bytes <= base.report.bytes,
+            "{:?} vs {:?}",
+            fine.report,
+            base.report
+        );
+    }
+}
+
+#[test]
+fn drops_frames_when_interpolation_reproduces_them() {
+    let a = synthetic(6, 120, 0.3);
+    let opts = EncodeOptions {
+        max_rotation_error_deg: 0.5,
+        max_translation_error: 0.002,
+        ..Default::default()
+    };
+    let e = encode_v2(&a, &opts, None).unwrap();
+    assert!(
+        e.report.frames_kept * 2 < e.report.frames_total,
+        "{:?}",
+        e.report
+    );
+    assert!(e.report.max_rotation_error_deg <= 0.5);
+    assert_game_safe(&e.bytes, "dropped");
+    let all = encode_v2(
+        &a,
+        &EncodeOptions {
+            keep_all_frames: true,
+            ..opts
+        },
+        None,
+    )
+    .unwrap();
+    assert_eq!(all.report.frames_kept, all.report.frames_total);
+    assert!(all.report.bytes > e.report.bytes);
+}
+
+#[test]
+fn translations_beyond_the_s16_range_of_the_baseline_multiplier() {
+    // The root walks 40 units in steps of ~0.01: the baseline's multiplier (largest delta /
+    // 32767) makes absolute values overflow 16 bits; ours takes the range into account.
+    let a = synthetic(3, 120, 10.0);
+    let base = encode_v2(
+        &a,
+        &EncodeOptions {
+            baseline: true,
+            ..Default::default()
+        },
+        None,
+    )
+    .unwrap();
+    let findings = verify(&base.anim, &base.bytes);
+    assert!(
+        findings.iter().any(|f| f.rule == "s16-range"),
+        "{findings:#?}"
+    );
+    let ours = encode_v2(
+        &a,
+        &EncodeOptions {
+            max_translation_error: 0.01,
+            ..Default::default()
+        },
+        None,
+    )
+    .unwrap();
+    assert_game_safe(&ours.bytes, "walk");
+    assert!(ours.report.max_translation_error <= 0.01);
+    // A budget finer than 16 bits can reach over that range is refused, never exceeded.
+    assert!(encode_v2(
+        &a,
+        &EncodeOptions {
+            max_translation_error: 1e-5,
+            ..Default::default()
+        },
+        None
+    )
+    .is_err());
+}
+
+#[test]
+fn edge_cases() {
+    // Constant channels: widths 0.
+    let mut a = synthetic(2, 10, 0.0);
+    for c in &mut a.channels {
+        let r0 = c.rotations[0];
+        c.rotations.iter_mut().for_each(|r| *r = r0);
+        if let Some(t) = &mut c.translations {
+            let t0 = t[0];
+            t.iter_mut().for_each(|v| *v = t0);
+        }
+    }
+    let e = encode_v2(
+        &a,
+        &EncodeOptions {
+            keep_all_frames: true,
+            ..Default::default()
+        },
+        None,
+    )
+    .unwrap();
+    assert_game_safe(&e.bytes, "constant");
+    let Anim::V2(v2) = &e.anim else { panic!() };
+    assert!(v2
+        .channels
+        .iter()
+        .all(|c| c.rotation.unwrap().components.iter().all(|x| x.bits == 0)));
+    // Dropping frames: a constant clip keeps only the first and last frame.
+    let e = encode_v2(&a, &EncodeOptions::default(), None).unwrap();
+    assert_eq!(e.report.frames_kept, 2);
+
+    // Bone 99, rotations right at 180°, and a two-key clip.
+    let two = Animation {
+        format_version: 2,
+        duration: 1.0 / 30.0,
+        interval: 1.0 / 30.0,
+        root_bone_id: 3,
+        evnt_id: 0,
+        looping: Some(false),
+        frames: vec![0, 1],
+        channels: vec![
+            Channel {
+                bone_id: 3,
+                rotations: vec![[1.0, 0.0, 0.0, 0.0]; 2],
+                translations: Some(vec![[0.0; 3]; 2]),
+                rotation_ints: None,
+                translation_ints: None,
+            },
+            Channel {
+                bone_id: 99,
+                rotations: vec![
+                    axis_angle([1.0, 0.0, 0.0], 179.9),
+                    axis_angle([0.0, 1.0, 1.0], 180.0),
+                ],
+                translations: None,
+                rotation_ints: None,
+                translation_ints: None,
+            },
+        ],
+    };
+    let e = encode_v2(&two, &EncodeOptions::default(), None).unwrap();
+    assert_game_safe(&e.bytes, "bone 99");
+    assert!(e.report.max_rotation_error_deg <= 0.05, "{:?}", e.report);
+
+    // A single key (a still pose) is held for one frame.
+    let mut still = two.clone();
+    still.frames = vec![0];
+    still.duration = 0.0;
+    for c in &mut still.channels {
+        c.rotations.truncate(1);
+        if let Some(t) = &mut c.translations {
+            t.truncate(1);
+        }
+    }
+    let e = encode_v2(&still, &EncodeOptions::default(), None).unwrap();
+    assert_game_safe(&e.bytes, "still");
+    assert_eq!(e.report.frames_kept, 2);
+    assert!(e.report.notes.iter().any(|n| n.contains("single key")));
+
+    // Invalid input is refused.
+    let mut bad = two.clone();
+    bad.channels[1].bone_id = 100;
+    assert!(encode_v2(&bad, &EncodeOptions::default(), None).is_err());
+    let mut nan = two.clone();
+    nan.channels[1].rotations[0][0] = f32::NAN;
+    assert!(encode_v2(&nan, &EncodeOptions::default(), None).is_err());
+}
+
+#[test]
+fn version0_encode_then_decode_is_exact() {
+    for name in [
+        "v0_medium.anim",
+        "v0_bone_order.anim",
+        "v0_untranslated_first.anim",
+    ] {
+        let a = vector(name);
+        let e = encode_v0(&a, None).unwrap();
+        let back = Anim::parse(&e.bytes)
+            .unwrap()
+            .decode(DecodeMode::Engine)
+            .unwrap();
+        for c in &a.channels {
+            let b = back.channel(c.bone_id).unwrap();
+            // Keys are stored as given (after the hemisphere fix, which negates whole keys).
+            for (x, y) in c.rotations.iter().zip(&b.rotations) {
+                let same = x == y || x.map(|v| -v) == *y;
+                assert!(same, "{name} bone {}: {x:?} vs {y:?}", c.bone_id);
+            }
+            assert_eq!(
+                c.translations.is_some() || c.bone_id == 3,
+                b.translations.is_some()
+            );
+            if let Some(t) = &c.translations {
+                assert_eq!(t, b.translations.as_ref().unwrap());
+            }
+        }
+        assert_eq!(e.report.max_rotation_error_deg, 0.0);
+        assert_eq!(e.report.max_translation_error, 0.0);
+    }
+}
