@@ -397,8 +397,10 @@ impl Pak {
 
     /// File offset of resource-table entry `index`.
     pub fn entry_offset(&self, index: usize) -> usize {
-        let table = self.data_start - ENTRY_SIZE * self.resources.len();
-        table + ENTRY_SIZE * index
+        let table = self
+            .data_start
+            .saturating_sub(ENTRY_SIZE.saturating_mul(self.resources.len()));
+        table.saturating_add(ENTRY_SIZE.saturating_mul(index))
     }
 
     /// Lays out a new PAK following §1.10: header `00030005 00000000`, the names, the table,

@@ -14,11 +14,11 @@ use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
-fn read(path: &Path) -> Result<Vec<u8>> {
+pub(crate) fn read(path: &Path) -> Result<Vec<u8>> {
     std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))
 }
 
-fn parse_anim(path: &Path, bytes: &[u8]) -> Result<Anim> {
+pub(crate) fn parse_anim(path: &Path, bytes: &[u8]) -> Result<Anim> {
     Anim::parse(bytes).with_context(|| format!("{}", path.display()))
 }
 
@@ -101,7 +101,7 @@ fn evnt_summary(path: &Path, bytes: &[u8], e: &Evnt) -> String {
 }
 
 /// Writes to stdout, treating a closed pipe (`| head`) as success.
-fn emit(text: &str) -> Result<()> {
+pub(crate) fn emit(text: &str) -> Result<()> {
     let mut out = std::io::stdout().lock();
     match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),

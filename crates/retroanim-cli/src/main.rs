@@ -6,7 +6,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod commands;
+mod encode;
 mod filetype;
+mod output;
 
 use filetype::FileType;
 
@@ -79,6 +81,10 @@ enum Command {
     },
     /// Sample an animation at given times, as local and (with a skeleton) model-space transforms.
     Pose(PoseArgs),
+    /// Encode the canonical JSON of `retroanim dump` into a game-safe ANIM.
+    Encode(encode::EncodeArgs),
+    /// Re-encode an existing ANIM under an error budget.
+    Recompress(encode::RecompressArgs),
 }
 
 /// Arguments of `retroanim pose`.
@@ -137,6 +143,8 @@ fn main() -> ExitCode {
             file_type,
         } => commands::verify(&files, warnings, skeleton.as_deref(), file_type),
         Command::Pose(args) => commands::pose(&args),
+        Command::Encode(args) => encode::encode(&args),
+        Command::Recompress(args) => encode::recompress(&args),
     };
     match result {
         Ok(code) => code,

@@ -233,3 +233,102 @@ fn cinf_and_evnt_are_detected_by_content() {
     assert_eq!(forced.status.code(), Some(1));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+fn tempdir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("retroanim-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn dump_edit_encode_verify() {
+    let dir = tempdir("encode");
+    let json = dir.join("in.json");
+    let out = run(&["dump", data("v2_mf_gaps.anim").to_str().unwrap()]);
+    std::fs::write(&json, &out.stdout).unwrap();
+    let anim = dir.join("out.anim");
+    let enc = run(&[
+        "encode",
+        json.to_str().unwrap(),
+        "-o",
+        anim.to_str().unwrap(),
+        "--skeleton",
+        data("v2_mf_gaps.cinf").to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        enc.status.success(),
+        "{}",
+        String::from_utf8_lossy(&enc.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&enc.stdout).unwrap();
+    assert!(report["max_rotation_error_deg"].as_f64().unwrap() <= 0.05);
+    assert!(report["max_translation_error"].as_f64().unwrap() <= 0.0005);
+    assert!(report["max_model_position_error"].as_f64().is_some());
+    assert_eq!(
+        report["bytes"].as_u64().unwrap(),
+        std::fs::metadata(&anim).unwrap().len()
+    );
+    let v = run(&["verify", anim.to_str().unwrap()]);
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+    // Version 0 as well.
+    let v0 = dir.join("out0.anim");
+    let enc = run(&[
+        "encode",
+        json.to_str().unwrap(),
+        "-o",
+        v0.to_str().unwrap(),
+        "--version",
+        "0",
+    ]);
+    assert!(
+        enc.status.success(),
+        "{}",
+        String::from_utf8_lossy(&enc.stderr)
+    );
+    let v = run(&["verify", v0.to_str().unwrap()]);
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn recompress_refuses_to_overwrite_its_input_and_bad_input_writes_nothing() {
+    let dir = tempdir("recompress");
+    let input = dir.join("a.anim");
+    std::fs::copy(data("v2_mf_smooth.anim"), &input).unwrap();
+    let before = std::fs::read(&input).unwrap();
+    let r = run(&[
+        "recompress",
+        input.to_str().unwrap(),
+        "-o",
+        input.to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--force"));
+    assert_eq!(std::fs::read(&input).unwrap(), before);
+    let r = run(&[
+        "recompress",
+        input.to_str().unwrap(),
+        "-o",
+        input.to_str().unwrap(),
+        "--force",
+    ]);
+    assert!(r.status.success());
+    assert_ne!(std::fs::read(&input).unwrap(), before);
+
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, r#"{"duration": 1, "interval": 0.0333, "frames": [0, 1], "bones": [{"id": 3, "rotation": [[1,0,0,0]], "translation": null}]}"#).unwrap();
+    let out = dir.join("never.anim");
+    let r = run(&["encode", bad.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(1));
+    assert_eq!(String::from_utf8_lossy(&r.stderr).lines().count(), 1);
+    assert!(!out.exists());
+    // Nothing but the inputs is left in the directory (no temporary files either).
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
