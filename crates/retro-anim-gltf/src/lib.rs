@@ -1,1 +1,64 @@
-//! glTF 2.0 export (being written).
+//! glTF 2.0 export of Metroid Prime animations on their CINF skeletons, and quick stick-figure
+//! previews.
+//!
+//! The mapping follows the format spec (§7) and ECOSYSTEM §3:
+//! * one joint node per CINF bone ([`retro_anim::pose::bone_order`]), named from the CINF,
+//!   parented by the parent ids, with rest translation `origin − parent origin` and identity
+//!   rest rotation; a skin whose inverse bind matrices undo the rest positions;
+//! * a small bone-shaped mesh skinned to the joints, one piece per bone;
+//! * one animation per ANIM, LINEAR samplers at exactly the keyed times (or every frame slot,
+//!   sampled with the engine's blend), rotations as `(x, y, z, w)` unit quaternions with
+//!   hemisphere continuity, translations only where the ANIM has them (a node without one keeps
+//!   its rest offset, as in the engine);
+//! * Z-up → Y-up the way Blender's exporter swizzles ([`UpAxis`]);
+//! * bone 3 (root motion) left out in [`PoseMode::Engine`](retro_anim::pose::PoseMode), exported
+//!   as its own channels in `Baked` mode;
+//! * the loop flag, key interval, EVNT id and events in `extras`.
+//!
+//! Quaternions are renormalised on export (glTF requires unit length; decoded v2 keys are unit
+//! within f32 rounding, stored v0 floats need not be). Nothing here panics on any input: bad
+//! skeletons and keys give an [`ExportError`].
+//!
+//! ```
+//! use retro_anim::{cinf::Cinf, Anim, DecodeMode};
+//! use retro_anim_gltf::{export, AnimationSource, ExportOptions};
+//! let anim = Anim::parse(include_bytes!("../../../samples/v2_spec_example.anim"))?
+//!     .decode(DecodeMode::Engine)?;
+//! let cinf = Cinf::parse(include_bytes!("../../../samples/v2_spec_example.cinf"))?;
+//! let src = AnimationSource {
+//!     name: "example".into(),
+//!     source: "v2_spec_example.anim".into(),
+//!     animation: &anim,
+//!     decode_mode: DecodeMode::Engine,
+//!     events: None,
+//! };
+//! let doc = export(&cinf, &[src], &ExportOptions::default())?;
+//! assert_eq!(doc.root.skins[0].joints.len(), 3);
+//! let glb = doc.to_glb()?;
+//! assert_eq!(&glb[..4], b"glTF");
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod axis;
+mod buffer;
+pub mod error;
+pub mod export;
+mod mesh;
+#[cfg(feature = "preview")]
+pub mod preview;
+pub mod skeleton;
+
+pub use axis::UpAxis;
+pub use error::ExportError;
+pub use export::{
+    enforce_continuity, every_frame_times, export, AnimationSource, EventSource, ExportOptions,
+    GltfDocument, Sampling,
+};
+pub use gltf_json;
+pub use skeleton::joint_names;
+
+/// Largest width or height of a preview image, in pixels.
+pub const MAX_IMAGE_SIDE: u32 = 4096;

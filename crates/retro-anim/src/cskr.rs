@@ -407,7 +407,7 @@ impl Cskr {
             let used = r.engine_weights();
             if !used.is_empty() {
                 let sum: f32 = used.iter().map(|w| w.weight).sum();
-                if !((sum - 1.0).abs() <= WEIGHT_SUM_TOLERANCE) {
+                if sum.is_nan() || (sum - 1.0).abs() > WEIGHT_SUM_TOLERANCE {
                     push(
                         Severity::Warning,
                         "weight-sum",
@@ -465,6 +465,8 @@ impl Cskr {
     }
 
     /// The canonical JSON form (`NAME.cskr.json` of the character vectors), byte for byte.
+    /// `trailing_ff` counts the 0xFF bytes among [`Cskr::trailing`] (all of it in PAK-padded
+    /// files; [`Cskr::validate`] reports any other byte).
     pub fn to_json(&self) -> String {
         let mut s = String::from("{\n");
         if self.rules.is_empty() {
@@ -541,8 +543,8 @@ impl Cskr {
                         .unwrap_or((IDENTITY, origin));
                     let local = [v[0] - origin[0], v[1] - origin[1], v[2] - origin[2]];
                     let moved = quat_rotate(r, local);
-                    for k in 0..3 {
-                        acc[k] += wt.weight * (moved[k] + t[k]);
+                    for ((a, m), t) in acc.iter_mut().zip(moved).zip(t) {
+                        *a += wt.weight * (m + t);
                     }
                 }
                 acc
@@ -648,7 +650,8 @@ mod tests {
         let mut c = small();
         let f = c.validate(None, Some(3), Some(3));
         let rules: Vec<_> = f.iter().map(|f| f.rule).collect();
-        assert_eq!(rules, vec!["weights-ignored"], "{f:?}");
+        // Rule 1 uses 0.5 + 0.25 + 0.125: its fourth weight is not counted.
+        assert_eq!(rules, vec!["weights-ignored", "weight-sum"], "{f:?}");
         c.rules[0].weights[0].weight = -1.0;
         c.rules[1].weights[0].bone_id = 120;
         c.vertices = TrailerCount::Count(4);

@@ -7,8 +7,10 @@ use std::process::ExitCode;
 
 mod commands;
 mod encode;
+mod export;
 mod filetype;
 mod output;
+mod pak;
 
 use filetype::FileType;
 
@@ -85,6 +87,15 @@ enum Command {
     Encode(encode::EncodeArgs),
     /// Re-encode an existing ANIM under an error budget.
     Recompress(encode::RecompressArgs),
+    /// Game archives: list, extract and replace resources.
+    #[command(subcommand)]
+    Pak(pak::PakCommand),
+    /// Statistics over every ANIM in archives (versions, widths, bitmap density, scratch rule).
+    Stats(pak::StatsArgs),
+    /// Export animations on their skeleton as glTF 2.0 (.glb or .gltf) for Blender and viewers.
+    ExportGltf(export::ExportArgs),
+    /// Draw the posed skeleton as a stick figure: an animated GIF or a PNG contact sheet.
+    Preview(export::PreviewArgs),
 }
 
 /// Arguments of `retroanim pose`.
@@ -145,6 +156,10 @@ fn main() -> ExitCode {
         Command::Pose(args) => commands::pose(&args),
         Command::Encode(args) => encode::encode(&args),
         Command::Recompress(args) => encode::recompress(&args),
+        Command::Pak(cmd) => pak::run(&cmd),
+        Command::Stats(args) => pak::stats(&args),
+        Command::ExportGltf(args) => export::export_gltf(&args),
+        Command::Preview(args) => export::preview(&args),
     };
     match result {
         Ok(code) => code,

@@ -332,3 +332,163 @@ fn recompress_refuses_to_overwrite_its_input_and_bad_input_writes_nothing() {
     assert_eq!(names.len(), 2, "{names:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+fn chars(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests-data/vectors-character")
+        .join(name)
+}
+
+#[test]
+fn pak_list_json_matches_the_vector_listing() {
+    for name in ["characters", "pak_spec_minimal"] {
+        let out = run(&[
+            "pak",
+            "list",
+            "--json",
+            chars(&format!("{name}.pak")).to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let got: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let want: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(chars(&format!("{name}.pak.json"))).unwrap(),
+        )
+        .unwrap();
+        for key in ["header", "names", "resources"] {
+            assert_eq!(got[key], want[key], "{name} {key}");
+        }
+        let text = run(&[
+            "pak",
+            "list",
+            chars(&format!("{name}.pak")).to_str().unwrap(),
+        ]);
+        assert!(text.status.success());
+    }
+}
+
+#[test]
+fn pak_extract_gives_the_loose_files_and_replace_round_trips() {
+    let dir = tempdir("pak");
+    let out = run(&[
+        "pak",
+        "extract",
+        chars("characters.pak").to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let want: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(chars("characters.pak.json")).unwrap())
+            .unwrap();
+    let listing: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("listing.json")).unwrap()).unwrap();
+    let files = want["files"].as_array().unwrap();
+    assert_eq!(files.len(), 11);
+    for f in files {
+        let id = f["id"].as_u64().unwrap();
+        let ty = f["type"].as_str().unwrap();
+        let extracted = dir.join(format!("{id:08X}.{ty}"));
+        assert_eq!(
+            std::fs::read(&extracted).unwrap(),
+            std::fs::read(chars(f["file"].as_str().unwrap())).unwrap(),
+            "{ty} {id:08X}"
+        );
+        assert!(listing["files"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|l| l["id"] == f["id"]));
+    }
+    // --type filters.
+    let only = tempdir("pak-only");
+    let out = run(&[
+        "pak",
+        "extract",
+        chars("characters.pak").to_str().unwrap(),
+        "-o",
+        only.to_str().unwrap(),
+        "--type",
+        "anim,CINF",
+    ]);
+    assert!(out.status.success());
+    assert_eq!(std::fs::read_dir(&only).unwrap().count(), 4 + 2 + 1);
+
+    // Replace an ANIM, then extract it again: the new file comes back exactly.
+    let newpak = dir.join("new.pak");
+    let replacement = data("v2_mf_gaps.anim");
+    let r = run(&[
+        "pak",
+        "replace",
+        chars("characters.pak").to_str().unwrap(),
+        "0xA1E00002",
+        replacement.to_str().unwrap(),
+        "-o",
+        newpak.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let again = tempdir("pak-again");
+    let out = run(&[
+        "pak",
+        "extract",
+        newpak.to_str().unwrap(),
+        "-o",
+        again.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    assert_eq!(
+        std::fs::read(again.join("A1E00002.ANIM")).unwrap(),
+        std::fs::read(&replacement).unwrap()
+    );
+    // The other resources are untouched.
+    assert_eq!(
+        std::fs::read(again.join("A1E00003.ANIM")).unwrap(),
+        std::fs::read(chars("drone_hover.anim")).unwrap()
+    );
+    // A file that is not an ANIM is refused for an ANIM slot, and nothing is written.
+    let refused = dir.join("refused.pak");
+    let r = run(&[
+        "pak",
+        "replace",
+        chars("characters.pak").to_str().unwrap(),
+        "A1E00002",
+        chars("humanoid.cinf").to_str().unwrap(),
+        "-o",
+        refused.to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(1));
+    assert!(!refused.exists());
+    for d in [dir, only, again] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+#[test]
+fn bad_paks_fail_with_one_line() {
+    for name in ["bad_pak_truncated.pak", "bad_pak_huge_count.pak"] {
+        let out = run(&["pak", "list", chars(name).to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(1), "{name}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+}
+
+#[test]
+fn stats_over_a_pak() {
+    let out = run(&["stats", "--json", chars("characters.pak").to_str().unwrap()]);
+    assert!(out.status.success());
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(s["anims"], 4);
+    assert_eq!(s["by_version"]["0"], 2);
+    assert_eq!(s["by_version"]["2"], 2);
+    assert_eq!(s["scratch_rules"]["Need+12 (RDS)"], 1);
+    assert_eq!(s["scratch_rules"]["Need+4 (metaforce)"], 1);
+}

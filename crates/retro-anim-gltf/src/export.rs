@@ -1,0 +1,829 @@
+//! ANIM + CINF (+ EVNT) → one glTF document: joints, skin, bone mesh, one animation per ANIM.
+
+use crate::axis::UpAxis;
+use crate::buffer::{Bin, Use};
+use crate::mesh::bone_mesh;
+use crate::skeleton::{joints, Joint};
+use crate::ExportError;
+use gltf_json as json;
+use json::validation::{Checked, USize64};
+use retro_anim::animation::{Animation, Channel};
+use retro_anim::cinf::Cinf;
+use retro_anim::evnt::Evnt;
+use retro_anim::math::{Quat, Vec3, IDENTITY};
+use retro_anim::pose::{PoseMode, ROOT_MOTION_BONE};
+use retro_anim::sample::{key_times, locate, sample_channel, Interpolation};
+use retro_anim::DecodeMode;
+use serde_json::{json, Value};
+use std::collections::{HashMap, HashSet};
+
+/// Baking stops here: beyond it a damaged frame bitmap would make gigabytes of keys.
+pub const MAX_BAKED_FRAMES: usize = 100_000;
+
+/// Which times the samplers hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Sampling {
+    /// Exactly the stored keys (frame × interval), LINEAR between them: lossless.
+    #[default]
+    Keys,
+    /// Every frame slot, sampled with the engine's interpolation (for tools that want dense
+    /// keys, and to keep the console's long-way blends between keys in opposite hemispheres).
+    EveryFrame,
+}
+
+/// How the document is built.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ExportOptions {
+    /// Axis convention of the file (default: Y up, as Blender's exporter writes).
+    pub up_axis: UpAxis,
+    /// Keys as stored, or every frame.
+    pub sampling: Sampling,
+    /// [`PoseMode::Engine`]: bone 3 is root motion and gets no channel (its node keeps the
+    /// rest pose, as `retroanim pose` shows); [`PoseMode::Baked`]: bone 3's channel is exported
+    /// like any other, so the skeleton walks through the scene.
+    pub pose_mode: PoseMode,
+    /// Add the bone-shaped mesh (skinned to the joints).
+    pub bone_mesh: bool,
+    /// Skeleton file name, recorded in the root extras.
+    pub skeleton_source: Option<String>,
+}
+
+impl Default for ExportOptions {
+    fn default() -> Self {
+        ExportOptions {
+            up_axis: UpAxis::Y,
+            sampling: Sampling::Keys,
+            pose_mode: PoseMode::Engine,
+            bone_mesh: true,
+            skeleton_source: None,
+        }
+    }
+}
+
+/// An EVNT file whose events go into an animation's extras.
+#[derive(Debug, Clone, Copy)]
+pub struct EventSource<'a> {
+    /// The parsed events.
+    pub evnt: &'a Evnt,
+    /// Its file name, recorded next to the events.
+    pub source: &'a str,
+}
+
+/// One ANIM to export as one glTF animation.
+#[derive(Debug, Clone)]
+pub struct AnimationSource<'a> {
+    /// The glTF animation name (made unique within the document).
+    pub name: String,
+    /// The ANIM file name, recorded in the extras.
+    pub source: String,
+    /// The decoded animation.
+    pub animation: &'a Animation,
+    /// How it was decoded, recorded in the extras.
+    pub decode_mode: DecodeMode,
+    /// Events to list in the extras.
+    pub events: Option<EventSource<'a>>,
+}
+
+/// A finished glTF document: the JSON root and the bytes of its one buffer.
+#[derive(Debug, Clone)]
+pub struct GltfDocument {
+    /// The glTF JSON (buffer 0 has no URI; [`GltfDocument::to_gltf`] sets one).
+    pub root: json::Root,
+    /// Buffer 0, padded to a multiple of 4 bytes.
+    pub bin: Vec<u8>,
+    /// Things the export left out or changed, in words (bones missing from the skeleton,
+    /// zero quaternions, ...).
+    pub warnings: Vec<String>,
+}
+
+/// The frame-slot times `retroanim pose --every-frame` samples: `0, interval, 2·interval, …`
+/// up to the last keyed frame (v2) or the last key (v0). Empty for a non-positive interval.
+pub fn every_frame_times(anim: &Animation) -> Vec<f32> {
+    frame_slot_count(anim)
+        .map(|n| (0..n).map(|f| f as f32 * anim.interval).collect())
+        .unwrap_or_default()
+}
+
+fn frame_slot_count(anim: &Animation) -> Option<usize> {
+    if !(anim.interval > 0.0 && anim.interval.is_finite()) {
+        return None;
+    }
+    let n = if anim.format_version == 0 {
+        anim.frames.len() as u64
+    } else {
+        // `as` saturates; the last keyed frame bounds the count by the file's own bitmap.
+        let last = (0.5f32 + anim.duration / anim.interval) as u32;
+        u64::from(last.min(anim.frames.last().copied().unwrap_or(0))) + 1
+    };
+    usize::try_from(n).ok()
+}
+
+/// A float as the shortest decimal that reads back as the same f32 (extras are for people and
+/// for tools that parse them back into f32).
+pub(crate) fn short(x: f32) -> Value {
+    if !x.is_finite() {
+        return Value::Null;
+    }
+    x.to_string()
+        .parse::<f64>()
+        .ok()
+        .and_then(serde_json::Number::from_f64)
+        .map(Value::Number)
+        .unwrap_or(Value::Null)
+}
+
+fn extras(v: &Value) -> Result<json::Extras, ExportError> {
+    serde_json::value::to_raw_value(v)
+        .map(Some)
+        .map_err(|e| ExportError::Encode(e.to_string()))
+}
+
+/// `Some(unit quaternion)`, or `None` when the norm is zero (no direction to keep).
+fn normalize(q: Quat) -> Option<Quat> {
+    let n = q.iter().map(|c| f64::from(*c).powi(2)).sum::<f64>().sqrt();
+    if n < 1e-12 {
+        return None;
+    }
+    Some(q.map(|c| (f64::from(c) / n) as f32))
+}
+
+/// Flips each key into the hemisphere of the key before it (dot ≥ 0), so viewers that blend
+/// component-wise (Blender's fcurves) or nlerp do not spin the long way (ECOSYSTEM §3.3).
+pub fn enforce_continuity(keys: &mut [Quat]) {
+    for i in 1..keys.len() {
+        let (a, b) = (keys[i - 1], keys[i]);
+        let dot: f32 = (0..4).map(|k| a[k] * b[k]).sum();
+        if dot < 0.0 {
+            keys[i] = b.map(|c| -c);
+        }
+    }
+}
+
+fn events_json(evnt: &Evnt) -> Vec<Value> {
+    let base = |b: &retro_anim::evnt::PoiBase, kind: &str| {
+        json!({
+            "time": short(b.time.seconds),
+            "kind": kind,
+            "name": b.name_str(),
+            "poi_type": b.poi_type,
+            "index": b.index,
+            "unique": b.unique,
+            "weight": short(b.weight),
+            "character_index": b.character_index,
+            "flags": b.flags,
+        })
+    };
+    let with = |mut v: Value, extra: Value| {
+        if let (Some(m), Value::Object(e)) = (v.as_object_mut(), extra) {
+            m.extend(e);
+        }
+        v
+    };
+    let mut all: Vec<(f32, Value)> = Vec::new();
+    for p in &evnt.bool_pois {
+        all.push((
+            p.base.time.seconds,
+            with(base(&p.base, "bool"), json!({ "value": p.value })),
+        ));
+    }
+    for p in &evnt.int32_pois {
+        all.push((
+            p.base.time.seconds,
+            with(
+                base(&p.base, "int32"),
+                json!({ "value": p.value, "locator": String::from_utf8_lossy(&p.locator) }),
+            ),
+        ));
+    }
+    for p in &evnt.particle_pois {
+        all.push((
+            p.base.time.seconds,
+            with(
+                base(&p.base, "particle"),
+                json!({
+                    "duration_frames": p.duration,
+                    "asset_type": String::from_utf8_lossy(&p.fourcc),
+                    "asset_id": p.id,
+                    "locator": String::from_utf8_lossy(&p.locator),
+                    "scale": short(p.scale),
+                    "parent_mode": p.parent_mode,
+                }),
+            ),
+        ));
+    }
+    if evnt.has_sounds() {
+        for p in &evnt.sound_pois {
+            all.push((
+                p.base.time.seconds,
+                with(
+                    base(&p.base, "sound"),
+                    json!({
+                        "sound_id": p.sound_id,
+                        "falloff": short(p.falloff),
+                        "max_distance": short(p.max_distance),
+                    }),
+                ),
+            ));
+        }
+    }
+    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    all.into_iter().map(|(_, v)| v).collect()
+}
+
+struct Builder<'a> {
+    root: json::Root,
+    bin: Bin,
+    joints: &'a [Joint],
+    nodes: Vec<json::Index<json::Node>>,
+    options: &'a ExportOptions,
+    warnings: Vec<String>,
+}
+
+/// The local values of one exported channel at every sampler time, in Retro axes.
+struct Track {
+    joint: usize,
+    rotations: Vec<Quat>,
+    translations: Option<Vec<Vec3>>,
+}
+
+impl Builder<'_> {
+    fn animation(&mut self, src: &AnimationSource<'_>, name: String) -> Result<(), ExportError> {
+        let anim = src.animation;
+        if !(anim.interval > 0.0 && anim.interval.is_finite()) {
+            return Err(ExportError::BadInterval {
+                animation: name,
+                interval: anim.interval,
+            });
+        }
+        let times = match self.options.sampling {
+            Sampling::Keys => key_times(anim),
+            Sampling::EveryFrame => {
+                let n = frame_slot_count(anim).unwrap_or(0);
+                if n > MAX_BAKED_FRAMES {
+                    return Err(ExportError::Encode(format!(
+                        "{name}: {n} frame slots to bake, more than the {MAX_BAKED_FRAMES} allowed"
+                    )));
+                }
+                every_frame_times(anim)
+            }
+        };
+        for i in 1..times.len() {
+            if !(times[i] > times[i - 1]) || !times[i].is_finite() {
+                return Err(ExportError::TimesNotIncreasing {
+                    animation: name,
+                    index: i,
+                });
+            }
+        }
+        let index: HashMap<u32, usize> = self
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| (j.id, i))
+            .collect();
+        let mut seen: HashSet<u32> = HashSet::new();
+        let mut tracks: Vec<Track> = Vec::new();
+        let mut root_motion = "none in the animation";
+        for c in &anim.channels {
+            if !seen.insert(c.bone_id) {
+                self.warnings.push(format!(
+                    "{name}: bone {} has a second channel; only the first is exported (as the engine reads it)",
+                    c.bone_id
+                ));
+                continue;
+            }
+            if c.bone_id == ROOT_MOTION_BONE {
+                if self.options.pose_mode == PoseMode::Engine {
+                    root_motion = "left out of the pose (engine mode); bone 3 keeps its rest pose";
+                    continue;
+                }
+                root_motion = "applied to bone 3 as its own channels (baked mode)";
+            }
+            let Some(&joint) = index.get(&c.bone_id) else {
+                self.warnings.push(format!(
+                    "{name}: bone {} is animated but the skeleton has no such bone; its channel is left out",
+                    c.bone_id
+                ));
+                continue;
+            };
+            tracks.push(self.track(anim, c, joint, &times));
+        }
+        if times.is_empty() {
+            self.warnings.push(format!(
+                "{name}: the animation has no keys; it is exported as the rest pose at time 0"
+            ));
+        }
+        let times = if times.is_empty() { vec![0.0] } else { times };
+        let mut tracks_ok = Vec::with_capacity(tracks.len());
+        for mut t in tracks {
+            let bone_id = self.joints[t.joint].id;
+            for (k, q) in t.rotations.iter_mut().enumerate() {
+                if q.iter().any(|c| !c.is_finite()) {
+                    return Err(ExportError::NonFiniteKey {
+                        animation: name,
+                        bone_id,
+                        key: k,
+                        what: "rotation",
+                    });
+                }
+            }
+            if let Some(tr) = &t.translations {
+                if let Some(k) = tr.iter().position(|v| v.iter().any(|c| !c.is_finite())) {
+                    return Err(ExportError::NonFiniteKey {
+                        animation: name,
+                        bone_id,
+                        key: k,
+                        what: "translation",
+                    });
+                }
+            }
+            t.rotations.resize(times.len(), IDENTITY);
+            if let Some(tr) = &mut t.translations {
+                // The core's sampler reads a missing translation key as zero; so do we.
+                tr.resize(times.len(), [0.0; 3]);
+            }
+            tracks_ok.push(t);
+        }
+        // glTF needs at least one channel per animation: a pose with nothing animated keeps the
+        // first joint at its (identity) rest rotation.
+        let static_pose = tracks_ok.is_empty();
+        if static_pose {
+            let joint = self
+                .joints
+                .iter()
+                .position(|j| {
+                    !(self.options.pose_mode == PoseMode::Engine && j.id == ROOT_MOTION_BONE)
+                })
+                .unwrap_or(0);
+            tracks_ok.push(Track {
+                joint,
+                rotations: vec![IDENTITY; times.len()],
+                translations: None,
+            });
+        }
+        let axis = self.options.up_axis;
+        let input = self.bin.floats(
+            &mut self.root,
+            &times.iter().map(|&t| [t]).collect::<Vec<_>>(),
+            Use::Other,
+            true,
+        );
+        let mut samplers = Vec::new();
+        let mut channels = Vec::new();
+        let mut renormalized = 0usize;
+        let mut zero = 0usize;
+        for t in &tracks_ok {
+            let mut q: Vec<Quat> = t
+                .rotations
+                .iter()
+                .map(|&q| match normalize(q) {
+                    Some(u) => {
+                        let n: f32 = q.iter().map(|c| c * c).sum::<f32>().sqrt();
+                        if (n - 1.0).abs() > 1e-5 {
+                            renormalized += 1;
+                        }
+                        u
+                    }
+                    None => {
+                        zero += 1;
+                        IDENTITY
+                    }
+                })
+                .collect();
+            enforce_continuity(&mut q);
+            let out: Vec<[f32; 4]> = q.iter().map(|&q| axis.rotation(q)).collect();
+            let output = self.bin.floats(&mut self.root, &out, Use::Other, false);
+            let node = self.nodes[t.joint];
+            push_channel(
+                &mut samplers,
+                &mut channels,
+                input,
+                output,
+                node,
+                json::animation::Property::Rotation,
+            );
+            if let Some(tr) = &t.translations {
+                let out: Vec<[f32; 3]> = tr.iter().map(|&p| axis.position(p)).collect();
+                let output = self.bin.floats(&mut self.root, &out, Use::Other, false);
+                push_channel(
+                    &mut samplers,
+                    &mut channels,
+                    input,
+                    output,
+                    node,
+                    json::animation::Property::Translation,
+                );
+            }
+        }
+        if zero > 0 {
+            self.warnings.push(format!(
+                "{name}: {zero} rotation keys are zero quaternions; exported as identity"
+            ));
+        }
+        let mut ex = json!({
+            "source": src.source,
+            "format_version": anim.format_version,
+            "duration": short(anim.duration),
+            "key_interval": short(anim.interval),
+            "fps": (anim.fps() * 1000.0).round() / 1000.0,
+            "looping": anim.looping,
+            "evnt_id": anim.evnt_id,
+            "evnt_id_hex": format!("0x{:08X}", anim.evnt_id),
+            "root_bone_id": anim.root_bone_id,
+            "root_motion_bone": ROOT_MOTION_BONE,
+            "root_motion": root_motion,
+            "decode_mode": match src.decode_mode {
+                DecodeMode::Engine => "engine",
+                DecodeMode::Precise => "precise",
+            },
+            "pose_mode": match self.options.pose_mode {
+                PoseMode::Engine => "engine",
+                PoseMode::Baked => "baked",
+            },
+            "sampling": match self.options.sampling {
+                Sampling::Keys => "keys",
+                Sampling::EveryFrame => "every_frame",
+            },
+            "interpolation": match self.options.sampling {
+                Sampling::Keys => "LINEAR between the stored keys (shortest arc: hemisphere continuity enforced)",
+                Sampling::EveryFrame => "engine slerp baked at every frame slot",
+            },
+            "key_count": anim.key_count(),
+            "keyed_frames": anim.frames,
+            "rotations_renormalized": renormalized,
+            "static_pose": static_pose,
+        });
+        if let (Some(e), Some(m)) = (src.events, ex.as_object_mut()) {
+            m.insert("events_source".into(), json!(e.source));
+            m.insert("evnt_version".into(), json!(e.evnt.version));
+            m.insert("events".into(), Value::Array(events_json(e.evnt)));
+        }
+        self.root.push(json::Animation {
+            extensions: None,
+            extras: extras(&ex)?,
+            channels,
+            name: Some(name),
+            samplers,
+        });
+        Ok(())
+    }
+
+    /// One channel's local values at `times`: the stored keys, or the engine's blend at every
+    /// frame slot.
+    fn track(&self, anim: &Animation, c: &Channel, joint: usize, times: &[f32]) -> Track {
+        match self.options.sampling {
+            Sampling::Keys => Track {
+                joint,
+                rotations: c.rotations.iter().take(times.len()).copied().collect(),
+                translations: c
+                    .translations
+                    .as_ref()
+                    .map(|t| t.iter().take(times.len()).copied().collect()),
+            },
+            Sampling::EveryFrame => {
+                let samples: Vec<_> = times
+                    .iter()
+                    .map(|&t| {
+                        sample_channel(
+                            anim.format_version,
+                            c,
+                            locate(anim, t),
+                            Interpolation::Engine,
+                        )
+                    })
+                    .collect();
+                Track {
+                    joint,
+                    rotations: samples.iter().map(|s| s.rotation).collect(),
+                    translations: c.translations.as_ref().map(|_| {
+                        samples
+                            .iter()
+                            .map(|s| s.translation.unwrap_or([0.0; 3]))
+                            .collect()
+                    }),
+                }
+            }
+        }
+    }
+
+    fn mesh(&mut self, skin: json::Index<json::Skin>) -> Option<json::Index<json::Node>> {
+        let axis = self.options.up_axis;
+        let m = bone_mesh(self.joints);
+        if m.positions.is_empty() {
+            return None;
+        }
+        let positions: Vec<[f32; 3]> = m.positions.iter().map(|&p| axis.position(p)).collect();
+        let normals: Vec<[f32; 3]> = m.normals.iter().map(|&n| axis.position(n)).collect();
+        // One influence per vertex; unused slots are joint 0 with weight 0, as the validator
+        // asks (no duplicate used joints, no non-zero joint with zero weight).
+        let joints: Vec<[u16; 4]> = m.joint.iter().map(|&j| [j, 0, 0, 0]).collect();
+        let weights: Vec<[f32; 4]> = m.joint.iter().map(|_| [1.0, 0.0, 0.0, 0.0]).collect();
+        let pos = self
+            .bin
+            .floats(&mut self.root, &positions, Use::Vertex, true);
+        let nor = self
+            .bin
+            .floats(&mut self.root, &normals, Use::Vertex, false);
+        let joi = self.bin.joints(&mut self.root, &joints, self.joints.len());
+        let wei = self
+            .bin
+            .floats(&mut self.root, &weights, Use::Vertex, false);
+        let material = self.root.push(json::Material {
+            name: Some("bone".into()),
+            pbr_metallic_roughness: json::material::PbrMetallicRoughness {
+                base_color_factor: json::material::PbrBaseColorFactor([0.85, 0.78, 0.62, 1.0]),
+                metallic_factor: json::material::StrengthFactor(0.0),
+                roughness_factor: json::material::StrengthFactor(0.7),
+                ..Default::default()
+            },
+            ..Default::default()
+        });
+        let mut attributes = std::collections::BTreeMap::new();
+        use json::mesh::Semantic;
+        attributes.insert(Checked::Valid(Semantic::Positions), pos);
+        attributes.insert(Checked::Valid(Semantic::Normals), nor);
+        attributes.insert(Checked::Valid(Semantic::Joints(0)), joi);
+        attributes.insert(Checked::Valid(Semantic::Weights(0)), wei);
+        let mesh = self.root.push(json::Mesh {
+            extensions: None,
+            extras: None,
+            name: Some("bones".into()),
+            primitives: vec![json::mesh::Primitive {
+                attributes,
+                extensions: None,
+                extras: None,
+                indices: None,
+                material: Some(material),
+                mode: Checked::Valid(json::mesh::Mode::Triangles),
+                targets: None,
+            }],
+            weights: None,
+        });
+        // Skinned mesh nodes must be scene roots without transforms (validator warnings
+        // NODE_SKINNED_MESH_NON_ROOT and NODE_SKINNED_MESH_LOCAL_TRANSFORMS).
+        Some(self.root.push(json::Node {
+            mesh: Some(mesh),
+            skin: Some(skin),
+            name: Some("bones".into()),
+            ..Default::default()
+        }))
+    }
+}
+
+fn push_channel(
+    samplers: &mut Vec<json::animation::Sampler>,
+    channels: &mut Vec<json::animation::Channel>,
+    input: json::Index<json::Accessor>,
+    output: json::Index<json::Accessor>,
+    node: json::Index<json::Node>,
+    path: json::animation::Property,
+) {
+    let sampler = json::Index::new(samplers.len() as u32);
+    samplers.push(json::animation::Sampler {
+        extensions: None,
+        extras: None,
+        input,
+        interpolation: Checked::Valid(json::animation::Interpolation::Linear),
+        output,
+    });
+    channels.push(json::animation::Channel {
+        sampler,
+        target: json::animation::Target {
+            extensions: None,
+            extras: None,
+            node,
+            path: Checked::Valid(path),
+        },
+        extensions: None,
+        extras: None,
+    });
+}
+
+/// Builds the document: one joint node per CINF bone (named from the CINF, rest translation
+/// `origin − parent origin`, identity rotation), a skin whose inverse bind matrices undo the
+/// rest positions, the bone mesh, and one animation per entry of `animations`.
+pub fn export(
+    cinf: &Cinf,
+    animations: &[AnimationSource<'_>],
+    options: &ExportOptions,
+) -> Result<GltfDocument, ExportError> {
+    let joints = joints(cinf)?;
+    let axis = options.up_axis;
+    let mut b = Builder {
+        root: json::Root::default(),
+        bin: Bin::default(),
+        joints: &joints,
+        nodes: Vec::new(),
+        options,
+        warnings: Vec::new(),
+    };
+    b.root.asset.generator = Some(format!("retro-anim-gltf {}", env!("CARGO_PKG_VERSION")));
+    // Joint nodes first, so node i is joint i.
+    for j in &joints {
+        let translation = axis.position(j.rest);
+        let node = b.root.push(json::Node {
+            name: Some(j.name.clone()),
+            translation: (translation != [0.0; 3]).then_some(translation),
+            extras: extras(&json!({ "bone_id": j.id }))?,
+            ..Default::default()
+        });
+        b.nodes.push(node);
+    }
+    for (i, j) in joints.iter().enumerate() {
+        if let Some(p) = j.parent {
+            let child = b.nodes[i];
+            b.root.nodes[p]
+                .children
+                .get_or_insert_with(Vec::new)
+                .push(child);
+        }
+    }
+    let roots: Vec<json::Index<json::Node>> = joints
+        .iter()
+        .enumerate()
+        .filter(|(_, j)| j.parent.is_none())
+        .map(|(i, _)| b.nodes[i])
+        .collect();
+    // A skin's joints need one common root: gather a forest under a plain node.
+    let (scene_roots, skeleton) = if roots.len() == 1 {
+        (roots.clone(), roots[0])
+    } else {
+        let top = b.root.push(json::Node {
+            name: Some("skeleton".into()),
+            children: Some(roots),
+            ..Default::default()
+        });
+        (vec![top], top)
+    };
+    let ibms: Vec<[f32; 16]> = joints
+        .iter()
+        .map(|j| {
+            let p = axis.position(j.model.map(|c| c as f32));
+            [
+                1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -p[0], -p[1], -p[2],
+                1.0,
+            ]
+        })
+        .collect();
+    let ibm = b.bin.floats(&mut b.root, &ibms, Use::Other, false);
+    let skin = b.root.push(json::Skin {
+        extensions: None,
+        extras: None,
+        inverse_bind_matrices: Some(ibm),
+        joints: b.nodes.clone(),
+        name: Some("skeleton".into()),
+        skeleton: Some(skeleton),
+    });
+    let mut scene_nodes = scene_roots;
+    if options.bone_mesh {
+        if joints.len() > usize::from(u16::MAX) + 1 {
+            b.warnings.push(format!(
+                "{} bones are more than a 16-bit joint index holds; no bone mesh",
+                joints.len()
+            ));
+        } else if let Some(mesh_node) = b.mesh(skin) {
+            scene_nodes.push(mesh_node);
+        }
+    }
+    let mut used: HashSet<String> = HashSet::new();
+    for src in animations {
+        // Blender makes one action per name: keep names unique.
+        let mut name = src.name.clone();
+        let mut n = 2;
+        while used.contains(&name) {
+            name = format!("{}_{n}", src.name);
+            n += 1;
+        }
+        used.insert(name.clone());
+        b.animation(src, name)?;
+    }
+    b.root.push(json::Scene {
+        extensions: None,
+        extras: None,
+        name: Some("retroanim".into()),
+        nodes: scene_nodes,
+    });
+    b.root.scene = Some(json::Index::new(0));
+    b.root.extras = extras(&json!({
+        "generator": "retroanim",
+        "skeleton_source": options.skeleton_source,
+        "up_axis": axis.label(),
+        "source_axes": "Metroid Prime model space: right-handed, Z up, +Y forward",
+        "root_motion_bone": ROOT_MOTION_BONE,
+        "bone_ids": joints.iter().map(|j| j.id).collect::<Vec<_>>(),
+    }))?;
+    let mut bin = b.bin.data;
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    b.root.push(json::Buffer {
+        byte_length: USize64::from(bin.len()),
+        name: None,
+        uri: None,
+        extensions: None,
+        extras: None,
+    });
+    Ok(GltfDocument {
+        root: b.root,
+        bin,
+        warnings: b.warnings,
+    })
+}
+
+impl GltfDocument {
+    /// The document as one binary `.glb`: header, JSON chunk padded with spaces, BIN chunk
+    /// padded with zeros (both 4-byte aligned).
+    pub fn to_glb(&self) -> Result<Vec<u8>, ExportError> {
+        let mut js = self
+            .root
+            .to_vec()
+            .map_err(|e| ExportError::Encode(e.to_string()))?;
+        while js.len() % 4 != 0 {
+            js.push(b' ');
+        }
+        let total = 12 + 8 + js.len() + 8 + self.bin.len();
+        let (Ok(total32), Ok(js32), Ok(bin32)) = (
+            u32::try_from(total),
+            u32::try_from(js.len()),
+            u32::try_from(self.bin.len()),
+        ) else {
+            return Err(ExportError::TooLarge);
+        };
+        let mut out = Vec::with_capacity(total);
+        out.extend_from_slice(b"glTF");
+        out.extend_from_slice(&2u32.to_le_bytes());
+        out.extend_from_slice(&total32.to_le_bytes());
+        out.extend_from_slice(&js32.to_le_bytes());
+        out.extend_from_slice(b"JSON");
+        out.extend_from_slice(&js);
+        out.extend_from_slice(&bin32.to_le_bytes());
+        out.extend_from_slice(b"BIN\0");
+        out.extend_from_slice(&self.bin);
+        Ok(out)
+    }
+
+    /// The document as `.gltf` JSON text whose buffer lives in a separate file at `bin_uri`
+    /// (a relative URI, percent-encoded here), and that file's bytes.
+    pub fn to_gltf(&self, bin_uri: &str) -> Result<(String, Vec<u8>), ExportError> {
+        let mut root = self.root.clone();
+        if let Some(buf) = root.buffers.first_mut() {
+            buf.uri = Some(percent_encode(bin_uri));
+        }
+        let text = root
+            .to_string_pretty()
+            .map_err(|e| ExportError::Encode(e.to_string()))?;
+        Ok((text, self.bin.clone()))
+    }
+}
+
+/// Percent-encodes everything but RFC 3986 unreserved characters and `/`, so any file name is
+/// a valid relative URI.
+pub fn percent_encode(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for &b in s.as_bytes() {
+        if b.is_ascii_alphanumeric() || matches!(b, b'-' | b'.' | b'_' | b'~' | b'/') {
+            out.push(b as char);
+        } else {
+            out.push_str(&format!("%{b:02X}"));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn continuity_flips_into_the_previous_hemisphere() {
+        let mut k = vec![
+            [1.0, 0.0, 0.0, 0.0],
+            [-0.9, 0.0, 0.0, -0.43589],
+            [0.8, 0.0, 0.0, 0.6],
+        ];
+        enforce_continuity(&mut k);
+        assert_eq!(k[1], [0.9, 0.0, 0.0, 0.43589]);
+        assert_eq!(k[2], [0.8, 0.0, 0.0, 0.6]);
+    }
+
+    #[test]
+    fn normalize_handles_zero_and_scales() {
+        assert_eq!(normalize([0.0; 4]), None);
+        assert_eq!(normalize([2.0, 0.0, 0.0, 0.0]), Some([1.0, 0.0, 0.0, 0.0]));
+    }
+
+    #[test]
+    fn short_floats_read_back_as_the_same_f32() {
+        let x = 1.0f32 / 30.0;
+        let v = short(x);
+        assert_eq!(v.to_string(), "0.033333335");
+        assert_eq!(v.as_f64().unwrap() as f32, x);
+        assert_eq!(short(f32::NAN), Value::Null);
+    }
+
+    #[test]
+    fn uris_are_percent_encoded() {
+        assert_eq!(percent_encode("a b#%.bin"), "a%20b%23%25.bin");
+        assert_eq!(percent_encode("walk_01.bin"), "walk_01.bin");
+    }
+}
