@@ -125,6 +125,7 @@ pub fn info(files: &[std::path::PathBuf], forced: Option<FileType>) -> Result<Ex
             FileType::Anim => Ok(anim_summary(path, &b, &parse_anim(path, &b)?)),
             FileType::Cinf => Ok(cinf_summary(path, &b, &parse_cinf(path, &b)?)),
             FileType::Evnt => Ok(evnt_summary(path, &b, &parse_evnt(path, &b)?)),
+            other => crate::formats::summary(path, &b, other),
         });
         match summary {
             Ok(text) => emit(&text)?,
@@ -290,6 +291,10 @@ pub fn dump(path: &Path, mode: DecodeMode, forced: Option<FileType>) -> Result<E
             emit(&parse_evnt(path, &bytes)?.to_json())?;
             return Ok(ExitCode::SUCCESS);
         }
+        other => {
+            emit(&crate::formats::dump(path, &bytes, other)?)?;
+            return Ok(ExitCode::SUCCESS);
+        }
     }
     let anim = parse_anim(path, &bytes)?;
     let decoded = anim
@@ -362,6 +367,7 @@ pub fn verify(
                     Vec::new()
                 }
             }),
+            other => crate::formats::verify(&bytes, other, skeleton.as_ref()),
         };
         let findings = match parsed {
             Ok(f) => f,

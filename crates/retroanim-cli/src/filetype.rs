@@ -1,8 +1,12 @@
 //! Which format a file is: from `--type`, the file extension, or its content.
 
 use clap::ValueEnum;
+use retro_anim::ancs::Ancs;
 use retro_anim::cinf::Cinf;
+use retro_anim::cmdl::Cmdl;
+use retro_anim::cskr::Cskr;
 use retro_anim::evnt::Evnt;
+use retro_anim::pak::Pak;
 use retro_anim::{Anim, DecodeMode};
 use std::path::Path;
 
@@ -15,24 +19,33 @@ pub enum FileType {
     Cinf,
     /// Events.
     Evnt,
+    /// Model geometry.
+    Cmdl,
+    /// Skin rules.
+    Cskr,
+    /// Character set.
+    Ancs,
+    /// Archive.
+    Pak,
 }
 
 impl FileType {
     fn from_extension(path: &Path) -> Option<Self> {
         let ext = path.extension()?.to_str()?.to_ascii_lowercase();
-        match ext.as_str() {
-            "anim" => Some(FileType::Anim),
-            "cinf" => Some(FileType::Cinf),
-            "evnt" => Some(FileType::Evnt),
-            _ => None,
-        }
+        Self::from_str(&ext, true).ok()
     }
 
     /// The type of a file: the forced one, else its extension, else the first format whose
-    /// parser accepts the whole content cleanly.
+    /// parser accepts the whole content cleanly (formats with magic numbers first).
     pub fn detect(path: &Path, bytes: &[u8], forced: Option<FileType>) -> FileType {
         if let Some(t) = forced.or_else(|| Self::from_extension(path)) {
             return t;
+        }
+        if Pak::parse(bytes).is_ok() {
+            return FileType::Pak;
+        }
+        if bytes.starts_with(&[0xDE, 0xAD, 0xBA, 0xBE]) && Cmdl::parse(bytes).is_ok() {
+            return FileType::Cmdl;
         }
         if Anim::parse(bytes)
             .and_then(|a| a.decode(DecodeMode::Engine))
@@ -45,6 +58,12 @@ impl FileType {
         }
         if Evnt::parse(bytes).is_ok() {
             return FileType::Evnt;
+        }
+        if Ancs::parse(bytes).is_ok() {
+            return FileType::Ancs;
+        }
+        if Cskr::parse(bytes).is_ok() {
+            return FileType::Cskr;
         }
         // Nothing fits: report the ANIM parser's error, the most common case.
         FileType::Anim

@@ -492,3 +492,52 @@ fn stats_over_a_pak() {
     assert_eq!(s["scratch_rules"]["Need+12 (RDS)"], 1);
     assert_eq!(s["scratch_rules"]["Need+4 (metaforce)"], 1);
 }
+
+#[test]
+fn character_formats_dump_to_their_vectors_and_verify() {
+    for (file, json) in [
+        ("humanoid.cmdl", "humanoid.cmdl.json"),
+        ("drone.cmdl", "drone.cmdl.json"),
+        ("cmdl_spec_minimal.cmdl", "cmdl_spec_minimal.cmdl.json"),
+        ("humanoid.cskr", "humanoid.cskr.json"),
+        ("drone.cskr", "drone.cskr.json"),
+        ("cskr_small.cskr", "cskr_small.cskr.json"),
+        ("characters.ancs", "characters.ancs.json"),
+        ("ancs_spec_minimal.ancs", "ancs_spec_minimal.ancs.json"),
+    ] {
+        let out = run(&["dump", chars(file).to_str().unwrap()]);
+        assert!(
+            out.status.success(),
+            "{file}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert_eq!(out.stdout, std::fs::read(chars(json)).unwrap(), "{file}");
+        let info = run(&["info", chars(file).to_str().unwrap()]);
+        assert!(info.status.success(), "{file}");
+    }
+    let v = run(&[
+        "verify",
+        chars("humanoid.cskr").to_str().unwrap(),
+        chars("humanoid.cmdl").to_str().unwrap(),
+        chars("characters.ancs").to_str().unwrap(),
+        chars("characters.pak").to_str().unwrap(),
+        "--skeleton",
+        chars("humanoid.cinf").to_str().unwrap(),
+    ]);
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+    // The drone's skin names bones the humanoid skeleton lacks.
+    let v = run(&[
+        "verify",
+        chars("drone.cskr").to_str().unwrap(),
+        "--skeleton",
+        chars("humanoid.cinf").to_str().unwrap(),
+    ]);
+    assert_eq!(v.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&v.stdout).contains("error [bone-missing] at 0x"));
+    let info = run(&["info", chars("characters.ancs").to_str().unwrap()]);
+    let text = String::from_utf8(info.stdout).unwrap();
+    assert!(
+        text.contains("\"Humanoid\"") && text.contains("WalkWave") && text.contains("Blend"),
+        "{text}"
+    );
+}

@@ -1,0 +1,11 @@
+#![no_main]
+//! Any bytes: CSKR parse must not panic, and a successful parse must rewrite exactly.
+use libfuzzer_sys::fuzz_target;
+use retro_anim::cskr::Cskr;
+
+fuzz_target!(|data: &[u8]| {
+    if let Ok(x) = Cskr::parse(data) {
+        assert_eq!(x.write(), data);
+        let _ = x.to_json();
+    }
+});
