@@ -34,6 +34,23 @@ fn decode(c: &mut Criterion) {
         b.iter(|| retro_anim::json::animation(black_box(&decoded), true))
     });
     g.finish();
+
+    // The encoder on a smaller clip (its search re-encodes several candidates).
+    let small = Anim::parse(&synth::synthetic_v2(20, 120).write())
+        .and_then(|a| a.decode(DecodeMode::Engine))
+        .expect("decodes");
+    let mut e = c.benchmark_group("encode_20x120");
+    e.sample_size(10);
+    e.bench_function("encode_v2_default_budget", |b| {
+        b.iter(|| {
+            retro_anim::encode::encode_v2(
+                black_box(&small),
+                &retro_anim::encode::EncodeOptions::default(),
+                None,
+            )
+        })
+    });
+    e.finish();
 }
 
 criterion_group!(benches, decode);
