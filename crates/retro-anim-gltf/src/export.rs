@@ -138,11 +138,19 @@ fn extras(v: &Value) -> Result<json::Extras, ExportError> {
         .map_err(|e| ExportError::Encode(e.to_string()))
 }
 
-/// `Some(unit quaternion)`, or `None` when the norm is zero (no direction to keep).
+/// Keys this close to unit length are kept bit for bit: decoded keys are unit within f32
+/// rounding, the validator allows far more, and an import gives them back exactly.
+const UNIT_TOLERANCE: f64 = 1e-6;
+
+/// `Some(unit quaternion)` (the key itself when already unit within [`UNIT_TOLERANCE`]), or
+/// `None` when the norm is zero (no direction to keep).
 fn normalize(q: Quat) -> Option<Quat> {
     let n = q.iter().map(|c| f64::from(*c).powi(2)).sum::<f64>().sqrt();
     if n < 1e-12 {
         return None;
+    }
+    if (n - 1.0).abs() <= UNIT_TOLERANCE {
+        return Some(q);
     }
     Some(q.map(|c| (f64::from(c) / n) as f32))
 }
@@ -230,6 +238,54 @@ fn events_json(evnt: &Evnt) -> Vec<Value> {
     all.into_iter().map(|(_, v)| v).collect()
 }
 
+/// What [`sanitize`] changed.
+#[derive(Default)]
+struct Fixes {
+    /// Keys scaled to unit length (off by more than [`UNIT_TOLERANCE`]).
+    renormalized: usize,
+    /// Zero-length keys, replaced by the identity.
+    zero: usize,
+}
+
+/// The channel with unit rotation keys (glTF requires them, and the engine's slerp of a
+/// non-unit key is not a rotation); NaN or infinite keys are an error.
+fn sanitize(c: &Channel, name: &str, fixes: &mut Fixes) -> Result<Channel, ExportError> {
+    let bad = |key: usize, what: &'static str| ExportError::NonFiniteKey {
+        animation: name.to_string(),
+        bone_id: c.bone_id,
+        key,
+        what,
+    };
+    if let Some(k) = c
+        .rotations
+        .iter()
+        .position(|q| q.iter().any(|x| !x.is_finite()))
+    {
+        return Err(bad(k, "rotation"));
+    }
+    if let Some(t) = &c.translations {
+        if let Some(k) = t.iter().position(|v| v.iter().any(|x| !x.is_finite())) {
+            return Err(bad(k, "translation"));
+        }
+    }
+    let mut out = c.clone();
+    for q in &mut out.rotations {
+        match normalize(*q) {
+            Some(u) => {
+                if u != *q {
+                    fixes.renormalized += 1;
+                }
+                *q = u;
+            }
+            None => {
+                fixes.zero += 1;
+                *q = IDENTITY;
+            }
+        }
+    }
+    Ok(out)
+}
+
 struct Builder<'a> {
     root: json::Root,
     bin: Bin,
@@ -268,7 +324,7 @@ impl Builder<'_> {
             }
         };
         for i in 1..times.len() {
-            if !(times[i] > times[i - 1]) || !times[i].is_finite() {
+            if times[i].is_nan() || times[i] <= times[i - 1] || !times[i].is_finite() {
                 return Err(ExportError::TimesNotIncreasing {
                     animation: name,
                     index: i,
@@ -284,6 +340,7 @@ impl Builder<'_> {
         let mut seen: HashSet<u32> = HashSet::new();
         let mut tracks: Vec<Track> = Vec::new();
         let mut root_motion = "none in the animation";
+        let mut fixes = Fixes::default();
         for c in &anim.channels {
             if !seen.insert(c.bone_id) {
                 self.warnings.push(format!(
@@ -306,7 +363,8 @@ impl Builder<'_> {
                 ));
                 continue;
             };
-            tracks.push(self.track(anim, c, joint, &times));
+            let c = sanitize(c, &name, &mut fixes)?;
+            tracks.push(self.track(anim, &c, joint, &times, &name));
         }
         if times.is_empty() {
             self.warnings.push(format!(
@@ -370,25 +428,12 @@ impl Builder<'_> {
         );
         let mut samplers = Vec::new();
         let mut channels = Vec::new();
-        let mut renormalized = 0usize;
-        let mut zero = 0usize;
         for t in &tracks_ok {
+            // Blends of unit keys are unit within rounding; stored keys pass through unchanged.
             let mut q: Vec<Quat> = t
                 .rotations
                 .iter()
-                .map(|&q| match normalize(q) {
-                    Some(u) => {
-                        let n: f32 = q.iter().map(|c| c * c).sum::<f32>().sqrt();
-                        if (n - 1.0).abs() > 1e-5 {
-                            renormalized += 1;
-                        }
-                        u
-                    }
-                    None => {
-                        zero += 1;
-                        IDENTITY
-                    }
-                })
+                .map(|&q| normalize(q).unwrap_or(IDENTITY))
                 .collect();
             enforce_continuity(&mut q);
             let out: Vec<[f32; 4]> = q.iter().map(|&q| axis.rotation(q)).collect();
@@ -415,9 +460,10 @@ impl Builder<'_> {
                 );
             }
         }
-        if zero > 0 {
+        if fixes.zero > 0 {
             self.warnings.push(format!(
-                "{name}: {zero} rotation keys are zero quaternions; exported as identity"
+                "{name}: {} rotation keys are zero quaternions; exported as identity",
+                fixes.zero
             ));
         }
         let mut ex = json!({
@@ -450,7 +496,7 @@ impl Builder<'_> {
             },
             "key_count": anim.key_count(),
             "keyed_frames": anim.frames,
-            "rotations_renormalized": renormalized,
+            "rotations_renormalized": fixes.renormalized,
             "static_pose": static_pose,
         });
         if let (Some(e), Some(m)) = (src.events, ex.as_object_mut()) {
@@ -470,7 +516,14 @@ impl Builder<'_> {
 
     /// One channel's local values at `times`: the stored keys, or the engine's blend at every
     /// frame slot.
-    fn track(&self, anim: &Animation, c: &Channel, joint: usize, times: &[f32]) -> Track {
+    fn track(
+        &mut self,
+        anim: &Animation,
+        c: &Channel,
+        joint: usize,
+        times: &[f32],
+        name: &str,
+    ) -> Track {
         match self.options.sampling {
             Sampling::Keys => Track {
                 joint,
@@ -481,17 +534,28 @@ impl Builder<'_> {
                     .map(|t| t.iter().take(times.len()).copied().collect()),
             },
             Sampling::EveryFrame => {
+                let mut undefined = 0usize;
                 let samples: Vec<_> = times
                     .iter()
                     .map(|&t| {
-                        sample_channel(
-                            anim.format_version,
-                            c,
-                            locate(anim, t),
-                            Interpolation::Engine,
-                        )
+                        let kp = locate(anim, t);
+                        let s = sample_channel(anim.format_version, c, kp, Interpolation::Engine);
+                        if s.rotation.iter().all(|x| x.is_finite()) {
+                            s
+                        } else {
+                            // The engine's slerp of exactly opposite keys (q, −q) divides by
+                            // zero; both are the same rotation, which the short arc keeps.
+                            undefined += 1;
+                            sample_channel(anim.format_version, c, kp, Interpolation::Smooth)
+                        }
                     })
                     .collect();
+                if undefined > 0 {
+                    self.warnings.push(format!(
+                        "{name}: bone {}: the engine's blend is undefined at {undefined} frame(s) (exactly opposite keys); baked with the short-arc blend there",
+                        c.bone_id
+                    ));
+                }
                 Track {
                     joint,
                     rotations: samples.iter().map(|s| s.rotation).collect(),
@@ -810,6 +874,9 @@ mod tests {
     fn normalize_handles_zero_and_scales() {
         assert_eq!(normalize([0.0; 4]), None);
         assert_eq!(normalize([2.0, 0.0, 0.0, 0.0]), Some([1.0, 0.0, 0.0, 0.0]));
+        // Unit within f32 rounding: kept bit for bit.
+        let q = [0.117_178_41, 0.667_317_3, -0.725_640_4, 0.120_012_21];
+        assert_eq!(normalize(q), Some(q));
     }
 
     #[test]

@@ -46,6 +46,7 @@ pub mod axis;
 mod buffer;
 pub mod error;
 pub mod export;
+pub mod import;
 mod mesh;
 #[cfg(feature = "preview")]
 pub mod preview;

@@ -44,7 +44,7 @@ impl BoneMesh {
     fn tri(&mut self, p: [V; 3], j: [u16; 3]) {
         let n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
         let l = len(n);
-        if !(l > 1e-12) {
+        if l.is_nan() || l <= 1e-12 {
             return;
         }
         let n = scale(n, 1.0 / l);
@@ -64,7 +64,7 @@ impl BoneMesh {
     fn link(&mut self, head: V, tip: V, width: f64, jh: u16, jt: u16) {
         let d = sub(tip, head);
         let l = len(d);
-        if !(l > 1e-9) {
+        if l.is_nan() || l <= 1e-9 {
             return;
         }
         let axis = scale(d, 1.0 / l);

@@ -148,6 +148,25 @@ pub fn animation_from_json(text: &str) -> Result<Animation> {
     })
 }
 
+/// Encodes with the flags' version and budgets.
+pub fn encode_with(
+    anim: &Animation,
+    flags: &EncodeFlags,
+    skeleton: Option<&retro_anim::cinf::Cinf>,
+) -> Result<retro_anim::encode::Encoded, retro_anim::Error> {
+    let opts = EncodeOptions {
+        max_rotation_error_deg: flags.max_rotation_error,
+        max_translation_error: flags.max_translation_error,
+        keep_all_frames: flags.keep_all_frames,
+        baseline: flags.baseline,
+    };
+    if flags.version == "0" {
+        encode_v0(anim, skeleton)
+    } else {
+        encode_v2(anim, &opts, skeleton)
+    }
+}
+
 /// Encodes and writes; prints the report.
 pub fn encode_and_write(anim: &Animation, flags: &EncodeFlags, input: &Path) -> Result<ExitCode> {
     check_not_input(&flags.output, &[input], flags.force)?;
@@ -155,18 +174,8 @@ pub fn encode_and_write(anim: &Animation, flags: &EncodeFlags, input: &Path) -> 
         Some(p) => Some(parse_cinf(p, &read(p)?)?),
         None => None,
     };
-    let opts = EncodeOptions {
-        max_rotation_error_deg: flags.max_rotation_error,
-        max_translation_error: flags.max_translation_error,
-        keep_all_frames: flags.keep_all_frames,
-        baseline: flags.baseline,
-    };
-    let encoded = if flags.version == "0" {
-        encode_v0(anim, skeleton.as_ref())
-    } else {
-        encode_v2(anim, &opts, skeleton.as_ref())
-    }
-    .with_context(|| format!("{}: cannot encode", input.display()))?;
+    let encoded = encode_with(anim, flags, skeleton.as_ref())
+        .with_context(|| format!("{}: cannot encode", input.display()))?;
     write_atomic(&flags.output, &encoded.bytes)?;
     let text = if flags.json {
         report_json(&encoded.report, &flags.output)
@@ -177,7 +186,7 @@ pub fn encode_and_write(anim: &Animation, flags: &EncodeFlags, input: &Path) -> 
     Ok(ExitCode::SUCCESS)
 }
 
-fn report_text(r: &EncodeReport, out: &Path, version: &str) -> String {
+pub fn report_text(r: &EncodeReport, out: &Path, version: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -210,7 +219,7 @@ fn report_text(r: &EncodeReport, out: &Path, version: &str) -> String {
     s
 }
 
-fn report_json(r: &EncodeReport, out: &Path) -> String {
+pub fn report_json(r: &EncodeReport, out: &Path) -> String {
     let opt_f = |v: Option<f64>| v.map_or("null".to_string(), json::fmt_f64);
     let notes: Vec<String> = r.notes.iter().map(|n| json::string(n)).collect();
     format!(

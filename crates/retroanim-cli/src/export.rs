@@ -1,8 +1,8 @@
 //! `retroanim export-gltf` and `retroanim preview`.
 
 use anyhow::{bail, Context, Result};
-use retro_anim::animation::Animation;
 use retro_anim::anim::Anim;
+use retro_anim::animation::Animation;
 use retro_anim::cinf::Cinf;
 use retro_anim::evnt::Evnt;
 use retro_anim::pose::PoseMode;
@@ -92,8 +92,14 @@ fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("`{s}` is not WIDTHxHEIGHT"))?;
-    let w: u32 = w.trim().parse().map_err(|_| format!("bad width in `{s}`"))?;
-    let h: u32 = h.trim().parse().map_err(|_| format!("bad height in `{s}`"))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad width in `{s}`"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad height in `{s}`"))?;
     let max = retro_anim_gltf::MAX_IMAGE_SIDE;
     if w == 0 || h == 0 || w > max || h > max {
         return Err(format!("each side must be 1 to {max} pixels"));
@@ -177,11 +183,7 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let tmp = dir.join(format!(
-        ".{}.tmp-{}",
-        file_name(path),
-        std::process::id()
-    ));
+    let tmp = dir.join(format!(".{}.tmp-{}", file_name(path), std::process::id()));
     let result = (|| -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;

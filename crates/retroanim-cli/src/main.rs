@@ -8,7 +8,10 @@ use std::process::ExitCode;
 mod commands;
 mod encode;
 mod export;
+mod extract;
 mod filetype;
+mod formats;
+mod import;
 mod output;
 mod pak;
 
@@ -90,12 +93,16 @@ enum Command {
     /// Game archives: list, extract and replace resources.
     #[command(subcommand)]
     Pak(pak::PakCommand),
+    /// Every character of every ANCS in the archives as a GLB with all its animations.
+    Extract(extract::ExtractArgs),
     /// Statistics over every ANIM in archives (versions, widths, bitmap density, scratch rule).
     Stats(pak::StatsArgs),
     /// Export animations on their skeleton as glTF 2.0 (.glb or .gltf) for Blender and viewers.
     ExportGltf(export::ExportArgs),
     /// Draw the posed skeleton as a stick figure: an animated GIF or a PNG contact sheet.
     Preview(export::PreviewArgs),
+    /// Turn a glTF animation (from Blender or any tool) into a game-ready ANIM for a skeleton.
+    ImportGltf(import::ImportArgs),
 }
 
 /// Arguments of `retroanim pose`.
@@ -158,8 +165,10 @@ fn main() -> ExitCode {
         Command::Recompress(args) => encode::recompress(&args),
         Command::Pak(cmd) => pak::run(&cmd),
         Command::Stats(args) => pak::stats(&args),
+        Command::Extract(args) => extract::run(&args),
         Command::ExportGltf(args) => export::export_gltf(&args),
         Command::Preview(args) => export::preview(&args),
+        Command::ImportGltf(args) => import::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -541,3 +541,114 @@ fn character_formats_dump_to_their_vectors_and_verify() {
         "{text}"
     );
 }
+
+fn decoded(path: &std::path::Path) -> retro_anim::Animation {
+    retro_anim::Anim::parse(&std::fs::read(path).unwrap())
+        .unwrap()
+        .decode(retro_anim::DecodeMode::Engine)
+        .unwrap()
+}
+
+#[test]
+fn export_then_import_reproduces_the_keys() {
+    let dir = tempdir("gltf-roundtrip");
+    for (name, version) in [
+        ("v0_bone_order", "0"),
+        ("v0_small", "0"),
+        ("v2_mf_smooth", "2"),
+        ("v2_mf_gaps", "2"),
+        ("v2_spec_example", "2"),
+    ] {
+        let glb = dir.join(format!("{name}.glb"));
+        let back = dir.join(format!("{name}.anim"));
+        let cinf = data(&format!("{name}.cinf"));
+        let e = run(&[
+            "export-gltf",
+            data(&format!("{name}.anim")).to_str().unwrap(),
+            "--skeleton",
+            cinf.to_str().unwrap(),
+            "-o",
+            glb.to_str().unwrap(),
+            "--mode",
+            "baked",
+        ]);
+        assert!(
+            e.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&e.stderr)
+        );
+        let i = run(&[
+            "import-gltf",
+            glb.to_str().unwrap(),
+            "--skeleton",
+            cinf.to_str().unwrap(),
+            "-o",
+            back.to_str().unwrap(),
+            "--version",
+            version,
+        ]);
+        assert!(
+            i.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&i.stderr)
+        );
+        let v = run(&[
+            "verify",
+            back.to_str().unwrap(),
+            "--skeleton",
+            cinf.to_str().unwrap(),
+        ]);
+        let original = decoded(&data(&format!("{name}.anim")));
+        let again = decoded(&back);
+        let skeleton = retro_anim::cinf::Cinf::parse(&std::fs::read(&cinf).unwrap()).unwrap();
+        for c in &original.channels {
+            if skeleton.bone(c.bone_id).is_none() {
+                continue; // bones the skeleton lacks cannot travel through glTF
+            }
+            let b = again
+                .channel(c.bone_id)
+                .unwrap_or_else(|| panic!("{name}: bone {}", c.bone_id));
+            for (k, &f) in original.frames.iter().enumerate() {
+                let t = f as f32 * original.interval;
+                let s = retro_anim::sample::sample(
+                    &again,
+                    t,
+                    retro_anim::sample::Interpolation::Engine,
+                );
+                let s = s.iter().find(|s| s.bone_id == c.bone_id).unwrap();
+                if version == "0" {
+                    // Version 0 stores floats: the same keys come back (up to the sign of q).
+                    let q = b.rotations[k];
+                    assert!(
+                        q == c.rotations[k] || q.map(|v| -v) == c.rotations[k],
+                        "{name} bone {} key {k}: {q:?} vs {:?}",
+                        c.bone_id,
+                        c.rotations[k]
+                    );
+                    if let Some(tr) = &c.translations {
+                        assert_eq!(b.translations.as_ref().unwrap()[k], tr[k], "{name}");
+                    }
+                } else {
+                    let err = retro_anim::encode::rotation_error_deg(s.rotation, c.rotations[k]);
+                    assert!(err <= 0.05, "{name} bone {} frame {f}: {err}°", c.bone_id);
+                    if let Some(tr) = &c.translations {
+                        let p = s.translation.unwrap();
+                        let d = ((p[0] - tr[k][0]).powi(2)
+                            + (p[1] - tr[k][1]).powi(2)
+                            + (p[2] - tr[k][2]).powi(2))
+                        .sqrt();
+                        assert!(d <= 0.0005, "{name} bone {} frame {f}: {d}", c.bone_id);
+                    }
+                }
+            }
+        }
+        // Game-safe unless the original itself breaks hemisphere continuity (v0_bone_order
+        // has opposite-hemisphere keys, which a v0 keeps as stored... after the encoder's fix).
+        assert!(
+            v.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&v.stdout)
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,0 +1,432 @@
+//! `import` on hand-written glTF files: every sampler kind, missing channels, extra joints,
+//! non-uniform key times, long root motion, and bad input.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+use base64::Engine as _;
+use retro_anim::cinf::{Bone, BoneName, Cinf};
+use retro_anim::encode::{encode_v2, EncodeOptions};
+use retro_anim::pose::{pose, PoseMode};
+use retro_anim::sample::Interpolation;
+use retro_anim::verify::{verify, Severity};
+use retro_anim::Anim;
+use retro_anim_gltf::import::{import, ImportError, ImportOptions};
+use serde_json::{json, Value};
+
+/// Root (3) at the origin, Hip (4) 1 up, Knee (5) 0.5 below the hip, in Retro Z-up axes.
+fn skeleton(extra_bone: bool) -> Cinf {
+    let mut bones = vec![
+        Bone {
+            id: 3,
+            parent_id: 2,
+            origin: [0.0, 0.0, 0.0],
+            linked_ids: vec![4],
+        },
+        Bone {
+            id: 4,
+            parent_id: 3,
+            origin: [0.0, 0.0, 1.0],
+            linked_ids: vec![3, 5],
+        },
+        Bone {
+            id: 5,
+            parent_id: 4,
+            origin: [0.0, 0.0, 0.5],
+            linked_ids: vec![4],
+        },
+    ];
+    if extra_bone {
+        bones.push(Bone {
+            id: 6,
+            parent_id: 5,
+            origin: [0.0, 0.2, 0.5],
+            linked_ids: vec![5],
+        });
+    }
+    let names = [(3, "Root"), (4, "Hip"), (5, "Knee"), (6, "Toe")]
+        .iter()
+        .filter(|(id, _)| bones.iter().any(|b| b.id == *id))
+        .map(|(id, n)| BoneName {
+            name: n.as_bytes().to_vec(),
+            bone_id: *id,
+        })
+        .collect();
+    Cinf {
+        build_order: bones.iter().map(|b| b.id).collect(),
+        bones,
+        names,
+        trailing: Vec::new(),
+    }
+}
+
+/// Builds a glTF JSON document with one buffer (a data URI) from float arrays.
+struct Doc {
+    bin: Vec<u8>,
+    accessors: Vec<Value>,
+    views: Vec<Value>,
+}
+
+impl Doc {
+    fn new() -> Self {
+        Doc {
+            bin: Vec::new(),
+            accessors: Vec::new(),
+            views: Vec::new(),
+        }
+    }
+
+    fn floats(&mut self, v: &[f32], kind: &str) -> usize {
+        let offset = self.bin.len();
+        for x in v {
+            self.bin.extend_from_slice(&x.to_le_bytes());
+        }
+        let n = match kind {
+            "SCALAR" => 1,
+            "VEC3" => 3,
+            _ => 4,
+        };
+        self.views
+            .push(json!({"buffer": 0, "byteOffset": offset, "byteLength": v.len() * 4}));
+        let mut acc = json!({"bufferView": self.views.len() - 1, "componentType": 5126, "count": v.len() / n, "type": kind});
+        if kind == "SCALAR" {
+            let min = v.iter().copied().fold(f32::INFINITY, f32::min);
+            let max = v.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+            acc["min"] = json!([min]);
+            acc["max"] = json!([max]);
+        }
+        self.accessors.push(acc);
+        self.accessors.len() - 1
+    }
+
+    fn finish(self, nodes: Value, skin_joints: Value, animations: Value) -> Vec<u8> {
+        let uri = format!(
+            "data:application/octet-stream;base64,{}",
+            base64::engine::general_purpose::STANDARD.encode(&self.bin)
+        );
+        let mut root = json!({
+            "asset": {"version": "2.0"},
+            "scene": 0,
+            "scenes": [{"nodes": [0]}],
+            "nodes": nodes,
+            "buffers": [{"byteLength": self.bin.len(), "uri": uri}],
+            "bufferViews": self.views,
+            "accessors": self.accessors,
+            "animations": animations,
+        });
+        if !skin_joints.is_null() {
+            root["skins"] = json!([{"joints": skin_joints}]);
+        }
+        serde_json::to_vec(&root).unwrap()
+    }
+}
+
+fn no_files(_: &str) -> Result<Vec<u8>, String> {
+    Err("no external files in this test".into())
+}
+
+/// Quaternion (x, y, z, w) about glTF's X axis.
+fn about_x(deg: f32) -> [f32; 4] {
+    let h = deg.to_radians() / 2.0;
+    [h.sin(), 0.0, 0.0, h.cos()]
+}
+
+/// A glTF of the test skeleton (Y up, identity rest rotations), plus an extra joint, with
+/// LINEAR rotations on the hip at non-uniform times, STEP translations on the knee and
+/// CUBICSPLINE rotations on the knee. The root has no channel.
+fn three_samplers() -> Vec<u8> {
+    let mut d = Doc::new();
+    let t_lin = d.floats(&[0.0, 0.2, 1.0], "SCALAR");
+    let q_lin: Vec<f32> = [0.0, 40.0, 80.0].iter().flat_map(|&a| about_x(a)).collect();
+    let q_lin = d.floats(&q_lin, "VEC4");
+    let t_step = d.floats(&[0.0, 0.5], "SCALAR");
+    let v_step = d.floats(&[0.0, -0.5, 0.0, 0.0, -0.7, 0.1], "VEC3");
+    let t_cub = d.floats(&[0.0, 1.0], "SCALAR");
+    // Triplets (in-tangent, value, out-tangent); zero tangents give a smoothstep blend.
+    let mut cub = Vec::new();
+    for a in [0.0, 60.0] {
+        cub.extend([0.0; 4]);
+        cub.extend(about_x(a));
+        cub.extend([0.0; 4]);
+    }
+    let v_cub = d.floats(&cub, "VEC4");
+    let nodes = json!([
+        {"name": "Root", "children": [1, 3]},
+        {"name": "hip", "translation": [0.0, 1.0, 0.0], "children": [2]},
+        {"name": "KNEE", "translation": [0.0, -0.5, 0.0]},
+        {"name": "Cape", "translation": [0.0, 1.0, 0.3]}
+    ]);
+    let anims = json!([{
+        "name": "Kick",
+        "samplers": [
+            {"input": t_lin, "output": q_lin, "interpolation": "LINEAR"},
+            {"input": t_step, "output": v_step, "interpolation": "STEP"},
+            {"input": t_cub, "output": v_cub, "interpolation": "CUBICSPLINE"}
+        ],
+        "channels": [
+            {"sampler": 0, "target": {"node": 1, "path": "rotation"}},
+            {"sampler": 1, "target": {"node": 2, "path": "translation"}},
+            {"sampler": 2, "target": {"node": 2, "path": "rotation"}}
+        ]
+    }]);
+    d.finish(nodes, json!([0, 1, 2, 3]), anims)
+}
+
+fn angle_about_x(q: [f32; 4]) -> f32 {
+    // Retro (w, x, y, z); glTF's X is Retro's X.
+    2.0 * q[1].atan2(q[0]).to_degrees()
+}
+
+#[test]
+fn samplers_missing_channels_and_extra_joints() {
+    let cinf = skeleton(false);
+    let opts = ImportOptions {
+        fps: Some(10.0),
+        ..Default::default()
+    };
+    let got = import(&three_samplers(), &no_files, &cinf, None, false, &opts).unwrap();
+    assert_eq!(got.len(), 1);
+    let im = &got[0];
+    assert_eq!(im.name, "Kick");
+    assert_eq!(im.unmapped_joints, vec!["Cape".to_string()]);
+    assert!(im.unmapped_bones.is_empty());
+    let a = &im.animation;
+    assert_eq!(a.frames, (0..=10).collect::<Vec<_>>());
+    // The root has no channel: it keeps its rest pose (the encoder adds still root motion).
+    assert!(a.channel(3).is_none());
+    // LINEAR at non-uniform times: 0° → 40° over 0.2 s, then 40° → 80° over 0.8 s.
+    let hip = a.channel(4).unwrap();
+    for (f, want) in [(0, 0.0), (1, 20.0), (2, 40.0), (6, 60.0), (10, 80.0)] {
+        let got = angle_about_x(hip.rotations[f]);
+        assert!((got - want).abs() < 1e-3, "frame {f}: {got} vs {want}");
+    }
+    assert!(
+        hip.translations.is_none(),
+        "no translation channel, rest offset kept"
+    );
+    // STEP translations: glTF (0, −0.5, 0) → Retro (0, 0, −0.5); (0, −0.7, 0.1) → (0, −0.1, −0.7).
+    let knee = a.channel(5).unwrap();
+    let t = knee.translations.as_ref().unwrap();
+    assert_eq!(t[4], [0.0, 0.0, -0.5]);
+    assert_eq!(t[5], [0.0, -0.1, -0.7]);
+    assert_eq!(t[9], [0.0, -0.1, -0.7]);
+    // CUBICSPLINE with zero tangents: smoothstep from 0° to 60°.
+    for f in [0usize, 3, 5, 8, 10] {
+        let s = f as f32 / 10.0;
+        let h = s * s * (3.0 - 2.0 * s);
+        // Hermite on the quaternion components, then normalised.
+        let (a0, a1) = (0.0f32, 30.0f32.to_radians());
+        let (w, x) = (
+            (1.0 - h) * a0.cos() + h * a1.cos(),
+            (1.0 - h) * a0.sin() + h * a1.sin(),
+        );
+        let want = 2.0 * x.atan2(w).to_degrees();
+        let got = angle_about_x(knee.rotations[f]);
+        assert!((got - want).abs() < 1e-3, "frame {f}: {got} vs {want}");
+    }
+    // And it encodes into a game-safe file.
+    let e = encode_v2(a, &EncodeOptions::default(), Some(&cinf)).unwrap();
+    let findings = verify(&e.anim, &e.bytes);
+    assert!(
+        findings.iter().all(|f| f.severity != Severity::Error),
+        "{findings:#?}"
+    );
+}
+
+#[test]
+fn joints_with_their_own_rest_pose_are_converted_in_model_space() {
+    // A Blender-like file: an "Armature" node above the joints, joints with rest rotations,
+    // and a skeleton bone (Toe) no joint drives.
+    let cinf = skeleton(true);
+    let mut d = Doc::new();
+    let times = d.floats(&[0.0, 1.0], "SCALAR");
+    // The hip's rest rotation is 90° about glTF Y; the animation turns it a further 30° about
+    // its local X.
+    let rest = [
+        0.0,
+        std::f32::consts::FRAC_1_SQRT_2,
+        0.0,
+        std::f32::consts::FRAC_1_SQRT_2,
+    ];
+    let mul = |a: [f32; 4], b: [f32; 4]| -> [f32; 4] {
+        let (ax, ay, az, aw) = (a[0], a[1], a[2], a[3]);
+        let (bx, by, bz, bw) = (b[0], b[1], b[2], b[3]);
+        [
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz,
+        ]
+    };
+    let keys: Vec<f32> = [0.0, 30.0]
+        .iter()
+        .flat_map(|&a| mul(rest, about_x(a)))
+        .collect();
+    let q = d.floats(&keys, "VEC4");
+    // The knee's translation is expressed in the hip's rotated frame: rotating the rest
+    // (0, −0.5, 0) by −90° about Y leaves it (0, −0.5, 0).
+    let nodes = json!([
+        {"name": "Armature", "children": [1]},
+        {"name": "Root", "children": [2]},
+        {"name": "Hip", "translation": [0.0, 1.0, 0.0], "rotation": rest, "children": [3]},
+        {"name": "Knee", "translation": [0.0, -0.5, 0.0]}
+    ]);
+    let anims = json!([{"name": "Bend", "samplers": [{"input": times, "output": q}],
+                        "channels": [{"sampler": 0, "target": {"node": 2, "path": "rotation"}}]}]);
+    let bytes = d.finish(nodes, json!([1, 2, 3]), anims);
+    let opts = ImportOptions {
+        fps: Some(4.0),
+        ..Default::default()
+    };
+    let im = &import(&bytes, &no_files, &cinf, Some("Bend"), false, &opts).unwrap()[0];
+    assert_eq!(im.unmapped_bones, vec![(6, "Toe".to_string())]);
+    assert!(
+        im.notes.iter().any(|n| n.contains("relative to it")),
+        "{:?}",
+        im.notes
+    );
+    // The hip's rotation relative to its rest, in model space: 30° about the axis its local X
+    // points along at rest. Rest 90° about glTF Y sends local X to glTF −Z = Retro +Y.
+    let a = &im.animation;
+    let hip = a.channel(4).unwrap().rotations[4];
+    let half = 15f32.to_radians();
+    let want = [half.cos(), 0.0, half.sin(), 0.0];
+    for j in 0..4 {
+        assert!((hip[j] - want[j]).abs() < 1e-5, "{hip:?} vs {want:?}");
+    }
+    // Posing the result puts the knee where the glTF puts it: the hip at (0, 0, 1), the knee
+    // 0.5 below it, rotated 30° about Retro +Y: (−0.5 sin 30°, 0, 1 − 0.5 cos 30°).
+    let posed = pose(a, &cinf, 1.0, PoseMode::Engine, Interpolation::Engine);
+    let knee = posed.iter().find(|b| b.id == 5).unwrap().model_translation;
+    let want = [
+        -0.5 * 30f32.to_radians().sin(),
+        0.0,
+        1.0 - 0.5 * 30f32.to_radians().cos(),
+    ];
+    for j in 0..3 {
+        assert!((knee[j] - want[j]).abs() < 1e-5, "{knee:?} vs {want:?}");
+    }
+    // The bone no joint drives follows its parent at its rest offset.
+    let toe = posed.iter().find(|b| b.id == 6).unwrap();
+    assert!(toe.translation.is_none());
+}
+
+#[test]
+fn long_root_motion_fits_sixteen_bits() {
+    // The root walks 120 units in 10 s: with the baseline's multiplier this wraps on the
+    // console; the encoder picks one from the absolute range.
+    let cinf = skeleton(false);
+    let mut d = Doc::new();
+    let times = d.floats(&[0.0, 10.0], "SCALAR");
+    let walk = d.floats(&[0.0, 0.0, 0.0, 0.0, 0.0, -120.0], "VEC3");
+    let nodes = json!([
+        {"name": "Root", "children": [1]},
+        {"name": "Hip", "translation": [0.0, 1.0, 0.0], "children": [2]},
+        {"name": "Knee", "translation": [0.0, -0.5, 0.0]}
+    ]);
+    let anims = json!([{"name": "Walk", "samplers": [{"input": times, "output": walk}],
+                        "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}]}]);
+    let bytes = d.finish(nodes, json!([0, 1, 2]), anims);
+    let im = &import(
+        &bytes,
+        &no_files,
+        &cinf,
+        None,
+        false,
+        &ImportOptions::default(),
+    )
+    .unwrap()[0];
+    let root = im.animation.channel(3).unwrap();
+    // glTF −Z is Retro +Y.
+    assert_eq!(
+        root.translations.as_ref().unwrap().last().copied(),
+        Some([0.0, 120.0, 0.0])
+    );
+    assert_eq!(im.animation.frames.len(), 301);
+    let opts = EncodeOptions {
+        max_translation_error: 0.01,
+        ..Default::default()
+    };
+    let e = encode_v2(&im.animation, &opts, Some(&cinf)).unwrap();
+    assert!(e.report.max_translation_error <= 0.01);
+    let parsed = Anim::parse(&e.bytes).unwrap();
+    let findings = verify(&parsed, &e.bytes);
+    assert!(
+        findings
+            .iter()
+            .all(|f| f.rule != "s16-range" && f.severity != Severity::Error),
+        "{findings:#?}"
+    );
+}
+
+#[test]
+fn bad_input_gives_clear_errors() {
+    let cinf = skeleton(false);
+    let opts = ImportOptions::default();
+    // Not glTF at all.
+    assert!(matches!(
+        import(b"hello", &no_files, &cinf, None, false, &opts),
+        Err(ImportError::Gltf(_))
+    ));
+    // No animation.
+    let d = Doc::new();
+    let none = d.finish(json!([{"name": "Root"}]), Value::Null, json!([]));
+    let e = import(&none, &no_files, &cinf, None, false, &opts).unwrap_err();
+    assert!(matches!(e, ImportError::NoAnimation(_)), "{e}");
+    // No joint matches.
+    let mut d = Doc::new();
+    let t = d.floats(&[0.0, 1.0], "SCALAR");
+    let q = d.floats(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0], "VEC4");
+    let strangers = d.finish(
+        json!([{"name": "Tail"}, {"name": "Wing"}]),
+        json!([0, 1]),
+        json!([{"samplers": [{"input": t, "output": q}], "channels": [{"sampler": 0, "target": {"node": 0, "path": "rotation"}}]}]),
+    );
+    let e = import(&strangers, &no_files, &cinf, None, false, &opts).unwrap_err();
+    assert!(matches!(e, ImportError::NoMatchingJoints(_)), "{e}");
+    assert!(
+        e.to_string().contains("Tail") && e.to_string().contains("--map"),
+        "{e}"
+    );
+    // ... unless renamed.
+    let renamed = ImportOptions {
+        map: [("tail".to_string(), "Hip".to_string())]
+            .into_iter()
+            .collect(),
+        ..Default::default()
+    };
+    assert!(import(&strangers, &no_files, &cinf, None, false, &renamed).is_ok());
+    // NaN keys.
+    let mut d = Doc::new();
+    let t = d.floats(&[0.0, 1.0], "SCALAR");
+    let q = d.floats(&[0.0, 0.0, 0.0, 1.0, f32::NAN, 0.0, 0.0, 1.0], "VEC4");
+    let nan = d.finish(
+        json!([{"name": "Root", "children": [1]}, {"name": "Hip", "translation": [0.0, 1.0, 0.0]}]),
+        json!([0, 1]),
+        json!([{"name": "Bad", "samplers": [{"input": t, "output": q}], "channels": [{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]}]),
+    );
+    let e = import(&nan, &no_files, &cinf, None, false, &opts).unwrap_err();
+    assert!(matches!(e, ImportError::BadKeys(_)), "{e}");
+    assert!(e.to_string().contains("NaN"), "{e}");
+    // Several animations need a choice.
+    let two = {
+        let mut d = Doc::new();
+        let t = d.floats(&[0.0, 1.0], "SCALAR");
+        let q = d.floats(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0], "VEC4");
+        let ch = json!([{"sampler": 0, "target": {"node": 0, "path": "rotation"}}]);
+        let s = json!([{"input": t, "output": q}]);
+        d.finish(json!([{"name": "Root"}]), json!([0]), json!([{"name": "A", "samplers": s, "channels": ch}, {"name": "B", "samplers": s, "channels": ch}]))
+    };
+    let e = import(&two, &no_files, &cinf, None, false, &opts).unwrap_err();
+    assert!(e.to_string().contains("--animation"), "{e}");
+    assert_eq!(
+        import(&two, &no_files, &cinf, None, true, &opts)
+            .unwrap()
+            .len(),
+        2
+    );
+    assert_eq!(
+        import(&two, &no_files, &cinf, Some("B"), false, &opts).unwrap()[0].name,
+        "B"
+    );
+    let e = import(&two, &no_files, &cinf, Some("C"), false, &opts).unwrap_err();
+    assert!(e.to_string().contains("A, B"), "{e}");
+}

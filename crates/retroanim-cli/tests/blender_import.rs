@@ -1,0 +1,207 @@
+//! The modder's client: Debian's Blender imports our GLB files with its own glTF add-on (an
+//! explicit bone heuristic each time), steps to every keyed time and reports each bone's
+//! world-space head; those must equal `retroanim pose`'s model-space joint positions within
+//! 1e-4 model units. Blender's importer undoes the exporter's Y-up swizzle, so its world
+//! coordinates are Retro's Z-up model coordinates.
+//!
+//! One Blender run checks every file and heuristic (Blender's start-up dominates). If Blender
+//! cannot run, the test fails loudly; it is never skipped.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+#[path = "../../retro-anim-gltf/tests/common/validator.rs"]
+mod validator;
+
+use retro_anim::sample::key_times;
+use retro_anim::{Anim, DecodeMode};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const TOLERANCE: f64 = 1e-4;
+const HEURISTICS: &str = "TEMPERANCE,BLENDER,FORTUNE";
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .canonicalize()
+        .unwrap()
+}
+
+fn retroanim(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_retroanim"))
+        .args(args)
+        .output()
+        .expect("run retroanim");
+    assert!(
+        out.status.success(),
+        "retroanim {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+struct Case {
+    anim: PathBuf,
+    cinf: PathBuf,
+    mode: &'static str,
+    glb: PathBuf,
+    /// Keyed times as the shortest text that reads back as the same f32 (what the glTF holds).
+    times: Vec<String>,
+}
+
+#[test]
+fn blender_imports_our_glb_and_poses_every_bone_like_retroanim_pose() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("blender-import");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let r = repo();
+    // A smooth v2 clip (engine mode), a v2 clip with bitmap gaps, and a walk with bone 3 root
+    // motion exported as its own channel (baked mode).
+    let specs = [
+        (
+            "tests-data/vectors/v2_mf_smooth.anim",
+            "tests-data/vectors/v2_mf_smooth.cinf",
+            "engine",
+        ),
+        (
+            "tests-data/vectors/v2_mf_gaps.anim",
+            "tests-data/vectors/v2_mf_gaps.cinf",
+            "engine",
+        ),
+        (
+            "tests-data/vectors-character/humanoid_walk.anim",
+            "tests-data/vectors-character/humanoid.cinf",
+            "baked",
+        ),
+    ];
+    let mut cases = Vec::new();
+    for (i, (a, c, mode)) in specs.iter().enumerate() {
+        let anim = r.join(a);
+        let cinf = r.join(c);
+        let glb = dir.join(format!("case{i}.glb"));
+        retroanim(&[
+            "export-gltf",
+            anim.to_str().unwrap(),
+            "--skeleton",
+            cinf.to_str().unwrap(),
+            "--mode",
+            mode,
+            "-o",
+            glb.to_str().unwrap(),
+        ]);
+        let decoded = Anim::parse(&std::fs::read(&anim).unwrap())
+            .unwrap()
+            .decode(DecodeMode::Engine)
+            .unwrap();
+        let times = key_times(&decoded).iter().map(|t| t.to_string()).collect();
+        cases.push(Case {
+            anim,
+            cinf,
+            mode,
+            glb,
+            times,
+        });
+    }
+    validator::assert_valid(
+        &cases.iter().map(|c| c.glb.clone()).collect::<Vec<_>>(),
+        &[],
+    );
+
+    let blender = std::env::var("BLENDER").unwrap_or_else(|_| "blender".into());
+    let script = r.join("tests/blender/check_import.py");
+    let mut cmd = Command::new(&blender);
+    cmd.args([
+        "-b",
+        "--factory-startup",
+        "--python-exit-code",
+        "1",
+        "--python",
+    ])
+    .arg(&script)
+    .args(["--", "--heuristic", HEURISTICS]);
+    for c in &cases {
+        cmd.arg(&c.glb).args(&c.times);
+    }
+    let out = cmd.output().unwrap_or_else(|e| {
+        panic!(
+            "\n\n*** cannot run `{blender}` ({e}). The Blender import test needs Debian's \
+             blender (and python3-numpy): run .ci/install-deps.sh. This test does not skip. ***\n\n"
+        )
+    });
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "\n\n*** Blender failed (exit {:?}) ***\nstdout:\n{stdout}\nstderr:\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let results: Vec<serde_json::Value> = stdout
+        .lines()
+        .filter_map(|l| l.strip_prefix("RETROANIM_RESULT "))
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let heuristics: Vec<&str> = HEURISTICS.split(',').collect();
+    assert_eq!(results.len(), cases.len() * heuristics.len(), "{stdout}");
+
+    let mut worst = 0.0f64;
+    let mut compared = 0usize;
+    for c in &cases {
+        // Bone names in the file, by bone id.
+        let doc = gltf::Gltf::from_slice(&std::fs::read(&c.glb).unwrap()).unwrap();
+        let name_of: HashMap<u64, String> = doc
+            .nodes()
+            .filter_map(|n| {
+                let ex: serde_json::Value =
+                    serde_json::from_str(n.extras().as_ref()?.get()).ok()?;
+                Some((ex["bone_id"].as_u64()?, n.name()?.to_string()))
+            })
+            .collect();
+        let mut args = vec![
+            "pose",
+            c.anim.to_str().unwrap(),
+            "--skeleton",
+            c.cinf.to_str().unwrap(),
+            "--mode",
+            c.mode,
+        ];
+        for t in &c.times {
+            args.push("--time");
+            args.push(t);
+        }
+        let posed: serde_json::Value = serde_json::from_str(&retroanim(&args)).unwrap();
+        for h in &heuristics {
+            let res = results
+                .iter()
+                .find(|r| r["file"] == c.glb.to_str().unwrap() && r["heuristic"] == *h)
+                .unwrap_or_else(|| panic!("no result for {} {h}", c.glb.display()));
+            assert_eq!(res["fps"], 30, "scene fps from the extras");
+            let bones = res["bones"].as_object().unwrap();
+            assert_eq!(bones.len(), name_of.len(), "one Blender bone per joint");
+            for (k, sample) in posed["samples"].as_array().unwrap().iter().enumerate() {
+                for b in sample["bones"].as_array().unwrap() {
+                    let name = &name_of[&b["id"].as_u64().unwrap()];
+                    let got = &bones[name.as_str()][k];
+                    for i in 0..3 {
+                        let e = (got[i].as_f64().unwrap()
+                            - b["model_translation"][i].as_f64().unwrap())
+                        .abs();
+                        assert!(
+                            e < TOLERANCE,
+                            "{} {h} t={} bone {name}: Blender {got} vs pose {}",
+                            c.glb.display(),
+                            c.times[k],
+                            b["model_translation"]
+                        );
+                        worst = worst.max(e);
+                        compared += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(compared > 1000, "{compared} coordinates compared");
+    eprintln!(
+        "Blender {} (glTF add-on {}): {compared} coordinates within {TOLERANCE}; largest difference {worst:.3e}",
+        results[0]["blender"], results[0]["gltf_addon"]
+    );
+}

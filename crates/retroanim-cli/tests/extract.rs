@@ -1,0 +1,191 @@
+//! `retroanim extract` over archives: the character/animation index of the vectors, valid
+//! GLBs with the right animation names, and a broken resource that does not stop the rest.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+#[path = "../../retro-anim-gltf/tests/common/validator.rs"]
+mod validator;
+
+use retro_anim::pak::{Compression, FourCC, NewResource, Pak};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn chars(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests-data/vectors-character")
+        .join(name)
+}
+
+fn out_dir(test: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("cli-extract")
+        .join(test);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_retroanim"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn json_file(p: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+fn glb_animation_names(p: &Path) -> Vec<String> {
+    let g = gltf::Gltf::from_slice(&std::fs::read(p).unwrap()).unwrap();
+    g.animations()
+        .map(|a| a.name().unwrap_or("").to_string())
+        .collect()
+}
+
+#[test]
+fn extract_reproduces_the_vector_index_with_valid_glbs() {
+    let dir = out_dir("vector");
+    let out = run(&[
+        "extract",
+        chars("characters.pak").to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let got = json_file(&dir.join("index.json"));
+    let want = json_file(&chars("characters.pak.json"));
+    let gc = got["characters"].as_array().unwrap();
+    let wc = want["characters"].as_array().unwrap();
+    assert_eq!(gc.len(), wc.len());
+    for (g, w) in gc.iter().zip(wc) {
+        for key in ["name", "skeleton", "model", "skin", "animations"] {
+            assert_eq!(g[key], w[key], "{key}");
+        }
+    }
+    let ga = got["anims"].as_array().unwrap();
+    let wa = want["anims"].as_array().unwrap();
+    assert_eq!(ga.len(), wa.len());
+    for (g, w) in ga.iter().zip(wa) {
+        for key in ["id", "format_version", "duration"] {
+            assert_eq!(g[key], w[key], "{key}");
+        }
+    }
+    assert_eq!(got["failures"], serde_json::json!([]));
+    // One GLB per character, its animations named after the character's animations.
+    let humanoid = dir.join("Humanoid.glb");
+    let drone = dir.join("Drone.glb");
+    assert_eq!(glb_animation_names(&humanoid), vec!["Walk", "Wave"]);
+    assert_eq!(glb_animation_names(&drone), vec!["Hover", "Twitch"]);
+    validator::assert_valid(&[humanoid, drone], &[]);
+}
+
+fn synthetic_pak(corrupt: bool) -> Vec<u8> {
+    let files = [
+        ("ANCS", 0xA0C5_0001u32, "characters.ancs", Compression::Zlib),
+        ("CINF", 0xC1F0_0001, "humanoid.cinf", Compression::Stored),
+        ("CINF", 0xC1F0_0002, "drone.cinf", Compression::Zlib),
+        ("CMDL", 0xC0D1_0001, "humanoid.cmdl", Compression::Zlib),
+        ("CSKR", 0xC5E1_0001, "humanoid.cskr", Compression::Stored),
+        (
+            "ANIM",
+            0xA1E0_0001,
+            "humanoid_walk.anim",
+            Compression::Stored,
+        ),
+        ("ANIM", 0xA1E0_0002, "humanoid_wave.anim", Compression::Zlib),
+        ("ANIM", 0xA1E0_0003, "drone_hover.anim", Compression::Zlib),
+        (
+            "ANIM",
+            0xA1E0_0004,
+            "drone_twitch.anim",
+            Compression::Stored,
+        ),
+    ];
+    let datas: Vec<Vec<u8>> = files
+        .iter()
+        .map(|(_, id, f, _)| {
+            let mut d = std::fs::read(chars(f)).unwrap();
+            if corrupt && *id == 0xA1E0_0003 {
+                // A bitstream that ends early: the ANIM fails to parse.
+                d.truncate(d.len() - 40);
+            }
+            d
+        })
+        .collect();
+    let res: Vec<NewResource<'_>> = files
+        .iter()
+        .zip(&datas)
+        .map(|((kind, id, _, comp), data)| NewResource {
+            kind: FourCC(kind.as_bytes().try_into().unwrap()),
+            id: *id,
+            data,
+            compression: *comp,
+        })
+        .collect();
+    Pak::build(Vec::new(), &res).unwrap().write()
+}
+
+#[test]
+fn a_broken_resource_is_reported_and_the_rest_extracted() {
+    let dir = out_dir("broken");
+    let pak = dir.join("synthetic.pak");
+    std::fs::write(&pak, synthetic_pak(true)).unwrap();
+    let out_path = dir.join("out");
+    let out = run(&[
+        "extract",
+        pak.to_str().unwrap(),
+        "-o",
+        out_path.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "a failure must show in the exit status"
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("A1E00003"), "{err}");
+    let index = json_file(&out_path.join("index.json"));
+    let failures = index["failures"].as_array().unwrap();
+    assert_eq!(failures.len(), 1, "{failures:?}");
+    assert!(
+        failures[0].as_str().unwrap().contains("Drone")
+            && failures[0].as_str().unwrap().contains("A1E00003")
+    );
+    // Both characters still come out; the drone with only the animation that survived.
+    assert_eq!(
+        glb_animation_names(&out_path.join("Humanoid.glb")),
+        vec!["Walk", "Wave"]
+    );
+    assert_eq!(
+        glb_animation_names(&out_path.join("Drone.glb")),
+        vec!["Twitch"]
+    );
+    validator::assert_valid(
+        &[out_path.join("Humanoid.glb"), out_path.join("Drone.glb")],
+        &[],
+    );
+
+    // The same archive intact extracts cleanly, and rewrites byte for byte.
+    let good = dir.join("good.pak");
+    let bytes = synthetic_pak(false);
+    assert_eq!(Pak::parse(&bytes).unwrap().write(), bytes);
+    std::fs::write(&good, &bytes).unwrap();
+    let out2 = dir.join("out2");
+    let r = run(&[
+        "extract",
+        good.to_str().unwrap(),
+        "-o",
+        out2.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(
+        glb_animation_names(&out2.join("Drone.glb")),
+        vec!["Hover", "Twitch"]
+    );
+}
