@@ -49,7 +49,7 @@ impl From<DecodeArg> for retro_anim::DecodeMode {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// One readable summary per file (ANIM, CINF or EVNT).
+    /// One readable summary per file (ANIM, CINF, EVNT, CMDL, CSKR, ANCS, PAK).
     Info {
         /// Files to summarise.
         #[arg(required = true)]
