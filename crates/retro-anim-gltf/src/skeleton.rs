@@ -68,16 +68,31 @@ pub fn joints(cinf: &Cinf) -> Result<Vec<Joint>, ExportError> {
         .iter()
         .map(|(id, _)| cinf.parent_of(*id).and_then(|p| index.get(&p).copied()))
         .collect();
-    // A chain longer than the bone count has looped.
-    for (i, (id, _)) in names.iter().enumerate() {
+    // Walk each chain once: reaching a bone already on the current walk is a loop. Finished
+    // bones are not walked again, so this is linear even for long chains.
+    let mut state = vec![0u8; names.len()]; // 0 unseen, 1 on this walk, 2 done
+    for i in 0..names.len() {
+        let mut walk = Vec::new();
         let mut at = i;
-        let mut steps = 0usize;
-        while let Some(p) = parents[at] {
-            steps += 1;
-            if steps > names.len() {
-                return Err(ExportError::SkeletonCycle { bone_id: *id });
+        loop {
+            match state[at] {
+                2 => break,
+                1 => {
+                    return Err(ExportError::SkeletonCycle {
+                        bone_id: names[at].0,
+                    })
+                }
+                _ => {}
             }
-            at = p;
+            state[at] = 1;
+            walk.push(at);
+            match parents[at] {
+                Some(p) => at = p,
+                None => break,
+            }
+        }
+        for j in walk {
+            state[j] = 2;
         }
     }
     for (id, _) in &names {

@@ -972,3 +972,31 @@ mod props {
         }
     }
 }
+
+#[test]
+fn the_validator_harness_catches_a_broken_file() {
+    // Guards against a vacuous gate: a wrong min on the time accessor and a non-unit rotation
+    // key must be reported as errors.
+    let (anim, cinf) = load("vectors", "v2_spec_example.anim", "v2_spec_example.cinf");
+    let mut doc = export(&cinf, &[src("a", &anim)], &ExportOptions::default()).unwrap();
+    let input = doc.root.animations[0].samplers[0].input.value();
+    doc.root.accessors[input].min = Some(serde_json::json!([0.5]));
+    let output = doc.root.animations[0].samplers[0].output.value();
+    let view = doc.root.accessors[output].buffer_view.unwrap().value();
+    let at = doc.root.buffer_views[view].byte_offset.unwrap().0 as usize;
+    doc.bin[at..at + 4].copy_from_slice(&3.0f32.to_le_bytes());
+    let f = out_dir("broken").join("broken.glb");
+    std::fs::write(&f, doc.to_glb().unwrap()).unwrap();
+    let r = &common::validator::validate(&[f])[0];
+    let codes: Vec<&str> = r["messages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["code"].as_str().unwrap())
+        .collect();
+    assert!(codes.contains(&"ACCESSOR_MIN_MISMATCH"), "{codes:?}");
+    assert!(
+        codes.contains(&"ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION"),
+        "{codes:?}"
+    );
+}

@@ -867,15 +867,7 @@ fn encode_baseline(
         .collect();
     let kept: Vec<usize> = (0..a.frames.len()).collect();
     let v2 = build_v2(a, &q, &kept, rot_div, mult, 1, looping, evnt)?;
-    let anim = Anim::V2(v2);
-    let mut report = measure(a, &anim, skeleton)?;
-    report.notes = notes;
-    let bytes = anim.write();
-    Ok(Encoded {
-        anim,
-        bytes,
-        report,
-    })
+    finish(a, Anim::V2(v2), notes, skeleton)
 }
 
 /// Encodes a version 0 file (spec §3.1): a 100-entry bone map, the translation map indexed by
@@ -948,8 +940,17 @@ pub fn encode_v0(input: &Animation, skeleton: Option<&Cinf>) -> Result<Encoded> 
         evnt_id,
         trailing: Vec::new(),
     };
-    let anim = Anim::V0(v0);
-    let mut report = measure(&a, &anim, skeleton)?;
+    finish(&a, Anim::V0(v0), notes, skeleton)
+}
+
+/// Measures the written file and bundles it with its report.
+fn finish(
+    original: &Animation,
+    anim: Anim,
+    notes: Vec<String>,
+    skeleton: Option<&Cinf>,
+) -> Result<Encoded> {
+    let mut report = measure(original, &anim, skeleton)?;
     report.notes = notes;
     let bytes = anim.write();
     Ok(Encoded {

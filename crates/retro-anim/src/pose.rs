@@ -5,6 +5,7 @@ use crate::animation::Animation;
 use crate::cinf::Cinf;
 use crate::math::{quat_conj, quat_mul, quat_rotate, Quat, Vec3, IDENTITY};
 use crate::sample::{locate, sample, sample_channel, Interpolation};
+use glam::{DQuat, DVec3};
 
 /// The root-motion bone of MP1, hard-coded in the engine's reader.
 pub const ROOT_MOTION_BONE: u32 = 3;
@@ -35,31 +36,13 @@ pub struct BonePose {
     pub model_translation: Vec3,
 }
 
-fn d(q: [f32; 4]) -> [f64; 4] {
-    q.map(f64::from)
-}
-
-fn qmul64(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
-    let [aw, ax, ay, az] = a;
-    let [bw, bx, by, bz] = b;
-    [
-        aw * bw - ax * bx - ay * by - az * bz,
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-    ]
-}
-
-fn rotate64(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
-    let [w, x, y, z] = q;
-    let tx = 2.0 * (y * v[2] - z * v[1]);
-    let ty = 2.0 * (z * v[0] - x * v[2]);
-    let tz = 2.0 * (x * v[1] - y * v[0]);
-    [
-        v[0] + w * tx + (y * tz - z * ty),
-        v[1] + w * ty + (z * tx - x * tz),
-        v[2] + w * tz + (x * ty - y * tx),
-    ]
+fn dquat(q: Quat) -> DQuat {
+    DQuat::from_xyzw(
+        f64::from(q[1]),
+        f64::from(q[2]),
+        f64::from(q[3]),
+        f64::from(q[0]),
+    )
 }
 
 /// The order bones are listed in: the CINF build order, then any bone not in it.
@@ -102,7 +85,7 @@ pub fn pose(
         })
         .collect();
     let index_of = |id: u32| order.iter().position(|&b| b == id);
-    let mut model: Vec<Option<([f64; 4], [f64; 3])>> = vec![None; order.len()];
+    let mut model: Vec<Option<(DQuat, DVec3)>> = vec![None; order.len()];
     // Resolve each bone after its parent; the chain is bounded by the bone count, so a cyclic
     // skeleton ends instead of looping.
     for start in 0..order.len() {
@@ -133,23 +116,29 @@ pub fn pose(
                 .parent_of(id)
                 .and_then(index_of)
                 .and_then(|p| model[p])
-                .unwrap_or(([1.0, 0.0, 0.0, 0.0], [0.0; 3]));
-            let r = qmul64(pr, d(q));
-            let o = rotate64(pr, offset.map(f64::from));
-            model[i] = Some((r, [pp[0] + o[0], pp[1] + o[1], pp[2] + o[2]]));
+                .unwrap_or((DQuat::IDENTITY, DVec3::ZERO));
+            // Unnormalised products on purpose: the engine composes the keys as they are.
+            let r = pr * dquat(q);
+            let o = pr
+                * DVec3::new(
+                    f64::from(offset[0]),
+                    f64::from(offset[1]),
+                    f64::from(offset[2]),
+                );
+            model[i] = Some((r, pp + o));
         }
     }
     local
         .iter()
         .zip(model)
         .map(|(&(id, rotation, translation), m)| {
-            let (r, p) = m.unwrap_or(([1.0, 0.0, 0.0, 0.0], [0.0; 3]));
+            let (r, p) = m.unwrap_or((DQuat::IDENTITY, DVec3::ZERO));
             BonePose {
                 id,
                 rotation,
                 translation,
-                model_rotation: r.map(|x| x as f32),
-                model_translation: p.map(|x| x as f32),
+                model_rotation: [r.w as f32, r.x as f32, r.y as f32, r.z as f32],
+                model_translation: [p.x as f32, p.y as f32, p.z as f32],
             }
         })
         .collect()

@@ -1,4 +1,4 @@
-//! The modder's client: Debian's Blender imports our GLB files with its own glTF add-on (an
+//! The modder's client: Debian's Blender imports our GLB (and .gltf) files with its own glTF add-on (an
 //! explicit bone heuristic each time), steps to every keyed time and reports each bone's
 //! world-space head; those must equal `retroanim pose`'s model-space joint positions within
 //! 1e-4 model units. Blender's importer undoes the exporter's Y-up swizzle, so its world
@@ -55,31 +55,51 @@ fn blender_imports_our_glb_and_poses_every_bone_like_retroanim_pose() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let r = repo();
-    // A smooth v2 clip (engine mode), a v2 clip with bitmap gaps, and a walk with bone 3 root
-    // motion exported as its own channel (baked mode).
+    // A smooth v2 clip (engine mode), a v2 clip with bitmap gaps, a walk with bone 3 root
+    // motion exported as its own channel (baked mode), and the gaps clip baked at every frame
+    // into a .gltf with its buffer beside it.
+    const VEC: &str = "tests-data/vectors";
+    const CHR: &str = "tests-data/vectors-character";
     let specs = [
         (
-            "tests-data/vectors/v2_mf_smooth.anim",
-            "tests-data/vectors/v2_mf_smooth.cinf",
+            VEC,
+            "v2_mf_smooth.anim",
+            "v2_mf_smooth.cinf",
             "engine",
+            "glb",
+            false,
         ),
         (
-            "tests-data/vectors/v2_mf_gaps.anim",
-            "tests-data/vectors/v2_mf_gaps.cinf",
+            VEC,
+            "v2_mf_gaps.anim",
+            "v2_mf_gaps.cinf",
             "engine",
+            "glb",
+            false,
         ),
         (
-            "tests-data/vectors-character/humanoid_walk.anim",
-            "tests-data/vectors-character/humanoid.cinf",
+            CHR,
+            "humanoid_walk.anim",
+            "humanoid.cinf",
             "baked",
+            "glb",
+            false,
+        ),
+        (
+            VEC,
+            "v2_mf_gaps.anim",
+            "v2_mf_gaps.cinf",
+            "baked",
+            "gltf",
+            true,
         ),
     ];
     let mut cases = Vec::new();
-    for (i, (a, c, mode)) in specs.iter().enumerate() {
-        let anim = r.join(a);
-        let cinf = r.join(c);
-        let glb = dir.join(format!("case{i}.glb"));
-        retroanim(&[
+    for (i, (set, a, c, mode, ext, bake)) in specs.iter().enumerate() {
+        let anim = r.join(set).join(a);
+        let cinf = r.join(set).join(c);
+        let glb = dir.join(format!("case{i}.{ext}"));
+        let mut args = vec![
             "export-gltf",
             anim.to_str().unwrap(),
             "--skeleton",
@@ -88,12 +108,22 @@ fn blender_imports_our_glb_and_poses_every_bone_like_retroanim_pose() {
             mode,
             "-o",
             glb.to_str().unwrap(),
-        ]);
+        ];
+        if *bake {
+            args.push("--bake");
+        }
+        retroanim(&args);
         let decoded = Anim::parse(&std::fs::read(&anim).unwrap())
             .unwrap()
             .decode(DecodeMode::Engine)
             .unwrap();
-        let times = key_times(&decoded).iter().map(|t| t.to_string()).collect();
+        // The sampler inputs: the stored keys, or every frame slot when baked.
+        let keyed = if *bake {
+            retro_anim_gltf::every_frame_times(&decoded)
+        } else {
+            key_times(&decoded)
+        };
+        let times = keyed.iter().map(|t| t.to_string()).collect();
         cases.push(Case {
             anim,
             cinf,
@@ -147,7 +177,7 @@ fn blender_imports_our_glb_and_poses_every_bone_like_retroanim_pose() {
     let mut compared = 0usize;
     for c in &cases {
         // Bone names in the file, by bone id.
-        let doc = gltf::Gltf::from_slice(&std::fs::read(&c.glb).unwrap()).unwrap();
+        let doc = gltf::Gltf::open(&c.glb).unwrap();
         let name_of: HashMap<u64, String> = doc
             .nodes()
             .filter_map(|n| {
