@@ -289,17 +289,14 @@ fn basis(axis: UpAxis) -> DMat3 {
     }
 }
 
-fn read_tracks(
-    anim: &gltf::Animation<'_>,
-    buffers: &[Vec<u8>],
-) -> Result<
-    (
-        HashMap<usize, Track<4>>,
-        HashMap<usize, Track<3>>,
-        Vec<String>,
-    ),
-    ImportError,
-> {
+/// Rotation and translation tracks by node index, and notes on what was skipped.
+type Tracks = (
+    HashMap<usize, Track<4>>,
+    HashMap<usize, Track<3>>,
+    Vec<String>,
+);
+
+fn read_tracks(anim: &gltf::Animation<'_>, buffers: &[Vec<u8>]) -> Result<Tracks, ImportError> {
     let mut rot = HashMap::new();
     let mut tra = HashMap::new();
     let mut notes = Vec::new();

@@ -71,6 +71,9 @@ fn safe_name(s: &str) -> String {
     }
 }
 
+/// One decoded ANIM of a character: id, glTF name, keys, and its events with their file name.
+type Decoded = (u32, String, Animation, Option<(Evnt, String)>);
+
 /// What one character produced.
 struct CharacterResult {
     json: String,
@@ -103,7 +106,7 @@ fn extract_character(lib: &Library, c: &CharacterIndex, file: &str, out: &Path) 
             }
         }
     }
-    let mut decoded: Vec<(u32, String, Animation, Option<(Evnt, String)>)> = Vec::new();
+    let mut decoded: Vec<Decoded> = Vec::new();
     for (id, evnt, label) in &order {
         let anim = lib
             .get(b"ANIM", *id)
