@@ -47,14 +47,16 @@ fn dquat(q: Quat) -> DQuat {
 
 /// The order bones are listed in: the CINF build order, then any bone not in it.
 pub fn bone_order(cinf: &Cinf) -> Vec<u32> {
+    let ids: std::collections::HashSet<u32> = cinf.bones.iter().map(|b| b.id).collect();
+    let mut seen = std::collections::HashSet::with_capacity(cinf.bones.len());
     let mut order: Vec<u32> = Vec::with_capacity(cinf.bones.len());
     for &id in &cinf.build_order {
-        if cinf.bone(id).is_some() && !order.contains(&id) {
+        if ids.contains(&id) && seen.insert(id) {
             order.push(id);
         }
     }
     for b in &cinf.bones {
-        if !order.contains(&b.id) {
+        if seen.insert(b.id) {
             order.push(b.id);
         }
     }
@@ -74,9 +76,11 @@ pub fn pose(
     let order = bone_order(cinf);
     // Local transforms per bone id (ids are < 256 as the engine keeps one byte; larger ids are
     // looked up by value).
+    let channels: std::collections::HashMap<u32, &crate::animation::Channel> =
+        anim.channels.iter().rev().map(|c| (c.bone_id, c)).collect();
     let local: Vec<(u32, Quat, Option<Vec3>)> = order
         .iter()
-        .map(|&id| match anim.channel(id) {
+        .map(|&id| match channels.get(&id).copied() {
             Some(c) => {
                 let s = sample_channel(anim.format_version, c, kp, interp);
                 (id, s.rotation, s.translation)
@@ -84,7 +88,32 @@ pub fn pose(
             None => (id, IDENTITY, None),
         })
         .collect();
-    let index_of = |id: u32| order.iter().position(|&b| b == id);
+    // Parent index and rest offset per listed bone, looked up once (a CINF may list many).
+    let positions: std::collections::HashMap<u32, usize> =
+        order.iter().enumerate().map(|(i, &b)| (b, i)).collect();
+    let bones: std::collections::HashMap<u32, &crate::cinf::Bone> =
+        cinf.bones.iter().rev().map(|b| (b.id, b)).collect();
+    let parent: Vec<Option<usize>> = order
+        .iter()
+        .map(|id| {
+            let b = bones.get(id)?;
+            if b.parent_id == crate::cinf::SENTINEL_PARENT {
+                return None;
+            }
+            positions.get(&b.parent_id).copied()
+        })
+        .collect();
+    let rest: Vec<Vec3> = order
+        .iter()
+        .enumerate()
+        .map(|(i, id)| {
+            let o = bones.get(id).map_or([0.0; 3], |b| b.origin);
+            match parent[i].and_then(|p| bones.get(&order[p])) {
+                Some(p) => [o[0] - p.origin[0], o[1] - p.origin[1], o[2] - p.origin[2]],
+                None => o,
+            }
+        })
+        .collect();
     let mut model: Vec<Option<(DQuat, DVec3)>> = vec![None; order.len()];
     // Resolve each bone after its parent; the chain is bounded by the bone count, so a cyclic
     // skeleton ends instead of looping.
@@ -94,7 +123,7 @@ pub fn pose(
             if model[i].is_some() || chain.len() > order.len() {
                 break;
             }
-            match cinf.parent_of(order[i]).and_then(index_of) {
+            match parent[i] {
                 Some(p) if model[p].is_none() && !chain.contains(&p) => chain.push(p),
                 _ => break,
             }
@@ -106,15 +135,12 @@ pub fn pose(
             let id = order[i];
             let (_, rot, tr) = local[i];
             let posed = !(mode == PoseMode::Engine && id == ROOT_MOTION_BONE);
-            let rest = cinf.rest_offset(id);
             let (q, offset) = if posed {
-                (rot, tr.unwrap_or(rest))
+                (rot, tr.unwrap_or(rest[i]))
             } else {
-                (IDENTITY, rest)
+                (IDENTITY, rest[i])
             };
-            let (pr, pp) = cinf
-                .parent_of(id)
-                .and_then(index_of)
+            let (pr, pp) = parent[i]
                 .and_then(|p| model[p])
                 .unwrap_or((DQuat::IDENTITY, DVec3::ZERO));
             // Unnormalised products on purpose: the engine composes the keys as they are.
