@@ -393,3 +393,73 @@ fn version0_encode_then_decode_is_exact() {
         assert_eq!(e.report.max_translation_error, 0.0);
     }
 }
+
+mod random {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn quat() -> impl Strategy<Value = [f32; 4]> {
+        prop::array::uniform4(-1.0f32..1.0)
+            .prop_filter("length", |q| q.iter().map(|v| v * v).sum::<f32>() > 0.05)
+    }
+
+    fn animation() -> impl Strategy<Value = Animation> {
+        (1usize..5, 2usize..14)
+            .prop_flat_map(|(bones, frames)| {
+                prop::collection::vec(
+                    (
+                        prop::collection::vec(quat(), frames),
+                        prop::option::of(prop::collection::vec(
+                            prop::array::uniform3(-20.0f32..20.0),
+                            frames,
+                        )),
+                    ),
+                    bones,
+                )
+            })
+            .prop_map(|chs| {
+                let frames = chs[0].0.len() as u32;
+                Animation {
+                    format_version: 2,
+                    duration: (frames - 1) as f32 / 30.0,
+                    interval: 1.0 / 30.0,
+                    root_bone_id: 3,
+                    evnt_id: 0,
+                    looping: Some(false),
+                    frames: (0..frames).collect(),
+                    channels: chs
+                        .into_iter()
+                        .enumerate()
+                        .map(|(i, (rotations, translations))| Channel {
+                            bone_id: 3 + 7 * i as u32,
+                            rotations,
+                            translations,
+                            rotation_ints: None,
+                            translation_ints: None,
+                        })
+                        .collect(),
+                }
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+        /// Independent random rotations and translations: within budget, game-safe, or a
+        /// clear refusal (never a file that breaks the budget).
+        #[test]
+        fn random_motion_encodes_within_budget(a in animation()) {
+            let opts = EncodeOptions { max_translation_error: 0.002, ..Default::default() };
+            match encode_v2(&a, &opts, None) {
+                Ok(e) => {
+                    prop_assert!(e.report.max_rotation_error_deg <= opts.max_rotation_error_deg);
+                    prop_assert!(e.report.max_translation_error <= opts.max_translation_error);
+                    let anim = Anim::parse(&e.bytes).unwrap();
+                    let errors: Vec<_> = verify(&anim, &e.bytes).into_iter().filter(|f| f.severity == Severity::Error).collect();
+                    prop_assert!(errors.is_empty(), "{:?}", errors);
+                }
+                Err(err) => prop_assert!(err.to_string().contains("budget"), "{}", err),
+            }
+        }
+    }
+}

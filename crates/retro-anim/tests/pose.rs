@@ -102,3 +102,43 @@ fn every_pose_vector_matches() {
     }
     assert_eq!(checked, 11 + 11 + 13 + 11 + 14 + 13 + 9);
 }
+
+#[test]
+fn root_motion_of_the_spec_example() {
+    use retro_anim::pose::root_motion;
+    // Spec §4.10: bone 3 moves along Y by 10 then 20 LSB of 0.001 with no rotation.
+    let bytes = std::fs::read(dir().join("v2_spec_example.anim")).unwrap();
+    let anim = Anim::parse(&bytes)
+        .unwrap()
+        .decode(DecodeMode::Engine)
+        .unwrap();
+    let step = anim.interval;
+    let m = root_motion(&anim, 0.0, step, Interpolation::Engine).unwrap();
+    assert_eq!(m.rotation, [1.0, 0.0, 0.0, 0.0]);
+    assert!(
+        (m.translation[1] - 0.01).abs() < 1e-7 && m.translation[0] == 0.0,
+        "{m:?}"
+    );
+    // Over the gap (frames 1 → 3) the delta is the remaining 0.02.
+    let m = root_motion(&anim, step, 3.0 * step, Interpolation::Engine).unwrap();
+    assert!((m.translation[1] - 0.02).abs() < 1e-6, "{m:?}");
+    // The deltas add up over the whole clip.
+    let whole = root_motion(&anim, 0.0, anim.duration, Interpolation::Engine).unwrap();
+    assert!((whole.translation[1] - 0.03).abs() < 1e-6, "{whole:?}");
+    // A rotating root: the translation delta is expressed in the new frame (conj(R1)·ΔP).
+    let mut spun = anim.clone();
+    let c = spun.channels.iter_mut().find(|c| c.bone_id == 3).unwrap();
+    let h = std::f32::consts::FRAC_PI_4; // 90° about Z
+    c.rotations[1] = [h.cos(), 0.0, 0.0, h.sin()];
+    let m = root_motion(&spun, 0.0, step, Interpolation::Engine).unwrap();
+    assert!((m.rotation[3] - h.sin()).abs() < 1e-6);
+    // World +Y seen from a frame turned 90° about Z is +X.
+    assert!(
+        (m.translation[0] - 0.01).abs() < 1e-6 && m.translation[1].abs() < 1e-6,
+        "{m:?}"
+    );
+    // No bone 3 channel: no root motion.
+    let mut none = anim.clone();
+    none.channels.retain(|c| c.bone_id != 3);
+    assert!(root_motion(&none, 0.0, step, Interpolation::Engine).is_none());
+}

@@ -46,7 +46,8 @@ pub struct EncodeFlags {
 /// Arguments of `retroanim encode`.
 #[derive(clap::Args, Debug)]
 pub struct EncodeArgs {
-    /// Input: the canonical JSON that `retroanim dump` prints.
+    /// Input: the canonical JSON that `retroanim dump` prints, or a glTF animation (.glb/.gltf,
+    /// with --skeleton; `import-gltf` offers more control).
     pub input: PathBuf,
     #[command(flatten)]
     pub flags: EncodeFlags,
@@ -240,9 +241,50 @@ pub fn report_json(r: &EncodeReport, out: &Path) -> String {
     )
 }
 
+/// A glTF animation as the encoder's input: the file's only animation, on the `--skeleton`.
+fn animation_from_gltf(args: &EncodeArgs, bytes: &[u8]) -> Result<Animation> {
+    let Some(skeleton) = &args.flags.skeleton else {
+        bail!(
+            "{}: a glTF input needs --skeleton (the CINF its joints are matched to)",
+            args.input.display()
+        );
+    };
+    let cinf = parse_cinf(skeleton, &read(skeleton)?)?;
+    let base = args
+        .input
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    let load = |uri: &str| -> std::result::Result<Vec<u8>, String> {
+        std::fs::read(base.join(uri.replace("%20", " "))).map_err(|e| format!("{uri}: {e}"))
+    };
+    let mut found = retro_anim_gltf::import::import(
+        bytes,
+        &load,
+        &cinf,
+        None,
+        false,
+        &retro_anim_gltf::import::ImportOptions::default(),
+    )
+    .with_context(|| format!("{}", args.input.display()))?;
+    match found.pop() {
+        Some(im) => Ok(im.animation),
+        None => bail!("{}: no animation", args.input.display()),
+    }
+}
+
 /// `retroanim encode`.
 pub fn encode(args: &EncodeArgs) -> Result<ExitCode> {
     let bytes = read(&args.input)?;
+    let is_gltf = args
+        .input
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb") || e.eq_ignore_ascii_case("gltf"));
+    if is_gltf || bytes.starts_with(b"glTF") {
+        let anim = animation_from_gltf(args, &bytes)?;
+        return encode_and_write(&anim, &args.flags, &args.input);
+    }
     let text = String::from_utf8(bytes)
         .with_context(|| format!("{}: not UTF-8 text", args.input.display()))?;
     let anim = animation_from_json(&text).with_context(|| format!("{}", args.input.display()))?;

@@ -652,3 +652,66 @@ fn export_then_import_reproduces_the_keys() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn encode_takes_a_gltf_animation() {
+    let dir = tempdir("encode-gltf");
+    let glb = dir.join("a.glb");
+    let cinf = data("v2_mf_smooth.cinf");
+    let e = run(&[
+        "export-gltf",
+        data("v2_mf_smooth.anim").to_str().unwrap(),
+        "--skeleton",
+        cinf.to_str().unwrap(),
+        "-o",
+        glb.to_str().unwrap(),
+    ]);
+    assert!(e.status.success(), "{}", String::from_utf8_lossy(&e.stderr));
+    let out = dir.join("a.anim");
+    let no_skeleton = run(&["encode", glb.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(no_skeleton.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&no_skeleton.stderr).contains("--skeleton"));
+    let r = run(&[
+        "encode",
+        glb.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--skeleton",
+        cinf.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let v = run(&["verify", out.to_str().unwrap()]);
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn evnt_files_dump_info_and_verify() {
+    use retro_anim::evnt::{BoolPoi, Evnt, PoiBase};
+    let dir = tempdir("evnt");
+    let e = Evnt {
+        version: 2,
+        bool_pois: vec![BoolPoi {
+            base: PoiBase {
+                name: b"Loop".to_vec(),
+                time: retro_anim::CharAnimTime::from_seconds(0.5),
+                ..PoiBase::default()
+            },
+            value: 1,
+        }],
+        ..Evnt::default()
+    };
+    let path = dir.join("events.evnt");
+    std::fs::write(&path, e.write()).unwrap();
+    let out = run(&["dump", path.to_str().unwrap()]);
+    assert!(out.status.success());
+    assert_eq!(String::from_utf8(out.stdout).unwrap(), e.to_json());
+    let info = run(&["info", path.to_str().unwrap()]);
+    let text = String::from_utf8(info.stdout).unwrap();
+    assert!(
+        text.contains("EVNT version 2") && text.contains("Loop"),
+        "{text}"
+    );
+    assert!(run(&["verify", path.to_str().unwrap()]).status.success());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
