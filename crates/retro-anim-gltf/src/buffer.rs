@@ -18,6 +18,8 @@ pub(crate) struct Bin {
 pub(crate) enum Use {
     /// Vertex attributes (`ARRAY_BUFFER`).
     Vertex,
+    /// Triangle indices (`ELEMENT_ARRAY_BUFFER`).
+    Index,
     /// Animation samplers and inverse bind matrices: no target.
     Other,
 }
@@ -54,6 +56,7 @@ impl Bin {
             name: None,
             target: match usage {
                 Use::Vertex => Some(Checked::Valid(json::buffer::Target::ArrayBuffer)),
+                Use::Index => Some(Checked::Valid(json::buffer::Target::ElementArrayBuffer)),
                 Use::Other => None,
             },
             extensions: None,
@@ -155,5 +158,67 @@ impl Bin {
             normalized: false,
             sparse: None,
         })
+    }
+
+    /// Triangle indices into `vertex_count` vertices: u16 when every index fits below 65535
+    /// (the validator reserves 65535 as a primitive-restart value), else u32.
+    pub(crate) fn indices(
+        &mut self,
+        root: &mut json::Root,
+        triangles: &[[u32; 3]],
+        vertex_count: usize,
+    ) -> json::Index<json::Accessor> {
+        let small = vertex_count < usize::from(u16::MAX);
+        let mut bytes = Vec::with_capacity(triangles.len() * 3 * if small { 2 } else { 4 });
+        for &i in triangles.iter().flatten() {
+            if small {
+                // In range: i < vertex_count < 65535.
+                bytes.extend_from_slice(&(i as u16).to_le_bytes());
+            } else {
+                bytes.extend_from_slice(&i.to_le_bytes());
+            }
+        }
+        let view = self.view(root, &bytes, Use::Index);
+        root.push(json::Accessor {
+            buffer_view: Some(view),
+            byte_offset: None,
+            count: USize64::from(triangles.len() * 3),
+            component_type: Checked::Valid(GenericComponentType(if small {
+                ComponentType::U16
+            } else {
+                ComponentType::U32
+            })),
+            extensions: None,
+            extras: None,
+            type_: Checked::Valid(Type::Scalar),
+            min: None,
+            max: None,
+            name: None,
+            normalized: false,
+            sparse: None,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn indices_widen_before_the_restart_value() {
+        let mut root = json::Root::default();
+        let mut bin = Bin::default();
+        let a = bin.indices(&mut root, &[[0, 1, 65533]], 65534);
+        let b = bin.indices(&mut root, &[[0, 1, 65534]], 65535);
+        let kind = |i: json::Index<json::Accessor>| match &root.accessors[i.value()].component_type
+        {
+            Checked::Valid(GenericComponentType(c)) => *c,
+            Checked::Invalid => panic!("invalid component type"),
+        };
+        assert_eq!(kind(a), ComponentType::U16);
+        assert_eq!(kind(b), ComponentType::U32);
+        // 6 bytes, padded to 8, then 12.
+        assert_eq!(bin.data.len(), 8 + 12);
+        assert_eq!(&bin.data[8..12], &0u32.to_le_bytes());
     }
 }

@@ -1,7 +1,9 @@
-//! ANIM + CINF (+ EVNT) → one glTF document: joints, skin, bone mesh, one animation per ANIM.
+//! ANIM + CINF (+ EVNT) (+ CMDL + CSKR) → one glTF document: joints, skin, the bone mesh or the
+//! character's skinned mesh, one animation per ANIM.
 
 use crate::axis::UpAxis;
 use crate::buffer::{Bin, Use};
+use crate::character::{CharacterModel, SkinnedMesh};
 use crate::mesh::bone_mesh;
 use crate::skeleton::{joints, Joint};
 use crate::ExportError;
@@ -9,6 +11,7 @@ use gltf_json as json;
 use json::validation::{Checked, USize64};
 use retro_anim::animation::{Animation, Channel};
 use retro_anim::cinf::Cinf;
+use retro_anim::cskr::skin_origin;
 use retro_anim::evnt::Evnt;
 use retro_anim::math::{Quat, Vec3, IDENTITY};
 use retro_anim::pose::{PoseMode, ROOT_MOTION_BONE};
@@ -42,7 +45,8 @@ pub struct ExportOptions {
     /// rest pose, as `retroanim pose` shows); [`PoseMode::Baked`]: bone 3's channel is exported
     /// like any other, so the skeleton walks through the scene.
     pub pose_mode: PoseMode,
-    /// Add the bone-shaped mesh (skinned to the joints).
+    /// Add the bone-shaped mesh (skinned to the joints) when there is no character model; a
+    /// model given to [`export_character`] replaces it.
     pub bone_mesh: bool,
     /// Skeleton file name, recorded in the root extras.
     pub skeleton_source: Option<String>,
@@ -632,6 +636,116 @@ impl Builder<'_> {
             ..Default::default()
         }))
     }
+
+    /// The character's own mesh: one primitive per CMDL surface, one material per CMDL
+    /// material index (a neutral colour: materials and textures are not converted).
+    fn character_mesh(
+        &mut self,
+        skin: json::Index<json::Skin>,
+        model: &CharacterModel<'_>,
+        mesh: &SkinnedMesh,
+    ) -> Result<json::Index<json::Node>, ExportError> {
+        use json::mesh::Semantic;
+        let axis = self.options.up_axis;
+        let mut materials: std::collections::BTreeMap<u32, json::Index<json::Material>> =
+            std::collections::BTreeMap::new();
+        let mut used: Vec<u32> = mesh.primitives.iter().map(|p| p.material_index).collect();
+        used.sort_unstable();
+        used.dedup();
+        for m in used {
+            let cmdl_material = model
+                .cmdl
+                .material_sets
+                .first()
+                .and_then(|set| set.materials.get(m as usize));
+            let ex = json!({
+                "cmdl_material_index": m,
+                "cmdl_material_flags": cmdl_material.map(|x| x.flags),
+                "note": "CMDL materials and textures are not converted; a neutral colour keeps the surfaces apart",
+            });
+            let index = self.root.push(json::Material {
+                name: Some(format!("material_{m}")),
+                pbr_metallic_roughness: json::material::PbrMetallicRoughness {
+                    base_color_factor: json::material::PbrBaseColorFactor([0.8, 0.8, 0.8, 1.0]),
+                    metallic_factor: json::material::StrengthFactor(0.0),
+                    roughness_factor: json::material::StrengthFactor(0.8),
+                    ..Default::default()
+                },
+                extras: extras(&ex)?,
+                ..Default::default()
+            });
+            materials.insert(m, index);
+        }
+        let mut primitives = Vec::with_capacity(mesh.primitives.len());
+        for p in &mesh.primitives {
+            let positions: Vec<[f32; 3]> = p.positions.iter().map(|&v| axis.position(v)).collect();
+            let pos = self
+                .bin
+                .floats(&mut self.root, &positions, Use::Vertex, true);
+            let mut attributes = std::collections::BTreeMap::new();
+            attributes.insert(Checked::Valid(Semantic::Positions), pos);
+            if let Some(normals) = &p.normals {
+                let n: Vec<[f32; 3]> = normals.iter().map(|&v| axis.position(v)).collect();
+                let nor = self.bin.floats(&mut self.root, &n, Use::Vertex, false);
+                attributes.insert(Checked::Valid(Semantic::Normals), nor);
+            }
+            for (k, (_, _, uv)) in p.uvs.iter().enumerate() {
+                let Ok(set) = u32::try_from(k) else { break };
+                let acc = self.bin.floats(&mut self.root, uv, Use::Vertex, false);
+                attributes.insert(Checked::Valid(Semantic::TexCoords(set)), acc);
+            }
+            let joi = self
+                .bin
+                .joints(&mut self.root, &p.joints, self.joints.len());
+            attributes.insert(Checked::Valid(Semantic::Joints(0)), joi);
+            let wei = self
+                .bin
+                .floats(&mut self.root, &p.weights, Use::Vertex, false);
+            attributes.insert(Checked::Valid(Semantic::Weights(0)), wei);
+            let indices = self
+                .bin
+                .indices(&mut self.root, &p.triangles, p.positions.len());
+            let ex = json!({
+                "cmdl_surface": p.surface,
+                "cmdl_material_index": p.material_index,
+                "uv_sources": p.uvs.iter().map(|(t, src, _)| json!({
+                    "attribute": format!("TEX{t}"),
+                    "array": src.name(),
+                })).collect::<Vec<_>>(),
+            });
+            primitives.push(json::mesh::Primitive {
+                attributes,
+                extensions: None,
+                extras: extras(&ex)?,
+                indices: Some(indices),
+                material: materials.get(&p.material_index).copied(),
+                mode: Checked::Valid(json::mesh::Mode::Triangles),
+                targets: None,
+            });
+        }
+        let ex = json!({
+            "model_source": model.model_source,
+            "skin_source": model.skin_source,
+            "skinning": "engine rule (ANIM spec 7): R_b (v - origin_b) + P_b, origin 0 for bone 3 (its inverse bind matrix is the identity); the first 3 weights of the position's CSKR rule, normalised",
+            "winding": "GX triangles reversed to counter-clockwise",
+            "empty_surfaces": mesh.empty_surfaces,
+        });
+        let mesh_index = self.root.push(json::Mesh {
+            extensions: None,
+            extras: extras(&ex)?,
+            name: Some(model.name.to_string()),
+            primitives,
+            weights: None,
+        });
+        // A scene root without a transform, as for the bone mesh (validator warnings
+        // NODE_SKINNED_MESH_NON_ROOT and NODE_SKINNED_MESH_LOCAL_TRANSFORMS).
+        Ok(self.root.push(json::Node {
+            mesh: Some(mesh_index),
+            skin: Some(skin),
+            name: Some(model.name.to_string()),
+            ..Default::default()
+        }))
+    }
 }
 
 fn push_channel(
@@ -671,8 +785,26 @@ pub fn export(
     animations: &[AnimationSource<'_>],
     options: &ExportOptions,
 ) -> Result<GltfDocument, ExportError> {
+    export_character(cinf, None, animations, options)
+}
+
+/// [`export`] with the character's own mesh: with `model`, its CMDL geometry skinned by its
+/// CSKR (see [`crate::character`]) takes the bone mesh's place, and the skin's inverse bind
+/// matrices are `translate(−skin origin)` (the CINF origin, 0 for bone 3), so the file skins
+/// exactly as the engine does. Without `model` this is [`export`].
+pub fn export_character(
+    cinf: &Cinf,
+    model: Option<&CharacterModel<'_>>,
+    animations: &[AnimationSource<'_>],
+    options: &ExportOptions,
+) -> Result<GltfDocument, ExportError> {
     let joints = joints(cinf)?;
     let axis = options.up_axis;
+    // Build the geometry first: a bad skin fails before any work is done.
+    let skinned = match model {
+        Some(m) => Some(crate::character::build(&joints, cinf, m.cmdl, m.cskr)?),
+        None => None,
+    };
     let mut b = Builder {
         root: json::Root::default(),
         bin: Bin::default(),
@@ -722,7 +854,14 @@ pub fn export(
     let ibms: Vec<[f32; 16]> = joints
         .iter()
         .map(|j| {
-            let p = axis.position(j.model.map(|c| c as f32));
+            // The character's skin subtracts the engine's skin origin (0 for bone 3); the bone
+            // mesh is built around the joints' rest positions.
+            let rest = if skinned.is_some() {
+                skin_origin(cinf, j.id)
+            } else {
+                j.model.map(|c| c as f32)
+            };
+            let p = axis.position(rest);
             [
                 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -p[0], -p[1], -p[2],
                 1.0,
@@ -739,7 +878,12 @@ pub fn export(
         skeleton: Some(skeleton),
     });
     let mut scene_nodes = scene_roots;
-    if options.bone_mesh {
+    let mut mesh_kind = "none";
+    if let (Some(m), Some(sk)) = (model, &skinned) {
+        b.warnings.extend(sk.warnings.iter().cloned());
+        scene_nodes.push(b.character_mesh(skin, m, sk)?);
+        mesh_kind = "character";
+    } else if options.bone_mesh {
         if joints.len() > usize::from(u16::MAX) + 1 {
             b.warnings.push(format!(
                 "{} bones are more than a 16-bit joint index holds; no bone mesh",
@@ -747,6 +891,7 @@ pub fn export(
             ));
         } else if let Some(mesh_node) = b.mesh(skin) {
             scene_nodes.push(mesh_node);
+            mesh_kind = "bones";
         }
     }
     let mut used: HashSet<String> = HashSet::new();
@@ -775,6 +920,9 @@ pub fn export(
         "source_axes": "Metroid Prime model space: right-handed, Z up, +Y forward",
         "root_motion_bone": ROOT_MOTION_BONE,
         "bone_ids": joints.iter().map(|j| j.id).collect::<Vec<_>>(),
+        "mesh": mesh_kind,
+        "model_source": model.and_then(|m| m.model_source),
+        "skin_source": model.and_then(|m| m.skin_source),
     }))?;
     let mut bin = b.bin.data;
     while bin.len() % 4 != 0 {

@@ -7,6 +7,13 @@
 //! model space: `R = W · W_rest⁻¹`, `P` = the joint's world position; engine locals follow from
 //! the CINF hierarchy. Files whose joints already follow that convention (ours) are read
 //! directly, which keeps keys bit-exact.
+//!
+//! What Blender's exporter adds is handled there too: joints with Blender's rest rotations
+//! (its bone heuristics) and an armature node above them go through the model-space
+//! conversion; its unit scale channels on every bone are ignored, while real scaling, which
+//! MP1 bones cannot store, still moves the joints below it to where the glTF shows them; names
+//! longer than Blender's 63 bytes come back cut short and are matched by that cut form. Keys
+//! are kept in one hemisphere, since the engine's slerp does not take the short way.
 
 use crate::axis::UpAxis;
 use base64::Engine as _;
@@ -289,16 +296,23 @@ fn basis(axis: UpAxis) -> DMat3 {
     }
 }
 
-/// Rotation and translation tracks by node index, and notes on what was skipped.
-type Tracks = (
-    HashMap<usize, Track<4>>,
-    HashMap<usize, Track<3>>,
-    Vec<String>,
-);
+/// The sampled properties of one animation, by node index, and notes on what was skipped.
+struct Tracks {
+    rot: HashMap<usize, Track<4>>,
+    tra: HashMap<usize, Track<3>>,
+    /// Only scale tracks with a key away from unit scale (Blender writes unit ones for every
+    /// bone).
+    scale: HashMap<usize, Track<3>>,
+    notes: Vec<String>,
+}
+
+/// Scale factors this close to 1 are float noise (Blender's rest scales are 0.99999994).
+const UNIT_SCALE_TOLERANCE: f32 = 1e-5;
 
 fn read_tracks(anim: &gltf::Animation<'_>, buffers: &[Vec<u8>]) -> Result<Tracks, ImportError> {
     let mut rot = HashMap::new();
     let mut tra = HashMap::new();
+    let mut scale = HashMap::new();
     let mut notes = Vec::new();
     let name = anim_name(anim);
     for ch in anim.channels() {
@@ -332,13 +346,28 @@ fn read_tracks(anim: &gltf::Animation<'_>, buffers: &[Vec<u8>]) -> Result<Tracks
                 t.check(&what)?;
                 tra.insert(node.index(), t);
             }
-            Some(ReadOutputs::Scales(_)) => {
-                if ch.target().property() == Property::Scale {
+            Some(ReadOutputs::Scales(v)) if ch.target().property() == Property::Scale => {
+                let t = Track {
+                    times,
+                    values: v.collect(),
+                    interp,
+                };
+                t.check(&what)?;
+                // Unit scale keys change nothing; only real scaling is worth a note.
+                let scaled = t
+                    .values
+                    .iter()
+                    .flatten()
+                    .any(|c| (c - 1.0).abs() > UNIT_SCALE_TOLERANCE);
+                if scaled {
                     notes.push(format!(
-                        "{what}: scale keys ignored (MP1 bones do not scale)"
+                        "{what}: scale keys dropped (MP1 bones do not scale); the positions \
+                         they give the joints below are kept"
                     ));
+                    scale.insert(node.index(), t);
                 }
             }
+            Some(ReadOutputs::Scales(_)) => {}
             Some(ReadOutputs::MorphTargetWeights(_)) => {
                 notes.push(format!("{what}: morph weights ignored"));
             }
@@ -349,7 +378,38 @@ fn read_tracks(anim: &gltf::Animation<'_>, buffers: &[Vec<u8>]) -> Result<Tracks
             }
         }
     }
-    Ok((rot, tra, notes))
+    Ok(Tracks {
+        rot,
+        tra,
+        scale,
+        notes,
+    })
+}
+
+/// Each key flipped into the hemisphere of the key before it: q and −q are the same
+/// rotation, and glTF's LINEAR takes the short way between them, but the engine's slerp does
+/// not (spec §4.7), so a sign change between frames would spin the bone the long way round.
+fn continuous(mut keys: Vec<Quat>) -> Vec<Quat> {
+    for i in 1..keys.len() {
+        let (a, b) = (keys[i - 1], keys[i]);
+        if (0..4).map(|k| a[k] * b[k]).sum::<f32>() < 0.0 {
+            keys[i] = b.map(|c| -c);
+        }
+    }
+    keys
+}
+
+/// Blender keeps at most this many bytes of a name (`MAX_NAME` − 1): longer joint names come
+/// back from it cut short.
+const BLENDER_NAME_BYTES: usize = 63;
+
+/// `name` cut to Blender's name length, at a character boundary as Blender cuts UTF-8.
+fn blender_truncated(name: &str) -> &str {
+    let mut end = name.len().min(BLENDER_NAME_BYTES);
+    while !name.is_char_boundary(end) {
+        end -= 1;
+    }
+    &name[..end]
 }
 
 /// Matches glTF nodes to CINF bones.
@@ -358,16 +418,36 @@ fn map_joints(
     cinf: &Cinf,
     opts: &ImportOptions,
 ) -> (HashMap<u32, usize>, Vec<String>) {
-    let by_name: HashMap<String, u32> = cinf
+    // CINF names, then our exporter's joint names (which win where they differ).
+    let names: Vec<(String, u32)> = cinf
         .names
         .iter()
-        .map(|n| (n.name_str().to_lowercase(), n.bone_id))
+        .map(|n| (n.name_str().into_owned(), n.bone_id))
         .chain(
             crate::skeleton::joint_names(cinf)
                 .into_iter()
-                .map(|(id, n)| (n.to_lowercase(), id)),
+                .map(|(id, n)| (n, id)),
         )
         .collect();
+    let by_name: HashMap<String, u32> = names
+        .iter()
+        .map(|(n, id)| (n.to_lowercase(), *id))
+        .collect();
+    // Names Blender would cut short, by their cut form; `None` where two bones share it.
+    let mut truncated: HashMap<String, Option<u32>> = HashMap::new();
+    for (n, _) in &names {
+        if n.len() > BLENDER_NAME_BYTES {
+            let id = by_name.get(&n.to_lowercase()).copied();
+            truncated
+                .entry(blender_truncated(n).to_lowercase())
+                .and_modify(|e| {
+                    if *e != id {
+                        *e = None;
+                    }
+                })
+                .or_insert(id);
+        }
+    }
     let renames: HashMap<String, String> = opts
         .map
         .iter()
@@ -398,7 +478,8 @@ fn map_joints(
         });
         let id = from_map
             .or(from_extras)
-            .or_else(|| by_name.get(&lower).copied());
+            .or_else(|| by_name.get(&lower).copied())
+            .or_else(|| truncated.get(&lower).copied().flatten());
         match id {
             Some(id) if !mapped.contains_key(&id) => {
                 mapped.insert(id, node.index());
@@ -438,7 +519,8 @@ pub fn import(
     }
     let picked: Vec<&gltf::Animation<'_>> = match name {
         Some(n) => {
-            let found: Vec<_> = anims.iter().filter(|a| anim_name(a) == n).collect();
+            // Names need not be unique in glTF: the first one of that name is the one asked for.
+            let found: Vec<_> = anims.iter().filter(|a| anim_name(a) == n).take(1).collect();
             if found.is_empty() {
                 let names: Vec<String> = anims.iter().map(anim_name).collect();
                 return Err(ImportError::NoAnimation(format!(
@@ -514,7 +596,7 @@ pub fn import(
 
     // Direct path: joints already follow the engine's convention (identity rest rotations,
     // unit scale, the CINF hierarchy, nothing above the roots), as our exporter writes them.
-    let direct = order.iter().all(|id| mapped.contains_key(id))
+    let direct_rest = order.iter().all(|id| mapped.contains_key(id))
         && order.iter().all(|&id| {
             let n = mapped[&id];
             let (_, r, s) = rest[n];
@@ -538,12 +620,20 @@ pub fn import(
     let c_inv = c.transpose();
     let mut out = Vec::new();
     for anim in picked {
-        let (rot_tracks, tra_tracks, mut notes) = read_tracks(anim, &buffers)?;
+        let Tracks {
+            rot: rot_tracks,
+            tra: tra_tracks,
+            scale: scale_tracks,
+            mut notes,
+        } = read_tracks(anim, &buffers)?;
         let end = rot_tracks
             .values()
             .flat_map(|t| t.times.last().copied())
             .chain(tra_tracks.values().flat_map(|t| t.times.last().copied()))
+            .chain(scale_tracks.values().flat_map(|t| t.times.last().copied()))
             .fold(0.0f32, f32::max);
+        // Scaling moves the joints below: only the general path (world positions) keeps that.
+        let direct = direct_rest && scale_tracks.is_empty();
         // Our exporter records the exact key interval; otherwise the frame rate decides.
         let from_extras = anim
             .extras()
@@ -567,6 +657,18 @@ pub fn import(
             return Err(ImportError::Invalid(format!(
                 "{end} s at {fps} fps is more frames than an ANIM holds"
             )));
+        }
+        let first = rot_tracks
+            .values()
+            .flat_map(|t| t.times.first().copied())
+            .chain(tra_tracks.values().flat_map(|t| t.times.first().copied()))
+            .chain(scale_tracks.values().flat_map(|t| t.times.first().copied()))
+            .fold(f32::INFINITY, f32::min);
+        if first.is_finite() && first > interval / 2.0 {
+            // Blender's actions start at frame 1 unless told otherwise.
+            notes.push(format!(
+                "the first key is at {first} s: the frames before it hold its pose"
+            ));
         }
         let last = last.max(1.0) as u32;
         let frames: Vec<u32> = (0..=last).collect();
@@ -607,11 +709,18 @@ pub fn import(
                 "joints have their own rest pose: transforms taken relative to it in model space"
                     .into(),
             );
-            let world = |time: Option<f32>| -> Vec<DMat4> {
+            // World matrices (for positions) and the product of the local rotations down the
+            // tree (the fallback rotation where a zero scale leaves the matrix none).
+            let world = |time: Option<f32>| -> (Vec<DMat4>, Vec<DQuat>) {
                 let mut w = vec![DMat4::IDENTITY; nodes.len()];
+                let mut wr = vec![DQuat::IDENTITY; nodes.len()];
                 for &i in &topo {
-                    let (mut t, mut r, s) = rest[i];
+                    let (mut t, mut r, mut s) = rest[i];
                     if let Some(x) = time {
+                        if let Some(sc) = scale_tracks.get(&i) {
+                            let v = sc.sample_vec(x);
+                            s = DVec3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]));
+                        }
                         if let Some(tr) = tra_tracks.get(&i) {
                             let v = tr.sample_vec(x);
                             t = DVec3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]));
@@ -621,23 +730,28 @@ pub fn import(
                         }
                     }
                     let local = DMat4::from_scale_rotation_translation(s, r, t);
-                    w[i] = match parent[i] {
-                        Some(p) => w[p] * local,
-                        None => local,
+                    (w[i], wr[i]) = match parent[i] {
+                        Some(p) => (w[p] * local, wr[p] * r),
+                        None => (local, r),
                     };
                 }
-                w
+                (w, wr)
             };
-            let rest_world = world(None);
-            let rot_of = |m: &DMat4| {
-                let (_, r, _) = m.to_scale_rotation_translation();
-                r
+            let (rest_world, rest_chain) = world(None);
+            let rot_of = |m: &DMat4, chain: DQuat| {
+                let (sc, r, _) = m.to_scale_rotation_translation();
+                if sc.abs().min_element() > 1e-9 && r.is_finite() {
+                    r
+                } else {
+                    chain
+                }
             };
             let mut model: HashMap<u32, (Vec<DQuat>, Vec<DVec3>)> = HashMap::new();
             for &x in &times {
-                let w = world(Some(x));
+                let (w, chain) = world(Some(x));
                 for (&id, &n) in &mapped {
-                    let r = rot_of(&w[n]) * rot_of(&rest_world[n]).inverse();
+                    let r =
+                        rot_of(&w[n], chain[n]) * rot_of(&rest_world[n], rest_chain[n]).inverse();
                     let p = w[n].w_axis.truncate();
                     // Into Retro axes: R_r = C R_g Cᵀ, p_r = C p_g.
                     let rm = c * DMat3::from_quat(r) * c_inv;
@@ -692,9 +806,11 @@ pub fn import(
             .into_iter()
             .map(|id| Channel {
                 bone_id: id,
-                rotations: rotations
-                    .remove(&id)
-                    .unwrap_or_else(|| vec![[1.0, 0.0, 0.0, 0.0]; frames.len()]),
+                rotations: continuous(
+                    rotations
+                        .remove(&id)
+                        .unwrap_or_else(|| vec![[1.0, 0.0, 0.0, 0.0]; frames.len()]),
+                ),
                 translations: translations.remove(&id),
                 rotation_ints: None,
                 translation_ints: None,

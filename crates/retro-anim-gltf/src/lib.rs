@@ -5,7 +5,9 @@
 //! * one joint node per CINF bone ([`retro_anim::pose::bone_order`]), named from the CINF,
 //!   parented by the parent ids, with rest translation `origin − parent origin` and identity
 //!   rest rotation; a skin whose inverse bind matrices undo the rest positions;
-//! * a small bone-shaped mesh skinned to the joints, one piece per bone;
+//! * a small bone-shaped mesh skinned to the joints, one piece per bone, or the character's own
+//!   CMDL mesh skinned by its CSKR the way the engine skins it ([`export_character`],
+//!   [`character`]);
 //! * one animation per ANIM, LINEAR samplers at exactly the keyed times (or every frame slot,
 //!   sampled with the engine's blend), rotations as `(x, y, z, w)` unit quaternions with
 //!   hemisphere continuity, translations only where the ANIM has them (a node without one keeps
@@ -44,6 +46,7 @@
 
 pub mod axis;
 mod buffer;
+pub mod character;
 pub mod error;
 pub mod export;
 pub mod import;
@@ -53,10 +56,11 @@ pub mod preview;
 pub mod skeleton;
 
 pub use axis::UpAxis;
+pub use character::{skinned_mesh, CharacterModel, SkinnedMesh, SkinnedPrimitive};
 pub use error::ExportError;
 pub use export::{
-    enforce_continuity, every_frame_times, export, AnimationSource, EventSource, ExportOptions,
-    GltfDocument, Sampling,
+    enforce_continuity, every_frame_times, export, export_character, AnimationSource, EventSource,
+    ExportOptions, GltfDocument, Sampling,
 };
 pub use gltf_json;
 pub use skeleton::joint_names;

@@ -430,3 +430,301 @@ fn bad_input_gives_clear_errors() {
     let e = import(&two, &no_files, &cinf, Some("C"), false, &opts).unwrap_err();
     assert!(e.to_string().contains("A, B"), "{e}");
 }
+
+/// The test skeleton's glTF nodes (Y up, identity rest rotations), joints 0..3.
+fn plain_nodes() -> Value {
+    json!([
+        {"name": "Root", "children": [1]},
+        {"name": "Hip", "translation": [0.0, 1.0, 0.0], "children": [2]},
+        {"name": "Knee", "translation": [0.0, -0.5, 0.0]}
+    ])
+}
+
+fn model_position(a: &retro_anim::Animation, cinf: &Cinf, t: f32, id: u32) -> [f32; 3] {
+    pose(a, cinf, t, PoseMode::Engine, Interpolation::Engine)
+        .iter()
+        .find(|b| b.id == id)
+        .unwrap()
+        .model_translation
+}
+
+#[test]
+fn scale_keys_move_the_joints_below_and_unit_ones_are_silent() {
+    // Blender writes a scale channel for every bone. Unit scales change nothing: no note, and
+    // the file still follows the engine's convention (read directly).
+    let cinf = skeleton(false);
+    let mut d = Doc::new();
+    let t = d.floats(&[0.0, 1.0], "SCALAR");
+    let q: Vec<f32> = [0.0, 30.0].iter().flat_map(|&a| about_x(a)).collect();
+    let q = d.floats(&q, "VEC4");
+    let unit = d.floats(&[1.0; 6], "VEC3");
+    let grow = d.floats(&[1.0, 1.0, 1.0, 2.0, 2.0, 2.0], "VEC3");
+    let samplers = json!([{"input": t, "output": q}, {"input": t, "output": unit}, {"input": t, "output": grow}]);
+    let unit_file = d.finish(
+        plain_nodes(),
+        json!([0, 1, 2]),
+        json!([{"name": "Unit", "samplers": samplers, "channels": [
+            {"sampler": 0, "target": {"node": 1, "path": "rotation"}},
+            {"sampler": 1, "target": {"node": 1, "path": "scale"}},
+            {"sampler": 1, "target": {"node": 2, "path": "scale"}}
+        ]}]),
+    );
+    let opts = ImportOptions {
+        fps: Some(2.0),
+        ..Default::default()
+    };
+    let im = &import(&unit_file, &no_files, &cinf, None, false, &opts).unwrap()[0];
+    assert!(
+        im.notes.iter().all(|n| !n.contains("scale")),
+        "{:?}",
+        im.notes
+    );
+    assert!(
+        im.notes.iter().any(|n| n.contains("read directly")),
+        "{:?}",
+        im.notes
+    );
+
+    // The hip grows to twice its size over a second: MP1 cannot scale the bone, but the knee
+    // must still go where the glTF puts it, 2 × 0.5 below the hip at t = 1.
+    let mut d = Doc::new();
+    let t = d.floats(&[0.0, 1.0], "SCALAR");
+    let grow = d.floats(&[1.0, 1.0, 1.0, 2.0, 2.0, 2.0], "VEC3");
+    let grow_file = d.finish(
+        plain_nodes(),
+        json!([0, 1, 2]),
+        json!([{"name": "Grow", "samplers": [{"input": t, "output": grow}], "channels": [
+            {"sampler": 0, "target": {"node": 1, "path": "scale"}}
+        ]}]),
+    );
+    let im = &import(&grow_file, &no_files, &cinf, None, false, &opts).unwrap()[0];
+    assert!(
+        im.notes
+            .iter()
+            .any(|n| n.contains("\"Hip\"") && n.contains("scale keys dropped")),
+        "{:?}",
+        im.notes
+    );
+    for (t, want_z) in [(0.0, 0.5), (0.5, 0.25), (1.0, 0.0)] {
+        let knee = model_position(&im.animation, &cinf, t, 5);
+        let want = [0.0, 0.0, want_z];
+        for j in 0..3 {
+            assert!(
+                (knee[j] - want[j]).abs() < 1e-6,
+                "t={t}: {knee:?} vs {want:?}"
+            );
+        }
+    }
+
+    // A scale of zero collapses the knee onto the hip and leaves the rotations defined.
+    let mut d = Doc::new();
+    let t = d.floats(&[0.0, 1.0], "SCALAR");
+    let vanish = d.floats(&[1.0, 1.0, 1.0, 0.0, 0.0, 0.0], "VEC3");
+    let vanish_file = d.finish(
+        plain_nodes(),
+        json!([0, 1, 2]),
+        json!([{"name": "Vanish", "samplers": [{"input": t, "output": vanish}], "channels": [
+            {"sampler": 0, "target": {"node": 1, "path": "scale"}}
+        ]}]),
+    );
+    let im = &import(&vanish_file, &no_files, &cinf, None, false, &opts).unwrap()[0];
+    let a = &im.animation;
+    assert!(a
+        .channels
+        .iter()
+        .all(|c| c.rotations.iter().flatten().all(|v| v.is_finite())));
+    let knee = model_position(a, &cinf, 1.0, 5);
+    assert!(
+        knee.iter()
+            .zip([0.0, 0.0, 1.0])
+            .all(|(g, w)| (g - w).abs() < 1e-6),
+        "{knee:?}"
+    );
+}
+
+/// Rotation angle about X in degrees, in (−180, 180], of a Retro quaternion (either sign).
+fn signed_angle_about_x(q: [f32; 4]) -> f32 {
+    let q = if q[0] < 0.0 { q.map(|v| -v) } else { q };
+    2.0 * q[1].atan2(q[0]).to_degrees()
+}
+
+#[test]
+fn keys_in_opposite_hemispheres_do_not_spin_between_frames() {
+    // q and −q are the same rotation and glTF's LINEAR blends them the short way; the engine's
+    // slerp does not flip, so the imported keys must already lie in one hemisphere.
+    let cinf = skeleton(false);
+    let mut d = Doc::new();
+    let t = d.floats(&[0.0, 1.0, 2.0, 3.0], "SCALAR");
+    let q: Vec<f32> = [10.0f32, 20.0, 30.0, 40.0]
+        .iter()
+        .enumerate()
+        .flat_map(|(i, &a)| {
+            let q = about_x(a);
+            if i % 2 == 1 {
+                q.map(|v| -v)
+            } else {
+                q
+            }
+        })
+        .collect();
+    let q = d.floats(&q, "VEC4");
+    let file = d.finish(
+        plain_nodes(),
+        json!([0, 1, 2]),
+        json!([{"name": "Flip", "samplers": [{"input": t, "output": q}], "channels": [
+            {"sampler": 0, "target": {"node": 1, "path": "rotation"}}
+        ]}]),
+    );
+    let opts = ImportOptions {
+        fps: Some(1.0),
+        ..Default::default()
+    };
+    let a = &import(&file, &no_files, &cinf, None, false, &opts).unwrap()[0].animation;
+    let hip = a.channel(4).unwrap();
+    for w in hip.rotations.windows(2) {
+        let dot: f32 = (0..4).map(|k| w[0][k] * w[1][k]).sum();
+        assert!(dot > 0.0, "{:?}", hip.rotations);
+    }
+    // Half way between the keys the hip is half way between their angles.
+    for (t, want) in [(0.5, 15.0), (1.5, 25.0), (2.5, 35.0)] {
+        let b = pose(a, &cinf, t, PoseMode::Engine, Interpolation::Engine);
+        let got = signed_angle_about_x(b.iter().find(|b| b.id == 4).unwrap().model_rotation);
+        assert!((got - want).abs() < 1e-3, "t={t}: {got}° vs {want}°");
+    }
+}
+
+#[test]
+fn names_blender_cut_short_still_match() {
+    // Blender keeps 63 bytes of a bone name (cut at a UTF-8 boundary) and exports that.
+    let long_hip = format!("Hip_{}", "é".repeat(40)); // 84 bytes
+    let cut = format!("Hip_{}", "é".repeat(29)); // 62 bytes: byte 63 is inside an é
+    let mut cinf = skeleton(false);
+    for n in &mut cinf.names {
+        if n.bone_id == 4 {
+            n.name = long_hip.as_bytes().to_vec();
+        }
+    }
+    let nodes = |hip: &str| {
+        json!([
+            {"name": "Root", "children": [1]},
+            {"name": hip, "translation": [0.0, 1.0, 0.0], "children": [2]},
+            {"name": "Knee", "translation": [0.0, -0.5, 0.0]}
+        ])
+    };
+    let file = |hip: &str| {
+        let mut d = Doc::new();
+        let t = d.floats(&[0.0, 1.0], "SCALAR");
+        let q: Vec<f32> = [0.0, 30.0].iter().flat_map(|&a| about_x(a)).collect();
+        let q = d.floats(&q, "VEC4");
+        d.finish(
+            nodes(hip),
+            json!([0, 1, 2]),
+            json!([{"name": "Bend", "samplers": [{"input": t, "output": q}], "channels": [
+                {"sampler": 0, "target": {"node": 1, "path": "rotation"}}
+            ]}]),
+        )
+    };
+    let opts = ImportOptions::default();
+    let im = &import(&file(&cut), &no_files, &cinf, None, false, &opts).unwrap()[0];
+    assert!(im.unmapped_joints.is_empty(), "{:?}", im.unmapped_joints);
+    assert!(im.unmapped_bones.is_empty(), "{:?}", im.unmapped_bones);
+    let hip = im.animation.channel(4).unwrap();
+    assert!((angle_about_x(*hip.rotations.last().unwrap()) - 30.0).abs() < 1e-3);
+
+    // Two bones whose names share those 63 bytes: the cut name could be either, so it is
+    // left unmatched rather than guessed.
+    for n in &mut cinf.names {
+        if n.bone_id == 5 {
+            n.name = format!("{long_hip}_knee").into_bytes();
+        }
+    }
+    let im = &import(&file(&cut), &no_files, &cinf, None, false, &opts).unwrap()[0];
+    assert!(
+        im.unmapped_joints.contains(&cut),
+        "{:?}",
+        im.unmapped_joints
+    );
+    assert!(
+        im.unmapped_bones.iter().any(|(id, _)| *id == 4),
+        "{:?}",
+        im.unmapped_bones
+    );
+}
+
+#[test]
+fn an_animation_name_used_twice_imports_once() {
+    // glTF names need not be unique; asking for one by name gives one animation (the first),
+    // not several that would all be written to the same output.
+    let cinf = skeleton(false);
+    let mut d = Doc::new();
+    let t = d.floats(&[0.0, 1.0], "SCALAR");
+    let q1: Vec<f32> = [0.0, 10.0].iter().flat_map(|&a| about_x(a)).collect();
+    let q2: Vec<f32> = [0.0, 50.0].iter().flat_map(|&a| about_x(a)).collect();
+    let (q1, q2) = (d.floats(&q1, "VEC4"), d.floats(&q2, "VEC4"));
+    let ch = json!([{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]);
+    let file = d.finish(
+        plain_nodes(),
+        json!([0, 1, 2]),
+        json!([
+            {"name": "Wave", "samplers": [{"input": t, "output": q1}], "channels": ch},
+            {"name": "Wave", "samplers": [{"input": t, "output": q2}], "channels": ch}
+        ]),
+    );
+    let got = import(
+        &file,
+        &no_files,
+        &cinf,
+        Some("Wave"),
+        false,
+        &ImportOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(got.len(), 1);
+    let hip = got[0].animation.channel(4).unwrap();
+    assert!((angle_about_x(*hip.rotations.last().unwrap()) - 10.0).abs() < 1e-3);
+    // --all still gives both.
+    let all = import(
+        &file,
+        &no_files,
+        &cinf,
+        None,
+        true,
+        &ImportOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(all.len(), 2);
+}
+
+#[test]
+fn a_late_first_key_is_noted() {
+    // Blender's actions start at frame 1 unless told otherwise: the first key at 1/30 s.
+    let cinf = skeleton(false);
+    let mut d = Doc::new();
+    let t = d.floats(&[1.0 / 30.0, 1.0], "SCALAR");
+    let q: Vec<f32> = [0.0, 30.0].iter().flat_map(|&a| about_x(a)).collect();
+    let q = d.floats(&q, "VEC4");
+    let file = d.finish(
+        plain_nodes(),
+        json!([0, 1, 2]),
+        json!([{"name": "Late", "samplers": [{"input": t, "output": q}], "channels": [
+            {"sampler": 0, "target": {"node": 1, "path": "rotation"}}
+        ]}]),
+    );
+    let im = &import(
+        &file,
+        &no_files,
+        &cinf,
+        None,
+        false,
+        &ImportOptions::default(),
+    )
+    .unwrap()[0];
+    assert!(
+        im.notes.iter().any(|n| n.contains("first key is at")),
+        "{:?}",
+        im.notes
+    );
+    // Frame 0 holds the first key's pose.
+    let hip = im.animation.channel(4).unwrap();
+    assert_eq!(hip.rotations[0], hip.rotations[1]);
+}

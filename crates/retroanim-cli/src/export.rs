@@ -4,12 +4,17 @@ use anyhow::{bail, Context, Result};
 use retro_anim::anim::Anim;
 use retro_anim::animation::Animation;
 use retro_anim::cinf::Cinf;
+use retro_anim::cmdl::Cmdl;
+use retro_anim::cskr::Cskr;
 use retro_anim::evnt::Evnt;
 use retro_anim::pose::PoseMode;
 use retro_anim::sample::Interpolation;
 use retro_anim::DecodeMode;
+use retro_anim_gltf::gltf_json as json;
 use retro_anim_gltf::preview::{render_gif, render_sheet, PreviewOptions, View};
-use retro_anim_gltf::{export, AnimationSource, EventSource, ExportOptions, Sampling, UpAxis};
+use retro_anim_gltf::{
+    export_character, AnimationSource, CharacterModel, EventSource, ExportOptions, Sampling, UpAxis,
+};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -45,8 +50,14 @@ pub struct ExportArgs {
     #[arg(long, value_enum, default_value = "engine")]
     decode: crate::DecodeArg,
     /// Leave out the bone-shaped mesh (joints and skin only).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "model")]
     no_mesh: bool,
+    /// The character's model (CMDL): exported as a skinned mesh in place of the bone mesh.
+    #[arg(long, requires = "skin")]
+    model: Option<PathBuf>,
+    /// The model's skin rules (CSKR).
+    #[arg(long, requires = "model")]
+    skin: Option<PathBuf>,
 }
 
 /// Camera of `retroanim preview`.
@@ -225,6 +236,8 @@ pub fn export_gltf(args: &ExportArgs) -> Result<ExitCode> {
     let mut inputs: Vec<&Path> = args.anims.iter().map(PathBuf::as_path).collect();
     inputs.push(&args.skeleton);
     inputs.extend(args.events.iter().map(PathBuf::as_path));
+    inputs.extend(args.model.iter().map(PathBuf::as_path));
+    inputs.extend(args.skin.iter().map(PathBuf::as_path));
     check_not_input(&args.output, &inputs)?;
     if ext == "gltf" {
         check_not_input(&bin_path, &inputs)?;
@@ -242,6 +255,27 @@ pub fn export_gltf(args: &ExportArgs) -> Result<ExitCode> {
         .map(|p| Evnt::parse(&read(p)?).with_context(|| format!("{} (EVNT)", p.display())))
         .collect::<Result<_>>()?;
     let event_names: Vec<String> = args.events.iter().map(|p| file_name(p)).collect();
+    let character = match (&args.model, &args.skin) {
+        (Some(m), Some(k)) => {
+            let cmdl = Cmdl::parse(&read(m)?).with_context(|| format!("{} (CMDL)", m.display()))?;
+            let cskr = Cskr::parse(&read(k)?).with_context(|| format!("{} (CSKR)", k.display()))?;
+            Some((cmdl, cskr, file_name(m), file_name(k)))
+        }
+        _ => None,
+    };
+    let mesh_name = args
+        .model
+        .as_ref()
+        .and_then(|m| m.file_stem())
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let model = character.as_ref().map(|(cmdl, cskr, m, k)| CharacterModel {
+        cmdl,
+        cskr,
+        name: &mesh_name,
+        model_source: Some(m),
+        skin_source: Some(k),
+    });
     let sources: Vec<AnimationSource<'_>> = args
         .anims
         .iter()
@@ -273,7 +307,18 @@ pub fn export_gltf(args: &ExportArgs) -> Result<ExitCode> {
         bone_mesh: !args.no_mesh,
         skeleton_source: Some(file_name(&args.skeleton)),
     };
-    let doc = export(&cinf, &sources, &options)?;
+    let doc =
+        export_character(&cinf, model.as_ref(), &sources, &options).with_context(|| {
+            match (&args.model, &args.skin) {
+                (Some(m), Some(k)) => format!(
+                    "{} + {} on {}",
+                    m.display(),
+                    k.display(),
+                    args.skeleton.display()
+                ),
+                _ => args.skeleton.display().to_string(),
+            }
+        })?;
     for w in &doc.warnings {
         eprintln!("retroanim: warning: {w}");
     }
@@ -292,12 +337,29 @@ pub fn export_gltf(args: &ExportArgs) -> Result<ExitCode> {
         .filter_map(|s| doc.root.accessors.get(s.input.value()))
         .map(|a| a.count.0 as usize)
         .sum();
+    let mesh = if model.is_some() {
+        let (mut vertices, mut triangles) = (0u64, 0u64);
+        for p in doc.root.meshes.iter().flat_map(|m| &m.primitives) {
+            let count = |i: Option<&json::Index<json::Accessor>>| {
+                i.and_then(|i| doc.root.accessors.get(i.value()))
+                    .map_or(0, |a| a.count.0)
+            };
+            vertices += count(p.attributes.get(&json::validation::Checked::Valid(
+                json::mesh::Semantic::Positions,
+            )));
+            triangles += count(p.indices.as_ref()) / 3;
+        }
+        format!(", skinned mesh of {vertices} vertices and {triangles} triangles")
+    } else {
+        String::new()
+    };
     println!(
-        "{}: {} joints, {} animation(s), {} key times{}",
+        "{}: {} joints, {} animation(s), {} key times{}{}",
         args.output.display(),
         doc.root.skins.first().map_or(0, |s| s.joints.len()),
         doc.root.animations.len(),
         keys,
+        mesh,
         if args.keep_z_up { ", Z up" } else { "" }
     );
     Ok(ExitCode::SUCCESS)

@@ -1,5 +1,12 @@
 //! `retroanim extract`: every character of every ANCS in the given archives, as one GLB each
 //! (skeleton, mesh, all its named animations, events in extras), plus `index.json`.
+//!
+//! The mesh is the character's own CMDL skinned by its CSKR (the ids in its ANCS entry). A
+//! character whose model or skin is in none of the archives (or has id 0 / FFFFFFFF) gets the
+//! bone-shaped mesh instead; one whose model or skin is broken, or does not fit its skeleton,
+//! gets the bone mesh too and the problem is listed in the failures. Each character's entry in
+//! `index.json` says which in `"mesh"`: `"model"`, `"bones"`, or `"none"` when no GLB was
+//! written.
 
 use crate::commands::emit;
 use crate::output::write_atomic;
@@ -8,11 +15,16 @@ use anyhow::{Context, Result};
 use rayon::prelude::*;
 use retro_anim::ancs::{Ancs, CharacterIndex};
 use retro_anim::cinf::Cinf;
+use retro_anim::cmdl::Cmdl;
+use retro_anim::cskr::Cskr;
 use retro_anim::evnt::Evnt;
 use retro_anim::json;
 use retro_anim::pak::{FourCC, Pak};
 use retro_anim::{Anim, Animation, DecodeMode};
-use retro_anim_gltf::{export, AnimationSource, EventSource, ExportOptions};
+use retro_anim_gltf::{
+    export, export_character, skinned_mesh, AnimationSource, CharacterModel, EventSource,
+    ExportOptions,
+};
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -38,6 +50,11 @@ struct Library {
 }
 
 impl Library {
+    /// Whether any archive holds this resource.
+    fn has(&self, kind: &[u8; 4], id: u32) -> bool {
+        self.index.contains_key(&(FourCC(*kind), id))
+    }
+
     fn get(&self, kind: &[u8; 4], id: u32) -> Result<Vec<u8>, String> {
         let (p, r) = self.index.get(&(FourCC(*kind), id)).ok_or_else(|| {
             format!(
@@ -69,6 +86,22 @@ fn safe_name(s: &str) -> String {
     } else {
         t
     }
+}
+
+/// The character's CMDL and CSKR: `Ok(None)` when it has none in the archives (the bone mesh
+/// stands in), `Err` when one is there but cannot be read.
+fn load_model(lib: &Library, c: &CharacterIndex) -> Result<Option<(Cmdl, Cskr)>, String> {
+    let absent = |id: u32| id == 0 || id == u32::MAX;
+    if absent(c.cmdl) || absent(c.cskr) || !lib.has(b"CMDL", c.cmdl) || !lib.has(b"CSKR", c.cskr) {
+        return Ok(None);
+    }
+    let cmdl = lib
+        .get(b"CMDL", c.cmdl)
+        .and_then(|b| Cmdl::parse(&b).map_err(|e| format!("CMDL 0x{:08X}: {e}", c.cmdl)))?;
+    let cskr = lib
+        .get(b"CSKR", c.cskr)
+        .and_then(|b| Cskr::parse(&b).map_err(|e| format!("CSKR 0x{:08X}: {e}", c.cskr)))?;
+    Ok(Some((cmdl, cskr)))
 }
 
 /// One decoded ANIM of a character: id, glTF name, keys, and its events with their file name.
@@ -140,6 +173,7 @@ fn extract_character(lib: &Library, c: &CharacterIndex, file: &str, out: &Path) 
             Err(e) => failures.push(format!("{name}: {e}")),
         }
     }
+    let mut mesh = "bones";
     let glb = lib
         .get(b"CINF", c.cinf)
         .and_then(|b| Cinf::parse(&b).map_err(|e| format!("CINF 0x{:08X}: {e}", c.cinf)))
@@ -158,8 +192,42 @@ fn extract_character(lib: &Library, c: &CharacterIndex, file: &str, out: &Path) 
                 skeleton_source: Some(format!("{:08X}.CINF", c.cinf)),
                 ..ExportOptions::default()
             };
-            export(&cinf, &sources, &opts)
-                .and_then(|doc| doc.to_glb())
+            // The model is checked on its own first, so that a bad model falls back to the
+            // bone mesh while a bad animation still fails the character.
+            let model = load_model(lib, c).and_then(|m| match m {
+                Some((cmdl, cskr)) => match skinned_mesh(&cinf, &cmdl, &cskr) {
+                    Ok(_) => Ok(Some((cmdl, cskr))),
+                    Err(e) => Err(format!(
+                        "CMDL 0x{:08X} + CSKR 0x{:08X} on CINF 0x{:08X}: {e}",
+                        c.cmdl, c.cskr, c.cinf
+                    )),
+                },
+                None => Ok(None),
+            });
+            let model = match model {
+                Ok(m) => m,
+                Err(e) => {
+                    failures.push(format!("{name}: {e}; exported with the bone mesh"));
+                    None
+                }
+            };
+            let model_source = format!("{:08X}.CMDL", c.cmdl);
+            let skin_source = format!("{:08X}.CSKR", c.cskr);
+            let character = model.as_ref().map(|(cmdl, cskr)| CharacterModel {
+                cmdl,
+                cskr,
+                name: &name,
+                model_source: Some(&model_source),
+                skin_source: Some(&skin_source),
+            });
+            let doc = match &character {
+                Some(m) => {
+                    mesh = "model";
+                    export_character(&cinf, Some(m), &sources, &opts)
+                }
+                None => export(&cinf, &sources, &opts),
+            };
+            doc.and_then(|doc| doc.to_glb())
                 .map_err(|e| format!("glTF export: {e}"))
         })
         .and_then(|bytes| write_atomic(&out.join(file), &bytes).map_err(|e| format!("{e:#}")));
@@ -167,6 +235,7 @@ fn extract_character(lib: &Library, c: &CharacterIndex, file: &str, out: &Path) 
         Ok(()) => json::string(file),
         Err(e) => {
             failures.push(format!("{name}: {e}"));
+            mesh = "none";
             "null".into()
         }
     };
@@ -184,11 +253,12 @@ fn extract_character(lib: &Library, c: &CharacterIndex, file: &str, out: &Path) 
         .collect();
     CharacterResult {
         json: format!(
-            "{{\"name\": {}, \"skeleton\": {}, \"model\": {}, \"skin\": {}, \"glb\": {glb_json}, \"animations\": [{}]}}",
+            "{{\"name\": {}, \"skeleton\": {}, \"model\": {}, \"skin\": {}, \"glb\": {glb_json}, \"mesh\": {}, \"animations\": [{}]}}",
             json::string(&name),
             c.cinf,
             c.cmdl,
             c.cskr,
+            json::string(mesh),
             anims.join(", ")
         ),
         failures,

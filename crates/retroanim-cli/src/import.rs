@@ -101,6 +101,26 @@ fn file_stem_for(name: &str) -> String {
     }
 }
 
+/// One file name per animation for `--all`: [`file_stem_for`] of each name, with `_2`, `_3`, ...
+/// added where two would collide (glTF names need not be unique, "a b" and "a_b" give the
+/// same stem, and file systems may ignore case), so no output overwrites another.
+fn unique_stems<'a>(names: impl IntoIterator<Item = &'a str>) -> Vec<String> {
+    let mut used = std::collections::HashSet::new();
+    names
+        .into_iter()
+        .map(|n| {
+            let base = file_stem_for(n);
+            let mut stem = base.clone();
+            let mut k = 2u32;
+            while !used.insert(stem.to_lowercase()) {
+                stem = format!("{base}_{k}");
+                k += 1;
+            }
+            stem
+        })
+        .collect()
+}
+
 /// Runs `retroanim import-gltf`.
 pub fn run(args: &ImportArgs) -> Result<ExitCode> {
     let bytes = read(&args.input)?;
@@ -148,8 +168,13 @@ pub fn run(args: &ImportArgs) -> Result<ExitCode> {
         force: args.force,
     };
     // Encode everything first, so that a failure writes nothing.
+    let stems = unique_stems(imported.iter().map(|im| im.name.as_str()));
+    let mut inputs: Vec<&Path> = vec![&args.input, &args.skeleton];
+    if let Some(m) = &args.map {
+        inputs.push(m);
+    }
     let mut outputs = Vec::new();
-    for im in &mut imported {
+    for (im, stem) in imported.iter_mut().zip(&stems) {
         if args.looping {
             im.animation.looping = Some(true);
         }
@@ -159,12 +184,11 @@ pub fn run(args: &ImportArgs) -> Result<ExitCode> {
         let encoded = encode_with(&im.animation, &flags, Some(&cinf))
             .with_context(|| format!("{}: animation \"{}\"", args.input.display(), im.name))?;
         let out = if args.all {
-            args.output
-                .join(format!("{}.ANIM", file_stem_for(&im.name)))
+            args.output.join(format!("{stem}.ANIM"))
         } else {
             args.output.clone()
         };
-        check_not_input(&out, &[&args.input, &args.skeleton], args.force)?;
+        check_not_input(&out, &inputs, args.force)?;
         outputs.push((out, encoded));
     }
     if args.all {
@@ -201,4 +225,29 @@ pub fn run(args: &ImportArgs) -> Result<ExitCode> {
     }
     emit(&text)?;
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn all_gives_every_animation_its_own_file() {
+        // Duplicate glTF names, names that sanitise alike, and names that differ in case only
+        // would have written over each other.
+        let stems = unique_stems(["Walk", "Walk", "a b", "a_b", "RUN", "run", "", "Walk_2"]);
+        assert_eq!(
+            stems,
+            [
+                "Walk",
+                "Walk_2",
+                "a_b",
+                "a_b_2",
+                "RUN",
+                "run_2",
+                "animation",
+                "Walk_2_2"
+            ]
+        );
+    }
 }

@@ -1,0 +1,999 @@
+//! Skinned characters: `retroanim export-gltf --model CMDL --skin CSKR` and `retroanim extract`
+//! write the character's own mesh, and every consumer skins it as the engine does.
+//!
+//! * In Rust: the written GLB is read back with the `gltf` crate and skinned by glTF's own rule
+//!   (`Σ w · J · IBM · v` with the animated node hierarchy); the result must equal the
+//!   character vectors' `*.skin.json` positions and the engine-mode skinning of
+//!   `retro_anim::cskr::skin_positions` (1e-5).
+//! * In Blender (headless, one run for every file): the depsgraph-evaluated mesh must equal the
+//!   engine's skinned positions at every keyed time (1e-4). Blender's vertices are matched to
+//!   CMDL positions by their rest (bind) coordinates, since Blender keeps its own vertex order;
+//!   every used position must be matched, and where several positions share coordinates the
+//!   closest of them counts.
+//! * The Khronos validator: zero errors and zero warnings on every file.
+//!
+//! Bone 3 is covered by a drone skin edited to bind vertices to it (its rest origin is not 0,
+//! so the engine's "origin 0 for bone 3" rule is visible), in engine and baked mode.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+#[path = "../../retro-anim-gltf/tests/common/validator.rs"]
+mod validator;
+
+use retro_anim::cinf::Cinf;
+use retro_anim::cmdl::Cmdl;
+use retro_anim::cskr::{bone_transforms, Cskr, Weight};
+use retro_anim::pose::{pose, PoseMode};
+use retro_anim::sample::{key_times, Interpolation};
+use retro_anim::{Anim, Animation, DecodeMode};
+use retro_anim_gltf::UpAxis;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Against the vectors and the engine rule: f32 data through one more evaluation.
+const EXPORT_TOLERANCE: f64 = 1e-5;
+/// Blender's f32 armature deformation after its own bind-pose reconstruction.
+const BLENDER_TOLERANCE: f64 = 1e-4;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .canonicalize()
+        .unwrap()
+}
+
+fn chars(name: &str) -> PathBuf {
+    repo().join("tests-data/vectors-character").join(name)
+}
+
+fn out_dir(test: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("skinned-export")
+        .join(test);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_retroanim"))
+        .args(args)
+        .output()
+        .expect("run retroanim")
+}
+
+fn ok(out: &Output) -> (String, String) {
+    assert!(
+        out.status.success(),
+        "exit {:?}: {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (
+        String::from_utf8(out.stdout.clone()).unwrap(),
+        String::from_utf8(out.stderr.clone()).unwrap(),
+    )
+}
+
+/// The drone's skin with vertices bound to bone 3: rule 0 half to bone 3, rule 6 wholly, and
+/// rule 2 with a fourth weight the engine (and the export) ignores.
+fn drone_root_skin(dir: &Path) -> PathBuf {
+    let mut cskr = Cskr::parse(&std::fs::read(chars("drone.cskr")).unwrap()).unwrap();
+    let w = |bone_id, weight| Weight { bone_id, weight };
+    cskr.rules[0].weights = vec![w(3, 0.5), w(4, 0.5)];
+    cskr.rules[2].weights = vec![w(6, 0.5), w(5, 0.25), w(3, 0.25), w(9, 0.4)];
+    cskr.rules[6].weights = vec![w(3, 1.0)];
+    let p = dir.join("drone_root.cskr");
+    std::fs::write(&p, cskr.write()).unwrap();
+    p
+}
+
+/// One exported character file and what it should show.
+struct Case {
+    glb: PathBuf,
+    cmdl: Cmdl,
+    cskr: Cskr,
+    cinf: Cinf,
+    /// (glTF animation name, decoded ANIM, skin.json vector if any)
+    anims: Vec<(String, Animation, Option<Value>)>,
+    mode: PoseMode,
+    bake: bool,
+}
+
+impl Case {
+    /// The sampler times of animation `k` (what the file holds).
+    fn times(&self, k: usize) -> Vec<f32> {
+        let a = &self.anims[k].1;
+        if self.bake {
+            retro_anim_gltf::every_frame_times(a)
+        } else {
+            key_times(a)
+        }
+    }
+
+    /// The engine's skinned positions (CMDL position order) of animation `k` at `t`.
+    fn engine(&self, k: usize, t: f32) -> Vec<[f32; 3]> {
+        let posed = pose(
+            &self.anims[k].1,
+            &self.cinf,
+            t,
+            self.mode,
+            Interpolation::Engine,
+        );
+        self.cskr
+            .skin_positions(&self.cmdl.positions, &self.cinf, &bone_transforms(&posed))
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn export_case(
+    dir: &Path,
+    out: &str,
+    character: &str,
+    skin: &Path,
+    anims: &[&str],
+    mode: &str,
+    bake: bool,
+    warnings: &[&str],
+) -> Case {
+    let glb = dir.join(out);
+    let cmdl_path = chars(&format!("{character}.cmdl"));
+    let cinf_path = chars(&format!("{character}.cinf"));
+    let mut args: Vec<String> = vec!["export-gltf".into()];
+    for a in anims {
+        args.push(chars(&format!("{a}.anim")).display().to_string());
+    }
+    for (flag, v) in [
+        ("--skeleton", &cinf_path),
+        ("--model", &cmdl_path),
+        ("--skin", &skin.to_path_buf()),
+        ("-o", &glb),
+    ] {
+        args.push(flag.into());
+        args.push(v.display().to_string());
+    }
+    args.extend(["--mode".into(), mode.into()]);
+    if bake {
+        args.push("--bake".into());
+    }
+    let (stdout, stderr) = ok(&run(&args));
+    assert!(stdout.contains("skinned mesh of"), "{stdout}");
+    for w in warnings {
+        assert!(stderr.contains(w), "expected warning {w:?}: {stderr}");
+    }
+    if warnings.is_empty() {
+        assert!(stderr.is_empty(), "{stderr}");
+    }
+    let anims = anims
+        .iter()
+        .map(|a| {
+            let decoded = Anim::parse(&std::fs::read(chars(&format!("{a}.anim"))).unwrap())
+                .unwrap()
+                .decode(DecodeMode::Engine)
+                .unwrap();
+            let vector = std::fs::read_to_string(chars(&format!("{a}.skin.json")))
+                .ok()
+                .map(|t| serde_json::from_str(&t).unwrap());
+            (a.to_string(), decoded, vector)
+        })
+        .collect();
+    Case {
+        glb,
+        cmdl: Cmdl::parse(&std::fs::read(cmdl_path).unwrap()).unwrap(),
+        cskr: Cskr::parse(&std::fs::read(skin).unwrap()).unwrap(),
+        cinf: Cinf::parse(&std::fs::read(cinf_path).unwrap()).unwrap(),
+        anims,
+        mode: if mode == "baked" {
+            PoseMode::Baked
+        } else {
+            PoseMode::Engine
+        },
+        bake,
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// glTF skinning, evaluated from the file alone
+
+/// Column-major 4×4, as glTF stores matrices.
+type M4 = [[f64; 4]; 4];
+
+fn mul(a: &M4, b: &M4) -> M4 {
+    let mut r = [[0.0; 4]; 4];
+    for (c, col) in r.iter_mut().enumerate() {
+        for (row, x) in col.iter_mut().enumerate() {
+            *x = (0..4).map(|k| a[k][row] * b[c][k]).sum();
+        }
+    }
+    r
+}
+
+fn apply(m: &M4, v: [f64; 3]) -> [f64; 3] {
+    let mut r = [0.0; 3];
+    for (row, x) in r.iter_mut().enumerate() {
+        *x = m[0][row] * v[0] + m[1][row] * v[1] + m[2][row] * v[2] + m[3][row];
+    }
+    r
+}
+
+fn trs(t: [f64; 3], q: [f64; 4], s: [f64; 3]) -> M4 {
+    let n = q.iter().map(|c| c * c).sum::<f64>().sqrt();
+    let [x, y, z, w] = q.map(|c| c / n);
+    [
+        [
+            (1.0 - 2.0 * (y * y + z * z)) * s[0],
+            2.0 * (x * y + z * w) * s[0],
+            2.0 * (x * z - y * w) * s[0],
+            0.0,
+        ],
+        [
+            2.0 * (x * y - z * w) * s[1],
+            (1.0 - 2.0 * (x * x + z * z)) * s[1],
+            2.0 * (y * z + x * w) * s[1],
+            0.0,
+        ],
+        [
+            2.0 * (x * z + y * w) * s[2],
+            2.0 * (y * z - x * w) * s[2],
+            (1.0 - 2.0 * (x * x + y * y)) * s[2],
+            0.0,
+        ],
+        [t[0], t[1], t[2], 1.0],
+    ]
+}
+
+/// LINEAR sampling: exact at a stored input, lerp / slerp between.
+fn sample<const N: usize>(inputs: &[f32], outputs: &[[f32; N]], t: f32) -> [f64; N] {
+    let f = |v: &[f32; N]| v.map(f64::from);
+    let last = inputs.len() - 1;
+    if t <= inputs[0] {
+        return f(&outputs[0]);
+    }
+    if t >= inputs[last] {
+        return f(&outputs[last]);
+    }
+    let i = inputs.partition_point(|&x| x <= t) - 1;
+    if inputs[i] == t {
+        return f(&outputs[i]);
+    }
+    let u = f64::from((t - inputs[i]) / (inputs[i + 1] - inputs[i]));
+    let (a, b) = (f(&outputs[i]), f(&outputs[i + 1]));
+    let mut r = [0.0; N];
+    if N == 4 {
+        let dot: f64 = (0..4).map(|k| a[k] * b[k]).sum();
+        let th = dot.clamp(-1.0, 1.0).acos();
+        let (wa, wb) = if th.abs() < 1e-9 {
+            (1.0 - u, u)
+        } else {
+            (((1.0 - u) * th).sin() / th.sin(), (u * th).sin() / th.sin())
+        };
+        for k in 0..N {
+            r[k] = wa * a[k] + wb * b[k];
+        }
+    } else {
+        for k in 0..N {
+            r[k] = a[k] + u * (b[k] - a[k]);
+        }
+    }
+    r
+}
+
+/// The buffer bytes of a .glb (its BIN chunk) or .gltf (the file its buffer names).
+fn buffer_of(path: &Path, g: &gltf::Gltf) -> Vec<u8> {
+    if let Some(b) = &g.blob {
+        return b.clone();
+    }
+    let buf = g.buffers().next().unwrap();
+    match buf.source() {
+        gltf::buffer::Source::Uri(u) => std::fs::read(path.parent().unwrap().join(u)).unwrap(),
+        gltf::buffer::Source::Bin => panic!("no BIN chunk"),
+    }
+}
+
+/// One skinned GL vertex of the file: its CMDL position index (from `Cmdl::mesh`'s order,
+/// which the export keeps), its file POSITION and its skinned position at each time, all in
+/// Retro model axes.
+struct Skinned {
+    position_index: u32,
+    bind: [f32; 3],
+    posed: Vec<[f64; 3]>,
+}
+
+/// Skins every vertex of the file's one mesh with glTF's rule for `animation` at `times`.
+fn gltf_skinning(path: &Path, cmdl: &Cmdl, animation: &str, times: &[f32]) -> Vec<Skinned> {
+    let g = gltf::Gltf::open(path).unwrap();
+    let bin = buffer_of(path, &g);
+    let get = |_: gltf::Buffer<'_>| Some(&bin[..]);
+    let nodes: Vec<gltf::Node<'_>> = g.nodes().collect();
+    let mut parent: Vec<Option<usize>> = vec![None; nodes.len()];
+    for n in &nodes {
+        for c in n.children() {
+            parent[c.index()] = Some(n.index());
+        }
+    }
+    let anim = g
+        .animations()
+        .find(|a| a.name() == Some(animation))
+        .unwrap_or_else(|| panic!("no animation {animation}"));
+    let mesh_node = nodes.iter().find(|n| n.mesh().is_some()).unwrap();
+    assert!(
+        mesh_node.skin().is_some(),
+        "the character mesh must be skinned"
+    );
+    let skin = mesh_node.skin().unwrap();
+    let ibms: Vec<M4> = skin
+        .reader(get)
+        .read_inverse_bind_matrices()
+        .unwrap()
+        .map(|m| m.map(|c| c.map(f64::from)))
+        .collect();
+    let joints: Vec<usize> = skin.joints().map(|j| j.index()).collect();
+    // Per time: every joint's matrix J · IBM.
+    let joint_mats: Vec<Vec<M4>> = times
+        .iter()
+        .map(|&t| {
+            let mut local: Vec<([f64; 3], [f64; 4], [f64; 3])> = nodes
+                .iter()
+                .map(|n| {
+                    let (t, r, s) = n.transform().decomposed();
+                    (t.map(f64::from), r.map(f64::from), s.map(f64::from))
+                })
+                .collect();
+            for ch in anim.channels() {
+                let r = ch.reader(get);
+                let inputs: Vec<f32> = r.read_inputs().unwrap().collect();
+                let node = ch.target().node().index();
+                match r.read_outputs().unwrap() {
+                    gltf::animation::util::ReadOutputs::Translations(o) => {
+                        let o: Vec<[f32; 3]> = o.collect();
+                        local[node].0 = sample(&inputs, &o, t);
+                    }
+                    gltf::animation::util::ReadOutputs::Rotations(o) => {
+                        let o: Vec<[f32; 4]> = o.into_f32().collect();
+                        local[node].1 = sample(&inputs, &o, t);
+                    }
+                    gltf::animation::util::ReadOutputs::Scales(o) => {
+                        let o: Vec<[f32; 3]> = o.collect();
+                        local[node].2 = sample(&inputs, &o, t);
+                    }
+                    gltf::animation::util::ReadOutputs::MorphTargetWeights(_) => {
+                        panic!("no morph targets expected")
+                    }
+                }
+            }
+            let world = |mut i: usize| {
+                let mut m = trs(local[i].0, local[i].1, local[i].2);
+                while let Some(p) = parent[i] {
+                    m = mul(&trs(local[p].0, local[p].1, local[p].2), &m);
+                    i = p;
+                }
+                m
+            };
+            joints
+                .iter()
+                .zip(&ibms)
+                .map(|(&j, ibm)| mul(&world(j), ibm))
+                .collect()
+        })
+        .collect();
+    let surfaces: Vec<_> = cmdl
+        .mesh()
+        .unwrap()
+        .surfaces
+        .into_iter()
+        .filter(|s| !s.triangles.is_empty())
+        .collect();
+    let mesh = mesh_node.mesh().unwrap();
+    assert_eq!(mesh.primitives().count(), surfaces.len(), "one per surface");
+    let mut out = Vec::new();
+    for (prim, surface) in mesh.primitives().zip(&surfaces) {
+        let r = prim.reader(get);
+        let pos: Vec<[f32; 3]> = r.read_positions().unwrap().collect();
+        let js: Vec<[u16; 4]> = r.read_joints(0).unwrap().into_u16().collect();
+        let ws: Vec<[f32; 4]> = r.read_weights(0).unwrap().into_f32().collect();
+        assert_eq!(pos.len(), surface.vertices.len());
+        for (k, v) in surface.vertices.iter().enumerate() {
+            let bind = UpAxis::Y.position_to_model(pos[k]);
+            assert_eq!(bind, v.position, "vertex order follows Cmdl::mesh");
+            let sum: f64 = ws[k].iter().map(|&w| f64::from(w)).sum();
+            assert!((sum - 1.0).abs() < 1e-6, "weights sum to {sum}");
+            let p = pos[k].map(f64::from);
+            let posed = joint_mats
+                .iter()
+                .map(|mats| {
+                    let mut acc = [0.0; 3];
+                    for s in 0..4 {
+                        let w = f64::from(ws[k][s]);
+                        if w == 0.0 {
+                            continue;
+                        }
+                        let q = apply(&mats[usize::from(js[k][s])], p);
+                        for c in 0..3 {
+                            acc[c] += w * q[c];
+                        }
+                    }
+                    // Y-up file axes back to Retro's Z up.
+                    [acc[0], -acc[2], acc[1]]
+                })
+                .collect();
+            out.push(Skinned {
+                position_index: v.position_index,
+                bind,
+                posed,
+            });
+        }
+    }
+    out
+}
+
+fn f32s(v: &Value) -> [f64; 3] {
+    [0, 1, 2].map(|i| v[i].as_f64().unwrap())
+}
+
+fn max_diff(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (0..3).map(|i| (a[i] - b[i]).abs()).fold(0.0, f64::max)
+}
+
+#[test]
+fn exported_characters_skin_like_the_engine_and_the_vectors() {
+    let d = out_dir("export");
+    let root_skin = drone_root_skin(&d);
+    let cases = [
+        // Both humanoid clips in one file, as `extract` writes them.
+        export_case(
+            &d,
+            "humanoid.glb",
+            "humanoid",
+            &chars("humanoid.cskr"),
+            &["humanoid_walk", "humanoid_wave"],
+            "engine",
+            false,
+            &[],
+        ),
+        // The v2 clip baked at every frame slot (frame 2 is not keyed).
+        export_case(
+            &d,
+            "humanoid_wave_baked.gltf",
+            "humanoid",
+            &chars("humanoid.cskr"),
+            &["humanoid_wave"],
+            "engine",
+            true,
+            &[],
+        ),
+        export_case(
+            &d,
+            "drone.glb",
+            "drone",
+            &chars("drone.cskr"),
+            &["drone_hover", "drone_twitch"],
+            "engine",
+            false,
+            &[],
+        ),
+        export_case(
+            &d,
+            "drone_root.glb",
+            "drone",
+            &root_skin,
+            &["drone_hover", "drone_twitch"],
+            "engine",
+            false,
+            &["more than 3 weights"],
+        ),
+        export_case(
+            &d,
+            "drone_root_baked.glb",
+            "drone",
+            &root_skin,
+            &["drone_hover"],
+            "baked",
+            false,
+            &["more than 3 weights"],
+        ),
+    ];
+    validator::assert_valid(
+        &cases.iter().map(|c| c.glb.clone()).collect::<Vec<_>>(),
+        &[],
+    );
+    let mut worst_vector = 0.0f64;
+    let mut worst_engine = 0.0f64;
+    let mut vector_checks = 0;
+    for c in &cases {
+        for (k, (name, _, vector)) in c.anims.iter().enumerate() {
+            let times = c.times(k);
+            let skinned = gltf_skinning(&c.glb, &c.cmdl, name, &times);
+            for (ti, &t) in times.iter().enumerate() {
+                let engine = c.engine(k, t);
+                for v in &skinned {
+                    let want = engine[v.position_index as usize].map(f64::from);
+                    let e = max_diff(v.posed[ti], want);
+                    assert!(
+                        e <= EXPORT_TOLERANCE,
+                        "{} {name} t={t} position {}: glTF {:?} vs engine {want:?}",
+                        c.glb.display(),
+                        v.position_index,
+                        v.posed[ti]
+                    );
+                    worst_engine = worst_engine.max(e);
+                }
+                // The vectors' own numbers, at the times they list.
+                let Some(vec) = vector else { continue };
+                let Some(vi) = vec["times"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .position(|x| x.as_f64().unwrap() as f32 == t)
+                else {
+                    continue;
+                };
+                for v in &skinned {
+                    let want = f32s(&vec["vertices"][vi][v.position_index as usize]);
+                    let e = max_diff(v.posed[ti], want);
+                    assert!(
+                        e <= EXPORT_TOLERANCE,
+                        "{} {name} t={t} position {}: glTF {:?} vs {name}.skin.json {want:?}",
+                        c.glb.display(),
+                        v.position_index,
+                        v.posed[ti]
+                    );
+                    worst_vector = worst_vector.max(e);
+                }
+                vector_checks += 1;
+            }
+        }
+    }
+    // walk: 4 times, wave: 3 (keyed file) + 3 (baked file).
+    assert_eq!(vector_checks, 10);
+    eprintln!(
+        "glTF skinning vs skin.json: largest difference {worst_vector:.3e}; vs engine rule {worst_engine:.3e}"
+    );
+
+    // Bone 3 really is in play: its rest origin is not 0, and a vertex wholly bound to it sits
+    // at v + origin_3 in engine mode, which the file reproduces (checked above).
+    let root = &cases[3];
+    assert_ne!(root.cinf.bone(3).unwrap().origin, [0.0; 3]);
+    let g = gltf::Gltf::open(&root.glb).unwrap();
+    let bin = buffer_of(&root.glb, &g);
+    let skin = g.skins().next().unwrap();
+    let ibms: Vec<[[f32; 4]; 4]> = skin
+        .reader(|_| Some(&bin[..]))
+        .read_inverse_bind_matrices()
+        .unwrap()
+        .collect();
+    let joint3 = skin
+        .joints()
+        .position(|j| j.name() == Some("bone_3"))
+        .unwrap();
+    assert_eq!(ibms[joint3][3], [0.0, 0.0, 0.0, 1.0], "bone 3 skins from 0");
+    let o4 = root.cinf.bone(4).unwrap().origin;
+    let joint4 = skin
+        .joints()
+        .position(|j| j.name() == Some("bone_4"))
+        .unwrap();
+    let want = UpAxis::Y.position(o4).map(|c| -c);
+    assert_eq!(&ibms[joint4][3][..3], &want[..]);
+
+    // One material per CMDL material index, and the file's extras name the sources.
+    let j: Value = serde_json::to_value(g.document.into_json()).unwrap();
+    let names: Vec<&str> = j["materials"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["material_0", "material_1"]);
+    assert_eq!(j["extras"]["mesh"], "character");
+    assert_eq!(j["extras"]["skin_source"], "drone_root.cskr");
+    assert_eq!(j["meshes"][0]["name"], "drone");
+    assert_eq!(
+        j["nodes"].as_array().unwrap().len(),
+        9,
+        "8 joints + the mesh"
+    );
+}
+
+#[test]
+fn blender_skins_our_characters_like_the_engine() {
+    let d = out_dir("blender");
+    let root_skin = drone_root_skin(&d);
+    // One animation per file: Blender keeps a bone's last pose when the next action does not
+    // key it, which is Blender's action switching, not the file (glTF resets to the node's
+    // default). `extract`-style multi-animation files are covered in Rust above.
+    let cases = [
+        export_case(
+            &d,
+            "walk.glb",
+            "humanoid",
+            &chars("humanoid.cskr"),
+            &["humanoid_walk"],
+            "engine",
+            false,
+            &[],
+        ),
+        export_case(
+            &d,
+            "wave.glb",
+            "humanoid",
+            &chars("humanoid.cskr"),
+            &["humanoid_wave"],
+            "engine",
+            false,
+            &[],
+        ),
+        export_case(
+            &d,
+            "hover_root.glb",
+            "drone",
+            &root_skin,
+            &["drone_hover"],
+            "engine",
+            false,
+            &["more than 3 weights"],
+        ),
+        export_case(
+            &d,
+            "twitch_root_baked.gltf",
+            "drone",
+            &root_skin,
+            &["drone_twitch"],
+            "baked",
+            true,
+            &["more than 3 weights"],
+        ),
+    ];
+    validator::assert_valid(
+        &cases.iter().map(|c| c.glb.clone()).collect::<Vec<_>>(),
+        &[],
+    );
+    let blender = std::env::var("BLENDER").unwrap_or_else(|_| "blender".into());
+    let script = repo().join("tests/blender/check_skinned.py");
+    let mut cmd = Command::new(&blender);
+    cmd.args([
+        "-b",
+        "--factory-startup",
+        "--python-exit-code",
+        "1",
+        "--python",
+    ])
+    .arg(&script)
+    .args(["--", "--heuristic", "TEMPERANCE,BLENDER"]);
+    for c in &cases {
+        cmd.arg(&c.glb);
+        cmd.args(c.times(0).iter().map(|t| t.to_string()));
+    }
+    let out = cmd.output().unwrap_or_else(|e| {
+        panic!(
+            "\n\n*** cannot run `{blender}` ({e}). The Blender skinning test needs Debian's \
+             blender (and python3-numpy): run .ci/install-deps.sh. This test does not skip. ***\n\n"
+        )
+    });
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "\n\n*** Blender failed (exit {:?}) ***\nstdout:\n{stdout}\nstderr:\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let results: Vec<Value> = stdout
+        .lines()
+        .filter_map(|l| l.strip_prefix("RETROANIM_SKIN "))
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(results.len(), cases.len() * 2, "{stdout}");
+    let mut worst = 0.0f64;
+    let mut compared = 0usize;
+    for r in &results {
+        let c = cases
+            .iter()
+            .find(|c| r["file"] == c.glb.to_str().unwrap())
+            .unwrap();
+        let label = format!("{} {}", c.glb.display(), r["heuristic"]);
+        assert_eq!(r["animation"], c.anims[0].0.as_str());
+        // Which CMDL positions each Blender vertex may be: those at its bind coordinates.
+        let used: std::collections::BTreeSet<u32> = c
+            .cmdl
+            .mesh()
+            .unwrap()
+            .surfaces
+            .iter()
+            .filter(|s| !s.triangles.is_empty())
+            .flat_map(|s| s.vertices.iter().map(|v| v.position_index))
+            .collect();
+        let candidates: Vec<Vec<u32>> = r["rest"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| {
+                let v = f32s(v);
+                used.iter()
+                    .copied()
+                    .filter(|&p| max_diff(v, c.cmdl.positions[p as usize].map(f64::from)) < 1e-5)
+                    .collect()
+            })
+            .collect();
+        let mut seen = std::collections::BTreeSet::new();
+        for (k, cand) in candidates.iter().enumerate() {
+            assert!(
+                !cand.is_empty(),
+                "{label}: Blender vertex {k} at {} is no CMDL position",
+                r["rest"][k]
+            );
+            seen.extend(cand.iter().copied());
+        }
+        assert_eq!(seen, used, "{label}: every used position is in Blender");
+        let times = c.times(0);
+        let posed = r["posed"].as_array().unwrap();
+        assert_eq!(posed.len(), times.len());
+        for (ti, &t) in times.iter().enumerate() {
+            let engine = c.engine(0, t);
+            for (k, cand) in candidates.iter().enumerate() {
+                let got = f32s(&posed[ti][k]);
+                let e = cand
+                    .iter()
+                    .map(|&p| max_diff(got, engine[p as usize].map(f64::from)))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    e < BLENDER_TOLERANCE,
+                    "{label} t={t} vertex {k} (positions {cand:?}): Blender {got:?} vs engine {:?}",
+                    engine[cand[0] as usize]
+                );
+                worst = worst.max(e);
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 1000, "{compared} vertices compared");
+    eprintln!(
+        "Blender {} (glTF add-on {}): {compared} skinned vertices within {BLENDER_TOLERANCE}; largest difference {worst:.3e}",
+        results[0]["blender"], results[0]["gltf_addon"]
+    );
+}
+
+#[test]
+fn bad_skins_and_usage_are_reported() {
+    let d = out_dir("errors");
+    let anim = chars("humanoid_walk.anim");
+    let base = |cinf: &str, cskr: &Path, out: &str| -> Output {
+        run(&[
+            "export-gltf",
+            anim.to_str().unwrap(),
+            "--skeleton",
+            chars(cinf).to_str().unwrap(),
+            "--model",
+            chars("humanoid.cmdl").to_str().unwrap(),
+            "--skin",
+            cskr.to_str().unwrap(),
+            "-o",
+            d.join(out).to_str().unwrap(),
+        ])
+    };
+    // The humanoid's skin on the drone's skeleton: bone 11 is not there.
+    let r = base("drone.cinf", &chars("humanoid.cskr"), "wrong.glb");
+    assert!(!r.status.success());
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("bone 11 is not in the skeleton") && err.contains("at 0x"),
+        "{err}"
+    );
+    assert!(!d.join("wrong.glb").exists());
+    // A skin that covers fewer positions than the model uses.
+    let mut short = Cskr::parse(&std::fs::read(chars("humanoid.cskr")).unwrap()).unwrap();
+    short.rules.truncate(3);
+    let p = d.join("short.cskr");
+    std::fs::write(&p, short.write()).unwrap();
+    let r = base("humanoid.cinf", &p, "short.glb");
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        !r.status.success() && err.contains("cover only positions 0..12"),
+        "{err}"
+    );
+    // Weights that do not sum to 1 are normalised, with a warning.
+    let mut loose = Cskr::parse(&std::fs::read(chars("humanoid.cskr")).unwrap()).unwrap();
+    loose.rules[1].weights[0].weight = 0.25;
+    let p = d.join("loose.cskr");
+    std::fs::write(&p, loose.write()).unwrap();
+    let r = base("humanoid.cinf", &p, "loose.glb");
+    let (_, err) = ok(&r);
+    assert!(
+        err.contains("do not sum to 1 (first: rule 1, sum 0.75)"),
+        "{err}"
+    );
+    validator::assert_valid(&[d.join("loose.glb")], &[]);
+    // A truncated CMDL names the file and the field.
+    let r = base_with_model(&d, &chars("bad_cmdl_truncated.cmdl"));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        !r.status.success() && err.contains("bad_cmdl_truncated.cmdl"),
+        "{err}"
+    );
+    // --model needs --skin, and replaces the bone mesh (so --no-mesh makes no sense with it).
+    for extra in [
+        vec!["--model", "x.cmdl"],
+        vec!["--skin", "x.cskr"],
+        vec!["--model", "x.cmdl", "--skin", "x.cskr", "--no-mesh"],
+    ] {
+        let mut args = vec![
+            "export-gltf",
+            anim.to_str().unwrap(),
+            "--skeleton",
+            "x.cinf",
+            "-o",
+            "x.glb",
+        ];
+        args.extend(extra);
+        let r = run(&args);
+        assert_eq!(r.status.code(), Some(2), "clap usage error for {args:?}");
+    }
+}
+
+fn base_with_model(d: &Path, cmdl: &Path) -> Output {
+    run(&[
+        "export-gltf",
+        chars("humanoid_walk.anim").to_str().unwrap(),
+        "--skeleton",
+        chars("humanoid.cinf").to_str().unwrap(),
+        "--model",
+        cmdl.to_str().unwrap(),
+        "--skin",
+        chars("humanoid.cskr").to_str().unwrap(),
+        "-o",
+        d.join("bad_model.glb").to_str().unwrap(),
+    ])
+}
+
+fn glb_json(p: &Path) -> Value {
+    let g = gltf::Gltf::open(p).unwrap();
+    serde_json::to_value(g.document.into_json()).unwrap()
+}
+
+#[test]
+fn extract_uses_each_characters_model_and_falls_back_to_bones() {
+    use retro_anim::pak::{Compression, FourCC, NewResource, Pak};
+    let d = out_dir("extract");
+    let out = d.join("all");
+    let (_, stderr) = ok(&run(&[
+        "extract",
+        chars("characters.pak").to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]));
+    assert!(stderr.is_empty(), "{stderr}");
+    let index: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("index.json")).unwrap()).unwrap();
+    for (c, name) in index["characters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(["Humanoid", "Drone"])
+    {
+        assert_eq!(c["name"], name);
+        assert_eq!(c["mesh"], "model");
+        let j = glb_json(&out.join(format!("{name}.glb")));
+        assert_eq!(j["extras"]["mesh"], "character");
+        assert_eq!(j["meshes"][0]["name"], name);
+        assert_eq!(j["meshes"][0]["primitives"].as_array().unwrap().len(), 2);
+        for p in j["meshes"][0]["primitives"].as_array().unwrap() {
+            for a in ["POSITION", "NORMAL", "TEXCOORD_0", "JOINTS_0", "WEIGHTS_0"] {
+                assert!(p["attributes"].get(a).is_some(), "{name}: {a}");
+            }
+        }
+    }
+    // The humanoid GLB skins like the vectors (the same check as the export test).
+    let cmdl = Cmdl::parse(&std::fs::read(chars("humanoid.cmdl")).unwrap()).unwrap();
+    let walk: Value =
+        serde_json::from_str(&std::fs::read_to_string(chars("humanoid_walk.skin.json")).unwrap())
+            .unwrap();
+    let times: Vec<f32> = walk["times"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_f64().unwrap() as f32)
+        .collect();
+    let skinned = gltf_skinning(&out.join("Humanoid.glb"), &cmdl, "Walk", &times);
+    for (ti, _) in times.iter().enumerate() {
+        for v in &skinned {
+            let want = f32s(&walk["vertices"][ti][v.position_index as usize]);
+            assert!(max_diff(v.posed[ti], want) <= EXPORT_TOLERANCE);
+            assert_eq!(v.bind, cmdl.positions[v.position_index as usize]);
+        }
+    }
+
+    // An archive without the drone's model and with a broken humanoid skin: both characters
+    // still come out with the bone mesh; only the broken skin is a failure.
+    let mut bad_skin = std::fs::read(chars("humanoid.cskr")).unwrap();
+    bad_skin.truncate(30);
+    let files: Vec<(&str, u32, Vec<u8>)> = vec![
+        (
+            "ANCS",
+            0xA0C5_0001,
+            std::fs::read(chars("characters.ancs")).unwrap(),
+        ),
+        (
+            "CINF",
+            0xC1F0_0001,
+            std::fs::read(chars("humanoid.cinf")).unwrap(),
+        ),
+        (
+            "CINF",
+            0xC1F0_0002,
+            std::fs::read(chars("drone.cinf")).unwrap(),
+        ),
+        (
+            "CMDL",
+            0xC0D1_0001,
+            std::fs::read(chars("humanoid.cmdl")).unwrap(),
+        ),
+        ("CSKR", 0xC5E1_0001, bad_skin),
+        (
+            "ANIM",
+            0xA1E0_0001,
+            std::fs::read(chars("humanoid_walk.anim")).unwrap(),
+        ),
+        (
+            "ANIM",
+            0xA1E0_0002,
+            std::fs::read(chars("humanoid_wave.anim")).unwrap(),
+        ),
+        (
+            "ANIM",
+            0xA1E0_0003,
+            std::fs::read(chars("drone_hover.anim")).unwrap(),
+        ),
+        (
+            "ANIM",
+            0xA1E0_0004,
+            std::fs::read(chars("drone_twitch.anim")).unwrap(),
+        ),
+    ];
+    let res: Vec<NewResource<'_>> = files
+        .iter()
+        .map(|(kind, id, data)| NewResource {
+            kind: FourCC(kind.as_bytes().try_into().unwrap()),
+            id: *id,
+            data,
+            compression: Compression::Stored,
+        })
+        .collect();
+    let pak = d.join("partial.pak");
+    std::fs::write(&pak, Pak::build(Vec::new(), &res).unwrap().write()).unwrap();
+    let out2 = d.join("partial");
+    let r = run(&[
+        "extract",
+        pak.to_str().unwrap(),
+        "-o",
+        out2.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(r.status.code(), Some(1), "the broken skin is a failure");
+    let index: Value =
+        serde_json::from_str(&std::fs::read_to_string(out2.join("index.json")).unwrap()).unwrap();
+    let failures = index["failures"].as_array().unwrap();
+    assert_eq!(failures.len(), 1, "{failures:?}");
+    let f = failures[0].as_str().unwrap();
+    assert!(
+        f.contains("Humanoid") && f.contains("CSKR 0xC5E10001") && f.contains("bone mesh"),
+        "{f}"
+    );
+    for (c, name) in index["characters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(["Humanoid", "Drone"])
+    {
+        assert_eq!(c["mesh"], "bones", "{name}");
+        let j = glb_json(&out2.join(format!("{name}.glb")));
+        assert_eq!(j["extras"]["mesh"], "bones");
+        assert_eq!(j["meshes"][0]["name"], "bones");
+    }
+    validator::assert_valid(
+        &[
+            out.join("Humanoid.glb"),
+            out.join("Drone.glb"),
+            out2.join("Humanoid.glb"),
+            out2.join("Drone.glb"),
+        ],
+        &[],
+    );
+}
