@@ -264,8 +264,11 @@ fn decode_rotation(k: f32, v: [i32; 3], neg: bool) -> Quat {
 
 /// The integers whose engine decode is closest to `q` (spec §14.3: round, then search the
 /// neighbours jointly, since w depends on all three). Near 180° (small w) the w rebuilt from
-/// x, y, z is ill-conditioned, so the search widens there.
-fn quantise_rotation(q: Quat, k: f32) -> ([i32; 3], bool) {
+/// x, y, z is ill-conditioned, so the search widens there. With `prev` (the previous key's
+/// decode), candidates whose decode lies in the other hemisphere are avoided: keys exactly 90°
+/// apart in quaternion space (dot 0) would otherwise land at dot −0.0000 and blend the long
+/// way round.
+fn quantise_rotation(q: Quat, k: f32, prev: Option<Quat>) -> ([i32; 3], bool) {
     let neg = q[0] < 0.0;
     let kd = f64::from(k);
     let w = q[0].abs();
@@ -301,31 +304,40 @@ fn quantise_rotation(q: Quat, k: f32) -> ([i32; 3], bool) {
         }
     }
     let q64 = q.map(f64::from);
-    let mut choice = centre;
-    let mut best = f64::NEG_INFINITY;
+    let mut choice = (centre, neg);
+    // Best (keeps the hemisphere, cosine of the half-angle error).
+    let mut best = (false, f64::NEG_INFINITY);
     let n = (2 * r + 1) as usize;
-    for (ix, &x) in table[0][..n].iter().enumerate() {
-        for (iy, &y) in table[1][..n].iter().enumerate() {
-            for (iz, &z) in table[2][..n].iter().enumerate() {
-                // The engine's w (spec §4.6), then the cosine of the half-angle error.
-                let ss = x * x + y * y + z * z;
-                let w = crate::math::sqrt_f((1.0 - ss).max(0.0));
-                let w = f64::from(if neg { -w } else { w });
-                let (x, y, z) = (f64::from(x), f64::from(y), f64::from(z));
-                let d = (w * q64[0] + x * q64[1] + y * q64[2] + z * q64[3]).abs()
-                    / (w * w + x * x + y * y + z * z).sqrt();
-                if d > best {
-                    best = d;
-                    choice = [
-                        centre[0] - r + ix as i32,
-                        centre[1] - r + iy as i32,
-                        centre[2] - r + iz as i32,
-                    ];
+    // Near w = 0 the sign bit is nearly free; it may be what keeps the hemisphere.
+    let signs: &[bool] = if w < 0.05 { &[neg, !neg] } else { &[neg] };
+    for &sign in signs {
+        for (ix, &x) in table[0][..n].iter().enumerate() {
+            for (iy, &y) in table[1][..n].iter().enumerate() {
+                for (iz, &z) in table[2][..n].iter().enumerate() {
+                    // The engine's w (spec §4.6), then the cosine of the half-angle error.
+                    let ss = x * x + y * y + z * z;
+                    let w32 = crate::math::sqrt_f((1.0 - ss).max(0.0));
+                    let w32 = if sign { -w32 } else { w32 };
+                    let keeps = prev.is_none_or(|p| dot(p, [w32, x, y, z]) >= 0.0);
+                    let (w, x, y, z) = (f64::from(w32), f64::from(x), f64::from(y), f64::from(z));
+                    let d = (w * q64[0] + x * q64[1] + y * q64[2] + z * q64[3]).abs()
+                        / (w * w + x * x + y * y + z * z).sqrt();
+                    if (keeps, d) > best {
+                        best = (keeps, d);
+                        choice = (
+                            [
+                                centre[0] - r + ix as i32,
+                                centre[1] - r + iy as i32,
+                                centre[2] - r + iz as i32,
+                            ],
+                            sign,
+                        );
+                    }
                 }
             }
         }
     }
-    (choice, neg)
+    choice
 }
 
 fn quantise_translation(t: Vec3, mult: f32) -> [i32; 3] {
@@ -360,12 +372,13 @@ fn quantise_all(a: &Animation, rot_div: u32, mult: f32) -> Vec<QChannel> {
     a.channels
         .iter()
         .map(|c| {
-            let rot: Vec<_> = c
-                .rotations
-                .iter()
-                .map(|&q| quantise_rotation(q, k))
-                .collect();
-            let rot_decoded = rot.iter().map(|&(v, n)| decode_rotation(k, v, n)).collect();
+            let mut rot = Vec::with_capacity(c.rotations.len());
+            let mut rot_decoded: Vec<Quat> = Vec::with_capacity(c.rotations.len());
+            for &q in &c.rotations {
+                let (v, n) = quantise_rotation(q, k, rot_decoded.last().copied());
+                rot.push((v, n));
+                rot_decoded.push(decode_rotation(k, v, n));
+            }
             let trans: Option<Vec<[i32; 3]>> = c
                 .translations
                 .as_ref()
