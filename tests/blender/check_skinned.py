@@ -32,72 +32,14 @@ This script is separate from check_import.py (bone heads only), which other test
 """
 
 import json
-import math
-import struct
+import os
 import sys
 import traceback
 
 import bpy
 
-
-def patch_numpy():
-    """Debian bookworm pairs Blender 3.4's glTF add-on, which still uses the `np.bool` alias,
-    with NumPy 1.24, which removed it (see check_import.py). Restore the alias."""
-    import numpy
-    if "bool" not in numpy.__dict__:
-        numpy.bool = bool
-        print("check_skinned: NumPy %s lacks np.bool; restored the alias for the glTF add-on"
-              % numpy.__version__, flush=True)
-
-
-def parse_args(argv):
-    args = argv[argv.index("--") + 1:] if "--" in argv else []
-    heuristics = ["TEMPERANCE"]
-    jobs = []
-    i = 0
-    while i < len(args):
-        a = args[i]
-        if a == "--heuristic":
-            heuristics = [h.strip().upper() for h in args[i + 1].split(",") if h.strip()]
-            i += 2
-            continue
-        if a.lower().endswith((".glb", ".gltf")):
-            jobs.append((a, []))
-        elif jobs:
-            jobs[-1][1].append(float(a))
-        else:
-            raise SystemExit("a time came before any file: " + a)
-        i += 1
-    if not jobs:
-        raise SystemExit("usage: ... -- [--heuristic H[,H]] FILE.glb T1 T2 ...")
-    return heuristics, jobs
-
-
-def gltf_json(path):
-    """The glTF JSON of a .glb or .gltf file (to read our extras before importing)."""
-    with open(path, "rb") as f:
-        data = f.read()
-    if data[:4] == b"glTF":
-        length, kind = struct.unpack_from("<II", data, 12)
-        if kind != 0x4E4F534A:
-            raise ValueError(path + ": first GLB chunk is not JSON")
-        return json.loads(data[20:20 + length].decode("utf-8"))
-    return json.loads(data.decode("utf-8"))
-
-
-def scene_fps(doc):
-    for anim in doc.get("animations", []):
-        fps = (anim.get("extras") or {}).get("fps")
-        if fps:
-            return max(1, int(round(fps)))
-    return 30
-
-
-def armature():
-    arms = [o for o in bpy.context.scene.objects if o.type == "ARMATURE"]
-    if len(arms) != 1:
-        raise RuntimeError("expected one armature after import, found %d" % len(arms))
-    return arms[0]
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from retroanim_blender import activate, import_file, parse_file_times, patch_numpy, set_time  # noqa: E402
 
 
 def meshes():
@@ -106,22 +48,6 @@ def meshes():
     if not objs:
         raise RuntimeError("the import made no mesh object")
     return objs
-
-
-def activate(arm, track_name):
-    """Makes the action the importer stashed under `track_name` the active one."""
-    ad = arm.animation_data
-    if ad is None:
-        raise RuntimeError("the armature has no animation data")
-    chosen = None
-    for track in ad.nla_tracks:
-        track.mute = True
-        if track.name == track_name and track.strips:
-            chosen = track.strips[0].action
-    if chosen is None:
-        names = [t.name for t in ad.nla_tracks]
-        raise RuntimeError("no NLA track named %r (have %r)" % (track_name, names))
-    ad.action = chosen
 
 
 def xyz(v):
@@ -137,12 +63,9 @@ def rest_positions(objs):
 
 
 def posed_positions(objs, fps, times):
-    scene = bpy.context.scene
     out = []
     for t in times:
-        frame = t * fps
-        whole = math.floor(frame)
-        scene.frame_set(int(whole), subframe=frame - whole)
+        set_time(fps, t)
         depsgraph = bpy.context.evaluated_depsgraph_get()
         coords = []
         for o in objs:
@@ -158,22 +81,9 @@ def posed_positions(objs, fps, times):
 
 
 def run(path, heuristic, times):
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    doc = gltf_json(path)
-    fps = scene_fps(doc)
-    scene = bpy.context.scene
-    scene.render.fps = fps
-    scene.render.fps_base = 1.0
-    result = bpy.ops.import_scene.gltf(
-        filepath=path, bone_heuristic=heuristic, guess_original_bind_pose=True)
-    if "FINISHED" not in result:
-        raise RuntimeError("import failed: %r" % (result,))
-    arm = armature()
+    doc, fps, arm, version = import_file(path, heuristic)
     objs = meshes()
     rest = rest_positions(objs)
-    import addon_utils
-    addon = [m for m in addon_utils.modules() if m.__name__ == "io_scene_gltf2"]
-    version = ".".join(map(str, addon[0].bl_info["version"])) if addon else "?"
     for anim in doc.get("animations", []):
         name = anim.get("name", "")
         activate(arm, name)
@@ -193,8 +103,8 @@ def run(path, heuristic, times):
 
 
 def main():
-    patch_numpy()
-    heuristics, jobs = parse_args(sys.argv)
+    patch_numpy("check_skinned")
+    heuristics, jobs = parse_file_times(sys.argv)
     for path, times in jobs:
         for h in heuristics:
             run(path, h, times)

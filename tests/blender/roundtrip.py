@@ -58,23 +58,15 @@ What the script does, and why:
 
 import json
 import math
-import struct
+import os
 import sys
 import traceback
 
 import bpy
 from mathutils import Quaternion, Vector
 
-
-def patch_numpy():
-    """Debian bookworm pairs Blender 3.4's glTF add-on, which still uses the `np.bool` alias
-    (gltf2_blender_mesh.py), with NumPy 1.24, which removed it: every mesh import fails with
-    AttributeError. Restore the alias (it was exactly the builtin `bool`) and say so."""
-    import numpy
-    if "bool" not in numpy.__dict__:
-        numpy.bool = bool
-        print("roundtrip: NumPy %s lacks np.bool; restored the alias for the glTF add-on"
-              % numpy.__version__, flush=True)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from retroanim_blender import armature, file_fps, gltf_json, patch_numpy  # noqa: E402
 
 
 def vector(text):
@@ -131,33 +123,6 @@ def parse_args(argv):
         if job["heuristic"] not in ("TEMPERANCE", "BLENDER", "FORTUNE"):
             raise SystemExit("unknown bone heuristic " + job["heuristic"])
     return jobs
-
-
-def gltf_json(path):
-    """The glTF JSON of a .glb or .gltf file (to read our extras before importing)."""
-    with open(path, "rb") as f:
-        data = f.read()
-    if data[:4] == b"glTF":
-        length, kind = struct.unpack_from("<II", data, 12)
-        if kind != 0x4E4F534A:
-            raise ValueError(path + ": first GLB chunk is not JSON")
-        return json.loads(data[20:20 + length].decode("utf-8"))
-    return json.loads(data.decode("utf-8"))
-
-
-def file_fps(doc):
-    for anim in doc.get("animations", []):
-        fps = (anim.get("extras") or {}).get("fps")
-        if fps:
-            return max(1, int(round(fps)))
-    return 30
-
-
-def armature():
-    arms = [o for o in bpy.context.scene.objects if o.type == "ARMATURE"]
-    if len(arms) != 1:
-        raise RuntimeError("expected one armature after import, found %d" % len(arms))
-    return arms[0]
 
 
 def heads(arm, frames):
@@ -292,7 +257,7 @@ def run(job):
 
 
 def main():
-    patch_numpy()
+    patch_numpy("roundtrip")
     for job in parse_args(sys.argv):
         run(job)
 
