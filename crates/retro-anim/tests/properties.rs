@@ -4,7 +4,8 @@
 
 use proptest::prelude::*;
 use retro_anim::bits::{sign_extend, BitReader, BitWriter};
-use retro_anim::{verify, Anim, DecodeMode};
+use retro_anim::cinf::Cinf;
+use retro_anim::{encode, pose, sample, verify, Anim, DecodeMode};
 use std::path::PathBuf;
 
 fn vectors() -> Vec<Vec<u8>> {
@@ -25,9 +26,23 @@ fn vectors() -> Vec<Vec<u8>> {
 fn exercise(bytes: &[u8]) {
     if let Ok(a) = Anim::parse(bytes) {
         assert_eq!(a.write(), bytes, "parse then write must be exact");
-        let _ = a.decode(DecodeMode::Engine);
         let _ = a.decode(DecodeMode::Precise);
         let _ = verify::verify(&a, bytes);
+        if let Ok(d) = a.decode(DecodeMode::Engine) {
+            // Sampling any decoded file at odd times must not panic either.
+            for t in [
+                -1.0,
+                0.0,
+                0.013,
+                d.duration,
+                d.duration * 2.0,
+                f32::NAN,
+                1e30,
+            ] {
+                let _ = sample::sample(&d, t, sample::Interpolation::Engine);
+                let _ = sample::sample(&d, t, sample::Interpolation::Smooth);
+            }
+        }
     }
 }
 
@@ -87,6 +102,34 @@ proptest! {
         exercise(&bytes);
         let cut = cut % (bytes.len() + 1);
         exercise(&bytes[..cut]);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// Mutated files that still decode can be posed on a skeleton and re-encoded without a
+    /// panic (the encoder may refuse them, with an error).
+    #[test]
+    fn mutated_vectors_pose_and_encode(which in 0usize..64, flips in prop::collection::vec((any::<usize>(), 0u8..8), 1..4)) {
+        let all = vectors();
+        let mut bytes = all[which % all.len()].clone();
+        for (at, bit) in flips {
+            if !bytes.is_empty() {
+                let i = at % bytes.len();
+                bytes[i] ^= 1 << bit;
+            }
+        }
+        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests-data/vectors");
+        let cinf = Cinf::parse(&std::fs::read(dir.join("cinf_named.cinf")).unwrap()).unwrap();
+        if let Ok(d) = Anim::parse(&bytes).and_then(|a| a.decode(DecodeMode::Engine)) {
+            for mode in [pose::PoseMode::Engine, pose::PoseMode::Baked] {
+                let _ = pose::pose(&d, &cinf, d.duration * 0.5, mode, sample::Interpolation::Engine);
+            }
+            let _ = pose::root_motion(&d, 0.0, d.duration, sample::Interpolation::Engine);
+            let _ = encode::encode_v2(&d, &encode::EncodeOptions::default(), Some(&cinf));
+            let _ = encode::encode_v0(&d, None);
+        }
     }
 }
 
