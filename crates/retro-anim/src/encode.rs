@@ -29,6 +29,9 @@ pub struct EncodeOptions {
     pub keep_all_frames: bool,
     /// Reproduce metaforce's encoder (spec §14.1) instead, for comparisons.
     pub baseline: bool,
+    /// Largest model-space joint position error (needs a skeleton): per-bone errors add up down
+    /// a chain, so the per-channel budgets are tightened until every joint is within this.
+    pub max_position_error: Option<f64>,
 }
 
 impl Default for EncodeOptions {
@@ -38,6 +41,7 @@ impl Default for EncodeOptions {
             max_translation_error: 0.0005,
             keep_all_frames: false,
             baseline: false,
+            max_position_error: None,
         }
     }
 }
@@ -738,6 +742,73 @@ fn pose_at_key(a: &Animation, cinf: &Cinf, key: usize) -> Vec<crate::pose::BoneP
 
 /// Encodes a game-safe version 2 file within the budgets of `opts`.
 pub fn encode_v2(
+    input: &Animation,
+    opts: &EncodeOptions,
+    skeleton: Option<&Cinf>,
+) -> Result<Encoded> {
+    let (Some(limit), Some(cinf), false) = (opts.max_position_error, skeleton, opts.baseline)
+    else {
+        return encode_v2_within(input, opts, skeleton);
+    };
+    if limit.is_nan() || limit <= 0.0 {
+        return Err(Error::InvalidInput(
+            "the position budget must be positive".into(),
+        ));
+    }
+    // Model-space error shrinks roughly in proportion to the channel budgets: scale them down
+    // by the overshoot until every joint fits.
+    let mut scaled = opts.clone();
+    // The last rotation budget that could be met: rotations have a quantisation floor (about
+    // 0.02° near 180°), below which only the translations can still be tightened.
+    let mut rot_ok = opts.max_rotation_error_deg;
+    for attempt in 0..10 {
+        let e = match encode_v2_within(input, &scaled, Some(cinf)) {
+            Ok(e) => e,
+            Err(err) if attempt == 0 => return Err(err),
+            Err(err) => {
+                let only_translation = EncodeOptions {
+                    max_rotation_error_deg: rot_ok,
+                    ..scaled.clone()
+                };
+                match encode_v2_within(input, &only_translation, Some(cinf)) {
+                    Ok(e) => {
+                        scaled = only_translation;
+                        e
+                    }
+                    Err(_) => {
+                        return Err(Error::InvalidInput(format!(
+                            "cannot keep every joint within {limit} model units: at channel \
+                             budgets {:.4}° / {} the encoder says: {err}",
+                            scaled.max_rotation_error_deg, scaled.max_translation_error
+                        )))
+                    }
+                }
+            }
+        };
+        rot_ok = scaled.max_rotation_error_deg;
+        let measured = e.report.max_model_position_error.unwrap_or(f64::INFINITY);
+        if measured <= limit {
+            let mut e = e;
+            if attempt > 0 {
+                e.report.notes.push(format!(
+                    "channel budgets tightened to {:.4}° / {:.6} to keep every joint within {limit}",
+                    scaled.max_rotation_error_deg, scaled.max_translation_error
+                ));
+            }
+            return Ok(e);
+        }
+        let factor = (0.9 * limit / measured).clamp(0.1, 0.7);
+        scaled.max_rotation_error_deg *= factor;
+        scaled.max_translation_error *= factor;
+    }
+    Err(Error::InvalidInput(format!(
+        "cannot keep every joint within {limit} model units (channel budgets down to {:.5}° / {})",
+        scaled.max_rotation_error_deg, scaled.max_translation_error
+    )))
+}
+
+/// [`encode_v2`] under the per-channel budgets only.
+fn encode_v2_within(
     input: &Animation,
     opts: &EncodeOptions,
     skeleton: Option<&Cinf>,

@@ -463,3 +463,35 @@ mod random {
         }
     }
 }
+
+#[test]
+fn position_budget_tightens_the_channel_budgets() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests-data/vectors");
+    let cinf =
+        retro_anim::cinf::Cinf::parse(&std::fs::read(dir.join("v2_mf_smooth.cinf")).unwrap())
+            .unwrap();
+    let a = vector("v2_mf_smooth.anim");
+    let plain = encode_v2(&a, &EncodeOptions::default(), Some(&cinf)).unwrap();
+    let loose = plain.report.max_model_position_error.unwrap();
+    let limit = loose * 0.5;
+    let opts = EncodeOptions {
+        max_position_error: Some(limit),
+        ..Default::default()
+    };
+    let e = encode_v2(&a, &opts, Some(&cinf)).unwrap();
+    let got = e.report.max_model_position_error.unwrap();
+    assert!(got <= limit, "{got} > {limit}");
+    assert!(
+        e.report.notes.iter().any(|n| n.contains("tightened")),
+        "{:?}",
+        e.report.notes
+    );
+    assert_game_safe(&e.bytes, "position budget");
+    // Below what 16-bit quantisation can reach: refused, not exceeded.
+    let impossible = EncodeOptions {
+        max_position_error: Some(1e-7),
+        ..Default::default()
+    };
+    let err = encode_v2(&a, &impossible, Some(&cinf)).unwrap_err();
+    assert!(err.to_string().contains("joint"), "{err}");
+}

@@ -26,9 +26,13 @@ pub struct EncodeFlags {
     /// Largest translation error at any original frame, in model units.
     #[arg(long, default_value_t = 0.0005)]
     pub max_translation_error: f64,
-    /// Skeleton for the model-space error report.
+    /// Skeleton for the model-space error report (and --max-position-error).
     #[arg(long)]
     pub skeleton: Option<PathBuf>,
+    /// Largest model-space joint position error, in model units (needs --skeleton): the
+    /// per-channel budgets are tightened until every joint stays within it.
+    #[arg(long, requires = "skeleton")]
+    pub max_position_error: Option<f64>,
     /// Keep every frame (no frame dropping through the bitmap).
     #[arg(long)]
     pub keep_all_frames: bool,
@@ -160,6 +164,7 @@ pub fn encode_with(
         max_translation_error: flags.max_translation_error,
         keep_all_frames: flags.keep_all_frames,
         baseline: flags.baseline,
+        max_position_error: flags.max_position_error,
     };
     if flags.version == "0" {
         encode_v0(anim, skeleton)

@@ -41,6 +41,10 @@ pub struct ImportArgs {
     /// Largest translation error at any frame, in model units.
     #[arg(long, default_value_t = 0.0005)]
     pub max_translation_error: f64,
+    /// Largest model-space joint position error, in model units: per-bone errors add up down
+    /// a chain, so the per-channel budgets are tightened until every joint stays within it.
+    #[arg(long)]
+    pub max_position_error: Option<f64>,
     /// Mark the animation as looping.
     #[arg(long = "loop")]
     pub looping: bool,
@@ -162,6 +166,7 @@ pub fn run(args: &ImportArgs) -> Result<ExitCode> {
         max_rotation_error: args.max_rotation_error,
         max_translation_error: args.max_translation_error,
         skeleton: Some(args.skeleton.clone()),
+        max_position_error: args.max_position_error,
         keep_all_frames: args.keep_all_frames,
         baseline: false,
         json: args.json,

@@ -26,12 +26,13 @@ use std::process::{Command, Output};
 
 /// Blender's heads vs `retroanim pose` of the game-ready (version 2) result.
 const TOLERANCE_V2: f64 = 1e-3;
-/// `import-gltf --max-translation-error` for the version 2 result. Blender samples a
-/// translation for every bone, so every bone of a chain carries its own quantisation error and
-/// the errors add up down the chain: with the default budget (0.0005 per bone) the end of
-/// v2_mf_smooth's six-bone chain lands 1.03e-3 from Blender's head. A fifth of it keeps the
-/// whole chain well inside [`TOLERANCE_V2`].
-const V2_TRANSLATION_BUDGET: &str = "0.0001";
+/// `import-gltf --max-position-error` for the version 2 result. Blender samples a translation
+/// for every bone, so every bone of a chain carries its own quantisation error and the errors
+/// add up down the chain: with only the per-channel defaults (0.0005 per bone) the end of
+/// v2_mf_smooth's six-bone chain lands 1.03e-3 from Blender's head. The model-space budget
+/// makes the encoder tighten the channel budgets until every joint is within half the
+/// tolerance.
+const V2_POSITION_BUDGET: &str = "0.0005";
 /// The same for a version 0 import (floats: only the import's own arithmetic differs).
 const TOLERANCE_V0: f64 = 1e-4;
 /// How far the edit must move the edited bone's head (the script adds 0.05 units to its
@@ -136,7 +137,7 @@ fn import(job: &Job, dir: &Path, version: &str) -> (PathBuf, String) {
         args.extend(["--fps", f.as_str()]);
     }
     if version == "2" {
-        args.extend(["--max-translation-error", V2_TRANSLATION_BUDGET]);
+        args.extend(["--max-position-error", V2_POSITION_BUDGET]);
     }
     let o = run_retroanim(&args);
     let (stdout, stderr) = (
