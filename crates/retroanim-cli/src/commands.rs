@@ -118,9 +118,23 @@ fn status(failed: usize) -> ExitCode {
 }
 
 /// `retroanim info`.
-pub fn info(files: &[std::path::PathBuf], forced: Option<FileType>) -> Result<ExitCode> {
+pub fn info(
+    files: &[std::path::PathBuf],
+    forced: Option<FileType>,
+    as_json: bool,
+) -> Result<ExitCode> {
     let mut failed = 0;
     for path in files {
+        if as_json {
+            match dump_text(path, DecodeMode::Engine, forced) {
+                Ok(text) => emit(&text)?,
+                Err(e) => {
+                    failed += 1;
+                    eprintln!("retroanim: {e:#}");
+                }
+            }
+            continue;
+        }
         let summary = read(path).and_then(|b| match FileType::detect(path, &b, forced) {
             FileType::Anim => Ok(anim_summary(path, &b, &parse_anim(path, &b)?)),
             FileType::Cinf => Ok(cinf_summary(path, &b, &parse_cinf(path, &b)?)),
@@ -278,29 +292,25 @@ fn ranges(v: &[u32]) -> String {
     parts.join(" ")
 }
 
+/// The JSON form of any supported file.
+fn dump_text(path: &Path, mode: DecodeMode, forced: Option<FileType>) -> Result<String> {
+    let bytes = read(path)?;
+    Ok(match FileType::detect(path, &bytes, forced) {
+        FileType::Anim => {
+            let decoded = parse_anim(path, &bytes)?
+                .decode(mode)
+                .with_context(|| format!("{}", path.display()))?;
+            json::animation(&decoded, mode == DecodeMode::Engine)
+        }
+        FileType::Cinf => parse_cinf(path, &bytes)?.to_json(),
+        FileType::Evnt => parse_evnt(path, &bytes)?.to_json(),
+        other => crate::formats::dump(path, &bytes, other)?,
+    })
+}
+
 /// `retroanim dump`.
 pub fn dump(path: &Path, mode: DecodeMode, forced: Option<FileType>) -> Result<ExitCode> {
-    let bytes = read(path)?;
-    match FileType::detect(path, &bytes, forced) {
-        FileType::Anim => {}
-        FileType::Cinf => {
-            emit(&parse_cinf(path, &bytes)?.to_json())?;
-            return Ok(ExitCode::SUCCESS);
-        }
-        FileType::Evnt => {
-            emit(&parse_evnt(path, &bytes)?.to_json())?;
-            return Ok(ExitCode::SUCCESS);
-        }
-        other => {
-            emit(&crate::formats::dump(path, &bytes, other)?)?;
-            return Ok(ExitCode::SUCCESS);
-        }
-    }
-    let anim = parse_anim(path, &bytes)?;
-    let decoded = anim
-        .decode(mode)
-        .with_context(|| format!("{}", path.display()))?;
-    emit(&json::animation(&decoded, mode == DecodeMode::Engine))?;
+    emit(&dump_text(path, mode, forced)?)?;
     Ok(ExitCode::SUCCESS)
 }
 

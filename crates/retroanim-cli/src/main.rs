@@ -54,6 +54,9 @@ enum Command {
         /// Files to summarise.
         #[arg(required = true)]
         files: Vec<PathBuf>,
+        /// Print each file's JSON form (as `dump` does) instead of the summary.
+        #[arg(long)]
+        json: bool,
         /// The format, when neither the extension nor the content tells.
         #[arg(long = "type", value_enum)]
         file_type: Option<FileType>,
@@ -148,7 +151,11 @@ pub enum InterpArg {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Info { files, file_type } => commands::info(&files, file_type),
+        Command::Info {
+            files,
+            file_type,
+            json,
+        } => commands::info(&files, file_type, json),
         Command::Dump {
             file,
             decode,

@@ -715,3 +715,43 @@ fn evnt_files_dump_info_and_verify() {
     assert!(run(&["verify", path.to_str().unwrap()]).status.success());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn info_json_prints_the_dump_form() {
+    let out = run(&["info", "--json", chars("drone.cmdl").to_str().unwrap()]);
+    assert!(out.status.success());
+    assert_eq!(out.stdout, std::fs::read(chars("drone.cmdl.json")).unwrap());
+}
+
+#[test]
+fn import_gltf_bad_input_writes_nothing() {
+    let dir = tempdir("import-bad");
+    let cinf = data("v2_mf_smooth.cinf");
+    let out = dir.join("never.anim");
+    let cases = [
+        (
+            "no_animation.gltf",
+            r#"{"asset": {"version": "2.0"}, "nodes": [{"name": "bone_3"}]}"#,
+            "no animation",
+        ),
+        ("not_gltf.gltf", "hello", "glTF"),
+    ];
+    for (name, text, why) in cases {
+        let f = dir.join(name);
+        std::fs::write(&f, text).unwrap();
+        let r = run(&[
+            "import-gltf",
+            f.to_str().unwrap(),
+            "--skeleton",
+            cinf.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(r.status.code(), Some(1), "{name}");
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(why), "{name}: {err}");
+        assert!(!out.exists(), "{name} wrote a file");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
