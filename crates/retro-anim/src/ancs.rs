@@ -21,7 +21,8 @@
 use crate::anim::CharAnimTime;
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::{Error, Result};
-use crate::pak::{FourCC, Json};
+use crate::json::Json;
+use crate::pak::FourCC;
 use std::borrow::Cow;
 
 /// Deepest accepted nesting of meta-animation / meta-transition trees. The format has no limit,
