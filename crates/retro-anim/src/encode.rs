@@ -57,8 +57,8 @@ pub struct EncodeReport {
     pub max_translation_error: f64,
     /// Mean translation error.
     pub mean_translation_error: f64,
-    /// Largest model-space joint position error, when a skeleton was given (baked posing, so
-    /// bone 3's motion counts too).
+    /// Largest model-space joint position error, when a skeleton was given (posed both in
+    /// engine mode and with bone 3 applied).
     pub max_model_position_error: Option<f64>,
     /// File size.
     pub bytes: usize,
@@ -684,10 +684,13 @@ pub fn measure(
             }
         }
         if let (Some(cinf), Some(m)) = (skeleton, max_m.as_mut()) {
-            let want = pose_at_key(original, cinf, fi);
-            let have = pose(&dec, cinf, ts, PoseMode::Baked, Interpolation::Engine);
-            for (a, b) in want.iter().zip(&have) {
-                *m = m.max(translation_error(a.model_translation, b.model_translation));
+            // Both ways the game shows it: with bone 3 as root motion and with it applied.
+            for mode in [PoseMode::Engine, PoseMode::Baked] {
+                let want = pose_at_key(original, cinf, fi, mode);
+                let have = pose(&dec, cinf, ts, mode, Interpolation::Engine);
+                for (a, b) in want.iter().zip(&have) {
+                    *m = m.max(translation_error(a.model_translation, b.model_translation));
+                }
             }
         }
     }
@@ -721,8 +724,19 @@ pub fn measure(
 }
 
 /// The original animation's pose at one of its own keys (no interpolation involved).
-fn pose_at_key(a: &Animation, cinf: &Cinf, key: usize) -> Vec<crate::pose::BonePose> {
+fn pose_at_key(
+    a: &Animation,
+    cinf: &Cinf,
+    key: usize,
+    mode: PoseMode,
+) -> Vec<crate::pose::BonePose> {
     let single = Animation {
+        format_version: a.format_version,
+        duration: 0.0,
+        interval: a.interval,
+        root_bone_id: a.root_bone_id,
+        evnt_id: a.evnt_id,
+        looping: a.looping,
         frames: vec![0],
         channels: a
             .channels
@@ -735,9 +749,8 @@ fn pose_at_key(a: &Animation, cinf: &Cinf, key: usize) -> Vec<crate::pose::BoneP
                 translation_ints: None,
             })
             .collect(),
-        ..a.clone()
     };
-    pose(&single, cinf, 0.0, PoseMode::Baked, Interpolation::Engine)
+    pose(&single, cinf, 0.0, mode, Interpolation::Engine)
 }
 
 /// Encodes a game-safe version 2 file within the budgets of `opts`.
