@@ -7,7 +7,6 @@ use retro_anim::cinf::Cinf;
 use retro_anim::evnt::Evnt;
 use retro_anim::pose::PoseMode;
 use retro_anim::sample::Interpolation;
-use retro_anim::verify::Severity;
 use retro_anim::{json, DecodeMode};
 use std::fmt::Write as _;
 use std::io::Write;
@@ -337,48 +336,7 @@ pub fn verify(
             }
         };
         let kind = FileType::detect(path, &bytes, forced);
-        let parsed: Result<Vec<(bool, &'static str, usize, String)>, retro_anim::Error> = match kind
-        {
-            FileType::Anim => Anim::parse(&bytes).map(|a| {
-                let mut v: Vec<_> = retro_anim::verify::verify(&a, &bytes)
-                    .into_iter()
-                    .map(|f| (f.severity == Severity::Error, f.rule, f.offset, f.message))
-                    .collect();
-                if let Some(c) = &skeleton {
-                    v.extend(anim_against_skeleton(&a, c));
-                }
-                v
-            }),
-            FileType::Cinf => Cinf::parse(&bytes).map(|c| {
-                let mut v: Vec<_> = c
-                    .validate()
-                    .into_iter()
-                    .map(|f| (true, f.rule, f.offset, f.message))
-                    .collect();
-                if c.write() != bytes {
-                    v.push((
-                        true,
-                        "roundtrip",
-                        0,
-                        "rewriting the file differs from the input".into(),
-                    ));
-                }
-                v
-            }),
-            FileType::Evnt => Evnt::parse(&bytes).map(|e| {
-                if e.write() != bytes {
-                    vec![(
-                        true,
-                        "roundtrip",
-                        0,
-                        "rewriting the file differs from the input".to_string(),
-                    )]
-                } else {
-                    Vec::new()
-                }
-            }),
-            other => crate::formats::verify(&bytes, other, skeleton.as_ref()),
-        };
+        let parsed = crate::formats::verify(&bytes, kind, skeleton.as_ref());
         let findings = match parsed {
             Ok(f) => f,
             Err(e) => {
@@ -408,44 +366,6 @@ pub fn verify(
     }
     emit(&out)?;
     Ok(status(failed))
-}
-
-/// An ANIM checked against the skeleton it will play on.
-fn anim_against_skeleton(a: &Anim, c: &Cinf) -> Vec<(bool, &'static str, usize, String)> {
-    let mut v = Vec::new();
-    let Ok(d) = a.decode(DecodeMode::Engine) else {
-        return v;
-    };
-    let offsets: Vec<usize> = match a {
-        Anim::V2(x) => x.offsets().descriptors,
-        Anim::V0(_) => d
-            .channels
-            .iter()
-            .map(|ch| retro_anim::anim::v0::BONE_MAP_OFFSET + ch.bone_id as usize)
-            .collect(),
-    };
-    for (ch, at) in d.channels.iter().zip(offsets) {
-        if c.bone(ch.bone_id).is_none() {
-            v.push((
-                true,
-                "skeleton-bone",
-                at,
-                format!(
-                    "bone {} is animated but the skeleton has no such bone",
-                    ch.bone_id
-                ),
-            ));
-        }
-    }
-    if c.bone(retro_anim::pose::ROOT_MOTION_BONE).is_none() {
-        v.push((
-            true,
-            "skeleton-root",
-            0,
-            "the skeleton has no bone 3 (the root the engine moves)".into(),
-        ));
-    }
-    v
 }
 
 /// `retroanim pose`.

@@ -6,8 +6,10 @@ use retro_anim::ancs::Ancs;
 use retro_anim::cinf::Cinf;
 use retro_anim::cmdl::Cmdl;
 use retro_anim::cskr::Cskr;
+use retro_anim::evnt::Evnt;
 use retro_anim::pak::Pak;
 use retro_anim::verify::Severity;
+use retro_anim::{Anim, DecodeMode};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -184,7 +186,8 @@ pub fn dump(path: &Path, bytes: &[u8], kind: FileType) -> Result<String> {
     })
 }
 
-/// Byte-exact rewrite plus the format's own checks.
+/// Byte-exact rewrite plus the format's own checks. A PAK is checked as an archive and then
+/// resource by resource (in parallel), each finding naming the resource.
 pub fn verify(
     bytes: &[u8],
     kind: FileType,
@@ -192,6 +195,30 @@ pub fn verify(
 ) -> Result<Vec<Line>, retro_anim::Error> {
     let mut v: Vec<Line> = Vec::new();
     match kind {
+        FileType::Anim => {
+            let a = Anim::parse(bytes)?;
+            v.extend(
+                retro_anim::verify::verify(&a, bytes)
+                    .into_iter()
+                    .map(|f| (f.severity == Severity::Error, f.rule, f.offset, f.message)),
+            );
+            if let Some(c) = skeleton {
+                v.extend(anim_against_skeleton(&a, c));
+            }
+        }
+        FileType::Cinf => {
+            let c = Cinf::parse(bytes)?;
+            v.extend(
+                c.validate()
+                    .into_iter()
+                    .map(|f| (true, f.rule, f.offset, f.message)),
+            );
+            v.extend(roundtrip(c.write(), bytes));
+        }
+        FileType::Evnt => {
+            let e = Evnt::parse(bytes)?;
+            v.extend(roundtrip(e.write(), bytes));
+        }
         FileType::Cmdl => {
             let m = Cmdl::parse(bytes)?;
             v.extend(roundtrip(m.write(), bytes));
@@ -222,8 +249,95 @@ pub fn verify(
                     .into_iter()
                     .map(|f| (true, f.rule, f.offset, f.message)),
             );
+            v.extend(verify_resources(&k));
         }
-        _ => {}
     }
     Ok(v)
+}
+
+/// The format of a PAK resource type this tool checks, if any.
+fn resource_type(kind: &[u8; 4]) -> Option<FileType> {
+    match kind {
+        b"ANIM" => Some(FileType::Anim),
+        b"CINF" => Some(FileType::Cinf),
+        b"EVNT" => Some(FileType::Evnt),
+        b"CMDL" => Some(FileType::Cmdl),
+        b"CSKR" => Some(FileType::Cskr),
+        b"ANCS" => Some(FileType::Ancs),
+        _ => None,
+    }
+}
+
+/// Every resource of a known type, inflated and verified; findings point at the resource's
+/// table entry and name the resource and the inner offset.
+fn verify_resources(pak: &Pak) -> Vec<Line> {
+    use rayon::prelude::*;
+    let found: Vec<Vec<Line>> = (0..pak.resources().len())
+        .into_par_iter()
+        .map(|i| {
+            let e = pak.resources()[i];
+            let Some(kind) = resource_type(&e.kind.0) else {
+                return Vec::new();
+            };
+            let at = pak.entry_offset(i);
+            let name = format!("{} 0x{:08X}", e.kind.as_str(), e.id);
+            let data = match pak.resource_data(i) {
+                Ok(d) => d,
+                Err(err) => return vec![(true, "resource-data", at, format!("{name}: {err}"))],
+            };
+            match verify(&data, kind, None) {
+                Ok(lines) => lines
+                    .into_iter()
+                    .map(|(err, rule, off, msg)| {
+                        (
+                            err,
+                            rule,
+                            at,
+                            format!("{name} at its byte 0x{off:X}: {msg}"),
+                        )
+                    })
+                    .collect(),
+                Err(err) => vec![(true, "resource-parse", at, format!("{name}: {err}"))],
+            }
+        })
+        .collect();
+    found.into_iter().flatten().collect()
+}
+
+/// An ANIM checked against the skeleton it will play on.
+fn anim_against_skeleton(a: &Anim, c: &Cinf) -> Vec<(bool, &'static str, usize, String)> {
+    let mut v = Vec::new();
+    let Ok(d) = a.decode(DecodeMode::Engine) else {
+        return v;
+    };
+    let offsets: Vec<usize> = match a {
+        Anim::V2(x) => x.offsets().descriptors,
+        Anim::V0(_) => d
+            .channels
+            .iter()
+            .map(|ch| retro_anim::anim::v0::BONE_MAP_OFFSET + ch.bone_id as usize)
+            .collect(),
+    };
+    for (ch, at) in d.channels.iter().zip(offsets) {
+        if c.bone(ch.bone_id).is_none() {
+            v.push((
+                true,
+                "skeleton-bone",
+                at,
+                format!(
+                    "bone {} is animated but the skeleton has no such bone",
+                    ch.bone_id
+                ),
+            ));
+        }
+    }
+    if c.bone(retro_anim::pose::ROOT_MOTION_BONE).is_none() {
+        v.push((
+            true,
+            "skeleton-root",
+            0,
+            "the skeleton has no bone 3 (the root the engine moves)".into(),
+        ));
+    }
+    v
 }

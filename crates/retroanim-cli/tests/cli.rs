@@ -520,11 +520,21 @@ fn character_formats_dump_to_their_vectors_and_verify() {
         chars("humanoid.cskr").to_str().unwrap(),
         chars("humanoid.cmdl").to_str().unwrap(),
         chars("characters.ancs").to_str().unwrap(),
-        chars("characters.pak").to_str().unwrap(),
+        chars("pak_spec_minimal.pak").to_str().unwrap(),
         "--skeleton",
         chars("humanoid.cinf").to_str().unwrap(),
     ]);
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+    // A PAK is checked resource by resource: the humanoid's walk (v0_bone_order) has keys in
+    // opposite hemispheres, reported at its table entry with its id and inner offset.
+    let v = run(&["verify", chars("characters.pak").to_str().unwrap()]);
+    assert_eq!(v.status.code(), Some(1));
+    let text = String::from_utf8(v.stdout).unwrap();
+    assert!(
+        text.contains("error [hemisphere] at 0xBB: ANIM 0xA1E00001 at its byte 0xB0"),
+        "{text}"
+    );
+    assert_eq!(text.lines().count(), 3, "{text}");
     // The drone's skin names bones the humanoid skeleton lacks.
     let v = run(&[
         "verify",

@@ -171,6 +171,19 @@ fn a_broken_resource_is_reported_and_the_rest_extracted() {
         &[],
     );
 
+    // `verify` on the archive names the broken resource and keeps checking the others.
+    let v = run(&["verify", pak.to_str().unwrap()]);
+    assert_eq!(v.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&v.stdout);
+    assert!(
+        text.contains("error [resource-parse]") && text.contains("ANIM 0xA1E00003"),
+        "{text}"
+    );
+    assert!(
+        text.contains("ANIM 0xA1E00001"),
+        "the other resources are still checked: {text}"
+    );
+
     // The same archive intact extracts cleanly, and rewrites byte for byte.
     let good = dir.join("good.pak");
     let bytes = synthetic_pak(false);
