@@ -898,6 +898,17 @@ pub fn decode_display_list(
                 })
             }
         };
+        // Zero-byte vertices would let three bytes claim 65535 vertices: nothing in the input
+        // could justify the allocation, and no GX vertex lacks every indexed attribute.
+        if vsize == 0 && n > 0 {
+            return Err(Error::BadValue {
+                field: "display list vertex count",
+                offset: dl_at + pos + 1,
+                reason: format!(
+                    "{n} vertices at display-list offset 0x{pos:X}, but the material's vertex layout has no indexed attribute (0 bytes per vertex)"
+                ),
+            });
+        }
         let body = pos + 3;
         let need = n * vsize;
         let Some(bytes) = dl.get(body..body + need) else {
