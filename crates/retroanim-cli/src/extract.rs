@@ -111,12 +111,15 @@ type Decoded = (u32, String, Animation, Option<(Evnt, String)>);
 struct CharacterResult {
     json: String,
     failures: Vec<String>,
+    /// What the export changed or left out (not failures).
+    warnings: Vec<String>,
     anims: Vec<(u32, u32, f32)>,
 }
 
 fn extract_character(lib: &Library, c: &CharacterIndex, file: &str, out: &Path) -> CharacterResult {
     let name = String::from_utf8_lossy(&c.name).into_owned();
     let mut failures = Vec::new();
+    let mut warnings: Vec<String> = Vec::new();
     let mut anims_meta = Vec::new();
     // Every distinct ANIM, named after the first animation that plays it alone (a Play), else
     // after a blend or random set that uses it, with its position in the set.
@@ -227,8 +230,11 @@ fn extract_character(lib: &Library, c: &CharacterIndex, file: &str, out: &Path) 
                 }
                 None => export(&cinf, &sources, &opts),
             };
-            doc.and_then(|doc| doc.to_glb())
-                .map_err(|e| format!("glTF export: {e}"))
+            doc.and_then(|doc| {
+                warnings.extend(doc.warnings.iter().map(|w| format!("{name}: {w}")));
+                doc.to_glb()
+            })
+            .map_err(|e| format!("glTF export: {e}"))
         })
         .and_then(|bytes| write_atomic(&out.join(file), &bytes).map_err(|e| format!("{e:#}")));
     let glb_json = match glb {
@@ -262,6 +268,7 @@ fn extract_character(lib: &Library, c: &CharacterIndex, file: &str, out: &Path) 
             anims.join(", ")
         ),
         failures,
+        warnings,
         anims: anims_meta,
     }
 }
@@ -327,9 +334,11 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
     pb.finish_and_clear();
     let mut anims: BTreeMap<u32, (u32, f32)> = BTreeMap::new();
     let mut characters = Vec::new();
+    let mut warnings = Vec::new();
     for r in results {
         characters.push(r.json);
         failures.extend(r.failures);
+        warnings.extend(r.warnings);
         for (id, v, d) in r.anims {
             anims.insert(id, (v, d));
         }
@@ -344,13 +353,18 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
         })
         .collect();
     let failure_json: Vec<String> = failures.iter().map(|f| json::string(f)).collect();
+    let warning_json: Vec<String> = warnings.iter().map(|w| json::string(w)).collect();
     let index_text = format!(
-        "{{\n \"characters\": [\n  {}\n ],\n \"anims\": [\n  {}\n ],\n \"failures\": [{}]\n}}\n",
+        "{{\n \"characters\": [\n  {}\n ],\n \"anims\": [\n  {}\n ],\n \"failures\": [{}],\n \"warnings\": [{}]\n}}\n",
         characters.join(",\n  "),
         anim_json.join(",\n  "),
-        failure_json.join(", ")
+        failure_json.join(", "),
+        warning_json.join(", ")
     );
     write_atomic(&args.output.join("index.json"), index_text.as_bytes())?;
+    for w in &warnings {
+        eprintln!("retroanim: warning: {w}");
+    }
     for f in &failures {
         eprintln!("retroanim: {f}");
     }

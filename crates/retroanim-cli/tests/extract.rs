@@ -202,3 +202,88 @@ fn a_broken_resource_is_reported_and_the_rest_extracted() {
         vec!["Hover", "Twitch"]
     );
 }
+
+#[test]
+fn export_warnings_reach_the_index_and_stderr() {
+    // A skin rule whose weights sum to 0.9: exported normalised, with a warning (the engine
+    // uses weights as stored), and the extract still succeeds.
+    let mut skin =
+        retro_anim::cskr::Cskr::parse(&std::fs::read(chars("humanoid.cskr")).unwrap()).unwrap();
+    skin.rules[0].weights[0].weight *= 0.9;
+    let skin_bytes = skin.write();
+    let files: Vec<(&str, u32, Vec<u8>)> = vec![
+        (
+            "ANCS",
+            0xA0C5_0001,
+            std::fs::read(chars("characters.ancs")).unwrap(),
+        ),
+        (
+            "CINF",
+            0xC1F0_0001,
+            std::fs::read(chars("humanoid.cinf")).unwrap(),
+        ),
+        (
+            "CINF",
+            0xC1F0_0002,
+            std::fs::read(chars("drone.cinf")).unwrap(),
+        ),
+        (
+            "CMDL",
+            0xC0D1_0001,
+            std::fs::read(chars("humanoid.cmdl")).unwrap(),
+        ),
+        ("CSKR", 0xC5E1_0001, skin_bytes),
+        (
+            "ANIM",
+            0xA1E0_0001,
+            std::fs::read(chars("humanoid_walk.anim")).unwrap(),
+        ),
+        (
+            "ANIM",
+            0xA1E0_0002,
+            std::fs::read(chars("humanoid_wave.anim")).unwrap(),
+        ),
+        (
+            "ANIM",
+            0xA1E0_0003,
+            std::fs::read(chars("drone_hover.anim")).unwrap(),
+        ),
+        (
+            "ANIM",
+            0xA1E0_0004,
+            std::fs::read(chars("drone_twitch.anim")).unwrap(),
+        ),
+    ];
+    let res: Vec<NewResource<'_>> = files
+        .iter()
+        .map(|(kind, id, data)| NewResource {
+            kind: FourCC(kind.as_bytes().try_into().unwrap()),
+            id: *id,
+            data,
+            compression: Compression::Zlib,
+        })
+        .collect();
+    let dir = out_dir("warnings");
+    let pak = dir.join("w.pak");
+    std::fs::write(&pak, Pak::build(Vec::new(), &res).unwrap().write()).unwrap();
+    let out = dir.join("out");
+    let r = run(&[
+        "extract",
+        pak.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let index = json_file(&out.join("index.json"));
+    let warnings = index["warnings"].as_array().unwrap();
+    assert!(!warnings.is_empty());
+    assert!(
+        warnings
+            .iter()
+            .all(|w| w.as_str().unwrap().starts_with("Humanoid: ")),
+        "{warnings:?}"
+    );
+    assert!(String::from_utf8_lossy(&r.stderr).contains("warning: Humanoid"));
+    assert_eq!(index["failures"], serde_json::json!([]));
+    validator::assert_valid(&[out.join("Humanoid.glb")], &[]);
+}
