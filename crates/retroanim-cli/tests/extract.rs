@@ -5,7 +5,11 @@
 #[path = "../../retro-anim-gltf/tests/common/validator.rs"]
 mod validator;
 
-use retro_anim::pak::{Compression, FourCC, NewResource, Pak};
+#[path = "common/character_pak.rs"]
+mod common;
+use common::character_pak;
+
+use retro_anim::pak::{Compression, Pak};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -85,50 +89,27 @@ fn extract_reproduces_the_vector_index_with_valid_glbs() {
     validator::assert_valid(&[humanoid, drone], &[]);
 }
 
+/// The characters' PAK (without the drone's model, so it gets the bone mesh), stored and
+/// compressed entries mixed; with `corrupt`, the drone's hover animation is cut short.
 fn synthetic_pak(corrupt: bool) -> Vec<u8> {
-    let files = [
-        ("ANCS", 0xA0C5_0001u32, "characters.ancs", Compression::Zlib),
-        ("CINF", 0xC1F0_0001, "humanoid.cinf", Compression::Stored),
-        ("CINF", 0xC1F0_0002, "drone.cinf", Compression::Zlib),
-        ("CMDL", 0xC0D1_0001, "humanoid.cmdl", Compression::Zlib),
-        ("CSKR", 0xC5E1_0001, "humanoid.cskr", Compression::Stored),
-        (
-            "ANIM",
-            0xA1E0_0001,
-            "humanoid_walk.anim",
-            Compression::Stored,
-        ),
-        ("ANIM", 0xA1E0_0002, "humanoid_wave.anim", Compression::Zlib),
-        ("ANIM", 0xA1E0_0003, "drone_hover.anim", Compression::Zlib),
-        (
-            "ANIM",
-            0xA1E0_0004,
-            "drone_twitch.anim",
-            Compression::Stored,
-        ),
-    ];
-    let datas: Vec<Vec<u8>> = files
-        .iter()
-        .map(|(_, id, f, _)| {
-            let mut d = std::fs::read(chars(f)).unwrap();
-            if corrupt && *id == 0xA1E0_0003 {
-                // A bitstream that ends early: the ANIM fails to parse.
+    character_pak(
+        |id, mut d| match id {
+            0xC0D1_0002 | 0xC5E1_0002 => None,
+            // A bitstream that ends early: the ANIM fails to parse.
+            0xA1E0_0003 if corrupt => {
                 d.truncate(d.len() - 40);
+                Some(d)
             }
-            d
-        })
-        .collect();
-    let res: Vec<NewResource<'_>> = files
-        .iter()
-        .zip(&datas)
-        .map(|((kind, id, _, comp), data)| NewResource {
-            kind: FourCC(kind.as_bytes().try_into().unwrap()),
-            id: *id,
-            data,
-            compression: *comp,
-        })
-        .collect();
-    Pak::build(Vec::new(), &res).unwrap().write()
+            _ => Some(d),
+        },
+        |id| {
+            if id % 2 == 0 {
+                Compression::Zlib
+            } else {
+                Compression::Stored
+            }
+        },
+    )
 }
 
 #[test]
@@ -211,61 +192,17 @@ fn export_warnings_reach_the_index_and_stderr() {
         retro_anim::cskr::Cskr::parse(&std::fs::read(chars("humanoid.cskr")).unwrap()).unwrap();
     skin.rules[0].weights[0].weight *= 0.9;
     let skin_bytes = skin.write();
-    let files: Vec<(&str, u32, Vec<u8>)> = vec![
-        (
-            "ANCS",
-            0xA0C5_0001,
-            std::fs::read(chars("characters.ancs")).unwrap(),
-        ),
-        (
-            "CINF",
-            0xC1F0_0001,
-            std::fs::read(chars("humanoid.cinf")).unwrap(),
-        ),
-        (
-            "CINF",
-            0xC1F0_0002,
-            std::fs::read(chars("drone.cinf")).unwrap(),
-        ),
-        (
-            "CMDL",
-            0xC0D1_0001,
-            std::fs::read(chars("humanoid.cmdl")).unwrap(),
-        ),
-        ("CSKR", 0xC5E1_0001, skin_bytes),
-        (
-            "ANIM",
-            0xA1E0_0001,
-            std::fs::read(chars("humanoid_walk.anim")).unwrap(),
-        ),
-        (
-            "ANIM",
-            0xA1E0_0002,
-            std::fs::read(chars("humanoid_wave.anim")).unwrap(),
-        ),
-        (
-            "ANIM",
-            0xA1E0_0003,
-            std::fs::read(chars("drone_hover.anim")).unwrap(),
-        ),
-        (
-            "ANIM",
-            0xA1E0_0004,
-            std::fs::read(chars("drone_twitch.anim")).unwrap(),
-        ),
-    ];
-    let res: Vec<NewResource<'_>> = files
-        .iter()
-        .map(|(kind, id, data)| NewResource {
-            kind: FourCC(kind.as_bytes().try_into().unwrap()),
-            id: *id,
-            data,
-            compression: Compression::Zlib,
-        })
-        .collect();
+    let bytes = character_pak(
+        |id, d| match id {
+            0xC5E1_0001 => Some(skin_bytes.clone()),
+            0xC0D1_0002 | 0xC5E1_0002 => None,
+            _ => Some(d),
+        },
+        |_| Compression::Zlib,
+    );
     let dir = out_dir("warnings");
     let pak = dir.join("w.pak");
-    std::fs::write(&pak, Pak::build(Vec::new(), &res).unwrap().write()).unwrap();
+    std::fs::write(&pak, bytes).unwrap();
     let out = dir.join("out");
     let r = run(&[
         "extract",

@@ -19,6 +19,10 @@
 #[path = "../../retro-anim-gltf/tests/common/validator.rs"]
 mod validator;
 
+#[path = "common/character_pak.rs"]
+mod common;
+use common::character_pak;
+
 use retro_anim::cinf::Cinf;
 use retro_anim::cmdl::Cmdl;
 use retro_anim::cskr::{bone_transforms, Cskr, Weight};
@@ -849,7 +853,7 @@ fn glb_json(p: &Path) -> Value {
 
 #[test]
 fn extract_uses_each_characters_model_and_falls_back_to_bones() {
-    use retro_anim::pak::{Compression, FourCC, NewResource, Pak};
+    use retro_anim::pak::Compression;
     let d = out_dir("extract");
     let out = d.join("all");
     let (_, stderr) = ok(&run(&[
@@ -904,60 +908,16 @@ fn extract_uses_each_characters_model_and_falls_back_to_bones() {
     // still come out with the bone mesh; only the broken skin is a failure.
     let mut bad_skin = std::fs::read(chars("humanoid.cskr")).unwrap();
     bad_skin.truncate(30);
-    let files: Vec<(&str, u32, Vec<u8>)> = vec![
-        (
-            "ANCS",
-            0xA0C5_0001,
-            std::fs::read(chars("characters.ancs")).unwrap(),
-        ),
-        (
-            "CINF",
-            0xC1F0_0001,
-            std::fs::read(chars("humanoid.cinf")).unwrap(),
-        ),
-        (
-            "CINF",
-            0xC1F0_0002,
-            std::fs::read(chars("drone.cinf")).unwrap(),
-        ),
-        (
-            "CMDL",
-            0xC0D1_0001,
-            std::fs::read(chars("humanoid.cmdl")).unwrap(),
-        ),
-        ("CSKR", 0xC5E1_0001, bad_skin),
-        (
-            "ANIM",
-            0xA1E0_0001,
-            std::fs::read(chars("humanoid_walk.anim")).unwrap(),
-        ),
-        (
-            "ANIM",
-            0xA1E0_0002,
-            std::fs::read(chars("humanoid_wave.anim")).unwrap(),
-        ),
-        (
-            "ANIM",
-            0xA1E0_0003,
-            std::fs::read(chars("drone_hover.anim")).unwrap(),
-        ),
-        (
-            "ANIM",
-            0xA1E0_0004,
-            std::fs::read(chars("drone_twitch.anim")).unwrap(),
-        ),
-    ];
-    let res: Vec<NewResource<'_>> = files
-        .iter()
-        .map(|(kind, id, data)| NewResource {
-            kind: FourCC(kind.as_bytes().try_into().unwrap()),
-            id: *id,
-            data,
-            compression: Compression::Stored,
-        })
-        .collect();
+    let bytes = character_pak(
+        |id, data| match id {
+            0xC5E1_0001 => Some(bad_skin.clone()),
+            0xC0D1_0002 | 0xC5E1_0002 => None,
+            _ => Some(data),
+        },
+        |_| Compression::Stored,
+    );
     let pak = d.join("partial.pak");
-    std::fs::write(&pak, Pak::build(Vec::new(), &res).unwrap().write()).unwrap();
+    std::fs::write(&pak, bytes).unwrap();
     let out2 = d.join("partial");
     let r = run(&[
         "extract",
