@@ -371,18 +371,27 @@ struct QChannel {
     trans_decoded: Option<Vec<Vec3>>,
 }
 
+/// One channel's rotation integers and their engine decode, key by key (each key's search
+/// knows the previous key's decode, to keep the hemisphere).
+type QRotations = (Vec<([i32; 3], bool)>, Vec<Quat>);
+
+fn quantise_rotations(rotations: &[Quat], k: f32) -> QRotations {
+    let mut rot = Vec::with_capacity(rotations.len());
+    let mut decoded: Vec<Quat> = Vec::with_capacity(rotations.len());
+    for &q in rotations {
+        let (v, n) = quantise_rotation(q, k, decoded.last().copied());
+        rot.push((v, n));
+        decoded.push(decode_rotation(k, v, n));
+    }
+    (rot, decoded)
+}
+
 fn quantise_all(a: &Animation, rot_div: u32, mult: f32) -> Vec<QChannel> {
     let k = rot_step(rot_div);
     a.channels
         .iter()
         .map(|c| {
-            let mut rot = Vec::with_capacity(c.rotations.len());
-            let mut rot_decoded: Vec<Quat> = Vec::with_capacity(c.rotations.len());
-            for &q in &c.rotations {
-                let (v, n) = quantise_rotation(q, k, rot_decoded.last().copied());
-                rot.push((v, n));
-                rot_decoded.push(decode_rotation(k, v, n));
-            }
+            let (rot, rot_decoded) = quantise_rotations(&c.rotations, k);
             let trans: Option<Vec<[i32; 3]>> = c
                 .translations
                 .as_ref()
@@ -441,10 +450,16 @@ fn max_rot_div(a: &Animation) -> u32 {
 /// The smallest rotation divisor (fewest bits) whose quantisation error fits `budget`.
 fn choose_rot_div(a: &Animation, budget: f64) -> Option<u32> {
     let hi = max_rot_div(a);
+    // Only the rotations depend on the divisor: translations are not quantised here.
     let fits = |d: u32| {
-        let q = quantise_all(a, d, 1.0);
-        let (r, _) = quantisation_error(a, &q);
-        r <= budget
+        let k = rot_step(d);
+        a.channels.iter().all(|c| {
+            let (_, decoded) = quantise_rotations(&c.rotations, k);
+            c.rotations
+                .iter()
+                .zip(&decoded)
+                .all(|(orig, dec)| rotation_error_deg(*orig, *dec) <= budget)
+        })
     };
     if !fits(hi) {
         return None;
@@ -701,11 +716,7 @@ pub fn measure(
             Some(v.rotation_divisor),
             Some(v.translation_multiplier),
         ),
-        Anim::V0(v) => (
-            (v.translation_map.len() * 128 + v.translated_channel_count() * 96) as u64,
-            None,
-            None,
-        ),
+        Anim::V0(v) => (v.bits_per_frame(), None, None),
     };
     Ok(EncodeReport {
         max_rotation_error_deg: max_r,

@@ -108,12 +108,24 @@ fn spec_example_passes_verify() {
 
 #[test]
 fn v2_rewrites_keep_every_field() {
-    // Change one byte of the bitstream's unused bits and of the padding: both survive.
+    // Set an unused bit of the bitstream and add padding: both survive the rewrite.
     let mut input = read("v2_spec_example.anim");
-    let last = input.len() - 1;
-    input[last] |= 0x80; // an unused high bit of the last word? (bits 29..31 of word 1)
+    // 2 keys × 29 bits use bits 0..25 of word 1; its first (big-endian) byte holds bits 24..31.
+    let word1 = input.len() - 4;
+    input[word1] |= 0x80; // bit 31, unused
     input.extend_from_slice(&[0xFF; 13]);
     let anim = Anim::parse(&input).unwrap();
     assert_eq!(anim.write(), input);
     assert_eq!(anim.trailing().len(), 13);
+    // The decode ignores the unused bit, and verify notices it.
+    let original = Anim::parse(&read("v2_spec_example.anim")).unwrap();
+    assert_eq!(
+        anim.decode(DecodeMode::Engine).unwrap(),
+        original.decode(DecodeMode::Engine).unwrap()
+    );
+    let findings = verify::verify(&anim, &input);
+    assert!(
+        findings.iter().any(|f| f.rule == "padding-bits"),
+        "{findings:?}"
+    );
 }

@@ -196,7 +196,7 @@ fn anim_summary(path: &Path, bytes: &[u8], anim: &Anim) -> String {
                 a.translation_map.len(),
                 a.translated_channel_count(),
                 a.bone_map.len(),
-                a.translation_map.len() * 128 + a.translated_channel_count() * 96
+                a.bits_per_frame()
             );
             let _ = writeln!(
                 s,

@@ -255,14 +255,7 @@ fn animation_from_gltf(args: &EncodeArgs, bytes: &[u8]) -> Result<Animation> {
         );
     };
     let cinf = parse_cinf(skeleton, &read(skeleton)?)?;
-    let base = args
-        .input
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_default();
-    let load = |uri: &str| -> std::result::Result<Vec<u8>, String> {
-        std::fs::read(base.join(uri.replace("%20", " "))).map_err(|e| format!("{uri}: {e}"))
-    };
+    let load = crate::import::buffer_loader(&args.input);
     let mut found = retro_anim_gltf::import::import(
         bytes,
         &load,

@@ -125,23 +125,24 @@ fn unique_stems<'a>(names: impl IntoIterator<Item = &'a str>) -> Vec<String> {
         .collect()
 }
 
-/// Runs `retroanim import-gltf`.
-pub fn run(args: &ImportArgs) -> Result<ExitCode> {
-    let bytes = read(&args.input)?;
-    let cinf = parse_cinf(&args.skeleton, &read(&args.skeleton)?)?;
-    let base = args
-        .input
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_default();
-    let load = |uri: &str| -> Result<Vec<u8>, String> {
-        // Relative URIs only; percent-escapes of spaces are the common case.
+/// Loads a .gltf file's external buffers from beside it: relative URIs only (percent-escaped
+/// spaces are the common case), never a URL or an absolute path.
+pub fn buffer_loader(input: &Path) -> impl Fn(&str) -> Result<Vec<u8>, String> {
+    let base = input.parent().map(Path::to_path_buf).unwrap_or_default();
+    move |uri: &str| {
         let rel = uri.replace("%20", " ");
         if rel.contains("://") || Path::new(&rel).is_absolute() {
             return Err(format!("buffer URI \"{uri}\" is not a relative file"));
         }
         std::fs::read(base.join(&rel)).map_err(|e| format!("{rel}: {e}"))
-    };
+    }
+}
+
+/// Runs `retroanim import-gltf`.
+pub fn run(args: &ImportArgs) -> Result<ExitCode> {
+    let bytes = read(&args.input)?;
+    let cinf = parse_cinf(&args.skeleton, &read(&args.skeleton)?)?;
+    let load = buffer_loader(&args.input);
     let opts = ImportOptions {
         fps: args.fps,
         map: match &args.map {

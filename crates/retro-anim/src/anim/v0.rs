@@ -153,6 +153,12 @@ impl AnimV0 {
             .count()
     }
 
+    /// Bits each frame takes: an f32 quaternion per channel and an f32 vector per translated
+    /// channel.
+    pub fn bits_per_frame(&self) -> u64 {
+        (self.translation_map.len() * 128 + self.translated_channel_count() * 96) as u64
+    }
+
     /// For each channel, the bone slot whose map byte points at it (the first such slot).
     pub fn channel_bones(&self) -> Vec<Option<u32>> {
         let mut bones = vec![None; self.translation_map.len()];
