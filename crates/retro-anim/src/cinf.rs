@@ -12,9 +12,10 @@
 //! ```
 
 use crate::bytes::{ByteReader, ByteWriter};
+use crate::check::{Finding, Severity};
 use crate::error::Result;
 use crate::json;
-use core::fmt::{self, Write};
+use core::fmt::Write;
 use std::borrow::Cow;
 use std::collections::HashMap;
 
@@ -98,27 +99,6 @@ pub struct CinfLayout {
     pub names: Vec<usize>,
     /// First trailing byte (the end of the structured data).
     pub trailing: usize,
-}
-
-/// One broken rule found by [`Cinf::validate`].
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct CinfFinding {
-    /// Short rule name, for example `"parent-missing"`.
-    pub rule: &'static str,
-    /// Byte offset of the offending field.
-    pub offset: usize,
-    /// What is wrong, in words.
-    pub message: String,
-}
-
-impl fmt::Display for CinfFinding {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{} at byte 0x{:X}: {}",
-            self.rule, self.offset, self.message
-        )
-    }
 }
 
 /// Reads a u32 count and that many u32s, checking the count before allocating.
@@ -271,11 +251,12 @@ impl Cinf {
     /// Checks the rules the engine relies on: bone count ≤ 100, ids < 100 and unique and not the
     /// sentinel, parents resolve (or are the sentinel) without cycles, and every id in the build
     /// order, the name table and the linked lists is a bone. Findings come in file order.
-    pub fn validate(&self) -> Vec<CinfFinding> {
+    pub fn validate(&self) -> Vec<Finding> {
         let layout = self.layout();
         let mut out = Vec::new();
         let mut push = |rule: &'static str, offset: usize, message: String| {
-            out.push(CinfFinding {
+            out.push(Finding {
+                severity: Severity::Error,
                 rule,
                 offset,
                 message,

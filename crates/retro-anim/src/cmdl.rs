@@ -18,10 +18,10 @@
 //! flags of material set 0, the set the engine draws with by default.
 
 use crate::bytes::{ByteReader, ByteWriter};
+use crate::check::{Finding, Severity};
 use crate::error::{Error, Result};
 use crate::json;
 use crate::math::Vec3;
-use crate::verify::{Finding, Severity};
 use core::fmt::Write;
 use std::collections::HashMap;
 

@@ -15,12 +15,12 @@
 //! ```
 
 use crate::bytes::{ByteReader, ByteWriter};
+use crate::check::{Finding, Severity};
 use crate::cinf::{Cinf, MAX_BONES};
 use crate::error::{Error, Result};
 use crate::json;
 use crate::math::{quat_rotate, Quat, Vec3, IDENTITY};
 use crate::pose::{BonePose, ROOT_MOTION_BONE};
-use crate::verify::{Finding, Severity};
 use core::fmt::Write;
 use std::collections::HashMap;
 

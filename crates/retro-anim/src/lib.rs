@@ -22,6 +22,7 @@ pub mod anim;
 pub mod animation;
 pub mod bits;
 pub mod bytes;
+pub mod check;
 pub mod cinf;
 pub mod cmdl;
 pub mod cskr;
@@ -39,5 +40,6 @@ pub mod verify;
 
 pub use anim::{Anim, CharAnimTime, DecodeMode};
 pub use animation::{Animation, Channel};
+pub use check::{Finding, Severity};
 pub use error::{Error, Result};
 pub use game::Game;

@@ -17,6 +17,7 @@
 //! ```
 
 use crate::bytes::{ByteReader, ByteWriter};
+use crate::check::{Finding, Severity};
 use crate::error::{Error, Result};
 use crate::json::{self, Json};
 use core::fmt::{self, Write as _};
@@ -166,27 +167,6 @@ pub struct NewResource<'a> {
     pub data: &'a [u8],
     /// How to store it.
     pub compression: Compression,
-}
-
-/// One broken engine rule found by [`Pak::validate`].
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct PakFinding {
-    /// Short rule name, for example `"size-alignment"`.
-    pub rule: &'static str,
-    /// Byte offset of the offending field.
-    pub offset: usize,
-    /// What is wrong, in words.
-    pub message: String,
-}
-
-impl fmt::Display for PakFinding {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{} at byte 0x{:X}: {}",
-            self.rule, self.offset, self.message
-        )
-    }
 }
 
 /// A parsed MP1 PAK. The fields are private so that the tables and the kept data area cannot
@@ -455,12 +435,13 @@ impl Pak {
     /// sizes multiples of 32, sizes below 4 MiB, offsets below 256 MiB, engine FourCCs in upper
     /// case, compressed blocks that inflate to exactly their stored size, names that have a
     /// resource entry. Findings come in file order.
-    pub fn validate(&self) -> Vec<PakFinding> {
+    pub fn validate(&self) -> Vec<Finding> {
         let mut out = Vec::new();
         let mut name_off = 12;
         for n in &self.names {
             if self.find(n.kind, n.id).is_none() {
-                out.push(PakFinding {
+                out.push(Finding {
+                    severity: Severity::Error,
                     rule: "name-without-resource",
                     offset: name_off,
                     message: format!(
@@ -477,7 +458,8 @@ impl Pak {
             let at = self.entry_offset(i);
             let what = format!("resource {i} ({} 0x{:08X})", e.kind, e.id);
             let mut push = |rule: &'static str, offset: usize, message: String| {
-                out.push(PakFinding {
+                out.push(Finding {
+                    severity: Severity::Error,
                     rule,
                     offset,
                     message,

@@ -5,28 +5,7 @@ use crate::anim::v0::{map_entry, AnimV0, BONE_MAP_OFFSET};
 use crate::anim::v2::{AnimV2, BITMAP_COUNT_OFFSET, BITMAP_OFFSET};
 use crate::anim::{Anim, DecodeMode};
 use crate::animation::Animation;
-
-/// How serious a finding is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Severity {
-    /// Unusual, but the engine copes (an odd header word, a width above 16).
-    Warning,
-    /// The engine reads garbage, crashes or shows something else than intended.
-    Error,
-}
-
-/// One broken rule.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Finding {
-    /// Error or warning.
-    pub severity: Severity,
-    /// Short rule name, e.g. `bitmap-last-frame`.
-    pub rule: &'static str,
-    /// Byte offset of the field concerned.
-    pub offset: usize,
-    /// What is wrong.
-    pub message: String,
-}
+pub use crate::check::{Finding, Severity};
 
 struct Findings(Vec<Finding>);
 
