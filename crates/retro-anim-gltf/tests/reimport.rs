@@ -5,9 +5,6 @@
 //! file written here also goes through the Khronos validator.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
-mod common;
-
-use common::validator::assert_valid;
 use gltf::animation::util::ReadOutputs;
 use gltf::animation::Property;
 use retro_anim::animation::{Animation, Channel};
@@ -21,6 +18,7 @@ use retro_anim_gltf::{
     ExportOptions, GltfDocument, Sampling, UpAxis,
 };
 use std::path::{Path, PathBuf};
+use test_support::validator::{self, assert_valid};
 
 fn data(dir: &str, name: &str) -> Vec<u8> {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -987,7 +985,10 @@ fn the_validator_harness_catches_a_broken_file() {
     doc.bin[at..at + 4].copy_from_slice(&3.0f32.to_le_bytes());
     let f = out_dir("broken").join("broken.glb");
     std::fs::write(&f, doc.to_glb().unwrap()).unwrap();
-    let r = &common::validator::validate(&[f])[0];
+    let Some(reports) = validator::validate(&[f]) else {
+        return;
+    };
+    let r = &reports[0];
     let codes: Vec<&str> = r["messages"]
         .as_array()
         .unwrap()

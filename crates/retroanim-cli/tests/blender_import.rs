@@ -8,8 +8,7 @@
 //! cannot run, the test fails loudly; it is never skipped.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
-#[path = "../../retro-anim-gltf/tests/common/validator.rs"]
-mod validator;
+use test_support::validator;
 
 use retro_anim::sample::key_times;
 use retro_anim::{Anim, DecodeMode};

@@ -2,8 +2,7 @@
 //! through the Khronos validator; outputs are written atomically and never over an input.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
-#[path = "../../retro-anim-gltf/tests/common/validator.rs"]
-mod validator;
+use test_support::validator;
 
 use retro_anim::evnt::{Evnt, Int32Poi, PoiBase};
 use retro_anim::CharAnimTime;

@@ -2,12 +2,9 @@
 //! GLBs with the right animation names, and a broken resource that does not stop the rest.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
-#[path = "../../retro-anim-gltf/tests/common/validator.rs"]
-mod validator;
+use test_support::validator;
 
-#[path = "common/character_pak.rs"]
-mod common;
-use common::character_pak;
+use test_support::character_pak::character_pak;
 
 use retro_anim::pak::{Compression, Pak};
 use serde_json::Value;

@@ -16,12 +16,9 @@
 //! so the engine's "origin 0 for bone 3" rule is visible), in engine and baked mode.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
-#[path = "../../retro-anim-gltf/tests/common/validator.rs"]
-mod validator;
+use test_support::validator;
 
-#[path = "common/character_pak.rs"]
-mod common;
-use common::character_pak;
+use test_support::character_pak::character_pak;
 
 use retro_anim::cinf::Cinf;
 use retro_anim::cmdl::Cmdl;

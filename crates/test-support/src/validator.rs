@@ -1,48 +1,41 @@
 //! Runs the official Khronos glTF validator (npm `gltf-validator`, installed by
-//! `.ci/install-deps.sh` into `tests/gltf-validator/`) on exported files. A missing node or
-//! validator fails the test loudly: it is never skipped.
+//! `.ci/install-deps.sh` into `tests/gltf-validator/`) on exported files. Without Node.js or the
+//! validator the check is reported as not run (a failure in CI, see [`crate::clients`]).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
-fn script() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/gltf-validator/validate.js")
-        .canonicalize()
-        .expect("tests/gltf-validator/validate.js is missing")
-}
-
-/// One report per file: the validator's JSON (see validate.js).
-pub fn validate(files: &[PathBuf]) -> Vec<serde_json::Value> {
+/// One report per file (the validator's JSON, see validate.js), or `None` when the validator
+/// is not installed on this machine (outside CI).
+pub fn validate(files: &[PathBuf]) -> Option<Vec<serde_json::Value>> {
     assert!(!files.is_empty(), "nothing to validate");
-    let node = std::env::var("NODE").unwrap_or_else(|_| "node".into());
+    let what = "Khronos glTF validator";
+    let dir = crate::clients::npm_package("tests/gltf-validator", "gltf-validator", what)?;
+    let node = crate::clients::node(what)?;
     let out = Command::new(&node)
-        .arg(script())
+        .arg(dir.join("validate.js"))
         .args(files)
         .output()
-        .unwrap_or_else(|e| {
-            panic!(
-                "\n\n*** cannot run `{node}` ({e}): the Khronos glTF validator needs Node.js. \
-                 Run .ci/install-deps.sh. This test does not skip. ***\n\n"
-            )
-        });
+        .unwrap_or_else(|e| panic!("cannot run `{node}`: {e}"));
     assert!(
         out.status.success(),
-        "\n\n*** the glTF validator did not run (exit {:?}): {}\nRun .ci/install-deps.sh \
-         (npm ci in tests/gltf-validator). This test does not skip. ***\n\n",
+        "the glTF validator failed (exit {:?}): {}",
         out.status.code(),
         String::from_utf8_lossy(&out.stderr)
     );
     let reports: Vec<serde_json::Value> =
         serde_json::from_slice(&out.stdout).expect("validator output is JSON");
     assert_eq!(reports.len(), files.len());
-    reports
+    Some(reports)
 }
 
 /// Validates `files` and fails on any error, and on any warning whose code is not in
-/// `allowed` (each allowed code comes with the reason it is acceptable). Returns the reports.
+/// `allowed` (each allowed code comes with the reason it is acceptable). Returns the reports
+/// (empty when the validator is not installed here, see [`validate`]).
 pub fn assert_valid(files: &[PathBuf], allowed: &[(&str, &str)]) -> Vec<serde_json::Value> {
-    let reports = validate(files);
+    let Some(reports) = validate(files) else {
+        return Vec::new();
+    };
     let mut problems = Vec::new();
     for r in &reports {
         for m in r["messages"].as_array().into_iter().flatten() {

@@ -2,12 +2,10 @@
 //! project's own writer, with a hook to edit or drop any resource.
 
 use retro_anim::pak::{Compression, FourCC, NewResource, Pak};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 fn chars(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests-data/vectors-character")
-        .join(name)
+    crate::vector("vectors-character", name)
 }
 
 /// Every resource of `characters.pak` as (type, id, loose file).
