@@ -339,7 +339,7 @@ mod tests {
 
     fn humanoid() -> (Cinf, Cmdl, Cskr) {
         (
-            Cinf::parse(&vectors("humanoid.cinf")).unwrap(),
+            Cinf::parse(&vectors("humanoid.cinf"), retro_anim::Game::Mp1).unwrap(),
             Cmdl::parse(&vectors("humanoid.cmdl")).unwrap(),
             Cskr::parse(&vectors("humanoid.cskr")).unwrap(),
         )

@@ -814,6 +814,8 @@ pub fn import(
                 translations: translations.remove(&id),
                 rotation_ints: None,
                 translation_ints: None,
+                scales: None,
+                scale_ints: None,
             })
             .collect();
         if channels.is_empty() {
@@ -836,6 +838,7 @@ pub fn import(
                 looping: Some(extras["looping"].as_bool().unwrap_or(false)),
                 frames,
                 channels,
+                game: retro_anim::Game::Mp1,
             },
             unmapped_joints: unmapped_joints.clone(),
             unmapped_bones: unmapped_bones.clone(),

@@ -22,11 +22,11 @@
 //! skeletons and keys give an [`ExportError`].
 //!
 //! ```
-//! use retro_anim::{cinf::Cinf, Anim, DecodeMode};
+//! use retro_anim::{cinf::Cinf, Anim, DecodeMode, Game};
 //! use retro_anim_gltf::{export, AnimationSource, ExportOptions};
 //! let anim = Anim::parse(include_bytes!("../../../samples/v2_spec_example.anim"))?
 //!     .decode(DecodeMode::Engine)?;
-//! let cinf = Cinf::parse(include_bytes!("../../../samples/v2_spec_example.cinf"))?;
+//! let cinf = Cinf::parse(include_bytes!("../../../samples/v2_spec_example.cinf"), Game::Mp1)?;
 //! let src = AnimationSource {
 //!     name: "example".into(),
 //!     source: "v2_spec_example.anim".into(),

@@ -142,6 +142,7 @@ mod tests {
 
     fn bone(id: u32, parent_id: u32, origin: [f32; 3]) -> Bone {
         Bone {
+            rotations: None,
             id,
             parent_id,
             origin,
@@ -152,6 +153,7 @@ mod tests {
     #[test]
     fn names_are_unique_and_fall_back_to_ids() {
         let cinf = Cinf {
+            game: retro_anim::Game::Mp1,
             bones: vec![
                 bone(3, 2, [0.0; 3]),
                 bone(4, 3, [0.0; 3]),

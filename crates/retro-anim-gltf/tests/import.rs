@@ -16,18 +16,21 @@ use serde_json::{json, Value};
 fn skeleton(extra_bone: bool) -> Cinf {
     let mut bones = vec![
         Bone {
+            rotations: None,
             id: 3,
             parent_id: 2,
             origin: [0.0, 0.0, 0.0],
             linked_ids: vec![4],
         },
         Bone {
+            rotations: None,
             id: 4,
             parent_id: 3,
             origin: [0.0, 0.0, 1.0],
             linked_ids: vec![3, 5],
         },
         Bone {
+            rotations: None,
             id: 5,
             parent_id: 4,
             origin: [0.0, 0.0, 0.5],
@@ -36,6 +39,7 @@ fn skeleton(extra_bone: bool) -> Cinf {
     ];
     if extra_bone {
         bones.push(Bone {
+            rotations: None,
             id: 6,
             parent_id: 5,
             origin: [0.0, 0.2, 0.5],
@@ -51,6 +55,7 @@ fn skeleton(extra_bone: bool) -> Cinf {
         })
         .collect();
     Cinf {
+        game: retro_anim::Game::Mp1,
         build_order: bones.iter().map(|b| b.id).collect(),
         bones,
         names,

@@ -16,7 +16,11 @@ fn load(anim: &str, cinf: &str) -> (retro_anim::Animation, Cinf) {
         .unwrap()
         .decode(DecodeMode::Engine)
         .unwrap();
-    let c = Cinf::parse(&std::fs::read(dir.join(cinf)).unwrap()).unwrap();
+    let c = Cinf::parse(
+        &std::fs::read(dir.join(cinf)).unwrap(),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap();
     (a, c)
 }
 

@@ -66,7 +66,7 @@ fn load(dir: &str, anim: &str, cinf: &str) -> (Animation, Cinf) {
         .unwrap()
         .decode(DecodeMode::Engine)
         .unwrap();
-    let c = Cinf::parse(&data(dir, cinf)).unwrap();
+    let c = Cinf::parse(&data(dir, cinf), retro_anim::Game::Mp1).unwrap();
     (a, c)
 }
 
@@ -84,6 +84,7 @@ fn chain_cinf(anim: &Animation) -> Cinf {
         .iter()
         .enumerate()
         .map(|(i, &id)| Bone {
+            rotations: None,
             id,
             parent_id: if i == 0 { 2 } else { ids[i - 1] },
             origin: [0.05 * i as f32, 0.0, 0.3 * i as f32],
@@ -605,7 +606,11 @@ fn events_and_metadata_land_in_the_animation_extras() {
 
 #[test]
 fn several_animations_share_the_skeleton_with_unique_names() {
-    let cinf = Cinf::parse(&data("vectors-character", "humanoid.cinf")).unwrap();
+    let cinf = Cinf::parse(
+        &data("vectors-character", "humanoid.cinf"),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap();
     let walk = Anim::parse(&data("vectors-character", "humanoid_walk.anim"))
         .unwrap()
         .decode(DecodeMode::Engine)
@@ -666,6 +671,7 @@ fn glb_chunks_are_aligned_and_sized() {
 
 fn bone(id: u32, parent_id: u32, origin: [f32; 3]) -> Bone {
     Bone {
+        rotations: None,
         id,
         parent_id,
         origin,
@@ -683,6 +689,7 @@ fn tiny_anim(frames: Vec<u32>, channels: Vec<Channel>) -> Animation {
         looping: Some(true),
         frames,
         channels,
+        game: retro_anim::Game::Mp1,
     }
 }
 
@@ -693,6 +700,8 @@ fn chan(bone_id: u32, rotations: Vec<[f32; 4]>, translations: Option<Vec<[f32; 3
         translations,
         rotation_ints: None,
         translation_ints: None,
+        scales: None,
+        scale_ints: None,
     }
 }
 
@@ -701,6 +710,7 @@ fn odd_inputs_still_make_valid_files() {
     let d = out_dir("odd");
     // Two root bones (a forest): a plain common root keeps the skin valid.
     let forest = Cinf {
+        game: retro_anim::Game::Mp1,
         bones: vec![
             bone(3, 2, [0.0; 3]),
             bone(4, 2, [1.0, 0.0, 0.0]),
@@ -842,6 +852,7 @@ mod props {
                 let n = parents.len();
                 let bones = (0..n)
                     .map(|i| Bone {
+                        rotations: None,
                         id: 3 + i as u32,
                         // Parents before children, or the sentinel.
                         parent_id: if i == 0 || parents[i] % (i + 1) == i {
@@ -914,6 +925,7 @@ mod props {
                         chan(bone_id, rotations, translations)
                     })
                     .collect(),
+                game: retro_anim::Game::Mp1,
             })
     }
 
@@ -957,7 +969,7 @@ mod props {
         #[test]
         fn arbitrary_bytes_never_panic(anim in proptest::collection::vec(any::<u8>(), 0..400),
                                        cinf in proptest::collection::vec(any::<u8>(), 0..400)) {
-            if let (Ok(a), Ok(c)) = (Anim::parse(&anim), Cinf::parse(&cinf)) {
+            if let (Ok(a), Ok(c)) = (Anim::parse(&anim), Cinf::parse(&cinf, retro_anim::Game::Mp1)) {
                 if let Ok(a) = a.decode(DecodeMode::Engine) {
                     for sampling in [Sampling::Keys, Sampling::EveryFrame] {
                         let o = opts(UpAxis::Y, sampling, PoseMode::Baked);

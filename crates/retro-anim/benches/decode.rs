@@ -31,7 +31,7 @@ fn decode(c: &mut Criterion) {
         });
     }
     g.bench_function("dump_json", |b| {
-        b.iter(|| retro_anim::json::animation(black_box(&decoded), true))
+        b.iter(|| black_box(&decoded).to_json(true))
     });
     g.finish();
 

@@ -1,10 +1,11 @@
-//! CINF skeletons (spec §8): MP1 `CCharLayoutInfo`, the bone tree with model-space rest
-//! positions, the engine's build order and the bone names.
+//! CINF skeletons (spec §8, §8.1): `CCharLayoutInfo`, the bone tree with model-space rest
+//! positions, the engine's build order and the bone names. MP2 bones also store two
+//! quaternions, which the engine loads but never poses with (kept for byte-exact rewrites).
 //!
 //! ```
-//! use retro_anim::cinf::Cinf;
+//! use retro_anim::{cinf::Cinf, Game};
 //! let bytes = include_bytes!("../../../tests-data/vectors/cinf_named.cinf");
-//! let cinf = Cinf::parse(bytes)?;
+//! let cinf = Cinf::parse(bytes, Game::Mp1)?;
 //! assert_eq!(cinf.write(), bytes.to_vec()); // byte-exact, padding included
 //! assert_eq!(cinf.name_of(4).as_deref(), Some("Pelvis"));
 //! assert!(cinf.validate().is_empty());
@@ -14,20 +15,22 @@
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::check::{Finding, Severity};
 use crate::error::Result;
+use crate::game::Game;
 use crate::json;
-use core::fmt::Write;
+use crate::math::Quat;
+use serde::Serialize;
 use std::borrow::Cow;
 use std::collections::HashMap;
 
-/// Parent id of the root bone. It is not a bone: every parent chain ends there (spec §0.2, §7).
-pub const SENTINEL_PARENT: u32 = 2;
-
-/// Bone ids must stay below this, and the bone count at or below it: every engine lookup table
-/// has this many entries (spec §0.2).
+/// Bone ids must stay below this, and the bone count at or below it, in both games: every
+/// engine lookup table has this many entries (spec §0.2, [`Game::bone_id_limit`]).
 pub const MAX_BONES: u32 = 100;
 
-/// Bytes of a bone without its linked ids: id, parent id, origin, linked count.
+/// Bytes of an MP1 bone without its linked ids: id, parent id, origin, linked count (MP2 adds
+/// two quaternions before the count).
 const BONE_FIXED_SIZE: usize = 24;
+/// The two quaternions of an MP2 bone.
+const MP2_ROTATIONS_SIZE: usize = 32;
 /// Smallest name entry: an empty string's NUL and the bone id.
 const NAME_MIN_SIZE: usize = 5;
 
@@ -36,11 +39,14 @@ const NAME_MIN_SIZE: usize = 5;
 pub struct Bone {
     /// +0x00: segment id (the engine keeps the low byte; must be < 100).
     pub id: u32,
-    /// +0x04: parent id; [`SENTINEL_PARENT`] for the root.
+    /// +0x04: parent id; the game's sentinel ([`Game::root_parent`]: 2, MP2 97) for the root.
     pub parent_id: u32,
     /// +0x08: model-space rest position.
     pub origin: [f32; 3],
-    /// +0x18 count, +0x1C ids: connected bones as stored (the parent when it is a bone, then the
+    /// MP2 only, +0x14: `mRotation` and `mLocalRotation` (w, x, y, z each), never used for
+    /// posing by the engine.
+    pub rotations: Option<[Quat; 2]>,
+    /// Count, then ids: connected bones as stored (the parent when it is a bone, then the
     /// children).
     pub linked_ids: Vec<u32>,
 }
@@ -48,7 +54,14 @@ pub struct Bone {
 impl Bone {
     /// Bytes this bone takes in the file.
     pub fn size(&self) -> usize {
-        BONE_FIXED_SIZE + 4 * self.linked_ids.len()
+        BONE_FIXED_SIZE
+            + self.rotations.map_or(0, |_| MP2_ROTATIONS_SIZE)
+            + 4 * self.linked_ids.len()
+    }
+
+    /// Offset of the linked count from the bone's start.
+    fn linked_count_offset(&self) -> usize {
+        BONE_FIXED_SIZE - 4 + self.rotations.map_or(0, |_| MP2_ROTATIONS_SIZE)
     }
 }
 
@@ -73,9 +86,11 @@ impl BoneName {
     }
 }
 
-/// A parsed MP1 CINF file: the raw layout, which writes back byte for byte.
+/// A parsed CINF file: the raw layout, which writes back byte for byte.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Cinf {
+    /// The game whose layout the file uses.
+    pub game: Game,
     /// Bones in file order (lookups go by id, not by position).
     pub bones: Vec<Bone>,
     /// The segment list: the bones the engine samples and poses, in order.
@@ -101,6 +116,10 @@ pub struct CinfLayout {
     pub trailing: usize,
 }
 
+fn read_quat(r: &mut ByteReader<'_>, field: &'static str) -> Result<Quat> {
+    Ok([r.f32(field)?, r.f32(field)?, r.f32(field)?, r.f32(field)?])
+}
+
 /// Reads a u32 count and that many u32s, checking the count before allocating.
 fn read_u32s(r: &mut ByteReader<'_>, count: &'static str, elem: &'static str) -> Result<Vec<u32>> {
     let n = r.count(count, 4)?;
@@ -113,7 +132,7 @@ fn read_u32s(r: &mut ByteReader<'_>, count: &'static str, elem: &'static str) ->
 
 impl Cinf {
     /// Parses a whole CINF file. Bytes after the name table are kept as [`Cinf::trailing`].
-    pub fn parse(data: &[u8]) -> Result<Self> {
+    pub fn parse(data: &[u8], game: Game) -> Result<Self> {
         let mut r = ByteReader::new(data);
         let n = r.count("bone count", BONE_FIXED_SIZE)?;
         let mut bones = Vec::with_capacity(n);
@@ -125,11 +144,18 @@ impl Cinf {
                 r.f32("bone origin y")?,
                 r.f32("bone origin z")?,
             ];
+            let rotations = match game {
+                Game::Mp1 => None,
+                Game::Mp2 => Some([read_quat(&mut r, "bone rotation")?, {
+                    read_quat(&mut r, "bone local rotation")?
+                }]),
+            };
             let linked_ids = read_u32s(&mut r, "bone linked count", "bone linked id")?;
             bones.push(Bone {
                 id,
                 parent_id,
                 origin,
+                rotations,
                 linked_ids,
             });
         }
@@ -143,6 +169,7 @@ impl Cinf {
         }
         let trailing = r.rest().to_vec();
         Ok(Cinf {
+            game,
             bones,
             build_order,
             names,
@@ -159,6 +186,11 @@ impl Cinf {
             w.u32(b.parent_id);
             for &c in &b.origin {
                 w.f32(c);
+            }
+            for q in b.rotations.iter().flatten() {
+                for &c in q {
+                    w.f32(c);
+                }
             }
             w.u32(b.linked_ids.len() as u32);
             for &l in &b.linked_ids {
@@ -223,10 +255,10 @@ impl Cinf {
     }
 
     /// The parent of bone `id` when that parent is itself a bone of the skeleton; `None` for the
-    /// root (parent = sentinel 2), a dangling parent, or an unknown `id`.
+    /// root (parent = the game's sentinel), a dangling parent, or an unknown `id`.
     pub fn parent_of(&self, id: u32) -> Option<u32> {
         let b = self.bone(id)?;
-        if b.parent_id == SENTINEL_PARENT {
+        if b.parent_id == self.game.root_parent() {
             return None;
         }
         self.bone(b.parent_id).map(|p| p.id)
@@ -252,6 +284,8 @@ impl Cinf {
     /// sentinel, parents resolve (or are the sentinel) without cycles, and every id in the build
     /// order, the name table and the linked lists is a bone. Findings come in file order.
     pub fn validate(&self) -> Vec<Finding> {
+        let sentinel = self.game.root_parent();
+        let limit = self.game.bone_id_limit();
         let layout = self.layout();
         let mut out = Vec::new();
         let mut push = |rule: &'static str, offset: usize, message: String| {
@@ -262,12 +296,12 @@ impl Cinf {
                 message,
             });
         };
-        if self.bones.len() > MAX_BONES as usize {
+        if self.bones.len() > limit as usize {
             push(
                 "bone-count",
                 0,
                 format!(
-                    "{} bones, but the engine's tables hold {MAX_BONES}",
+                    "{} bones, but the engine's tables hold {limit}",
                     self.bones.len()
                 ),
             );
@@ -275,18 +309,18 @@ impl Cinf {
         // First index of each id: lookups go by id, and a repeated id is a finding of its own.
         let mut index: HashMap<u32, usize> = HashMap::with_capacity(self.bones.len());
         for (i, (b, &off)) in self.bones.iter().zip(&layout.bones).enumerate() {
-            if b.id >= MAX_BONES {
+            if b.id >= limit {
                 push(
                     "bone-id-range",
                     off,
-                    format!("bone id {} is not below {MAX_BONES}", b.id),
+                    format!("bone id {} is not below {limit}", b.id),
                 );
             }
-            if b.id == SENTINEL_PARENT {
+            if b.id == sentinel {
                 push(
                     "bone-id-sentinel",
                     off,
-                    format!("bone id {SENTINEL_PARENT} is the sentinel parent, not a bone"),
+                    format!("bone id {sentinel} is the sentinel parent, not a bone"),
                 );
             }
             if let Some(&first) = index.get(&b.id) {
@@ -299,12 +333,12 @@ impl Cinf {
                 index.insert(b.id, i);
             }
         }
-        let resolves = |id: u32| id != SENTINEL_PARENT && index.contains_key(&id);
+        let resolves = |id: u32| id != sentinel && index.contains_key(&id);
         let parent_idx: Vec<Option<usize>> = self
             .bones
             .iter()
             .map(|b| {
-                if b.parent_id == SENTINEL_PARENT {
+                if b.parent_id == sentinel {
                     None
                 } else {
                     index.get(&b.parent_id).copied()
@@ -312,12 +346,12 @@ impl Cinf {
             })
             .collect();
         for (b, &off) in self.bones.iter().zip(&layout.bones) {
-            if b.parent_id != SENTINEL_PARENT && !resolves(b.parent_id) {
+            if b.parent_id != sentinel && !resolves(b.parent_id) {
                 push(
                     "parent-missing",
                     off + 4,
                     format!(
-                        "bone {}'s parent {} is neither a bone nor the sentinel {SENTINEL_PARENT}",
+                        "bone {}'s parent {} is neither a bone nor the sentinel {sentinel}",
                         b.id, b.parent_id
                     ),
                 );
@@ -329,7 +363,7 @@ impl Cinf {
                 "parent-cycle",
                 layout.bones[i] + 4,
                 format!(
-                    "bone {}'s parent chain loops without reaching the sentinel {SENTINEL_PARENT}",
+                    "bone {}'s parent chain loops without reaching the sentinel {sentinel}",
                     b.id
                 ),
             );
@@ -339,7 +373,7 @@ impl Cinf {
                 if !resolves(l) {
                     push(
                         "linked-id-missing",
-                        off + BONE_FIXED_SIZE + 4 * j,
+                        off + b.linked_count_offset() + 4 + 4 * j,
                         format!("bone {} links to {l}, which is not a bone", b.id),
                     );
                 }
@@ -367,61 +401,94 @@ impl Cinf {
                 );
             }
         }
+        if self.game == Game::Mp2 {
+            // The MP2 pose path reads bones by index 0..N-1 in order (spec §8.1).
+            for id in 0..self.build_order.len() as u32 {
+                if !index.contains_key(&id) {
+                    push(
+                        "linear-id-missing",
+                        layout.build_order_count,
+                        format!(
+                            "the segment list has {} entries but there is no bone {id}; MP2 poses bones 0..N-1 by index",
+                            self.build_order.len()
+                        ),
+                    );
+                }
+            }
+            for (b, &off) in self.bones.iter().zip(&layout.bones) {
+                if b.parent_id != sentinel && b.parent_id >= b.id {
+                    push(
+                        "parent-order",
+                        off + 4,
+                        format!(
+                            "bone {}'s parent {} is not a smaller id; MP2 builds the pose in id order",
+                            b.id, b.parent_id
+                        ),
+                    );
+                }
+            }
+        }
         out.sort_by_key(|f| f.offset);
         out
     }
 
     /// The canonical JSON form (`NAME.cinf.json` of the test vectors), byte for byte.
     pub fn to_json(&self) -> String {
-        let mut s = String::from("{\n");
-        if self.bones.is_empty() {
-            s.push_str(" \"bones\": [],\n");
-        } else {
-            s.push_str(" \"bones\": [\n");
-            for (i, b) in self.bones.iter().enumerate() {
-                let _ = write!(
-                    s,
-                    "  {{\n   \"id\": {},\n   \"parent_id\": {},\n   \"origin\": {},\n   \"linked_ids\": {}\n  }}",
-                    b.id,
-                    b.parent_id,
-                    json::f32_array(&b.origin),
-                    json::int_array(&b.linked_ids)
-                );
-                s.push_str(if i + 1 == self.bones.len() {
-                    "\n"
-                } else {
-                    ",\n"
-                });
-            }
-            s.push_str(" ],\n");
-        }
-        let _ = writeln!(
-            s,
-            " \"build_order\": {},",
-            json::int_array(&self.build_order)
-        );
-        if self.names.is_empty() {
-            s.push_str(" \"names\": [],\n");
-        } else {
-            s.push_str(" \"names\": [\n");
-            for (i, n) in self.names.iter().enumerate() {
-                let _ = write!(
-                    s,
-                    "  {{\n   \"name\": {},\n   \"bone_id\": {}\n  }}",
-                    json::string(&n.name_str()),
-                    n.bone_id
-                );
-                s.push_str(if i + 1 == self.names.len() {
-                    "\n"
-                } else {
-                    ",\n"
-                });
-            }
-            s.push_str(" ],\n");
-        }
-        let _ = write!(s, " \"trailing_ff\": {}\n}}\n", self.trailing.len());
-        s
+        let mp2 = self.game == Game::Mp2;
+        json::to_string(&CinfJson {
+            game: mp2.then_some(self.game),
+            bones: self
+                .bones
+                .iter()
+                .map(|b| BoneJson {
+                    id: b.id,
+                    parent_id: b.parent_id,
+                    origin: b.origin,
+                    rotation: b.rotations.map(|r| r[0]),
+                    local_rotation: b.rotations.map(|r| r[1]),
+                    linked_ids: &b.linked_ids,
+                })
+                .collect(),
+            build_order: &self.build_order,
+            names: self
+                .names
+                .iter()
+                .map(|n| NameJson {
+                    name: n.name_str(),
+                    bone_id: n.bone_id,
+                })
+                .collect(),
+            trailing_ff: self.trailing.len(),
+        })
     }
+}
+
+#[derive(Serialize)]
+struct CinfJson<'a> {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    game: Option<Game>,
+    bones: Vec<BoneJson<'a>>,
+    build_order: &'a [u32],
+    names: Vec<NameJson<'a>>,
+    trailing_ff: usize,
+}
+
+#[derive(Serialize)]
+struct BoneJson<'a> {
+    id: u32,
+    parent_id: u32,
+    origin: [f32; 3],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rotation: Option<Quat>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    local_rotation: Option<Quat>,
+    linked_ids: &'a [u32],
+}
+
+#[derive(Serialize)]
+struct NameJson<'a> {
+    name: Cow<'a, str>,
+    bone_id: u32,
 }
 
 /// Indices of the bones that lie on a parent cycle, in ascending order. `parent[i]` is the index
@@ -469,6 +536,7 @@ mod tests {
 
     fn bone(id: u32, parent_id: u32, origin: [f32; 3], linked_ids: &[u32]) -> Bone {
         Bone {
+            rotations: None,
             id,
             parent_id,
             origin,
@@ -478,6 +546,7 @@ mod tests {
 
     fn sample() -> Cinf {
         Cinf {
+            game: crate::Game::Mp1,
             bones: vec![
                 bone(3, 2, [0.0, 0.0, 0.0], &[4]),
                 bone(4, 3, [0.0, 0.0, 1.0], &[3, 5]),
@@ -502,7 +571,7 @@ mod tests {
     fn round_trip_and_layout() {
         let c = sample();
         let bytes = c.write();
-        assert_eq!(Cinf::parse(&bytes), Ok(c.clone()));
+        assert_eq!(Cinf::parse(&bytes, crate::Game::Mp1), Ok(c.clone()));
         let l = c.layout();
         assert_eq!(l.bones, vec![4, 4 + 28, 4 + 28 + 32]);
         assert_eq!(l.build_order_count, 4 + 28 + 32 + 28);
@@ -586,7 +655,7 @@ mod tests {
         let mut bytes = 0xFFFF_FFFFu32.to_be_bytes().to_vec();
         bytes.extend_from_slice(&[0; 64]);
         assert!(matches!(
-            Cinf::parse(&bytes),
+            Cinf::parse(&bytes, crate::Game::Mp1),
             Err(Error::CountTooLarge {
                 field: "bone count",
                 offset: 0,
@@ -601,7 +670,10 @@ mod tests {
         c.trailing.clear();
         let bytes = c.write();
         for n in 0..bytes.len() {
-            assert!(Cinf::parse(&bytes[..n]).is_err(), "length {n}");
+            assert!(
+                Cinf::parse(&bytes[..n], crate::Game::Mp1).is_err(),
+                "length {n}"
+            );
         }
     }
 

@@ -679,12 +679,14 @@ mod tests {
         let cinf = Cinf {
             bones: vec![
                 crate::cinf::Bone {
+                    rotations: None,
                     id: 3,
                     parent_id: 2,
                     origin: [5.0, 5.0, 5.0],
                     linked_ids: vec![],
                 },
                 crate::cinf::Bone {
+                    rotations: None,
                     id: 4,
                     parent_id: 3,
                     origin: [0.0, 0.0, 1.0],

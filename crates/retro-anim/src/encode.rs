@@ -216,6 +216,8 @@ fn prepare(input: &Animation, notes: &mut Vec<String>) -> Result<Animation> {
                 translations: Some(vec![[0.0; 3]; k]),
                 rotation_ints: None,
                 translation_ints: None,
+                scales: None,
+                scale_ints: None,
             });
             notes.push("added a still bone 3 channel (the engine reads it for root motion)".into());
         }
@@ -756,10 +758,11 @@ fn pose_at_key(
                 bone_id: c.bone_id,
                 rotations: vec![c.rotations[key]],
                 translations: c.translations.as_ref().map(|t| vec![t[key]]),
-                rotation_ints: None,
-                translation_ints: None,
+                scales: c.scales.as_ref().map(|s| vec![s[key]]),
+                ..Channel::default()
             })
             .collect(),
+        game: a.game,
     };
     pose(&single, cinf, 0.0, mode, Interpolation::Engine)
 }

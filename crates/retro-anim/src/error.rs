@@ -74,6 +74,15 @@ pub enum Error {
     },
     /// An operation needs a value the caller passed wrongly (encoders, builders).
     InvalidInput(String),
+    /// A JSON document (the canonical decoded form) could not be read.
+    Json {
+        /// Line of the problem (1-based).
+        line: usize,
+        /// Column of the problem (1-based).
+        column: usize,
+        /// What is wrong, as the JSON reader says it.
+        message: String,
+    },
 }
 
 impl fmt::Display for Error {
@@ -125,6 +134,7 @@ impl fmt::Display for Error {
                 reason,
             } => write!(f, "inconsistent {field} at byte 0x{offset:X}: {reason}"),
             Error::InvalidInput(s) => write!(f, "invalid input: {s}"),
+            Error::Json { message, .. } => write!(f, "bad JSON: {message}"),
         }
     }
 }

@@ -34,7 +34,6 @@ pub mod json;
 pub mod math;
 pub mod pak;
 pub mod pose;
-pub mod sample;
 /// Engine-rule checks (spec §14.2).
 pub mod verify;
 
@@ -43,3 +42,4 @@ pub use animation::{Animation, Channel};
 pub use check::{Finding, Severity};
 pub use error::{Error, Result};
 pub use game::Game;
+pub use pose::sample;

@@ -32,7 +32,8 @@ fn every_cinf_vector_rewrites_byte_exact() {
     assert!(names.len() >= 7, "{names:?}");
     for name in names {
         let input = read(&name);
-        let cinf = Cinf::parse(&input).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let cinf =
+            Cinf::parse(&input, retro_anim::Game::Mp1).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(cinf.write(), input, "{name}");
         // The computed layout ends where the padding starts.
         assert_eq!(
@@ -47,7 +48,7 @@ fn every_cinf_vector_rewrites_byte_exact() {
 #[test]
 fn cinf_json_matches_vectors_exactly() {
     for case in ["cinf_named", "cinf_synthetic"] {
-        let cinf = Cinf::parse(&read(&format!("{case}.cinf"))).expect(case);
+        let cinf = Cinf::parse(&read(&format!("{case}.cinf")), retro_anim::Game::Mp1).expect(case);
         let want = String::from_utf8(read(&format!("{case}.cinf.json"))).expect("utf-8");
         let got = cinf.to_json();
         if got.trim() != want.trim() {
@@ -72,7 +73,7 @@ fn cinf_json_matches_vectors_exactly() {
 
 #[test]
 fn cinf_named_helpers() {
-    let cinf = Cinf::parse(&read("cinf_named.cinf")).expect("parse");
+    let cinf = Cinf::parse(&read("cinf_named.cinf"), retro_anim::Game::Mp1).expect("parse");
     assert_eq!(cinf.name_of(3).as_deref(), Some("Character"));
     assert_eq!(cinf.name_of(99), None); // the unnamed bone
     assert_eq!(cinf.parent_of(3), None);
@@ -92,7 +93,7 @@ fn cinf_named_helpers() {
 
 #[test]
 fn cinf_validate_finds_broken_references() {
-    let mut cinf = Cinf::parse(&read("cinf_named.cinf")).expect("parse");
+    let mut cinf = Cinf::parse(&read("cinf_named.cinf"), retro_anim::Game::Mp1).expect("parse");
     cinf.bones[1].parent_id = 50;
     cinf.build_order[0] = 51;
     let findings = cinf.validate();
@@ -114,14 +115,17 @@ fn cinf_validate_finds_broken_references() {
 
 fn built_cinf() -> Cinf {
     Cinf {
+        game: retro_anim::Game::Mp1,
         bones: vec![
             Bone {
+                rotations: None,
                 id: 3,
                 parent_id: 2,
                 origin: [0.0, 0.0, 0.0],
                 linked_ids: vec![4],
             },
             Bone {
+                rotations: None,
                 id: 4,
                 parent_id: 3,
                 origin: [0.1, -0.0, 1.5],
@@ -247,14 +251,23 @@ fn version_1_with_sounds_writes_no_sound_section() {
 fn every_truncation_gives_an_error() {
     let cinf = built_cinf().write();
     for n in 0..cinf.len() {
-        assert!(Cinf::parse(&cinf[..n]).is_err(), "CINF length {n}");
+        assert!(
+            Cinf::parse(&cinf[..n], retro_anim::Game::Mp1).is_err(),
+            "CINF length {n}"
+        );
     }
     // The vectors fail at every length that cuts into the structured data.
     for name in cinf_files() {
         let input = read(&name);
-        let end = Cinf::parse(&input).expect("parse").layout().trailing;
+        let end = Cinf::parse(&input, retro_anim::Game::Mp1)
+            .expect("parse")
+            .layout()
+            .trailing;
         for n in 0..end {
-            assert!(Cinf::parse(&input[..n]).is_err(), "{name} length {n}");
+            assert!(
+                Cinf::parse(&input[..n], retro_anim::Game::Mp1).is_err(),
+                "{name} length {n}"
+            );
         }
     }
     for e in built_evnts().into_iter().filter(|e| e.trailing.is_empty()) {
@@ -288,7 +301,7 @@ fn absurd_counts_fail_before_allocating() {
         bad[off..off + 4].copy_from_slice(&[0xFF; 4]);
         // CountTooLarge is raised before the element vector exists, so nothing was allocated
         // for the count (a 0xFFFFFFFF-element allocation would abort the test instead).
-        let r = Cinf::parse(&bad);
+        let r = Cinf::parse(&bad, retro_anim::Game::Mp1);
         assert!(
             matches!(r, Err(Error::CountTooLarge { offset, count: 0xFFFF_FFFF, .. }) if offset == off),
             "CINF count at {off}: {r:?}"
@@ -333,7 +346,7 @@ fn errors_name_an_offset() {
     // One all-zero bone, then the file ends where the segment list count should be.
     let mut bytes = vec![0, 0, 0, 1];
     bytes.extend_from_slice(&[0; 24]);
-    let err = Cinf::parse(&bytes).expect_err("short");
+    let err = Cinf::parse(&bytes, retro_anim::Game::Mp1).expect_err("short");
     assert!(
         matches!(
             err,
@@ -371,7 +384,7 @@ proptest! {
     #[test]
     fn parsers_never_panic_on_random_bytes(data in proptest::collection::vec(any::<u8>(), 0..512)) {
         // Whatever parses must write back unchanged: the layout keeps every byte.
-        if let Ok(c) = Cinf::parse(&data) {
+        if let Ok(c) = Cinf::parse(&data, retro_anim::Game::Mp1) {
             prop_assert_eq!(c.write(), data.clone());
         }
         if let Ok(e) = Evnt::parse(&data) {
@@ -387,7 +400,7 @@ proptest! {
             let bit = b.index(data.len() * 8);
             data[bit / 8] ^= 1 << (bit % 8);
         }
-        if let Ok(c) = Cinf::parse(&data) {
+        if let Ok(c) = Cinf::parse(&data, retro_anim::Game::Mp1) {
             prop_assert_eq!(c.write(), data.clone());
             let _ = c.validate();
             let _ = c.to_json();

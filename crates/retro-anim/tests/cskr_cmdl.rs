@@ -111,7 +111,7 @@ fn character_skins_match_their_models() {
     for ch in ["humanoid", "drone"] {
         let cmdl = Cmdl::parse(&read(&format!("{ch}.cmdl"))).unwrap();
         let cskr = Cskr::parse(&read(&format!("{ch}.cskr"))).unwrap();
-        let cinf = Cinf::parse(&read(&format!("{ch}.cinf"))).unwrap();
+        let cinf = Cinf::parse(&read(&format!("{ch}.cinf")), retro_anim::Game::Mp1).unwrap();
         let counts = cmdl.counts();
         let findings = cskr.validate(Some(&cinf), Some(counts.positions), Some(counts.normals));
         assert!(findings.is_empty(), "{ch}: {findings:?}");
@@ -735,7 +735,7 @@ fn skinning_matches_skin_vectors() {
         let expected: Value = serde_json::from_str(&text(f["expected"].as_str().unwrap())).unwrap();
         let cmdl = Cmdl::parse(&read(f["cmdl"].as_str().unwrap())).unwrap();
         let cskr = Cskr::parse(&read(f["cskr"].as_str().unwrap())).unwrap();
-        let cinf = Cinf::parse(&read(f["cinf"].as_str().unwrap())).unwrap();
+        let cinf = Cinf::parse(&read(f["cinf"].as_str().unwrap()), retro_anim::Game::Mp1).unwrap();
         let n = expected["vertex_count"].as_u64().unwrap() as usize;
         assert_eq!(n, cmdl.counts().positions);
         let positions = &cmdl.positions[..n];

@@ -71,6 +71,8 @@ fn synthetic(bones: u32, frames: u32, walk: f32) -> Animation {
                     .collect()
             });
             Channel {
+                scale_ints: None,
+                scales: None,
                 bone_id: id,
                 rotations,
                 translations,
@@ -80,6 +82,7 @@ fn synthetic(bones: u32, frames: u32, walk: f32) -> Animation {
         })
         .collect();
     Animation {
+        game: retro_anim::Game::Mp1,
         format_version: 2,
         duration: (frames - 1) as f32 / 30.0,
         interval: 1.0 / 30.0,
@@ -315,6 +318,8 @@ fn edge_cases() {
         frames: vec![0, 1],
         channels: vec![
             Channel {
+                scale_ints: None,
+                scales: None,
                 bone_id: 3,
                 rotations: vec![[1.0, 0.0, 0.0, 0.0]; 2],
                 translations: Some(vec![[0.0; 3]; 2]),
@@ -322,6 +327,8 @@ fn edge_cases() {
                 translation_ints: None,
             },
             Channel {
+                scale_ints: None,
+                scales: None,
                 bone_id: 99,
                 rotations: vec![
                     axis_angle([1.0, 0.0, 0.0], 179.9),
@@ -332,6 +339,7 @@ fn edge_cases() {
                 translation_ints: None,
             },
         ],
+        game: retro_anim::Game::Mp1,
     };
     let e = encode_v2(&two, &EncodeOptions::default(), None).unwrap();
     assert_game_safe(&e.bytes, "bone 99");
@@ -420,6 +428,7 @@ mod random {
             .prop_map(|chs| {
                 let frames = chs[0].0.len() as u32;
                 Animation {
+                    game: retro_anim::Game::Mp1,
                     format_version: 2,
                     duration: (frames - 1) as f32 / 30.0,
                     interval: 1.0 / 30.0,
@@ -431,6 +440,8 @@ mod random {
                         .into_iter()
                         .enumerate()
                         .map(|(i, (rotations, translations))| Channel {
+                            scale_ints: None,
+                            scales: None,
                             bone_id: 3 + 7 * i as u32,
                             rotations,
                             translations,
@@ -467,9 +478,11 @@ mod random {
 #[test]
 fn position_budget_tightens_the_channel_budgets() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests-data/vectors");
-    let cinf =
-        retro_anim::cinf::Cinf::parse(&std::fs::read(dir.join("v2_mf_smooth.cinf")).unwrap())
-            .unwrap();
+    let cinf = retro_anim::cinf::Cinf::parse(
+        &std::fs::read(dir.join("v2_mf_smooth.cinf")).unwrap(),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap();
     let a = vector("v2_mf_smooth.anim");
     let plain = encode_v2(&a, &EncodeOptions::default(), Some(&cinf)).unwrap();
     let loose = plain.report.max_model_position_error.unwrap();

@@ -49,9 +49,13 @@ fn every_pose_vector_matches() {
             .unwrap();
         let expected: Value =
             serde_json::from_str(&std::fs::read_to_string(dir().join(pose_file)).unwrap()).unwrap();
-        let cinf = expected["cinf"]
-            .as_str()
-            .map(|f| Cinf::parse(&std::fs::read(dir().join(f)).unwrap()).unwrap());
+        let cinf = expected["cinf"].as_str().map(|f| {
+            Cinf::parse(
+                &std::fs::read(dir().join(f)).unwrap(),
+                retro_anim::Game::Mp1,
+            )
+            .unwrap()
+        });
         for s in expected["samples"].as_array().unwrap() {
             let t = s["time"].as_f64().unwrap() as f32;
             let bones = s["bones"].as_array().unwrap();

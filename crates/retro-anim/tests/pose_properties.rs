@@ -68,6 +68,8 @@ fn animation() -> impl Strategy<Value = Animation> {
                     .into_iter()
                     .enumerate()
                     .map(|(i, (rotations, translations))| Channel {
+                        scale_ints: None,
+                        scales: None,
                         bone_id: 3 + i as u32,
                         rotations,
                         translations,
@@ -75,6 +77,7 @@ fn animation() -> impl Strategy<Value = Animation> {
                         translation_ints: None,
                     })
                     .collect(),
+                game: retro_anim::Game::Mp1,
             }
         })
 }
@@ -93,6 +96,7 @@ fn skeleton() -> impl Strategy<Value = Cinf> {
                 .iter()
                 .enumerate()
                 .map(|(i, &origin)| Bone {
+                    rotations: None,
                     id: 3 + i as u32,
                     parent_id: if i == 0 {
                         2
@@ -104,6 +108,7 @@ fn skeleton() -> impl Strategy<Value = Cinf> {
                 })
                 .collect();
             Cinf {
+                game: retro_anim::Game::Mp1,
                 build_order: bones.iter().map(|b| b.id).collect(),
                 bones,
                 names: Vec::new(),
@@ -148,7 +153,7 @@ proptest! {
             channels: cinf
                 .bones
                 .iter()
-                .map(|b| Channel {
+                .map(|b| Channel { scale_ints: None, scales: None,
                     bone_id: b.id,
                     rotations: vec![[1.0, 0.0, 0.0, 0.0]; frames.len()],
                     translations: None,
@@ -157,6 +162,7 @@ proptest! {
                 })
                 .collect(),
             frames,
+            game: retro_anim::Game::Mp1,
         };
         for mode in [PoseMode::Engine, PoseMode::Baked] {
             for b in pose(&anim, &cinf, t, mode, Interpolation::Engine) {
@@ -179,7 +185,8 @@ proptest! {
             evnt_id: 0,
             looping: Some(false),
             frames: vec![0, 1],
-            channels: vec![Channel { bone_id: 3, rotations: vec![a, b], translations: None, rotation_ints: None, translation_ints: None }],
+            channels: vec![Channel { scale_ints: None, scales: None, bone_id: 3, rotations: vec![a, b], translations: None, rotation_ints: None, translation_ints: None }],
+            game: retro_anim::Game::Mp1,
         };
         let s = sample(&anim, t / 30.0, Interpolation::Smooth)[0].rotation;
         // The blended rotation stays within the smaller of the two arcs from a.

@@ -121,7 +121,7 @@ proptest! {
             }
         }
         let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests-data/vectors");
-        let cinf = Cinf::parse(&std::fs::read(dir.join("cinf_named.cinf")).unwrap()).unwrap();
+        let cinf = Cinf::parse(&std::fs::read(dir.join("cinf_named.cinf")).unwrap(), retro_anim::Game::Mp1).unwrap();
         if let Ok(d) = Anim::parse(&bytes).and_then(|a| a.decode(DecodeMode::Engine)) {
             for mode in [pose::PoseMode::Engine, pose::PoseMode::Baked] {
                 let _ = pose::pose(&d, &cinf, d.duration * 0.5, mode, sample::Interpolation::Engine);

@@ -1,7 +1,7 @@
 //! The shared test vectors (`tests-data/vectors`): exact decodes, byte-exact rewrites, errors.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
-use retro_anim::{json, verify, Anim, DecodeMode};
+use retro_anim::{verify, Anim, DecodeMode};
 use serde_json::Value;
 use std::path::PathBuf;
 
@@ -43,7 +43,7 @@ fn check_decode(mode: DecodeMode, key: &str, with_ints: bool) {
         let input = read(c["files"]["input"].as_str().unwrap());
         let expected = String::from_utf8(read(c["files"][key].as_str().unwrap())).unwrap();
         let decoded = Anim::parse(&input).unwrap().decode(mode).unwrap();
-        let got = json::animation(&decoded, with_ints);
+        let got = decoded.to_json(with_ints);
         // Text equality implies every f32 bit pattern, id and flag matches; on a mismatch, show
         // the first differing line.
         if got.trim_end() != expected.trim_end() {

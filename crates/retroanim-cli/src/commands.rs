@@ -7,7 +7,7 @@ use retro_anim::cinf::Cinf;
 use retro_anim::evnt::Evnt;
 use retro_anim::pose::PoseMode;
 use retro_anim::sample::Interpolation;
-use retro_anim::{json, DecodeMode};
+use retro_anim::DecodeMode;
 use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;
@@ -22,7 +22,7 @@ pub(crate) fn parse_anim(path: &Path, bytes: &[u8]) -> Result<Anim> {
 }
 
 pub(crate) fn parse_cinf(path: &Path, bytes: &[u8]) -> Result<Cinf> {
-    Cinf::parse(bytes).with_context(|| format!("{} (CINF)", path.display()))
+    Cinf::parse(bytes, retro_anim::Game::Mp1).with_context(|| format!("{} (CINF)", path.display()))
 }
 
 fn parse_evnt(path: &Path, bytes: &[u8]) -> Result<Evnt> {
@@ -299,7 +299,7 @@ fn dump_text(path: &Path, mode: DecodeMode, forced: Option<FileType>) -> Result<
             let decoded = parse_anim(path, &bytes)?
                 .decode(mode)
                 .with_context(|| format!("{}", path.display()))?;
-            json::animation(&decoded, mode == DecodeMode::Engine)
+            decoded.to_json(mode == DecodeMode::Engine)
         }
         FileType::Cinf => parse_cinf(path, &bytes)?.to_json(),
         FileType::Evnt => parse_evnt(path, &bytes)?.to_json(),
@@ -378,24 +378,6 @@ pub fn pose(args: &crate::PoseArgs) -> Result<ExitCode> {
         Some(p) => Some(parse_cinf(p, &read(p)?)?),
         None => None,
     };
-    let mut times: Vec<f32> = args.time.clone();
-    if args.every_frame {
-        let last = if anim.interval > 0.0 {
-            (0.5f32 + anim.duration / anim.interval) as u32
-        } else {
-            0
-        };
-        // One sample per frame slot; bounded by the file's own frame count.
-        let frames = if anim.format_version == 0 {
-            anim.frames.len() as u32
-        } else {
-            last.min(anim.frames.last().copied().unwrap_or(0)) + 1
-        };
-        times.extend((0..frames).map(|f| f as f32 * anim.interval));
-    }
-    if times.is_empty() {
-        anyhow::bail!("give at least one --time or --every-frame");
-    }
     let interp = match args.interpolation {
         crate::InterpArg::Engine => Interpolation::Engine,
         crate::InterpArg::Smooth => Interpolation::Smooth,
@@ -404,46 +386,22 @@ pub fn pose(args: &crate::PoseArgs) -> Result<ExitCode> {
         crate::ModeArg::Engine => PoseMode::Engine,
         crate::ModeArg::Baked => PoseMode::Baked,
     };
-    let samples: Vec<(f32, Vec<json::PoseBoneJson>)> = times
-        .iter()
-        .map(|&t| {
-            let bones = match &cinf {
-                Some(c) => retro_anim::pose::pose(&anim, c, t, mode, interp)
-                    .into_iter()
-                    .map(|b| json::PoseBoneJson {
-                        id: b.id,
-                        rotation: b.rotation,
-                        translation: b.translation,
-                        model: Some((b.model_rotation, b.model_translation)),
-                    })
-                    .collect(),
-                None => retro_anim::sample::sample(&anim, t, interp)
-                    .into_iter()
-                    .map(|s| json::PoseBoneJson {
-                        id: s.bone_id,
-                        rotation: s.rotation,
-                        translation: s.translation,
-                        model: None,
-                    })
-                    .collect(),
-            };
-            (t, bones)
-        })
-        .collect();
-    let cinf_name = args
-        .skeleton
-        .as_ref()
-        .and_then(|p| p.file_name())
-        .map(|n| n.to_string_lossy().into_owned());
-    let model_space = cinf.as_ref().map(|_| match mode {
-        PoseMode::Engine => "engine (bone 3 not posed)",
-        PoseMode::Baked => "baked (bone 3 posed)",
-    });
-    emit(&json::pose_document(
-        &times,
-        cinf_name.as_deref(),
-        model_space,
-        &samples,
-    ))?;
+    let rig = cinf.as_ref().map(retro_anim::pose::Rig::new);
+    let request = retro_anim::pose::PoseRequest {
+        times: args.time.clone(),
+        every_frame: args.every_frame,
+        options: retro_anim::pose::PoseOptions {
+            mode,
+            interpolation: interp,
+        },
+        skeleton_name: args
+            .skeleton
+            .as_ref()
+            .and_then(|p| p.file_name())
+            .map(|n| n.to_string_lossy().into_owned()),
+    };
+    let doc = retro_anim::pose::pose_document(&anim, rig.as_ref(), &request)
+        .map_err(|_| anyhow::anyhow!("give at least one --time or --every-frame"))?;
+    emit(&doc.to_json())?;
     Ok(ExitCode::SUCCESS)
 }

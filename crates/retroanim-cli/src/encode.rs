@@ -139,6 +139,8 @@ pub fn animation_from_json(text: &str) -> Result<Animation> {
             translations,
             rotation_ints: None,
             translation_ints: None,
+            scales: None,
+            scale_ints: None,
         });
     }
     Ok(Animation {
@@ -150,6 +152,7 @@ pub fn animation_from_json(text: &str) -> Result<Animation> {
         looping: v["looping"].as_bool(),
         frames,
         channels,
+        game: retro_anim::Game::Mp1,
     })
 }
 

@@ -179,7 +179,10 @@ fn extract_character(lib: &Library, c: &CharacterIndex, file: &str, out: &Path) 
     let mut mesh = "bones";
     let glb = lib
         .get(b"CINF", c.cinf)
-        .and_then(|b| Cinf::parse(&b).map_err(|e| format!("CINF 0x{:08X}: {e}", c.cinf)))
+        .and_then(|b| {
+            Cinf::parse(&b, retro_anim::Game::Mp1)
+                .map_err(|e| format!("CINF 0x{:08X}: {e}", c.cinf))
+        })
         .and_then(|cinf| {
             let sources: Vec<AnimationSource<'_>> = decoded
                 .iter()

@@ -53,7 +53,7 @@ impl FileType {
         {
             return FileType::Anim;
         }
-        if Cinf::parse(bytes).is_ok_and(|c| c.validate().is_empty()) {
+        if Cinf::parse(bytes, retro_anim::Game::Mp1).is_ok_and(|c| c.validate().is_empty()) {
             return FileType::Cinf;
         }
         if Evnt::parse(bytes).is_ok() {

@@ -207,7 +207,7 @@ pub fn verify(
             }
         }
         FileType::Cinf => {
-            let c = Cinf::parse(bytes)?;
+            let c = Cinf::parse(bytes, retro_anim::Game::Mp1)?;
             v.extend(
                 c.validate()
                     .into_iter()

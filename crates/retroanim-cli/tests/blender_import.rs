@@ -5,7 +5,7 @@
 //! coordinates are Retro's Z-up model coordinates.
 //!
 //! One Blender run checks every file and heuristic (Blender's start-up dominates). If Blender
-//! cannot run, the test fails loudly; it is never skipped.
+//! cannot run, the test says so (and fails in CI, see `test_support::clients`).
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
 use test_support::validator;
@@ -136,7 +136,9 @@ fn blender_imports_our_glb_and_poses_every_bone_like_retroanim_pose() {
         &[],
     );
 
-    let blender = std::env::var("BLENDER").unwrap_or_else(|_| "blender".into());
+    let Some(blender) = test_support::clients::blender("Blender import check") else {
+        return;
+    };
     let script = r.join("tests/blender/check_import.py");
     let mut cmd = Command::new(&blender);
     cmd.args([
@@ -151,12 +153,9 @@ fn blender_imports_our_glb_and_poses_every_bone_like_retroanim_pose() {
     for c in &cases {
         cmd.arg(&c.glb).args(&c.times);
     }
-    let out = cmd.output().unwrap_or_else(|e| {
-        panic!(
-            "\n\n*** cannot run `{blender}` ({e}). The Blender import test needs Debian's \
-             blender (and python3-numpy): run .ci/install-deps.sh. This test does not skip. ***\n\n"
-        )
-    });
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run `{blender}`: {e}"));
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),

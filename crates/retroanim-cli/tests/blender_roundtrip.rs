@@ -15,8 +15,8 @@
 //! extras here). Comparisons are at Blender's whole frames, `frame / scene fps` seconds, which
 //! are the imported ANIM's frames.
 //!
-//! One Blender run does every job. If Blender cannot run, the test fails loudly; it is never
-//! skipped.
+//! One Blender run does every job. Without Blender the test says it did not run (and fails in
+//! CI, see `test_support::clients`).
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
 use serde_json::Value;
@@ -227,7 +227,9 @@ fn blender_edits_and_reexports_and_import_gltf_poses_like_blender() {
         ]);
     }
 
-    let blender = std::env::var("BLENDER").unwrap_or_else(|_| "blender".into());
+    let Some(blender) = test_support::clients::blender("Blender round-trip check") else {
+        return;
+    };
     let script = r.join("tests/blender/roundtrip.py");
     let mut cmd = Command::new(&blender);
     cmd.args([
@@ -249,12 +251,9 @@ fn blender_edits_and_reexports_and_import_gltf_poses_like_blender() {
             cmd.args(["--fps", &f.to_string()]);
         }
     }
-    let out = cmd.output().unwrap_or_else(|e| {
-        panic!(
-            "\n\n*** cannot run `{blender}` ({e}). The Blender round-trip test needs Debian's \
-             blender (and python3-numpy): run .ci/install-deps.sh. This test does not skip. ***\n\n"
-        )
-    });
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run `{blender}`: {e}"));
     assert!(
         out.status.success(),
         "\n\n*** Blender failed (exit {:?}) ***\nstdout:\n{}\nstderr:\n{}",

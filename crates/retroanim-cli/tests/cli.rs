@@ -610,7 +610,9 @@ fn export_then_import_reproduces_the_keys() {
         ]);
         let original = decoded(&data(&format!("{name}.anim")));
         let again = decoded(&back);
-        let skeleton = retro_anim::cinf::Cinf::parse(&std::fs::read(&cinf).unwrap()).unwrap();
+        let skeleton =
+            retro_anim::cinf::Cinf::parse(&std::fs::read(&cinf).unwrap(), retro_anim::Game::Mp1)
+                .unwrap();
         for c in &original.channels {
             if skeleton.bone(c.bone_id).is_none() {
                 continue; // bones the skeleton lacks cannot travel through glTF

@@ -182,7 +182,7 @@ fn export_case(
         glb,
         cmdl: Cmdl::parse(&std::fs::read(cmdl_path).unwrap()).unwrap(),
         cskr: Cskr::parse(&std::fs::read(skin).unwrap()).unwrap(),
-        cinf: Cinf::parse(&std::fs::read(cinf_path).unwrap()).unwrap(),
+        cinf: Cinf::parse(&std::fs::read(cinf_path).unwrap(), retro_anim::Game::Mp1).unwrap(),
         anims,
         mode: if mode == "baked" {
             PoseMode::Baked
@@ -647,7 +647,9 @@ fn blender_skins_our_characters_like_the_engine() {
         &cases.iter().map(|c| c.glb.clone()).collect::<Vec<_>>(),
         &[],
     );
-    let blender = std::env::var("BLENDER").unwrap_or_else(|_| "blender".into());
+    let Some(blender) = test_support::clients::blender("Blender skinning check") else {
+        return;
+    };
     let script = repo().join("tests/blender/check_skinned.py");
     let mut cmd = Command::new(&blender);
     cmd.args([
@@ -663,12 +665,9 @@ fn blender_skins_our_characters_like_the_engine() {
         cmd.arg(&c.glb);
         cmd.args(c.times(0).iter().map(|t| t.to_string()));
     }
-    let out = cmd.output().unwrap_or_else(|e| {
-        panic!(
-            "\n\n*** cannot run `{blender}` ({e}). The Blender skinning test needs Debian's \
-             blender (and python3-numpy): run .ci/install-deps.sh. This test does not skip. ***\n\n"
-        )
-    });
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run `{blender}`: {e}"));
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),

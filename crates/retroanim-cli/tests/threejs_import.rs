@@ -2,7 +2,8 @@
 //! GLB files and plays them. At the stored keys every joint must sit where `retroanim pose`
 //! puts it; between keys three.js slerps the short way, which is `retroanim pose
 //! --interpolation smooth` (the exporter enforces hemisphere continuity), so those must agree
-//! too. If Node or three.js is missing the test fails loudly; it is never skipped.
+//! too. Without Node or three.js the test says it did not run (and fails in CI, see
+//! `test_support::clients`).
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
 use retro_anim::sample::key_times;
@@ -37,24 +38,21 @@ fn retroanim(args: &[&str]) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
-fn three(glb: &Path, times: &[String]) -> serde_json::Value {
-    let node = std::env::var("NODE").unwrap_or_else(|_| "node".into());
-    let script = repo().join("tests/threejs/pose.mjs");
+fn three(glb: &Path, times: &[String]) -> Option<serde_json::Value> {
+    let what = "three.js check";
+    let dir = test_support::clients::npm_package("tests/threejs", "three", what)?;
+    let node = test_support::clients::node(what)?;
+    let script = dir.join("pose.mjs");
     let out = Command::new(&node)
         .arg(&script)
         .arg(glb)
         .args(times)
         .output()
-        .unwrap_or_else(|e| {
-            panic!(
-                "\n\n*** cannot run `{node}` ({e}): the three.js check needs Node.js. Run \
-                 .ci/install-deps.sh. This test does not skip. ***\n\n"
-            )
-        });
+        .unwrap_or_else(|e| panic!("cannot run `{node}`: {e}"));
     assert!(
         out.status.success(),
         "\n\n*** three.js did not run (exit {:?}): {}\nRun .ci/install-deps.sh (npm ci in \
-         tests/threejs). This test does not skip. ***\n\n",
+         tests/threejs). ***\n\n",
         out.status.code(),
         String::from_utf8_lossy(&out.stderr)
     );
@@ -63,7 +61,7 @@ fn three(glb: &Path, times: &[String]) -> serde_json::Value {
         .lines()
         .find_map(|l| l.strip_prefix("THREEJS_RESULT "))
         .unwrap_or_else(|| panic!("no result from three.js: {stdout}"));
-    serde_json::from_str(line).unwrap()
+    Some(serde_json::from_str(line).unwrap())
 }
 
 #[test]
@@ -132,7 +130,9 @@ fn threejs_plays_our_glb_like_retroanim_pose() {
             .collect();
         for (times, interp, tol) in [(&keys, "engine", AT_KEYS), (&mids, "smooth", BETWEEN_KEYS)] {
             let times: Vec<String> = times.iter().map(|t| t.to_string()).collect();
-            let seen = three(&glb, &times);
+            let Some(seen) = three(&glb, &times) else {
+                return;
+            };
             let mut pargs = vec![
                 "pose",
                 anim.to_str().unwrap(),

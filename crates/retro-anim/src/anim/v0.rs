@@ -249,9 +249,12 @@ impl AnimV0 {
                 translations,
                 rotation_ints: None,
                 translation_ints: None,
+                scales: None,
+                scale_ints: None,
             });
         }
         Ok(Animation {
+            game: crate::Game::Mp1,
             format_version: 0,
             duration: self.duration.seconds,
             interval: self.interval.seconds,

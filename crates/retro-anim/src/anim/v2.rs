@@ -528,6 +528,8 @@ impl AnimV2 {
                 translations,
                 rotation_ints: Some(rv),
                 translation_ints: tv,
+                scales: None,
+                scale_ints: None,
             });
         }
         Ok(Animation {
@@ -539,6 +541,7 @@ impl AnimV2 {
             looping: Some(self.looping != 0),
             frames,
             channels,
+            game: crate::Game::Mp1,
         })
     }
 }

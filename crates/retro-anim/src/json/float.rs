@@ -1,8 +1,6 @@
-//! The canonical JSON forms of the test vectors (`../shared/vectors/README.md`), written by hand
-//! because the layout (one-line number arrays inside an indented document) and the float
-//! spelling (Python's `repr` of the f32's exact value) are part of the contract.
+//! The vectors' float spelling: Python's `repr` of the value (an f32 through its exact
+//! widening), hand-written because ryu breaks ties the other way and uses other notation.
 
-use crate::animation::Animation;
 use core::fmt::Write;
 
 /// Spells an f32 as the shortest decimal that parses back to the same value when read as f64
@@ -16,7 +14,7 @@ pub fn fmt_f32(v: f32) -> String {
 /// Python `repr` of an f64: fixed notation for exponents −4..16, else `d.ddde±XX`.
 pub fn fmt_f64(v: f64) -> String {
     let mut s = String::with_capacity(24);
-    push_f64(&mut s, v, None);
+    push_f64(&mut s, v);
     s
 }
 
@@ -31,7 +29,12 @@ pub fn push_f32(out: &mut String, v: f32) {
             return;
         }
     }
-    push_f64(out, f64::from(v), Some(v));
+    push_f64_from(out, f64::from(v), Some(v));
+}
+
+/// Appends [`fmt_f64`]'s spelling to `out`.
+pub fn push_f64(out: &mut String, v: f64) {
+    push_f64_from(out, v, None);
 }
 
 /// Rewrites ryu's notation as Python's: exponents get a sign and two digits (`1e-07`), and
@@ -143,7 +146,7 @@ fn shortest_digits(v: f64, digits: &mut [u8; 40]) -> (usize, i32) {
     (n.max(1), int_len - 1 - skipped + e)
 }
 
-fn push_f64(out: &mut String, v: f64, from_f32: Option<f32>) {
+fn push_f64_from(out: &mut String, v: f64, from_f32: Option<f32>) {
     if v.is_nan() {
         out.push_str("NaN");
         return;
@@ -243,79 +246,15 @@ fn push_f64(out: &mut String, v: f64, from_f32: Option<f32>) {
     }
 }
 
-/// `[a,b,c]` with no spaces.
-pub fn f32_array(v: &[f32]) -> String {
-    let mut s = String::new();
-    push_f32_array(&mut s, v);
-    s
-}
-
-/// Appends `[a,b,c]`.
-pub fn push_f32_array(out: &mut String, v: &[f32]) {
-    out.push('[');
-    for (i, x) in v.iter().enumerate() {
-        if i > 0 {
-            out.push(',');
-        }
-        push_f32(out, *x);
-    }
-    out.push(']');
-}
-
-/// `[[..],[..]]` of float arrays.
-pub fn f32_rows<const N: usize>(rows: &[[f32; N]]) -> String {
-    let mut s = String::new();
-    push_f32_rows(&mut s, rows);
-    s
-}
-
-/// Appends `[[..],[..]]` of float arrays.
-pub fn push_f32_rows<const N: usize>(out: &mut String, rows: &[[f32; N]]) {
-    out.push('[');
-    for (i, r) in rows.iter().enumerate() {
-        if i > 0 {
-            out.push(',');
-        }
-        push_f32_array(out, r);
-    }
-    out.push(']');
-}
-
-/// Appends `[[..],[..]]` of integer arrays.
-pub fn push_int_rows<T: itoa::Integer + Copy, const N: usize>(out: &mut String, rows: &[[T; N]]) {
-    out.push('[');
-    for (i, r) in rows.iter().enumerate() {
-        if i > 0 {
-            out.push(',');
-        }
-        push_int_array(out, r);
-    }
-    out.push(']');
-}
-
-/// `[1,2,3]`.
-pub fn int_array<T: itoa::Integer + Copy>(v: &[T]) -> String {
-    let mut s = String::new();
-    push_int_array(&mut s, v);
-    s
-}
-
-/// Appends `[1,2,3]`.
-pub fn push_int_array<T: itoa::Integer + Copy>(out: &mut String, v: &[T]) {
-    let mut buf = itoa::Buffer::new();
-    out.push('[');
-    for (i, x) in v.iter().enumerate() {
-        if i > 0 {
-            out.push(',');
-        }
-        out.push_str(buf.format(*x));
-    }
-    out.push(']');
-}
-
-/// A JSON string literal.
+/// A JSON string literal: ASCII, with `\uXXXX` escapes for control and non-ASCII characters.
 pub fn string(s: &str) -> String {
     let mut out = String::with_capacity(s.len() + 2);
+    push_string(&mut out, s);
+    out
+}
+
+/// Appends [`string`]'s literal to `out`.
+pub fn push_string(out: &mut String, s: &str) {
     out.push('"');
     for c in s.chars() {
         match c {
@@ -334,246 +273,6 @@ pub fn string(s: &str) -> String {
         }
     }
     out.push('"');
-    out
-}
-
-/// The decoded form (`NAME.engine.json` / `NAME.precise.json`). With `with_ints`, version 2
-/// channels also list their accumulators, as the engine files do.
-pub fn animation(a: &Animation, with_ints: bool) -> String {
-    let mut s = String::new();
-    let looping = match a.looping {
-        None => "null",
-        Some(true) => "true",
-        Some(false) => "false",
-    };
-    let _ = write!(
-        s,
-        "{{\n \"format_version\": {},\n \"duration\": {},\n \"interval\": {},\n \"root_bone_id\": {},\n \"evnt\": {},\n \"looping\": {},\n \"frames\": {},\n",
-        a.format_version,
-        fmt_f32(a.duration),
-        fmt_f32(a.interval),
-        a.root_bone_id,
-        a.evnt_id,
-        looping,
-        int_array(&a.frames)
-    );
-    if a.channels.is_empty() {
-        s.push_str(" \"bones\": []\n}\n");
-        return s;
-    }
-    // About 20 bytes per float; reserving avoids repeated regrowth on large files.
-    let floats: usize = a
-        .channels
-        .iter()
-        .map(|c| 4 * c.rotations.len() + c.translations.as_ref().map_or(0, |t| 3 * t.len()))
-        .sum();
-    s.reserve(floats * if with_ints { 27 } else { 21 });
-    s.push_str(" \"bones\": [\n");
-    for (i, c) in a.channels.iter().enumerate() {
-        let _ = write!(s, "  {{\n   \"id\": {},\n   \"rotation\": ", c.bone_id);
-        push_f32_rows(&mut s, &c.rotations);
-        s.push_str(",\n   \"translation\": ");
-        match &c.translations {
-            Some(t) => push_f32_rows(&mut s, t),
-            None => s.push_str("null"),
-        }
-        if with_ints && a.format_version == 2 {
-            s.push_str(",\n   \"rotation_ints\": ");
-            match &c.rotation_ints {
-                Some(r) => push_int_rows(&mut s, r),
-                None => s.push_str("null"),
-            }
-            s.push_str(",\n   \"translation_ints\": ");
-            match &c.translation_ints {
-                Some(t) => push_int_rows(&mut s, t),
-                None => s.push_str("null"),
-            }
-        }
-        s.push_str(if i + 1 == a.channels.len() {
-            "\n  }\n"
-        } else {
-            "\n  },\n"
-        });
-    }
-    s.push_str(" ]\n}\n");
-    s
-}
-
-/// One bone of one pose sample, for [`pose_document`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PoseBoneJson {
-    /// Bone id.
-    pub id: u32,
-    /// Local rotation.
-    pub rotation: [f32; 4],
-    /// Local translation from the ANIM, if any.
-    pub translation: Option<[f32; 3]>,
-    /// Model-space rotation and translation (present when posed on a skeleton).
-    pub model: Option<([f32; 4], [f32; 3])>,
-}
-
-/// The pose form (`NAME.pose.json`): times, the skeleton's name, the model-space mode, and per
-/// time every bone.
-pub fn pose_document(
-    times: &[f32],
-    cinf: Option<&str>,
-    model_space: Option<&str>,
-    samples: &[(f32, Vec<PoseBoneJson>)],
-) -> String {
-    let mut s = String::from("{\n \"times\": ");
-    push_f32_array(&mut s, times);
-    let opt = |v: Option<&str>| v.map_or("null".to_string(), string);
-    let _ = write!(
-        s,
-        ",\n \"cinf\": {},\n \"model_space\": {},\n \"samples\": [",
-        opt(cinf),
-        opt(model_space)
-    );
-    for (i, (t, bones)) in samples.iter().enumerate() {
-        s.push_str(if i == 0 { "\n" } else { ",\n" });
-        s.push_str("  {\n   \"time\": ");
-        push_f32(&mut s, *t);
-        s.push_str(",\n   \"bones\": [");
-        for (j, b) in bones.iter().enumerate() {
-            s.push_str(if j == 0 { "\n" } else { ",\n" });
-            let _ = write!(s, "    {{\n     \"id\": {},\n     \"rotation\": ", b.id);
-            push_f32_array(&mut s, &b.rotation);
-            s.push_str(",\n     \"translation\": ");
-            match &b.translation {
-                Some(t) => push_f32_array(&mut s, t),
-                None => s.push_str("null"),
-            }
-            if let Some((r, p)) = &b.model {
-                s.push_str(",\n     \"model_rotation\": ");
-                push_f32_array(&mut s, r);
-                s.push_str(",\n     \"model_translation\": ");
-                push_f32_array(&mut s, p);
-            }
-            s.push_str("\n    }");
-        }
-        s.push_str(if bones.is_empty() {
-            "]\n  }"
-        } else {
-            "\n   ]\n  }"
-        });
-    }
-    s.push_str(if samples.is_empty() {
-        "]\n}\n"
-    } else {
-        "\n ]\n}\n"
-    });
-    s
-}
-
-/// A JSON value laid out as the test vectors are: objects and arrays holding objects one member
-/// per line, indented one space per level; arrays of scalars on one line without spaces.
-#[derive(Debug, Clone)]
-pub(crate) enum Json {
-    /// A scalar, already spelled (number, string literal, `true`, `null`).
-    Lit(String),
-    /// Already rendered text for depth 1 (not a scalar: never put on one line).
-    Raw(String),
-    /// An array.
-    Arr(Vec<Json>),
-    /// An object, members in order.
-    Obj(Vec<(String, Json)>),
-}
-
-impl Json {
-    pub(crate) fn int<T: itoa::Integer>(v: T) -> Json {
-        Json::Lit(itoa::Buffer::new().format(v).to_string())
-    }
-
-    pub(crate) fn f32(v: f32) -> Json {
-        Json::Lit(fmt_f32(v))
-    }
-
-    pub(crate) fn str(s: &str) -> Json {
-        Json::Lit(string(s))
-    }
-
-    pub(crate) fn bool(b: bool) -> Json {
-        Json::Lit(if b { "true" } else { "false" }.to_string())
-    }
-
-    pub(crate) fn null() -> Json {
-        Json::Lit("null".to_string())
-    }
-
-    pub(crate) fn obj(members: Vec<(&str, Json)>) -> Json {
-        Json::Obj(
-            members
-                .into_iter()
-                .map(|(k, v)| (k.to_string(), v))
-                .collect(),
-        )
-    }
-
-    pub(crate) fn ints<T: itoa::Integer + Copy>(v: &[T]) -> Json {
-        Json::Arr(v.iter().map(|&x| Json::int(x)).collect())
-    }
-
-    pub(crate) fn f32s(v: &[f32]) -> Json {
-        Json::Arr(v.iter().map(|&x| Json::f32(x)).collect())
-    }
-
-    /// The text at nesting depth `depth` (inner lines indented by `depth + 1` spaces).
-    pub(crate) fn render(&self, depth: usize) -> String {
-        let mut s = String::new();
-        self.push(&mut s, depth);
-        s
-    }
-
-    fn push(&self, out: &mut String, depth: usize) {
-        match self {
-            Json::Lit(t) | Json::Raw(t) => out.push_str(t),
-            Json::Arr(items) if items.iter().all(|i| matches!(i, Json::Lit(_))) => {
-                out.push('[');
-                for (i, item) in items.iter().enumerate() {
-                    if i > 0 {
-                        out.push(',');
-                    }
-                    item.push(out, depth);
-                }
-                out.push(']');
-            }
-            Json::Arr(items) => {
-                out.push_str("[\n");
-                for (i, item) in items.iter().enumerate() {
-                    if i > 0 {
-                        out.push_str(",\n");
-                    }
-                    indent(out, depth + 1);
-                    item.push(out, depth + 1);
-                }
-                out.push('\n');
-                indent(out, depth);
-                out.push(']');
-            }
-            Json::Obj(members) if members.is_empty() => out.push_str("{}"),
-            Json::Obj(members) => {
-                out.push_str("{\n");
-                for (i, (k, v)) in members.iter().enumerate() {
-                    if i > 0 {
-                        out.push_str(",\n");
-                    }
-                    indent(out, depth + 1);
-                    out.push_str(&string(k));
-                    out.push_str(": ");
-                    v.push(out, depth + 1);
-                }
-                out.push('\n');
-                indent(out, depth);
-                out.push('}');
-            }
-        }
-    }
-}
-
-fn indent(out: &mut String, n: usize) {
-    for _ in 0..n {
-        out.push(' ');
-    }
 }
 
 #[cfg(test)]

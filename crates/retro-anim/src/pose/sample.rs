@@ -37,6 +37,8 @@ pub struct ChannelSample {
     pub rotation: Quat,
     /// Local translation, if the channel has one.
     pub translation: Option<Vec3>,
+    /// Local scale, if the channel has one (MP2).
+    pub scale: Option<Vec3>,
 }
 
 /// Version 2 (spec §4.3, `CFBFullBodyAspectsForStream`): walk the keyed frames from the start
@@ -51,7 +53,7 @@ fn locate_v2(anim: &Animation, ts: f32) -> KeyPair {
         };
     }
     let interval = anim.interval;
-    let last_frame = (0.5f32 + anim.duration / interval) as u32;
+    let last_frame = anim.last_frame();
     let mut prior_key = 0usize;
     // The engine's scan for the next set bit has no upper bound; ours stops at the last key.
     while prior_key + 2 < frames.len() {
@@ -142,37 +144,36 @@ pub fn sample_channel(
     mode: Interpolation,
 ) -> ChannelSample {
     let rot = |i: usize| c.rotations.get(i).copied().unwrap_or(crate::math::IDENTITY);
-    let tr = |i: usize| {
-        c.translations
-            .as_ref()
-            .map(|t| t.get(i).copied().unwrap_or([0.0; 3]))
+    let vec = |keys: &Option<Vec<Vec3>>, i: usize, default: f32| {
+        keys.as_ref()
+            .map(|t| t.get(i).copied().unwrap_or([default; 3]))
     };
-    let (rotation, translation) = if format_version == 0 {
-        // Version 0 snaps to a key near either end before blending.
-        if 1.0 - kp.t < 1e-4f32 {
-            (rot(kp.next), tr(kp.next))
-        } else if kp.t < 1e-4f32 {
-            (rot(kp.prior), tr(kp.prior))
-        } else {
-            (
-                blend_rotation(rot(kp.prior), rot(kp.next), kp.t, mode),
-                tr(kp.prior)
-                    .zip(tr(kp.next))
-                    .map(|(a, b)| lerp_engine(a, b, kp.t)),
-            )
-        }
+    // Translation and scale blend alike (spec §9.1); a missing scale key reads as 1.
+    let blend_vec = |keys: &Option<Vec<Vec3>>, default: f32, key: Option<usize>| match key {
+        Some(k) => vec(keys, k, default),
+        None => vec(keys, kp.prior, default)
+            .zip(vec(keys, kp.next, default))
+            .map(|(a, b)| lerp_engine(a, b, kp.t)),
+    };
+    // Version 0 snaps to a key near either end before blending.
+    let snapped = if format_version != 0 {
+        None
+    } else if 1.0 - kp.t < 1e-4f32 {
+        Some(kp.next)
+    } else if kp.t < 1e-4f32 {
+        Some(kp.prior)
     } else {
-        (
-            blend_rotation(rot(kp.prior), rot(kp.next), kp.t, mode),
-            tr(kp.prior)
-                .zip(tr(kp.next))
-                .map(|(a, b)| lerp_engine(a, b, kp.t)),
-        )
+        None
+    };
+    let rotation = match snapped {
+        Some(k) => rot(k),
+        None => blend_rotation(rot(kp.prior), rot(kp.next), kp.t, mode),
     };
     ChannelSample {
         bone_id: c.bone_id,
         rotation,
-        translation,
+        translation: blend_vec(&c.translations, 0.0, snapped),
+        scale: blend_vec(&c.scales, 1.0, snapped),
     }
 }
 

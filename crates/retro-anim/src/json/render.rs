@@ -1,0 +1,678 @@
+//! The one JSON renderer: any `Serialize` value in the layout of the shared test vectors.
+//!
+//! Objects put one member per line, indented one space per level; arrays whose first element
+//! is an object do the same; every other array (numbers, strings, rows of numbers) goes on one
+//! line without spaces. Floats are spelled as Python's `repr` of the value (f32 through its
+//! exact widening), non-finite ones as `NaN` / `Infinity` the way Python's `json` does.
+
+use super::float::{push_f32, push_f64, push_string};
+use core::fmt::{self, Display};
+use serde::ser::{self, Serialize};
+
+/// Renders `value` as the vectors' JSON text, ending with a newline.
+pub fn to_string<T: Serialize + ?Sized>(value: &T) -> String {
+    let mut out = String::new();
+    push(&mut out, value);
+    out.push('\n');
+    out
+}
+
+/// Writes [`to_string`]'s text to `w`.
+pub fn to_writer<W: std::io::Write, T: Serialize + ?Sized>(
+    mut w: W,
+    value: &T,
+) -> std::io::Result<()> {
+    w.write_all(to_string(value).as_bytes())
+}
+
+/// Appends the rendering of `value` (no trailing newline) at nesting depth 0.
+pub fn push<T: Serialize + ?Sized>(out: &mut String, value: &T) {
+    // The renderer itself never fails; a `Serialize` impl that reports an error leaves what it
+    // wrote so far, which cannot happen with the crate's derived models.
+    let _ = value.serialize(&mut Renderer { out, depth: 0 });
+}
+
+/// The renderer's error: only custom errors raised by a `Serialize` impl.
+#[derive(Debug)]
+pub struct RenderError(String);
+
+impl Display for RenderError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for RenderError {}
+
+impl ser::Error for RenderError {
+    fn custom<T: Display>(msg: T) -> Self {
+        RenderError(msg.to_string())
+    }
+}
+
+struct Renderer<'o> {
+    out: &'o mut String,
+    depth: usize,
+}
+
+impl Renderer<'_> {
+    fn newline(&mut self, depth: usize) {
+        self.out.push('\n');
+        for _ in 0..depth {
+            self.out.push(' ');
+        }
+    }
+
+    fn child(&mut self) -> Renderer<'_> {
+        Renderer {
+            out: self.out,
+            depth: self.depth + 1,
+        }
+    }
+}
+
+type R = Result<(), RenderError>;
+
+impl<'a, 'o> ser::Serializer for &'a mut Renderer<'o> {
+    type Ok = ();
+    type Error = RenderError;
+    type SerializeSeq = Seq<'a, 'o>;
+    type SerializeTuple = Seq<'a, 'o>;
+    type SerializeTupleStruct = Seq<'a, 'o>;
+    type SerializeTupleVariant = ser::Impossible<(), RenderError>;
+    type SerializeMap = Obj<'a, 'o>;
+    type SerializeStruct = Obj<'a, 'o>;
+    type SerializeStructVariant = ser::Impossible<(), RenderError>;
+
+    fn serialize_bool(self, v: bool) -> R {
+        self.out.push_str(if v { "true" } else { "false" });
+        Ok(())
+    }
+    fn serialize_i8(self, v: i8) -> R {
+        self.serialize_i64(v.into())
+    }
+    fn serialize_i16(self, v: i16) -> R {
+        self.serialize_i64(v.into())
+    }
+    fn serialize_i32(self, v: i32) -> R {
+        self.serialize_i64(v.into())
+    }
+    fn serialize_i64(self, v: i64) -> R {
+        self.out.push_str(itoa::Buffer::new().format(v));
+        Ok(())
+    }
+    fn serialize_u8(self, v: u8) -> R {
+        self.serialize_u64(v.into())
+    }
+    fn serialize_u16(self, v: u16) -> R {
+        self.serialize_u64(v.into())
+    }
+    fn serialize_u32(self, v: u32) -> R {
+        self.serialize_u64(v.into())
+    }
+    fn serialize_u64(self, v: u64) -> R {
+        self.out.push_str(itoa::Buffer::new().format(v));
+        Ok(())
+    }
+    fn serialize_f32(self, v: f32) -> R {
+        push_f32(self.out, v);
+        Ok(())
+    }
+    fn serialize_f64(self, v: f64) -> R {
+        push_f64(self.out, v);
+        Ok(())
+    }
+    fn serialize_char(self, v: char) -> R {
+        push_string(self.out, v.encode_utf8(&mut [0; 4]));
+        Ok(())
+    }
+    fn serialize_str(self, v: &str) -> R {
+        push_string(self.out, v);
+        Ok(())
+    }
+    fn serialize_bytes(self, v: &[u8]) -> R {
+        use ser::SerializeSeq;
+        let mut s = self.serialize_seq(Some(v.len()))?;
+        for b in v {
+            s.serialize_element(b)?;
+        }
+        s.end()
+    }
+    fn serialize_none(self) -> R {
+        self.serialize_unit()
+    }
+    fn serialize_some<T: Serialize + ?Sized>(self, value: &T) -> R {
+        value.serialize(self)
+    }
+    fn serialize_unit(self) -> R {
+        self.out.push_str("null");
+        Ok(())
+    }
+    fn serialize_unit_struct(self, _name: &'static str) -> R {
+        self.serialize_unit()
+    }
+    fn serialize_unit_variant(self, _name: &'static str, _index: u32, variant: &'static str) -> R {
+        self.serialize_str(variant)
+    }
+    fn serialize_newtype_struct<T: Serialize + ?Sized>(self, _name: &'static str, value: &T) -> R {
+        value.serialize(self)
+    }
+    fn serialize_newtype_variant<T: Serialize + ?Sized>(
+        self,
+        _name: &'static str,
+        _index: u32,
+        variant: &'static str,
+        value: &T,
+    ) -> R {
+        use ser::SerializeMap;
+        let mut m = self.serialize_map(Some(1))?;
+        m.serialize_entry(variant, value)?;
+        m.end()
+    }
+    fn serialize_seq(self, _len: Option<usize>) -> Result<Seq<'a, 'o>, RenderError> {
+        self.out.push('[');
+        Ok(Seq {
+            r: self,
+            lines: None,
+        })
+    }
+    fn serialize_tuple(self, len: usize) -> Result<Seq<'a, 'o>, RenderError> {
+        self.serialize_seq(Some(len))
+    }
+    fn serialize_tuple_struct(
+        self,
+        _name: &'static str,
+        len: usize,
+    ) -> Result<Seq<'a, 'o>, RenderError> {
+        self.serialize_seq(Some(len))
+    }
+    fn serialize_tuple_variant(
+        self,
+        _name: &'static str,
+        _index: u32,
+        _variant: &'static str,
+        _len: usize,
+    ) -> Result<Self::SerializeTupleVariant, RenderError> {
+        Err(variant_error())
+    }
+    fn serialize_map(self, _len: Option<usize>) -> Result<Obj<'a, 'o>, RenderError> {
+        self.out.push('{');
+        Ok(Obj {
+            r: self,
+            empty: true,
+        })
+    }
+    fn serialize_struct(self, _name: &'static str, len: usize) -> Result<Obj<'a, 'o>, RenderError> {
+        self.serialize_map(Some(len))
+    }
+    fn serialize_struct_variant(
+        self,
+        _name: &'static str,
+        _index: u32,
+        _variant: &'static str,
+        _len: usize,
+    ) -> Result<Self::SerializeStructVariant, RenderError> {
+        Err(variant_error())
+    }
+}
+
+/// An array being rendered. Its layout is decided by its first element: one element per line
+/// when that is an object, else everything on one line.
+pub struct Seq<'a, 'o> {
+    r: &'a mut Renderer<'o>,
+    /// `None` before the first element.
+    lines: Option<bool>,
+}
+
+impl ser::SerializeSeq for Seq<'_, '_> {
+    type Ok = ();
+    type Error = RenderError;
+
+    fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> R {
+        let lines = match self.lines {
+            Some(lines) => {
+                self.r.out.push(',');
+                lines
+            }
+            None => {
+                let lines = matches!(value.serialize(Probe), Err(Shape::Object));
+                self.lines = Some(lines);
+                lines
+            }
+        };
+        if lines {
+            let depth = self.r.depth + 1;
+            self.r.newline(depth);
+        }
+        value.serialize(&mut self.r.child())
+    }
+
+    fn end(self) -> R {
+        if self.lines == Some(true) {
+            let depth = self.r.depth;
+            self.r.newline(depth);
+        }
+        self.r.out.push(']');
+        Ok(())
+    }
+}
+
+impl ser::SerializeTuple for Seq<'_, '_> {
+    type Ok = ();
+    type Error = RenderError;
+    fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> R {
+        ser::SerializeSeq::serialize_element(self, value)
+    }
+    fn end(self) -> R {
+        ser::SerializeSeq::end(self)
+    }
+}
+
+impl ser::SerializeTupleStruct for Seq<'_, '_> {
+    type Ok = ();
+    type Error = RenderError;
+    fn serialize_field<T: Serialize + ?Sized>(&mut self, value: &T) -> R {
+        ser::SerializeSeq::serialize_element(self, value)
+    }
+    fn end(self) -> R {
+        ser::SerializeSeq::end(self)
+    }
+}
+
+/// An object being rendered: one member per line.
+pub struct Obj<'a, 'o> {
+    r: &'a mut Renderer<'o>,
+    empty: bool,
+}
+
+impl Obj<'_, '_> {
+    fn member_start(&mut self) {
+        if !self.empty {
+            self.r.out.push(',');
+        }
+        self.empty = false;
+        let depth = self.r.depth + 1;
+        self.r.newline(depth);
+    }
+}
+
+impl ser::SerializeMap for Obj<'_, '_> {
+    type Ok = ();
+    type Error = RenderError;
+
+    fn serialize_key<T: Serialize + ?Sized>(&mut self, key: &T) -> R {
+        self.member_start();
+        key.serialize(KeyRenderer { out: self.r.out })?;
+        self.r.out.push_str(": ");
+        Ok(())
+    }
+
+    fn serialize_value<T: Serialize + ?Sized>(&mut self, value: &T) -> R {
+        value.serialize(&mut self.r.child())
+    }
+
+    fn end(self) -> R {
+        if !self.empty {
+            let depth = self.r.depth;
+            self.r.newline(depth);
+        }
+        self.r.out.push('}');
+        Ok(())
+    }
+}
+
+impl ser::SerializeStruct for Obj<'_, '_> {
+    type Ok = ();
+    type Error = RenderError;
+
+    fn serialize_field<T: Serialize + ?Sized>(&mut self, key: &'static str, value: &T) -> R {
+        self.member_start();
+        push_string(self.r.out, key);
+        self.r.out.push_str(": ");
+        value.serialize(&mut self.r.child())
+    }
+
+    fn end(self) -> R {
+        ser::SerializeMap::end(self)
+    }
+}
+
+fn variant_error() -> RenderError {
+    RenderError("tuple and struct enum variants are not part of the JSON models".into())
+}
+
+/// Map keys: strings, or integers written as strings (as JSON requires).
+struct KeyRenderer<'o> {
+    out: &'o mut String,
+}
+
+impl KeyRenderer<'_> {
+    fn int(self, v: impl itoa::Integer) -> R {
+        push_string(self.out, itoa::Buffer::new().format(v));
+        Ok(())
+    }
+}
+
+fn key_error() -> RenderError {
+    RenderError("a JSON object key must be a string or an integer".into())
+}
+
+impl ser::Serializer for KeyRenderer<'_> {
+    type Ok = ();
+    type Error = RenderError;
+    type SerializeSeq = ser::Impossible<(), RenderError>;
+    type SerializeTuple = ser::Impossible<(), RenderError>;
+    type SerializeTupleStruct = ser::Impossible<(), RenderError>;
+    type SerializeTupleVariant = ser::Impossible<(), RenderError>;
+    type SerializeMap = ser::Impossible<(), RenderError>;
+    type SerializeStruct = ser::Impossible<(), RenderError>;
+    type SerializeStructVariant = ser::Impossible<(), RenderError>;
+
+    fn serialize_str(self, v: &str) -> R {
+        push_string(self.out, v);
+        Ok(())
+    }
+    fn serialize_char(self, v: char) -> R {
+        self.serialize_str(v.encode_utf8(&mut [0; 4]))
+    }
+    fn serialize_unit_variant(self, _: &'static str, _: u32, variant: &'static str) -> R {
+        self.serialize_str(variant)
+    }
+    fn serialize_newtype_struct<T: Serialize + ?Sized>(self, _: &'static str, v: &T) -> R {
+        v.serialize(self)
+    }
+    fn serialize_i8(self, v: i8) -> R {
+        self.int(v)
+    }
+    fn serialize_i16(self, v: i16) -> R {
+        self.int(v)
+    }
+    fn serialize_i32(self, v: i32) -> R {
+        self.int(v)
+    }
+    fn serialize_i64(self, v: i64) -> R {
+        self.int(v)
+    }
+    fn serialize_u8(self, v: u8) -> R {
+        self.int(v)
+    }
+    fn serialize_u16(self, v: u16) -> R {
+        self.int(v)
+    }
+    fn serialize_u32(self, v: u32) -> R {
+        self.int(v)
+    }
+    fn serialize_u64(self, v: u64) -> R {
+        self.int(v)
+    }
+    fn serialize_bool(self, _: bool) -> R {
+        Err(key_error())
+    }
+    fn serialize_f32(self, _: f32) -> R {
+        Err(key_error())
+    }
+    fn serialize_f64(self, _: f64) -> R {
+        Err(key_error())
+    }
+    fn serialize_bytes(self, _: &[u8]) -> R {
+        Err(key_error())
+    }
+    fn serialize_none(self) -> R {
+        Err(key_error())
+    }
+    fn serialize_some<T: Serialize + ?Sized>(self, _: &T) -> R {
+        Err(key_error())
+    }
+    fn serialize_unit(self) -> R {
+        Err(key_error())
+    }
+    fn serialize_unit_struct(self, _: &'static str) -> R {
+        Err(key_error())
+    }
+    fn serialize_newtype_variant<T: Serialize + ?Sized>(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        _: &T,
+    ) -> R {
+        Err(key_error())
+    }
+    fn serialize_seq(self, _: Option<usize>) -> Result<Self::SerializeSeq, RenderError> {
+        Err(key_error())
+    }
+    fn serialize_tuple(self, _: usize) -> Result<Self::SerializeTuple, RenderError> {
+        Err(key_error())
+    }
+    fn serialize_tuple_struct(
+        self,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeTupleStruct, RenderError> {
+        Err(key_error())
+    }
+    fn serialize_tuple_variant(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeTupleVariant, RenderError> {
+        Err(key_error())
+    }
+    fn serialize_map(self, _: Option<usize>) -> Result<Self::SerializeMap, RenderError> {
+        Err(key_error())
+    }
+    fn serialize_struct(
+        self,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeStruct, RenderError> {
+        Err(key_error())
+    }
+    fn serialize_struct_variant(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeStructVariant, RenderError> {
+        Err(key_error())
+    }
+}
+
+/// What a value looks like from its first serializer call: enough to lay out an array.
+#[derive(Debug)]
+enum Shape {
+    Object,
+    Other,
+}
+
+impl Display for Shape {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{self:?}")
+    }
+}
+
+impl std::error::Error for Shape {}
+
+impl ser::Error for Shape {
+    fn custom<T: Display>(_: T) -> Self {
+        Shape::Other
+    }
+}
+
+/// A serializer that stops at the first call and reports the value's shape (as its "error").
+struct Probe;
+
+type P = Result<(), Shape>;
+
+impl ser::Serializer for Probe {
+    type Ok = ();
+    type Error = Shape;
+    type SerializeSeq = ser::Impossible<(), Shape>;
+    type SerializeTuple = ser::Impossible<(), Shape>;
+    type SerializeTupleStruct = ser::Impossible<(), Shape>;
+    type SerializeTupleVariant = ser::Impossible<(), Shape>;
+    type SerializeMap = ser::Impossible<(), Shape>;
+    type SerializeStruct = ser::Impossible<(), Shape>;
+    type SerializeStructVariant = ser::Impossible<(), Shape>;
+
+    fn serialize_bool(self, _: bool) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_i8(self, _: i8) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_i16(self, _: i16) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_i32(self, _: i32) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_i64(self, _: i64) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_u8(self, _: u8) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_u16(self, _: u16) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_u32(self, _: u32) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_u64(self, _: u64) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_f32(self, _: f32) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_f64(self, _: f64) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_char(self, _: char) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_str(self, _: &str) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_bytes(self, _: &[u8]) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_none(self) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_some<T: Serialize + ?Sized>(self, v: &T) -> P {
+        v.serialize(self)
+    }
+    fn serialize_unit(self) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_unit_struct(self, _: &'static str) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_unit_variant(self, _: &'static str, _: u32, _: &'static str) -> P {
+        Err(Shape::Other)
+    }
+    fn serialize_newtype_struct<T: Serialize + ?Sized>(self, _: &'static str, v: &T) -> P {
+        v.serialize(self)
+    }
+    fn serialize_newtype_variant<T: Serialize + ?Sized>(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        _: &T,
+    ) -> P {
+        Err(Shape::Object)
+    }
+    fn serialize_seq(self, _: Option<usize>) -> Result<Self::SerializeSeq, Shape> {
+        Err(Shape::Other)
+    }
+    fn serialize_tuple(self, _: usize) -> Result<Self::SerializeTuple, Shape> {
+        Err(Shape::Other)
+    }
+    fn serialize_tuple_struct(
+        self,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeTupleStruct, Shape> {
+        Err(Shape::Other)
+    }
+    fn serialize_tuple_variant(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeTupleVariant, Shape> {
+        Err(Shape::Object)
+    }
+    fn serialize_map(self, _: Option<usize>) -> Result<Self::SerializeMap, Shape> {
+        Err(Shape::Object)
+    }
+    fn serialize_struct(self, _: &'static str, _: usize) -> Result<Self::SerializeStruct, Shape> {
+        Err(Shape::Object)
+    }
+    fn serialize_struct_variant(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeStructVariant, Shape> {
+        Err(Shape::Object)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::Serialize;
+
+    #[derive(Serialize)]
+    struct Inner {
+        id: u32,
+        rows: Vec<[f32; 2]>,
+        name: Option<&'static str>,
+    }
+
+    #[derive(Serialize)]
+    struct Doc {
+        version: u32,
+        values: Vec<f32>,
+        empty: Vec<u32>,
+        items: Vec<Inner>,
+        none: Vec<Inner>,
+        obj: Empty,
+    }
+
+    #[derive(Serialize)]
+    struct Empty {}
+
+    #[test]
+    fn layout_matches_the_vectors() {
+        let d = Doc {
+            version: 2,
+            values: vec![0.1, -0.0, 1.0],
+            empty: vec![],
+            items: vec![
+                Inner {
+                    id: 1,
+                    rows: vec![[1.5, 2.0], [0.25, f32::NAN]],
+                    name: Some("a\"b"),
+                },
+                Inner {
+                    id: 2,
+                    rows: vec![],
+                    name: None,
+                },
+            ],
+            none: vec![],
+            obj: Empty {},
+        };
+        let want = "{\n \"version\": 2,\n \"values\": [0.10000000149011612,-0.0,1.0],\n \"empty\": [],\n \"items\": [\n  {\n   \"id\": 1,\n   \"rows\": [[1.5,2.0],[0.25,NaN]],\n   \"name\": \"a\\\"b\"\n  },\n  {\n   \"id\": 2,\n   \"rows\": [],\n   \"name\": null\n  }\n ],\n \"none\": [],\n \"obj\": {}\n}\n";
+        assert_eq!(to_string(&d), want);
+    }
+}

@@ -1,0 +1,165 @@
+//! The pose document (`NAME.pose.json` of the vectors): local and model-space transforms of
+//! every bone at a list of times.
+
+use super::rig::{BonePose, Rig};
+use super::sample::sample;
+use super::{PoseMode, PoseOptions};
+use crate::animation::Animation;
+use crate::error::{Error, Result};
+use crate::game::Game;
+use crate::math::{Quat, Vec3, IDENTITY};
+use serde::Serialize;
+
+/// What to pose: times, and how.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PoseRequest {
+    /// Times in seconds, in the order given.
+    pub times: Vec<f32>,
+    /// Also sample every frame slot ([`Animation::frame_times`]), after `times`.
+    pub every_frame: bool,
+    /// Root-motion rule and rotation blend.
+    pub options: PoseOptions,
+    /// The skeleton's file name, for the document's `cinf` member.
+    pub skeleton_name: Option<String>,
+}
+
+/// Sampled (and, with a rig, posed) bones at each requested time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoseDocument {
+    /// The animation's game (MP2 documents list scale).
+    pub game: Game,
+    /// The sample times.
+    pub times: Vec<f32>,
+    /// The skeleton's file name, if posed on one.
+    pub skeleton_name: Option<String>,
+    /// The mode, if posed on a skeleton.
+    pub mode: Option<PoseMode>,
+    /// MP2: whether the animation has scale data (then model scale is reported).
+    pub animated_scale: bool,
+    /// Per time, every bone (skeleton order with a rig, channel order without).
+    pub samples: Vec<(f32, Vec<BonePose>)>,
+}
+
+/// Samples `anim` at the requested times: model space on `rig` when given, local values in
+/// channel order otherwise. Fails when no time is requested.
+pub fn pose_document(
+    anim: &Animation,
+    rig: Option<&Rig>,
+    request: &PoseRequest,
+) -> Result<PoseDocument> {
+    let mut times = request.times.clone();
+    if request.every_frame {
+        times.extend(anim.frame_times());
+    }
+    if times.is_empty() {
+        return Err(Error::InvalidInput(
+            "give at least one time (or every frame)".into(),
+        ));
+    }
+    let samples = times
+        .iter()
+        .map(|&t| {
+            let bones = match rig {
+                Some(r) => r.pose(anim, t, &request.options),
+                None => sample(anim, t, request.options.interpolation)
+                    .into_iter()
+                    .map(|s| BonePose {
+                        id: s.bone_id,
+                        rotation: s.rotation,
+                        translation: s.translation,
+                        scale: s.scale,
+                        model_rotation: IDENTITY,
+                        model_translation: [0.0; 3],
+                        model_scale: [1.0; 3],
+                        model_translation_scaled: [0.0; 3],
+                    })
+                    .collect(),
+            };
+            (t, bones)
+        })
+        .collect();
+    Ok(PoseDocument {
+        game: anim.game,
+        times,
+        skeleton_name: rig.and(request.skeleton_name.clone()),
+        mode: rig.map(|_| request.options.mode),
+        animated_scale: rig.is_some() && anim.channels.iter().any(|c| c.scales.is_some()),
+        samples,
+    })
+}
+
+impl PoseDocument {
+    /// The vectors' JSON form.
+    pub fn to_json(&self) -> String {
+        let mp2 = self.game == Game::Mp2;
+        let model_space = self.mode.map(|m| match (self.game, m) {
+            (Game::Mp1, PoseMode::Engine) => "engine (bone 3 not posed)",
+            (Game::Mp1, PoseMode::Baked) => "baked (bone 3 posed)",
+            (Game::Mp2, PoseMode::Engine) => "engine-linear (bone 0 not posed)",
+            (Game::Mp2, PoseMode::Baked) => "baked-linear (bone 0 posed)",
+        });
+        let scaled = mp2 && self.animated_scale;
+        let doc = DocJson {
+            times: &self.times,
+            cinf: self.skeleton_name.as_deref(),
+            model_space,
+            animated_scale: mp2.then_some(
+                scaled.then_some("model_scale and model_translation_scaled: animated scale on"),
+            ),
+            samples: self
+                .samples
+                .iter()
+                .map(|(t, bones)| SampleJson {
+                    time: *t,
+                    bones: bones
+                        .iter()
+                        .map(|b| BoneJson {
+                            id: b.id,
+                            rotation: b.rotation,
+                            translation: b.translation,
+                            scale: mp2.then_some(b.scale),
+                            model_rotation: self.mode.map(|_| b.model_rotation),
+                            model_translation: self.mode.map(|_| b.model_translation),
+                            model_scale: scaled.then_some(b.model_scale),
+                            model_translation_scaled: scaled.then_some(b.model_translation_scaled),
+                        })
+                        .collect(),
+                })
+                .collect(),
+        };
+        crate::json::to_string(&doc)
+    }
+}
+
+#[derive(Serialize)]
+struct DocJson<'a> {
+    times: &'a [f32],
+    cinf: Option<&'a str>,
+    model_space: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    animated_scale: Option<Option<&'static str>>,
+    samples: Vec<SampleJson>,
+}
+
+#[derive(Serialize)]
+struct SampleJson {
+    time: f32,
+    bones: Vec<BoneJson>,
+}
+
+#[derive(Serialize)]
+struct BoneJson {
+    id: u32,
+    rotation: Quat,
+    translation: Option<Vec3>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    scale: Option<Option<Vec3>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    model_rotation: Option<Quat>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    model_translation: Option<Vec3>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    model_scale: Option<Vec3>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    model_translation_scaled: Option<Vec3>,
+}
