@@ -24,7 +24,7 @@
 //! ```
 //! use retro_anim::{cinf::Cinf, Anim, DecodeMode, Game};
 //! use retro_anim_gltf::{export, AnimationSource, ExportOptions};
-//! let anim = Anim::parse(include_bytes!("../../../samples/v2_spec_example.anim"))?
+//! let anim = Anim::parse(include_bytes!("../../../samples/v2_spec_example.anim"), Game::Mp1)?
 //!     .decode(DecodeMode::Engine)?;
 //! let cinf = Cinf::parse(include_bytes!("../../../samples/v2_spec_example.cinf"), Game::Mp1)?;
 //! let src = AnimationSource {

@@ -352,7 +352,7 @@ fn long_root_motion_fits_sixteen_bits() {
     };
     let e = encode_v2(&im.animation, &opts, Some(&cinf)).unwrap();
     assert!(e.report.max_translation_error <= 0.01);
-    let parsed = Anim::parse(&e.bytes).unwrap();
+    let parsed = Anim::parse(&e.bytes, retro_anim::Game::Mp1).unwrap();
     let findings = verify(&parsed, &e.bytes);
     assert!(
         findings

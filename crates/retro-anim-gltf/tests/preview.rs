@@ -12,10 +12,13 @@ use std::path::Path;
 
 fn load(anim: &str, cinf: &str) -> (retro_anim::Animation, Cinf) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests-data/vectors-character");
-    let a = Anim::parse(&std::fs::read(dir.join(anim)).unwrap())
-        .unwrap()
-        .decode(DecodeMode::Engine)
-        .unwrap();
+    let a = Anim::parse(
+        &std::fs::read(dir.join(anim)).unwrap(),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap()
+    .decode(DecodeMode::Engine)
+    .unwrap();
     let c = Cinf::parse(
         &std::fs::read(dir.join(cinf)).unwrap(),
         retro_anim::Game::Mp1,

@@ -62,7 +62,7 @@ const UNSKINNED: &[&str] = &[
 ];
 
 fn load(dir: &str, anim: &str, cinf: &str) -> (Animation, Cinf) {
-    let a = Anim::parse(&data(dir, anim))
+    let a = Anim::parse(&data(dir, anim), retro_anim::Game::Mp1)
         .unwrap()
         .decode(DecodeMode::Engine)
         .unwrap();
@@ -448,7 +448,7 @@ fn every_vector_exports_reimports_and_poses_like_the_engine() {
     }
     let mut renormalized = 0;
     for &a in UNSKINNED {
-        let anim = Anim::parse(&data("vectors", a))
+        let anim = Anim::parse(&data("vectors", a), retro_anim::Game::Mp1)
             .unwrap()
             .decode(DecodeMode::Engine)
             .unwrap();
@@ -611,14 +611,20 @@ fn several_animations_share_the_skeleton_with_unique_names() {
         retro_anim::Game::Mp1,
     )
     .unwrap();
-    let walk = Anim::parse(&data("vectors-character", "humanoid_walk.anim"))
-        .unwrap()
-        .decode(DecodeMode::Engine)
-        .unwrap();
-    let wave = Anim::parse(&data("vectors-character", "humanoid_wave.anim"))
-        .unwrap()
-        .decode(DecodeMode::Precise)
-        .unwrap();
+    let walk = Anim::parse(
+        &data("vectors-character", "humanoid_walk.anim"),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap()
+    .decode(DecodeMode::Engine)
+    .unwrap();
+    let wave = Anim::parse(
+        &data("vectors-character", "humanoid_wave.anim"),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap()
+    .decode(DecodeMode::Precise)
+    .unwrap();
     let mut a = src("clip", &walk);
     let mut b = src("clip", &wave);
     b.decode_mode = DecodeMode::Precise;
@@ -969,7 +975,7 @@ mod props {
         #[test]
         fn arbitrary_bytes_never_panic(anim in proptest::collection::vec(any::<u8>(), 0..400),
                                        cinf in proptest::collection::vec(any::<u8>(), 0..400)) {
-            if let (Ok(a), Ok(c)) = (Anim::parse(&anim), Cinf::parse(&cinf, retro_anim::Game::Mp1)) {
+            if let (Ok(a), Ok(c)) = (Anim::parse(&anim, retro_anim::Game::Mp1), Cinf::parse(&cinf, retro_anim::Game::Mp1)) {
                 if let Ok(a) = a.decode(DecodeMode::Engine) {
                     for sampling in [Sampling::Keys, Sampling::EveryFrame] {
                         let o = opts(UpAxis::Y, sampling, PoseMode::Baked);

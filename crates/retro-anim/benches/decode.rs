@@ -8,7 +8,7 @@ mod synth;
 
 fn decode(c: &mut Criterion) {
     let bytes = synth::synthetic_v2(80, 600).write();
-    let anim = Anim::parse(&bytes).expect("synthetic file parses");
+    let anim = Anim::parse(&bytes, retro_anim::Game::Mp1).expect("synthetic file parses");
     let decoded = anim.decode(DecodeMode::Engine).expect("decodes");
     // Key components: 4 per rotation key, 3 per translation key.
     let components: u64 = decoded
@@ -21,13 +21,17 @@ fn decode(c: &mut Criterion) {
         .sum();
     let mut g = c.benchmark_group("v2_80x600");
     g.throughput(Throughput::Elements(components));
-    g.bench_function("parse", |b| b.iter(|| Anim::parse(black_box(&bytes))));
+    g.bench_function("parse", |b| {
+        b.iter(|| Anim::parse(black_box(&bytes), retro_anim::Game::Mp1))
+    });
     for (name, mode) in [
         ("parse_decode_engine", DecodeMode::Engine),
         ("parse_decode_precise", DecodeMode::Precise),
     ] {
         g.bench_function(name, |b| {
-            b.iter(|| Anim::parse(black_box(&bytes)).and_then(|a| a.decode(mode)))
+            b.iter(|| {
+                Anim::parse(black_box(&bytes), retro_anim::Game::Mp1).and_then(|a| a.decode(mode))
+            })
         });
     }
     g.bench_function("dump_json", |b| {
@@ -36,7 +40,7 @@ fn decode(c: &mut Criterion) {
     g.finish();
 
     // The encoder on a smaller clip (its search re-encodes several candidates).
-    let small = Anim::parse(&synth::synthetic_v2(20, 120).write())
+    let small = Anim::parse(&synth::synthetic_v2(20, 120).write(), retro_anim::Game::Mp1)
         .and_then(|a| a.decode(DecodeMode::Engine))
         .expect("decodes");
     let mut e = c.benchmark_group("encode_20x120");

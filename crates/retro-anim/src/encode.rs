@@ -598,6 +598,7 @@ fn build_v2(
             (bits, t[0])
         });
         channels.push(ChannelDescriptor {
+            scale: None,
             bone_id: qc.bone_id,
             rotation: Some(KeyBlock {
                 key_count,
@@ -641,6 +642,9 @@ fn build_v2(
     }
     let n = channels.len() as u32;
     let mut v2 = AnimV2 {
+        game: crate::Game::Mp1,
+        header_bytes: [0; 2],
+        scale_multiplier: 0.0,
         scratch_size: 0,
         evnt_id,
         header_word0: 1,
@@ -1039,6 +1043,10 @@ pub fn encode_v0(input: &Animation, skeleton: Option<&Cinf>) -> Result<Encoded> 
         a.evnt_id
     };
     let v0 = AnimV0 {
+        scale_map: None,
+        game: crate::Game::Mp1,
+        rotation_map: None,
+        scale_keys: Vec::new(),
         // Keys cover 0..K−1; the engine blends the last key back to key 0 after that.
         duration: CharAnimTime::from_seconds((k - 1) as f32 * a.interval),
         interval: CharAnimTime::from_seconds(a.interval),

@@ -5,12 +5,15 @@
 //! allocated for before it is checked against the bytes that remain.
 //!
 //! ```
-//! use retro_anim::{Anim, DecodeMode};
+//! use retro_anim::{pose::{PoseOptions, Rig}, Anim, Cinf, DecodeMode, Game};
 //! let bytes = include_bytes!("../../../samples/v2_spec_example.anim");
-//! let anim = Anim::parse(bytes)?;
+//! let anim = Anim::parse(bytes, Game::Mp1)?;
 //! assert_eq!(anim.write(), bytes.to_vec()); // byte-exact
-//! let decoded = anim.decode(DecodeMode::Engine)?;
-//! assert_eq!(decoded.frames, vec![0, 1, 3]);
+//! let decoded = anim.decode(DecodeMode::Engine)?; // as the GameCube decodes it
+//! let cinf = Cinf::parse(include_bytes!("../../../samples/v2_spec_example.cinf"), Game::Mp1)?;
+//! let rig = Rig::new(&cinf); // built once, poses many times
+//! let bones = rig.pose(&decoded, 0.05, &PoseOptions::default());
+//! println!("bone {} at {:?}", bones[2].id, bones[2].model_translation);
 //! # Ok::<(), retro_anim::Error>(())
 //! ```
 
@@ -34,12 +37,12 @@ pub mod json;
 pub mod math;
 pub mod pak;
 pub mod pose;
-/// Engine-rule checks (spec §14.2).
-pub mod verify;
 
+pub use anim::verify;
 pub use anim::{Anim, CharAnimTime, DecodeMode};
 pub use animation::{Animation, Channel};
 pub use check::{Finding, Severity};
+pub use cinf::Cinf;
 pub use error::{Error, Result};
 pub use game::Game;
 pub use pose::sample;

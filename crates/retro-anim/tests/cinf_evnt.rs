@@ -72,6 +72,64 @@ fn cinf_json_matches_vectors_exactly() {
 }
 
 #[test]
+fn mp2_cinf_vectors_parse_rewrite_and_print_exactly() {
+    let set = "vectors-echoes";
+    let mut checked = 0;
+    for c in test_support::manifest_cases(set) {
+        let Some(input) = c["files"]["input"]
+            .as_str()
+            .filter(|f| f.ends_with(".cinf"))
+        else {
+            continue;
+        };
+        let bytes = test_support::vector_bytes(set, input);
+        let cinf = Cinf::parse(&bytes, retro_anim::Game::Mp2).expect(input);
+        assert_eq!(cinf.write(), bytes, "{input}");
+        assert!(cinf.bones.iter().all(|b| b.rotations.is_some()), "{input}");
+        let want = String::from_utf8(test_support::vector_bytes(set, &format!("{input}.json")))
+            .expect("utf-8");
+        assert_eq!(cinf.to_json(), want, "{input}");
+        assert!(cinf.validate().is_empty(), "{input}: {:?}", cinf.validate());
+        // The same bytes read as MP1 are not the same skeleton.
+        assert_ne!(
+            Cinf::parse(&bytes, retro_anim::Game::Mp1)
+                .ok()
+                .map(|c| c.bones),
+            Some(cinf.bones.clone())
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 2);
+    // The pose skeletons of the MP2 ANIM cases rewrite byte for byte too.
+    for name in [
+        "v0_small",
+        "v2_gaps",
+        "v2_rotless",
+        "v2_scale",
+        "v2_spec_example",
+    ] {
+        let bytes = test_support::vector_bytes(set, &format!("{name}.cinf"));
+        let cinf = Cinf::parse(&bytes, retro_anim::Game::Mp2).expect(name);
+        assert_eq!(cinf.write(), bytes, "{name}");
+    }
+}
+
+#[test]
+fn mp2_cinf_validate_checks_the_linear_rules() {
+    let bytes = test_support::vector_bytes("vectors-echoes", "cinf_named.cinf");
+    let mut cinf = Cinf::parse(&bytes, retro_anim::Game::Mp2).expect("parse");
+    let child = cinf
+        .bones
+        .iter()
+        .position(|b| b.parent_id == 0)
+        .expect("a child of 0");
+    let id = cinf.bones[child].id;
+    cinf.bones[child].parent_id = id + 1;
+    let rules: Vec<_> = cinf.validate().iter().map(|f| f.rule).collect();
+    assert!(rules.contains(&"parent-order"), "{rules:?}");
+}
+
+#[test]
 fn cinf_named_helpers() {
     let cinf = Cinf::parse(&read("cinf_named.cinf"), retro_anim::Game::Mp1).expect("parse");
     assert_eq!(cinf.name_of(3).as_deref(), Some("Character"));

@@ -739,7 +739,7 @@ fn skinning_matches_skin_vectors() {
         let n = expected["vertex_count"].as_u64().unwrap() as usize;
         assert_eq!(n, cmdl.counts().positions);
         let positions = &cmdl.positions[..n];
-        let anim = Anim::parse(&read(f["anim"].as_str().unwrap()))
+        let anim = Anim::parse(&read(f["anim"].as_str().unwrap()), retro_anim::Game::Mp1)
             .unwrap()
             .decode(DecodeMode::Engine)
             .unwrap();

@@ -11,14 +11,14 @@ fn vector(name: &str) -> Animation {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../tests-data/vectors")
         .join(name);
-    Anim::parse(&std::fs::read(p).unwrap())
+    Anim::parse(&std::fs::read(p).unwrap(), retro_anim::Game::Mp1)
         .unwrap()
         .decode(DecodeMode::Engine)
         .unwrap()
 }
 
 fn assert_game_safe(bytes: &[u8], what: &str) {
-    let anim = Anim::parse(bytes).unwrap();
+    let anim = Anim::parse(bytes, retro_anim::Game::Mp1).unwrap();
     let errors: Vec<_> = verify(&anim, bytes)
         .into_iter()
         .filter(|f| f.severity == Severity::Error)
@@ -119,7 +119,12 @@ fn vectors_reencode_within_budget_and_game_safe() {
         );
         assert_game_safe(&e.bytes, name);
         // The report is the truth: measuring the written file again gives the same numbers.
-        let again = measure(&a, &Anim::parse(&e.bytes).unwrap(), None).unwrap();
+        let again = measure(
+            &a,
+            &Anim::parse(&e.bytes, retro_anim::Game::Mp1).unwrap(),
+            None,
+        )
+        .unwrap();
         assert_eq!(
             again.max_rotation_error_deg,
             e.report.max_rotation_error_deg
@@ -378,7 +383,7 @@ fn version0_encode_then_decode_is_exact() {
     ] {
         let a = vector(name);
         let e = encode_v0(&a, None).unwrap();
-        let back = Anim::parse(&e.bytes)
+        let back = Anim::parse(&e.bytes, retro_anim::Game::Mp1)
             .unwrap()
             .decode(DecodeMode::Engine)
             .unwrap();
@@ -465,7 +470,7 @@ mod random {
                 Ok(e) => {
                     prop_assert!(e.report.max_rotation_error_deg <= opts.max_rotation_error_deg);
                     prop_assert!(e.report.max_translation_error <= opts.max_translation_error);
-                    let anim = Anim::parse(&e.bytes).unwrap();
+                    let anim = Anim::parse(&e.bytes, retro_anim::Game::Mp1).unwrap();
                     let errors: Vec<_> = verify(&anim, &e.bytes).into_iter().filter(|f| f.severity == Severity::Error).collect();
                     prop_assert!(errors.is_empty(), "{:?}", errors);
                 }

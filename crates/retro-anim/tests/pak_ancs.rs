@@ -102,7 +102,7 @@ fn full_pak_json(p: &Pak) -> String {
         }
         let file = loose_file(&data, &kind.to_ascii_lowercase());
         if e.kind == FourCC::new(b"ANIM") {
-            let a = Anim::parse(&data).unwrap();
+            let a = Anim::parse(&data, retro_anim::Game::Mp1).unwrap();
             let duration = match &a {
                 Anim::V0(v) => v.duration.seconds,
                 Anim::V2(v) => v.duration,

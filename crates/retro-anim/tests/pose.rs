@@ -2,9 +2,9 @@
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
 use retro_anim::cinf::Cinf;
-use retro_anim::pose::{pose, PoseMode};
+use retro_anim::pose::{PoseOptions, Rig};
 use retro_anim::sample::{sample, Interpolation};
-use retro_anim::{Anim, DecodeMode};
+use retro_anim::{Anim, DecodeMode, Game};
 use serde_json::Value;
 use std::path::PathBuf;
 
@@ -31,46 +31,52 @@ fn close(name: &str, what: &str, got: &[f32], want: &Value) {
     }
 }
 
-#[test]
-fn every_pose_vector_matches() {
+fn close_opt(name: &str, what: &str, got: Option<[f32; 3]>, want: &Value) {
+    match got {
+        Some(v) => close(name, what, &v, want),
+        None => assert!(want.is_null(), "{name} {what}: got null, want {want}"),
+    }
+}
+
+/// Every pose sample of one vector set; returns how many were checked.
+fn check_pose_set(set: &str, game: Game) -> usize {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests-data")
+        .join(set);
     let m: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir().join("manifest.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
     let mut checked = 0;
     for c in m["cases"].as_array().unwrap() {
         let Some(pose_file) = c["files"]["pose"].as_str() else {
             continue;
         };
         let name = c["name"].as_str().unwrap();
-        let bytes = std::fs::read(dir().join(c["files"]["input"].as_str().unwrap())).unwrap();
-        let anim = Anim::parse(&bytes)
+        let bytes = std::fs::read(dir.join(c["files"]["input"].as_str().unwrap())).unwrap();
+        let anim = Anim::parse(&bytes, game)
             .unwrap()
             .decode(DecodeMode::Engine)
             .unwrap();
         let expected: Value =
-            serde_json::from_str(&std::fs::read_to_string(dir().join(pose_file)).unwrap()).unwrap();
-        let cinf = expected["cinf"].as_str().map(|f| {
-            Cinf::parse(
-                &std::fs::read(dir().join(f)).unwrap(),
-                retro_anim::Game::Mp1,
-            )
-            .unwrap()
-        });
+            serde_json::from_str(&std::fs::read_to_string(dir.join(pose_file)).unwrap()).unwrap();
+        let rig = expected["cinf"]
+            .as_str()
+            .map(|f| Rig::new(&Cinf::parse(&std::fs::read(dir.join(f)).unwrap(), game).unwrap()));
+        let scaled = expected["animated_scale"].is_string();
         for s in expected["samples"].as_array().unwrap() {
             let t = s["time"].as_f64().unwrap() as f32;
             let bones = s["bones"].as_array().unwrap();
-            let label = format!("{name} t={t}");
-            match &cinf {
-                Some(cinf) => {
-                    let got = pose(&anim, cinf, t, PoseMode::Engine, Interpolation::Engine);
+            let label = format!("{set}/{name} t={t}");
+            match &rig {
+                Some(rig) => {
+                    let got = rig.pose(&anim, t, &PoseOptions::default());
                     assert_eq!(got.len(), bones.len(), "{label}");
                     for (g, w) in got.iter().zip(bones) {
                         assert_eq!(u64::from(g.id), w["id"].as_u64().unwrap(), "{label}");
                         let l = format!("{label} bone {}", g.id);
                         close(&l, "rotation", &g.rotation, &w["rotation"]);
-                        match g.translation {
-                            Some(tr) => close(&l, "translation", &tr, &w["translation"]),
-                            None => assert!(w["translation"].is_null(), "{l}"),
+                        close_opt(&l, "translation", g.translation, &w["translation"]);
+                        if game == Game::Mp2 {
+                            close_opt(&l, "scale", g.scale, &w["scale"]);
                         }
                         close(
                             &l,
@@ -84,6 +90,17 @@ fn every_pose_vector_matches() {
                             &g.model_translation,
                             &w["model_translation"],
                         );
+                        if scaled {
+                            close(&l, "model_scale", &g.model_scale, &w["model_scale"]);
+                            close(
+                                &l,
+                                "model_translation_scaled",
+                                &g.model_translation_scaled,
+                                &w["model_translation_scaled"],
+                            );
+                        } else {
+                            assert!(w.get("model_scale").is_none(), "{l}");
+                        }
                     }
                 }
                 None => {
@@ -93,10 +110,7 @@ fn every_pose_vector_matches() {
                         assert_eq!(u64::from(g.bone_id), w["id"].as_u64().unwrap());
                         let l = format!("{label} bone {}", g.bone_id);
                         close(&l, "rotation", &g.rotation, &w["rotation"]);
-                        match g.translation {
-                            Some(tr) => close(&l, "translation", &tr, &w["translation"]),
-                            None => assert!(w["translation"].is_null(), "{l}"),
-                        }
+                        close_opt(&l, "translation", g.translation, &w["translation"]);
                         assert!(w.get("model_rotation").is_none());
                     }
                 }
@@ -104,7 +118,23 @@ fn every_pose_vector_matches() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 11 + 11 + 13 + 11 + 14 + 13 + 9);
+    checked
+}
+
+#[test]
+fn every_mp1_pose_vector_matches() {
+    assert_eq!(
+        check_pose_set("vectors", Game::Mp1),
+        11 + 11 + 13 + 11 + 14 + 13 + 9
+    );
+}
+
+#[test]
+fn every_mp2_pose_vector_matches() {
+    assert_eq!(
+        check_pose_set("vectors-echoes", Game::Mp2),
+        11 + 14 + 14 + 11 + 13
+    );
 }
 
 #[test]
@@ -112,7 +142,7 @@ fn root_motion_of_the_spec_example() {
     use retro_anim::pose::root_motion;
     // Spec §4.10: bone 3 moves along Y by 10 then 20 LSB of 0.001 with no rotation.
     let bytes = std::fs::read(dir().join("v2_spec_example.anim")).unwrap();
-    let anim = Anim::parse(&bytes)
+    let anim = Anim::parse(&bytes, retro_anim::Game::Mp1)
         .unwrap()
         .decode(DecodeMode::Engine)
         .unwrap();

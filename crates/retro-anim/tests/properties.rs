@@ -24,7 +24,7 @@ fn vectors() -> Vec<Vec<u8>> {
 
 /// Everything a user can do with bytes: parse, write, decode both ways, verify.
 fn exercise(bytes: &[u8]) {
-    if let Ok(a) = Anim::parse(bytes) {
+    if let Ok(a) = Anim::parse(bytes, retro_anim::Game::Mp1) {
         assert_eq!(a.write(), bytes, "parse then write must be exact");
         let _ = a.decode(DecodeMode::Precise);
         let _ = verify::verify(&a, bytes);
@@ -122,7 +122,7 @@ proptest! {
         }
         let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests-data/vectors");
         let cinf = Cinf::parse(&std::fs::read(dir.join("cinf_named.cinf")).unwrap(), retro_anim::Game::Mp1).unwrap();
-        if let Ok(d) = Anim::parse(&bytes).and_then(|a| a.decode(DecodeMode::Engine)) {
+        if let Ok(d) = Anim::parse(&bytes, retro_anim::Game::Mp1).and_then(|a| a.decode(DecodeMode::Engine)) {
             for mode in [pose::PoseMode::Engine, pose::PoseMode::Baked] {
                 let _ = pose::pose(&d, &cinf, d.duration * 0.5, mode, sample::Interpolation::Engine);
             }

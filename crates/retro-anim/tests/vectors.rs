@@ -1,48 +1,62 @@
-//! The shared test vectors (`tests-data/vectors`): exact decodes, byte-exact rewrites, errors.
+//! The shared ANIM test vectors of both games (`tests-data/vectors`, `tests-data/vectors-echoes`):
+//! exact decodes, byte-exact rewrites, errors.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
-use retro_anim::{verify, Anim, DecodeMode};
+use retro_anim::{verify, Anim, DecodeMode, Game};
 use serde_json::Value;
-use std::path::PathBuf;
 
-fn dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests-data/vectors")
+/// The vector sets and the game each holds.
+const SETS: [(&str, Game); 2] = [("vectors", Game::Mp1), ("vectors-echoes", Game::Mp2)];
+
+fn manifest_of(set: &str) -> Vec<Value> {
+    test_support::manifest_cases(set)
 }
 
-fn manifest() -> Vec<Value> {
-    let text = std::fs::read_to_string(dir().join("manifest.json")).expect("manifest");
-    let m: Value = serde_json::from_str(&text).expect("manifest json");
-    m["cases"].as_array().expect("cases").clone()
-}
-
-fn anim_cases() -> Vec<Value> {
-    manifest()
+fn anim_cases(set: &str) -> Vec<Value> {
+    manifest_of(set)
         .into_iter()
         .filter(|c| !matches!(c["kind"].as_str(), Some("malformed") | Some("cinf")))
         .collect()
 }
 
+fn read_in(set: &str, name: &str) -> Vec<u8> {
+    test_support::vector_bytes(set, name)
+}
+
 fn read(name: &str) -> Vec<u8> {
-    std::fs::read(dir().join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+    read_in("vectors", name)
 }
 
 #[test]
 fn every_well_formed_anim_rewrites_byte_exact() {
-    let cases = anim_cases();
-    assert!(cases.len() >= 12);
-    for c in cases {
-        let input = read(c["files"]["input"].as_str().unwrap());
-        let anim = Anim::parse(&input).unwrap_or_else(|e| panic!("{}: {e}", c["name"]));
-        assert_eq!(anim.write(), input, "{}", c["name"]);
+    for (set, game) in SETS {
+        let cases = anim_cases(set);
+        assert!(cases.len() >= 8, "{set}");
+        for c in cases {
+            let input = read_in(set, c["files"]["input"].as_str().unwrap());
+            let anim =
+                Anim::parse(&input, game).unwrap_or_else(|e| panic!("{set}/{}: {e}", c["name"]));
+            assert_eq!(anim.game(), game);
+            assert_eq!(anim.write(), input, "{set}/{}", c["name"]);
+        }
     }
 }
 
 fn check_decode(mode: DecodeMode, key: &str, with_ints: bool) {
-    for c in anim_cases() {
+    for (set, game) in SETS {
+        check_decode_set(set, game, mode, key, with_ints);
+    }
+}
+
+fn check_decode_set(set: &str, game: Game, mode: DecodeMode, key: &str, with_ints: bool) {
+    for c in anim_cases(set) {
         let name = c["name"].as_str().unwrap();
-        let input = read(c["files"]["input"].as_str().unwrap());
-        let expected = String::from_utf8(read(c["files"][key].as_str().unwrap())).unwrap();
-        let decoded = Anim::parse(&input).unwrap().decode(mode).unwrap();
+        let input = read_in(set, c["files"]["input"].as_str().unwrap());
+        let expected = String::from_utf8(read_in(set, c["files"][key].as_str().unwrap())).unwrap();
+        let decoded = Anim::parse(&input, game)
+            .unwrap()
+            .decode(mode)
+            .unwrap_or_else(|e| panic!("{set}/{name}: {e}"));
         let got = decoded.to_json(with_ints);
         // Text equality implies every f32 bit pattern, id and flag matches; on a mismatch, show
         // the first differing line.
@@ -77,27 +91,40 @@ fn precise_decode_matches_vectors_exactly() {
 
 #[test]
 fn malformed_inputs_give_errors() {
-    let bad: Vec<_> = manifest()
-        .into_iter()
-        .filter(|c| c["kind"] == "malformed")
-        .collect();
-    assert_eq!(bad.len(), 5);
-    for c in bad {
-        let input = read(c["files"]["input"].as_str().unwrap());
-        let result = Anim::parse(&input).and_then(|a| a.decode(DecodeMode::Engine));
-        let err = result.expect_err(c["name"].as_str().unwrap());
-        // Every error names a byte offset.
-        assert!(
-            err.to_string().contains("0x") || err.to_string().contains("bit"),
-            "{err}"
-        );
+    for (set, game) in SETS {
+        let bad: Vec<_> = manifest_of(set)
+            .into_iter()
+            .filter(|c| c["kind"] == "malformed")
+            .collect();
+        assert_eq!(bad.len(), 5, "{set}");
+        for c in bad {
+            let input = read_in(set, c["files"]["input"].as_str().unwrap());
+            let result = Anim::parse(&input, game).and_then(|a| a.decode(DecodeMode::Engine));
+            let err = result.expect_err(c["name"].as_str().unwrap());
+            // Every error names a byte offset.
+            assert!(
+                err.to_string().contains("0x") || err.to_string().contains("bit"),
+                "{err}"
+            );
+        }
     }
+}
+
+#[test]
+fn mp2_spec_example_passes_verify() {
+    let input = read_in("vectors-echoes", "v2_spec_example.anim");
+    let anim = Anim::parse(&input, Game::Mp2).unwrap();
+    let errors: Vec<_> = verify::verify(&anim, &input)
+        .into_iter()
+        .filter(|f| f.severity == verify::Severity::Error)
+        .collect();
+    assert!(errors.is_empty(), "{errors:?}");
 }
 
 #[test]
 fn spec_example_passes_verify() {
     let input = read("v2_spec_example.anim");
-    let anim = Anim::parse(&input).unwrap();
+    let anim = Anim::parse(&input, retro_anim::Game::Mp1).unwrap();
     let findings = verify::verify(&anim, &input);
     let errors: Vec<_> = findings
         .iter()
@@ -114,11 +141,11 @@ fn v2_rewrites_keep_every_field() {
     let word1 = input.len() - 4;
     input[word1] |= 0x80; // bit 31, unused
     input.extend_from_slice(&[0xFF; 13]);
-    let anim = Anim::parse(&input).unwrap();
+    let anim = Anim::parse(&input, retro_anim::Game::Mp1).unwrap();
     assert_eq!(anim.write(), input);
     assert_eq!(anim.trailing().len(), 13);
     // The decode ignores the unused bit, and verify notices it.
-    let original = Anim::parse(&read("v2_spec_example.anim")).unwrap();
+    let original = Anim::parse(&read("v2_spec_example.anim"), retro_anim::Game::Mp1).unwrap();
     assert_eq!(
         anim.decode(DecodeMode::Engine).unwrap(),
         original.decode(DecodeMode::Engine).unwrap()

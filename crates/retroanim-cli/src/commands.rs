@@ -18,7 +18,7 @@ pub(crate) fn read(path: &Path) -> Result<Vec<u8>> {
 }
 
 pub(crate) fn parse_anim(path: &Path, bytes: &[u8]) -> Result<Anim> {
-    Anim::parse(bytes).with_context(|| format!("{}", path.display()))
+    Anim::parse(bytes, retro_anim::Game::Mp1).with_context(|| format!("{}", path.display()))
 }
 
 pub(crate) fn parse_cinf(path: &Path, bytes: &[u8]) -> Result<Cinf> {

@@ -124,7 +124,7 @@ fn read(path: &Path) -> Result<Vec<u8>> {
 
 fn load_anim(path: &Path, mode: DecodeMode) -> Result<Animation> {
     let bytes = read(path)?;
-    Anim::parse(&bytes)
+    Anim::parse(&bytes, retro_anim::Game::Mp1)
         .and_then(|a| a.decode(mode))
         .with_context(|| format!("{}", path.display()))
 }

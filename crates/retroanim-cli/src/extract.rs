@@ -146,7 +146,9 @@ fn extract_character(lib: &Library, c: &CharacterIndex, file: &str, out: &Path) 
     for (id, evnt, label) in &order {
         let anim = lib
             .get(b"ANIM", *id)
-            .and_then(|b| Anim::parse(&b).map_err(|e| format!("ANIM 0x{id:08X}: {e}")))
+            .and_then(|b| {
+                Anim::parse(&b, retro_anim::Game::Mp1).map_err(|e| format!("ANIM 0x{id:08X}: {e}"))
+            })
             .and_then(|a| {
                 let v = a.version();
                 a.decode(DecodeMode::Engine)

@@ -47,7 +47,7 @@ impl FileType {
         if bytes.starts_with(&[0xDE, 0xAD, 0xBA, 0xBE]) && Cmdl::parse(bytes).is_ok() {
             return FileType::Cmdl;
         }
-        if Anim::parse(bytes)
+        if Anim::parse(bytes, retro_anim::Game::Mp1)
             .and_then(|a| a.decode(DecodeMode::Engine))
             .is_ok()
         {

@@ -196,7 +196,7 @@ pub fn verify(
     let mut v: Vec<Line> = Vec::new();
     match kind {
         FileType::Anim => {
-            let a = Anim::parse(bytes)?;
+            let a = Anim::parse(bytes, retro_anim::Game::Mp1)?;
             v.extend(
                 retro_anim::verify::verify(&a, bytes)
                     .into_iter()

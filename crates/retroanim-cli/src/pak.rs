@@ -267,7 +267,8 @@ fn replace(
     let kind = pak.resources()[index].kind;
     // Catch the most common mistake before it reaches the game: a file of the wrong type.
     if &kind.0 == b"ANIM" {
-        Anim::parse(&data).with_context(|| format!("{} is not a valid ANIM", file.display()))?;
+        Anim::parse(&data, retro_anim::Game::Mp1)
+            .with_context(|| format!("{} is not a valid ANIM", file.display()))?;
     }
     // "auto" follows the game's per-type rule, and compresses even when that saves no block:
     // a stored resource has no exact length (it comes back padded to 32 bytes), a zlib one does.
@@ -345,7 +346,7 @@ fn map_json<K: std::fmt::Display>(m: &BTreeMap<K, u64>) -> String {
 
 impl Stats {
     fn add(&mut self, bytes: &[u8]) {
-        let Ok(a) = Anim::parse(bytes) else {
+        let Ok(a) = Anim::parse(bytes, retro_anim::Game::Mp1) else {
             self.broken += 1;
             return;
         };

@@ -112,7 +112,7 @@ fn blender_imports_our_glb_and_poses_every_bone_like_retroanim_pose() {
             args.push("--bake");
         }
         retroanim(&args);
-        let decoded = Anim::parse(&std::fs::read(&anim).unwrap())
+        let decoded = Anim::parse(&std::fs::read(&anim).unwrap(), retro_anim::Game::Mp1)
             .unwrap()
             .decode(DecodeMode::Engine)
             .unwrap();

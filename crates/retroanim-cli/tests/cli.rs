@@ -553,7 +553,7 @@ fn character_formats_dump_to_their_vectors_and_verify() {
 }
 
 fn decoded(path: &std::path::Path) -> retro_anim::Animation {
-    retro_anim::Anim::parse(&std::fs::read(path).unwrap())
+    retro_anim::Anim::parse(&std::fs::read(path).unwrap(), retro_anim::Game::Mp1)
         .unwrap()
         .decode(retro_anim::DecodeMode::Engine)
         .unwrap()

@@ -168,10 +168,13 @@ fn export_case(
     let anims = anims
         .iter()
         .map(|a| {
-            let decoded = Anim::parse(&std::fs::read(chars(&format!("{a}.anim"))).unwrap())
-                .unwrap()
-                .decode(DecodeMode::Engine)
-                .unwrap();
+            let decoded = Anim::parse(
+                &std::fs::read(chars(&format!("{a}.anim"))).unwrap(),
+                retro_anim::Game::Mp1,
+            )
+            .unwrap()
+            .decode(DecodeMode::Engine)
+            .unwrap();
             let vector = std::fs::read_to_string(chars(&format!("{a}.skin.json")))
                 .ok()
                 .map(|t| serde_json::from_str(&t).unwrap());

@@ -113,7 +113,7 @@ fn threejs_plays_our_glb_like_retroanim_pose() {
         ];
         args.extend(extra.iter());
         retroanim(&args);
-        let decoded = Anim::parse(&std::fs::read(&anim).unwrap())
+        let decoded = Anim::parse(&std::fs::read(&anim).unwrap(), retro_anim::Game::Mp1)
             .unwrap()
             .decode(DecodeMode::Engine)
             .unwrap();

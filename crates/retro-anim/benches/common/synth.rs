@@ -22,6 +22,7 @@ pub fn synthetic_v2(bones: u32, keys: u16) -> Anim {
     for b in 0..bones {
         let translated = b == 0 || b % 2 == 1;
         channels.push(ChannelDescriptor {
+            scale: None,
             bone_id: 3 + b,
             rotation: Some(KeyBlock {
                 key_count: keys,
@@ -72,6 +73,9 @@ pub fn synthetic_v2(bones: u32, keys: u16) -> Anim {
         key_bitmap[(i / 32) as usize] |= 1 << (i % 32);
     }
     let mut a = AnimV2 {
+        game: retro_anim::Game::Mp1,
+        header_bytes: [0; 2],
+        scale_multiplier: 0.0,
         scratch_size: 0,
         evnt_id: 0,
         header_word0: 1,

@@ -2,13 +2,16 @@
 
 pub mod v0;
 pub mod v2;
+/// Engine-rule checks for ANIM files (spec §14.2, §9).
+pub mod verify;
 
 use crate::animation::Animation;
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::{Error, Result};
+use crate::game::Game;
 
 pub use v0::AnimV0;
-pub use v2::{AnimV2, ChannelDescriptor, Component, KeyBlock};
+pub use v2::{AnimV2, Block, ChannelDescriptor, Component, KeyBlock};
 
 /// How version 2 integers become floats (spec §4.6, §16).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -53,7 +56,7 @@ impl CharAnimTime {
     }
 }
 
-/// A parsed MP1 ANIM file: the raw layout, which writes back byte for byte.
+/// A parsed ANIM file of either game: the raw layout, which writes back byte for byte.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Anim {
     /// Version 0: plain quaternion and translation arrays.
@@ -63,13 +66,13 @@ pub enum Anim {
 }
 
 impl Anim {
-    /// Parses a whole ANIM file (trailing PAK padding is kept).
-    pub fn parse(data: &[u8]) -> Result<Self> {
+    /// Parses a whole ANIM file of `game` (trailing PAK padding is kept).
+    pub fn parse(data: &[u8], game: Game) -> Result<Self> {
         let mut r = ByteReader::new(data);
         let version = r.u32("version")?;
         match version {
-            0 => Ok(Anim::V0(AnimV0::parse_body(&mut r)?)),
-            2 => Ok(Anim::V2(AnimV2::parse_body(&mut r)?)),
+            0 => Ok(Anim::V0(AnimV0::parse_body(&mut r, game)?)),
+            2 => Ok(Anim::V2(AnimV2::parse_body(&mut r, game)?)),
             found => Err(Error::UnknownVersion {
                 format: "ANIM",
                 offset: 0,
@@ -107,6 +110,14 @@ impl Anim {
         match self {
             Anim::V0(a) => a.decode(),
             Anim::V2(a) => a.decode(mode),
+        }
+    }
+
+    /// The game whose layout the file uses.
+    pub fn game(&self) -> Game {
+        match self {
+            Anim::V0(a) => a.game,
+            Anim::V2(a) => a.game,
         }
     }
 

@@ -1,11 +1,12 @@
-//! Checks an ANIM against the rules the GameCube engine relies on (spec §14.2), beyond what
-//! parsing needs.
+//! Checks an ANIM against the rules the GameCube engine relies on (spec §14.2; MP2 §9.1 and
+//! §9.2), beyond what parsing needs.
 
 use crate::anim::v0::{map_entry, AnimV0, BONE_MAP_OFFSET};
-use crate::anim::v2::{AnimV2, BITMAP_COUNT_OFFSET, BITMAP_OFFSET};
+use crate::anim::v2::{AnimV2, Block};
 use crate::anim::{Anim, DecodeMode};
 use crate::animation::Animation;
 pub use crate::check::{Finding, Severity};
+use crate::game::Game;
 
 struct Findings(Vec<Finding>);
 
@@ -188,110 +189,199 @@ fn verify_v0(a: &AnimV0, f: &mut Findings) {
             );
         }
     }
-    let bone3 = a.bone_map.get(3).copied().and_then(map_entry);
-    match bone3 {
+    let root = a.game.root_bone();
+    let root_channel = a.bone_map.get(root as usize).copied().and_then(map_entry);
+    match root_channel {
         None => f.error(
             "root-motion",
-            BONE_MAP_OFFSET + 3,
-            "bone 3 is not animated; the engine reads its translation for root motion".into(),
+            BONE_MAP_OFFSET + root as usize,
+            format!(
+                "bone {root} is not animated; the engine reads its translation for root motion"
+            ),
         ),
         Some(c) => {
-            if a.translation_map
-                .get(c)
-                .copied()
-                .and_then(map_entry)
-                .is_none()
-            {
+            if a.translation_map.get(c).is_none_or(|&b| b >= 0x80) {
                 f.error(
                     "root-motion",
                     off.translation_map + c.min(a.translation_map.len()),
-                    "bone 3 has no translation; the engine reads it for root motion".into(),
+                    format!("bone {root} has no translation; the engine reads it for root motion"),
                 );
             }
         }
     }
-    check_evnt(a.evnt_id, off.evnt, f);
+    match a.game {
+        Game::Mp1 => check_evnt(a.evnt_id, off.evnt, f),
+        Game::Mp2 => check_v0_mp2_order(a, f),
+    }
     match a.decode() {
         Err(e) => f.error("decode", 0, e.to_string()),
         Ok(d) => {
             let k = a.key_count as usize;
-            check_hemispheres(&d, |c, key| off.rotation_count + 4 + 16 * (c * k + key), f);
+            // The track of channel c is c in MP1; in MP2 tracks count up over rotated channels.
+            let mut track = Vec::with_capacity(d.channels.len());
+            let mut next = 0;
+            for c in 0..d.channels.len() {
+                track.push(next);
+                let rotated = a
+                    .rotation_map
+                    .as_ref()
+                    .is_none_or(|m| m.get(c) != Some(&0xFF));
+                next += usize::from(rotated);
+            }
+            check_hemispheres(
+                &d,
+                |c, key| off.rotation_count + 4 + 16 * (track[c] * k + key),
+                f,
+            );
         }
+    }
+}
+
+/// MP2 v0 files both engine readers agree on (spec §9.2): bone i maps to channel i, and
+/// channels without rotation come after every rotated channel.
+fn check_v0_mp2_order(a: &AnimV0, f: &mut Findings) {
+    for (bone, &b) in a.bone_map.iter().enumerate() {
+        if let Some(ch) = map_entry(b).filter(|&ch| ch != bone) {
+            f.warn(
+                "channel-order",
+                BONE_MAP_OFFSET + bone,
+                format!("bone {bone} maps to channel {ch}; the MP2 pose path applies channel i to bone i"),
+            );
+            break;
+        }
+    }
+    if let Some(m) = &a.rotation_map {
+        if let Some(first_none) = m.iter().position(|&b| b == 0xFF) {
+            if let Some(later) = m[first_none..].iter().position(|&b| b != 0xFF) {
+                f.warn(
+                    "channel-order",
+                    a.offsets().rotation_map + first_none + later,
+                    format!(
+                        "channel {} has rotation after channel {first_none} without; the MP2 engine's two readers then disagree",
+                        first_none + later
+                    ),
+                );
+            }
+        }
+    }
+}
+
+/// Byte offsets of the version 2 header fields, per game (spec §4.1, §9.1).
+struct HeaderOffsets {
+    interval: usize,
+    root: usize,
+    channel_copy: usize,
+    last_word: usize,
+}
+
+fn header_offsets(game: Game) -> HeaderOffsets {
+    match game {
+        Game::Mp1 => HeaderOffsets {
+            interval: 0x14,
+            root: 0x18,
+            channel_copy: 0x28,
+            last_word: 0x2C,
+        },
+        Game::Mp2 => HeaderOffsets {
+            interval: 0x0E,
+            root: 0x12,
+            channel_copy: 0x26,
+            last_word: 0x2A,
+        },
     }
 }
 
 fn verify_v2(a: &AnimV2, f: &mut Findings) {
     let off = a.offsets();
+    let h = header_offsets(a.game);
+    let root = a.game.root_bone();
     let n = a.channels.len() as u32;
-    if a.header_word0 != 1 {
-        f.warn(
-            "header-word",
-            0x0C,
-            format!(
-                "header word 0 is {}, every known file has 1",
-                a.header_word0
-            ),
-        );
+    match a.game {
+        Game::Mp1 => {
+            if a.header_word0 != 1 {
+                f.warn(
+                    "header-word",
+                    0x0C,
+                    format!(
+                        "header word 0 is {}, every known file has 1",
+                        a.header_word0
+                    ),
+                );
+            }
+            if a.ignored_word != n {
+                f.warn(
+                    "ignored-word",
+                    off.ignored_word,
+                    format!(
+                        "word after the bitmap is {}; writers store the channel count {n}",
+                        a.ignored_word
+                    ),
+                );
+            }
+            check_evnt(a.evnt_id, 0x08, f);
+        }
+        Game::Mp2 => {
+            if a.header_bytes != [1, 1] {
+                f.warn(
+                    "header-word",
+                    0x08,
+                    format!(
+                        "header bytes are {:02X} {:02X}, every known file has 01 01",
+                        a.header_bytes[0], a.header_bytes[1]
+                    ),
+                );
+            }
+        }
     }
     if a.header_word8 != 1 {
         f.warn(
             "header-word",
-            0x2C,
+            h.last_word,
             format!(
-                "header word 8 is {}, every known file has 1",
+                "the header's last word is {}, every known file has 1",
                 a.header_word8
             ),
         );
     }
-    if a.root_bone_id != 3 {
+    if a.root_bone_id != root {
         f.warn(
             "root-bone-id",
-            0x18,
-            format!("root bone id is {}, MP1 uses 3", a.root_bone_id),
+            h.root,
+            format!(
+                "root bone id is {}, {} uses {root}",
+                a.root_bone_id,
+                a.game.title()
+            ),
         );
     }
     if a.header_channel_count != n {
         f.error(
             "channel-count",
-            0x28,
+            h.channel_copy,
             format!(
                 "header channel count {} differs from the {n} descriptors",
                 a.header_channel_count
             ),
         );
     }
-    if a.ignored_word != n {
-        f.warn(
-            "ignored-word",
-            off.ignored_word,
-            format!(
-                "word after the bitmap is {}; writers store the channel count {n}",
-                a.ignored_word
-            ),
-        );
-    }
-    check_evnt(a.evnt_id, 0x08, f);
     if a.interval.is_nan() || a.interval <= 0.0 {
         f.error(
             "interval",
-            0x14,
+            h.interval,
             format!("interval {} is not positive", a.interval),
         );
     }
 
     // Bitmap (spec §4.3).
+    let bitmap = a.bitmap_offset();
     let last = (0.5f32 + a.duration / a.interval) as u32;
     if !a.frame_bit(0) {
-        f.error(
-            "bitmap-frame0",
-            BITMAP_OFFSET,
-            "bit 0 (frame 0) is not set".into(),
-        );
+        f.error("bitmap-frame0", bitmap, "bit 0 (frame 0) is not set".into());
     }
     if !a.frame_bit(last) || last >= a.bitmap_bit_count {
         f.error(
             "bitmap-last-frame",
-            BITMAP_OFFSET + 4 * (last / 32) as usize,
+            bitmap + 4 * (last / 32) as usize,
             format!(
                 "the last frame {last} = round(duration / interval) is not keyed inside the {}-bit bitmap",
                 a.bitmap_bit_count
@@ -301,7 +391,7 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
     if a.bitmap_bit_count != last.wrapping_add(1) {
         f.error(
             "bitmap-bit-count",
-            BITMAP_COUNT_OFFSET,
+            a.bitmap_count_offset(),
             format!(
                 "bit count {} should be last frame + 1 = {}",
                 a.bitmap_bit_count,
@@ -321,7 +411,7 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
         if above != 0 {
             f.error(
                 "bitmap-extra-bits",
-                BITMAP_OFFSET + 4 * wi,
+                bitmap + 4 * wi,
                 format!("frames above the last frame {last} are keyed (word {wi} = 0x{w:08X})"),
             );
             break;
@@ -332,7 +422,7 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
     if keyed != u64::from(k) + 1 {
         f.error(
             "key-count",
-            BITMAP_OFFSET,
+            bitmap,
             format!(
                 "{keyed} frames are keyed, but the first channel's key count {k} needs {}",
                 k + 1
@@ -347,9 +437,10 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
         );
     }
 
-    // Channels (spec §4.2).
+    // Channels (spec §4.2, §9.1).
     let mut seen = [false; 256];
-    let mut bone3_translated = None;
+    let mut root_translated = None;
+    let mut any_translation = false;
     for (i, c) in a.channels.iter().enumerate() {
         let at = off.descriptors[i];
         if c.bone_id >= 100 {
@@ -367,46 +458,49 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
         } else {
             seen[c.bone_id as usize] = true;
         }
-        match c.rotation {
-            None => f.error(
-                if i == 0 {
-                    "first-channel-rotation"
-                } else {
-                    "rotation-missing"
-                },
-                at + 4,
-                format!("channel {i} (bone {}) has no rotation", c.bone_id),
-            ),
-            Some(b) if u32::from(b.key_count) != k => f.error(
-                "key-count",
-                at + 4,
+        if a.game == Game::Mp2 && c.bone_id != i as u32 {
+            f.error(
+                "channel-order",
+                at,
                 format!(
-                    "channel {i}: rotation key count {} differs from K = {k}",
-                    b.key_count
+                    "channel {i} describes bone {}; the MP2 pose path applies channel i to bone i",
+                    c.bone_id
                 ),
+            );
+        }
+        let rotation_at = at + c.count_offset(a.game, Block::Rotation);
+        match c.rotation {
+            None if i == 0 => f.error(
+                "first-channel-rotation",
+                rotation_at,
+                format!(
+                    "channel 0 (bone {}) has no rotation; its count is the key count",
+                    c.bone_id
+                ),
+            ),
+            None if a.game == Game::Mp1 => f.error(
+                "rotation-missing",
+                rotation_at,
+                format!("channel {i} (bone {}) has no rotation", c.bone_id),
             ),
             _ => {}
         }
-        if let Some(b) = c.translation {
+        for block in [Block::Rotation, Block::Translation, Block::Scale] {
+            let Some(b) = c.block(block) else { continue };
             if u32::from(b.key_count) != k {
                 f.error(
                     "key-count",
-                    at + 6 + if c.rotation.is_some() { 9 } else { 0 },
+                    at + c.count_offset(a.game, block),
                     format!(
-                        "channel {i}: translation key count {} differs from K = {k}",
+                        "channel {i}: {} key count {} differs from K = {k}",
+                        block.name(),
                         b.key_count
                     ),
                 );
             }
-        }
-        if c.bone_id == 3 {
-            bone3_translated = Some(c.translation.is_some());
-        }
-        for (block, tr) in [(c.rotation, false), (c.translation, true)] {
-            let Some(b) = block else { continue };
             for (j, comp) in b.components.iter().enumerate() {
                 if comp.bits > 16 {
-                    let rule_at = at + c.bit_count_offset(tr, j);
+                    let rule_at = at + c.bit_count_offset(a.game, block, j);
                     let msg = format!(
                         "channel {i} component {j}: {} bits (16 always suffice for 16-bit accumulators)",
                         comp.bits
@@ -419,22 +513,34 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
                 }
             }
         }
+        any_translation |= c.translation.is_some();
+        if c.bone_id == root {
+            root_translated = Some(c.translation.is_some());
+        }
     }
-    match bone3_translated {
+    match root_translated {
         None => f.error(
             "root-motion",
             off.channel_count,
-            "no channel for bone 3; the engine reads its translation for root motion".into(),
+            format!("no channel for bone {root}; the engine reads its translation for root motion"),
         ),
         Some(false) => f.error(
             "root-motion",
             off.channel_count,
-            "bone 3 has no translation; the engine reads it for root motion".into(),
+            format!("bone {root} has no translation; the engine reads it for root motion"),
         ),
         Some(true) => {}
     }
+    if a.game == Game::Mp2 && !any_translation && !a.channels.is_empty() {
+        f.error(
+            "no-translation",
+            off.channel_count,
+            "no channel has translation; the MP2 reader sizes its buffer from that and overruns it"
+                .into(),
+        );
+    }
 
-    // Scratch size (spec §4.8).
+    // Scratch size (spec §4.8, §9.1).
     let need = a.scratch_need();
     if u64::from(a.scratch_size) < need {
         f.error(
@@ -469,27 +575,26 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
         Ok(deltas) => {
             for (i, (c, d)) in a.channels.iter().zip(&deltas).enumerate() {
                 let at = off.descriptors[i];
-                if let Some(b) = c.rotation {
+                let rotation: Vec<[i32; 3]> =
+                    d.rotation.iter().map(|v| [v[0], v[1], v[2]]).collect();
+                for (block, keys) in [
+                    (Block::Rotation, Some(&rotation)),
+                    (Block::Translation, d.translation.as_ref()),
+                    (Block::Scale, d.scale.as_ref()),
+                ] {
+                    let (Some(b), Some(keys)) = (c.block(block), keys) else {
+                        continue;
+                    };
                     let mut acc = b.components.map(|x| i64::from(x.initial));
-                    check_range(&acc, true, i, 0, at, f);
-                    for (key, v) in d.rotation.iter().enumerate() {
+                    let mut ok = check_range(&acc, block, i, 0, at, f);
+                    for (key, v) in keys.iter().enumerate() {
+                        if !ok {
+                            break;
+                        }
                         for j in 0..3 {
                             acc[j] += i64::from(v[j]);
                         }
-                        if !check_range(&acc, true, i, key + 1, at, f) {
-                            break;
-                        }
-                    }
-                }
-                if let (Some(b), Some(tv)) = (c.translation, &d.translation) {
-                    let mut acc = b.components.map(|x| i64::from(x.initial));
-                    for (key, v) in tv.iter().enumerate() {
-                        for j in 0..3 {
-                            acc[j] += i64::from(v[j]);
-                        }
-                        if !check_range(&acc, false, i, key + 1, at, f) {
-                            break;
-                        }
+                        ok = check_range(&acc, block, i, key + 1, at, f);
                     }
                 }
             }
@@ -504,13 +609,18 @@ fn verify_v2(a: &AnimV2, f: &mut Findings) {
 /// Reports (once per channel) an accumulator leaving the s16 range; returns whether it is fine.
 fn check_range(
     acc: &[i64; 3],
-    rotation: bool,
+    block: Block,
     ch: usize,
     key: usize,
     at: usize,
     f: &mut Findings,
 ) -> bool {
-    let lo = if rotation { -32767 } else { -32768 };
+    // A rotation integer of −32768 has no positive counterpart (spec §4.6).
+    let lo = if block == Block::Rotation {
+        -32767
+    } else {
+        -32768
+    };
     for (j, &v) in acc.iter().enumerate() {
         if v < lo || v > 32767 {
             f.error(
@@ -518,7 +628,7 @@ fn check_range(
                 at,
                 format!(
                     "channel {ch} {} component {j} reaches {v} at key {key}; the engine's 16-bit accumulator wraps",
-                    if rotation { "rotation" } else { "translation" }
+                    block.name()
                 ),
             );
             return false;
