@@ -4,7 +4,7 @@ use libfuzzer_sys::fuzz_target;
 use retro_anim::ancs::Ancs;
 
 fuzz_target!(|data: &[u8]| {
-    if let Ok(x) = Ancs::parse(data) {
+    if let Ok(x) = Ancs::parse(data, retro_anim::Game::Mp1) {
         assert_eq!(x.write(), data);
         let _ = x.to_json();
     }

@@ -328,7 +328,7 @@ pub(crate) fn build(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use retro_anim::cskr::{SkinRule, TrailerCount, Weight};
+    use retro_anim::cskr::{Footer, SkinRule, TrailerCount, Weight};
 
     fn vectors(name: &str) -> Vec<u8> {
         let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -340,8 +340,8 @@ mod tests {
     fn humanoid() -> (Cinf, Cmdl, Cskr) {
         (
             Cinf::parse(&vectors("humanoid.cinf")).unwrap(),
-            Cmdl::parse(&vectors("humanoid.cmdl")).unwrap(),
-            Cskr::parse(&vectors("humanoid.cskr")).unwrap(),
+            Cmdl::parse(&vectors("humanoid.cmdl"), retro_anim::Game::Mp1).unwrap(),
+            Cskr::parse(&vectors("humanoid.cskr"), retro_anim::Game::Mp1).unwrap(),
         )
     }
 
@@ -459,8 +459,10 @@ mod tests {
                 weights: vec![w(4, 1.0)],
                 vertex_count: 3,
             }],
-            vertices: TrailerCount::Count(3),
-            normals: TrailerCount::Count(3),
+            footer: Footer::Mp1 {
+                vertices: TrailerCount::Count(3),
+                normals: TrailerCount::Count(3),
+            },
             trailing: vec![],
         };
         let e = skinned_mesh(&cinf, &cmdl, &short).unwrap_err();
@@ -513,8 +515,10 @@ mod tests {
                         vertex_count: 29,
                     }))
                     .collect(),
-                vertices: TrailerCount::Count(0),
-                normals: TrailerCount::Count(0),
+                footer: Footer::Mp1 {
+                    vertices: TrailerCount::Count(0),
+                    normals: TrailerCount::Count(0),
+                },
                 trailing: vec![],
             };
             let js = joints(&cinf).unwrap();

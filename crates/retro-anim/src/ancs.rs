@@ -10,7 +10,7 @@
 //! ```
 //! use retro_anim::ancs::Ancs;
 //! let bytes = include_bytes!("../../../tests-data/vectors-character/ancs_spec_minimal.ancs");
-//! let ancs = Ancs::parse(bytes)?;
+//! let ancs = Ancs::parse(bytes, retro_anim::Game::Mp1)?;
 //! assert_eq!(ancs.write(), bytes.to_vec()); // byte-exact
 //! let index = ancs.character_index();
 //! assert_eq!(index[0].animations[0].anim_ids(), vec![0x4444_4444]);
@@ -23,6 +23,7 @@ use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::{Error, Result};
 use crate::json::Json;
 use crate::pak::FourCC;
+use crate::Game;
 use std::borrow::Cow;
 
 /// Deepest accepted nesting of meta-animation / meta-transition trees. The format has no limit,
@@ -40,6 +41,8 @@ const TRANS_MIN_SIZE: usize = 4;
 /// A parsed MP1 ANCS file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Ancs {
+    /// The game whose layout the file uses (MP1 §3, MP2 §6.3).
+    pub game: Game,
     /// 0x00: file version (1; read, not checked by the engine).
     pub version: u16,
     /// The characters.
@@ -1388,7 +1391,7 @@ impl AnimationSet {
 impl Ancs {
     /// Parses a whole ANCS file. Bytes after the animation set are kept as
     /// [`Ancs::trailing`].
-    pub fn parse(data: &[u8]) -> Result<Self> {
+    pub fn parse(data: &[u8], game: Game) -> Result<Self> {
         let mut r = ByteReader::new(data);
         let version = r.u16("ANCS version")?;
         let set_version = r.u16("character set version")?;
@@ -1399,6 +1402,7 @@ impl Ancs {
         }
         let animation_set = AnimationSet::read(&mut r)?;
         Ok(Ancs {
+            game,
             version,
             character_set: CharacterSet {
                 version: set_version,
@@ -1725,7 +1729,7 @@ mod tests {
 
     #[test]
     fn minimal_example_round_trips() {
-        let a = Ancs::parse(MINIMAL).unwrap();
+        let a = Ancs::parse(MINIMAL, crate::Game::Mp1).unwrap();
         assert_eq!(a.write(), MINIMAL);
         let c = &a.character_set.characters[0];
         assert_eq!(c.name_str(), "Dummy");
@@ -1741,6 +1745,7 @@ mod tests {
         for t in 0..=6 {
             for u in 0..=4 {
                 let ancs = Ancs {
+                    game: crate::Game::Mp1,
                     version: 1,
                     character_set: CharacterSet {
                         version: 1,
@@ -1750,11 +1755,14 @@ mod tests {
                     trailing: vec![0xFF; 3],
                 };
                 let bytes = ancs.write();
-                let back = Ancs::parse(&bytes).unwrap();
+                let back = Ancs::parse(&bytes, crate::Game::Mp1).unwrap();
                 assert_eq!(back, ancs, "T={t} U={u}");
                 assert_eq!(back.write(), bytes);
                 for n in 0..bytes.len() - 3 {
-                    assert!(Ancs::parse(&bytes[..n]).is_err(), "T={t} U={u} len {n}");
+                    assert!(
+                        Ancs::parse(&bytes[..n], crate::Game::Mp1).is_err(),
+                        "T={t} U={u} len {n}"
+                    );
                 }
             }
         }
@@ -1763,6 +1771,7 @@ mod tests {
     #[test]
     fn index_resolves_trees() {
         let ancs = Ancs {
+            game: crate::Game::Mp1,
             version: 1,
             character_set: CharacterSet {
                 version: 1,
@@ -1796,7 +1805,7 @@ mod tests {
         // The Play kind word of the only meta-animation sits at 0x8A.
         bytes[0x8A..0x8E].copy_from_slice(&5u32.to_be_bytes());
         assert!(matches!(
-            Ancs::parse(&bytes),
+            Ancs::parse(&bytes, crate::Game::Mp1),
             Err(Error::BadValue {
                 field: "meta-animation kind",
                 offset: 0x8A,
@@ -1807,7 +1816,7 @@ mod tests {
         let mut bytes = MINIMAL.to_vec();
         bytes[0xA7..0xAB].copy_from_slice(&4u32.to_be_bytes());
         assert!(matches!(
-            Ancs::parse(&bytes),
+            Ancs::parse(&bytes, crate::Game::Mp1),
             Err(Error::BadValue {
                 field: "meta-transition kind",
                 offset: 0xA7,
@@ -1826,7 +1835,7 @@ mod tests {
         }
         bytes.extend_from_slice(&[0; 64]);
         assert!(matches!(
-            Ancs::parse(&bytes),
+            Ancs::parse(&bytes, crate::Game::Mp1),
             Err(Error::BadValue {
                 field: "meta-animation kind",
                 ..
@@ -1839,7 +1848,7 @@ mod tests {
         let mut bytes = MINIMAL.to_vec();
         bytes[4..8].copy_from_slice(&u32::MAX.to_be_bytes());
         assert!(matches!(
-            Ancs::parse(&bytes),
+            Ancs::parse(&bytes, crate::Game::Mp1),
             Err(Error::CountTooLarge {
                 field: "character count",
                 offset: 4,
@@ -1849,7 +1858,7 @@ mod tests {
         let mut bytes = MINIMAL.to_vec();
         bytes[0x81..0x85].copy_from_slice(&u32::MAX.to_be_bytes());
         assert!(matches!(
-            Ancs::parse(&bytes),
+            Ancs::parse(&bytes, crate::Game::Mp1),
             Err(Error::CountTooLarge {
                 field: "meta-animation count",
                 ..
@@ -1862,6 +1871,7 @@ mod tests {
         let mut c = character(5);
         c.pas.states[0].parms[0].parm_type = 9;
         let ancs = Ancs {
+            game: crate::Game::Mp1,
             version: 1,
             character_set: CharacterSet {
                 version: 1,
@@ -1871,7 +1881,7 @@ mod tests {
             trailing: vec![],
         };
         assert!(matches!(
-            Ancs::parse(&ancs.write()),
+            Ancs::parse(&ancs.write(), crate::Game::Mp1),
             Err(Error::BadValue {
                 field: "PAS parameter type",
                 ..

@@ -5,7 +5,7 @@
 //! ```
 //! use retro_anim::cmdl::Cmdl;
 //! let bytes = include_bytes!("../../../tests-data/vectors-character/cmdl_spec_minimal.cmdl");
-//! let cmdl = Cmdl::parse(bytes)?;
+//! let cmdl = Cmdl::parse(bytes, retro_anim::Game::Mp1)?;
 //! assert_eq!(cmdl.write(), bytes.to_vec()); // byte-exact
 //! let mesh = cmdl.mesh()?;
 //! assert_eq!(mesh.surfaces[0].triangles, vec![[0, 1, 2]]);
@@ -22,6 +22,7 @@ use crate::check::{Finding, Severity};
 use crate::error::{Error, Result};
 use crate::json;
 use crate::math::Vec3;
+use crate::Game;
 use core::fmt::Write;
 use std::collections::HashMap;
 
@@ -646,6 +647,8 @@ pub struct ArrayCounts {
 /// padding makes up; [`Cmdl::counts`] gives the counts the display lists use.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Cmdl {
+    /// The game whose layout the file uses (version 2 is MP1, version 4 MP2).
+    pub game: Game,
     /// 0x00: magic, normally [`MAGIC`] (kept as stored).
     pub magic: u32,
     /// 0x04: version; 2 for MP1 (1 is read too: it has no material-set count).
@@ -953,7 +956,7 @@ impl Cmdl {
     /// Parses a whole CMDL: header, every section, and every surface's display list (decoded
     /// with material set 0 and checked against the arrays). Bytes after the last section are
     /// kept as [`Cmdl::trailing`].
-    pub fn parse(data: &[u8]) -> Result<Self> {
+    pub fn parse(data: &[u8], game: Game) -> Result<Self> {
         let mut r = ByteReader::new(data);
         let magic = r.u32("CMDL magic")?;
         let version = r.u32("CMDL version")?;
@@ -1109,6 +1112,7 @@ impl Cmdl {
             });
         }
         let mut cmdl = Cmdl {
+            game,
             magic,
             version,
             flags,
@@ -2083,7 +2087,7 @@ mod tests {
         assert_eq!(bytes.len(), 384);
         let want = include_bytes!("../../../tests-data/vectors-character/cmdl_spec_minimal.cmdl");
         assert_eq!(bytes, want.to_vec());
-        let back = Cmdl::parse(&bytes).unwrap();
+        let back = Cmdl::parse(&bytes, crate::Game::Mp1).unwrap();
         // Parsing reads the padding-made positions too; the struct had only the real ones.
         assert_eq!(back.positions.len(), 5);
         assert_eq!(back.counts().positions, 3);

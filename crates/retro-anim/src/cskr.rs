@@ -5,7 +5,7 @@
 //! ```
 //! use retro_anim::cskr::Cskr;
 //! let bytes = include_bytes!("../../../tests-data/vectors-character/humanoid.cskr");
-//! let cskr = Cskr::parse(bytes)?;
+//! let cskr = Cskr::parse(bytes, retro_anim::Game::Mp1)?;
 //! assert_eq!(cskr.write(), bytes.to_vec()); // byte-exact, trailer and padding included
 //! assert_eq!(cskr.vertex_total(), 29);
 //! // Position 5 falls in rule 1 (positions 4..8): two bones share it.
@@ -21,6 +21,7 @@ use crate::error::{Error, Result};
 use crate::json;
 use crate::math::{quat_rotate, Quat, Vec3, IDENTITY};
 use crate::pose::{BonePose, ROOT_MOTION_BONE};
+use crate::Game;
 use core::fmt::Write;
 use std::collections::HashMap;
 
@@ -156,16 +157,76 @@ impl TrailerCount {
     }
 }
 
-/// A parsed MP1 CSKR file; writes back byte for byte.
+/// What follows the rules: MP1's two trailer counts or MP2's matrix banks and vertex map.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Footer {
+    /// MP1 (§4): the model's vertex count, then its normal count.
+    Mp1 {
+        /// The first trailer: the model's vertex (position) count.
+        vertices: TrailerCount,
+        /// The second trailer: the model's normal count.
+        normals: TrailerCount,
+    },
+    /// MP2 (§6.1): the matrix-bank table and the vertex map.
+    Mp2(MatrixBanks),
+}
+
+/// Rules per matrix bank: GX has ten position/normal matrix slots (§6.1).
+pub const BANK_SIZE: usize = 10;
+
+/// The MP2 skinning tables after the rules (§6.1).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct MatrixBanks {
+    /// Bank `b` is entries `10b .. 10b + 9` (the last bank may be shorter); an entry is a rule
+    /// index, or −1 for a slot the engine does not load.
+    pub table: Vec<i16>,
+    /// The stored vertex-map count (the model's position count; ≤ 0 stores no map).
+    pub map_count: i32,
+    /// The rule of each position (CPU-side queries in the engine).
+    pub vertex_map: Vec<u8>,
+}
+
+impl MatrixBanks {
+    /// Number of banks: `ceil(table length / 10)`.
+    pub fn bank_count(&self) -> usize {
+        self.table.len().div_ceil(BANK_SIZE)
+    }
+
+    /// The table entries of bank `bank` (empty past the last bank).
+    pub fn bank(&self, bank: usize) -> &[i16] {
+        let start = bank.saturating_mul(BANK_SIZE).min(self.table.len());
+        let end = start.saturating_add(BANK_SIZE).min(self.table.len());
+        self.table.get(start..end).unwrap_or(&[])
+    }
+
+    /// The rule a vertex with matrix index `pnmtxidx` (a GX slot, `3k`) of a surface using
+    /// `bank` is skinned by: `table[10·bank + pnmtxidx / 3]`; None for a slot that is not a
+    /// multiple of 3, past the bank, or −1.
+    pub fn rule_for_slot(&self, bank: i16, pnmtxidx: u8) -> Option<usize> {
+        if pnmtxidx % 3 != 0 || bank < 0 {
+            return None;
+        }
+        let slot = usize::from(pnmtxidx / 3);
+        if slot >= BANK_SIZE {
+            return None;
+        }
+        let e = *self.bank(bank as usize).get(slot)?;
+        usize::try_from(e).ok()
+    }
+
+    fn size(&self) -> usize {
+        4 + 2 * self.table.len() + 4 + self.vertex_map.len()
+    }
+}
+
+/// A parsed CSKR file (MP1 or MP2, by its [`Footer`]); writes back byte for byte.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cskr {
     /// The rules in file order: rule 0 covers the first `vertex_count` positions, and so on.
     pub rules: Vec<SkinRule>,
-    /// The first trailer: the model's vertex (position) count.
-    pub vertices: TrailerCount,
-    /// The second trailer: the model's normal count.
-    pub normals: TrailerCount,
-    /// Bytes after the trailer (normally 0xFF PAK padding), kept verbatim.
+    /// The game-specific part after the rules.
+    pub footer: Footer,
+    /// Bytes after the footer (normally 0xFF PAK padding), kept verbatim.
     pub trailing: Vec<u8>,
 }
 
@@ -174,9 +235,9 @@ pub struct Cskr {
 pub struct CskrLayout {
     /// Start of each rule (its weight count word).
     pub rules: Vec<usize>,
-    /// The vertex trailer's first word.
+    /// The vertex trailer's first word (MP2: the matrix-bank table count).
     pub vertices: usize,
-    /// The normal trailer's first word.
+    /// The normal trailer's first word (MP2: the vertex-map count).
     pub normals: usize,
     /// First trailing byte.
     pub trailing: usize,
@@ -185,7 +246,7 @@ pub struct CskrLayout {
 impl Cskr {
     /// Parses a whole CSKR file: the rules and both trailer counts. Bytes after the trailer are
     /// kept as [`Cskr::trailing`].
-    pub fn parse(data: &[u8]) -> Result<Self> {
+    pub fn parse(data: &[u8], game: Game) -> Result<Self> {
         let mut r = ByteReader::new(data);
         let n = r.count("CSKR rule count", RULE_MIN_SIZE)?;
         let mut rules = Vec::with_capacity(n);
@@ -204,16 +265,43 @@ impl Cskr {
                 vertex_count,
             });
         }
-        let vertices =
-            TrailerCount::read(&mut r, "CSKR vertex trailer", "CSKR legacy vertex data")?;
-        let normals = TrailerCount::read(&mut r, "CSKR normal trailer", "CSKR legacy normal data")?;
+        let footer = match game {
+            Game::Mp1 => Footer::Mp1 {
+                vertices: TrailerCount::read(
+                    &mut r,
+                    "CSKR vertex trailer",
+                    "CSKR legacy vertex data",
+                )?,
+                normals: TrailerCount::read(
+                    &mut r,
+                    "CSKR normal trailer",
+                    "CSKR legacy normal data",
+                )?,
+            },
+            Game::Mp2 => Footer::Mp2(read_banks(&mut r, rules.len())?),
+        };
         let trailing = r.rest().to_vec();
         Ok(Cskr {
             rules,
-            vertices,
-            normals,
+            footer,
             trailing,
         })
+    }
+
+    /// The game this file's layout belongs to.
+    pub fn game(&self) -> Game {
+        match self.footer {
+            Footer::Mp1 { .. } => Game::Mp1,
+            Footer::Mp2(_) => Game::Mp2,
+        }
+    }
+
+    /// The MP2 matrix banks (None for an MP1 file).
+    pub fn banks(&self) -> Option<&MatrixBanks> {
+        match &self.footer {
+            Footer::Mp2(b) => Some(b),
+            Footer::Mp1 { .. } => None,
+        }
     }
 
     /// Writes the file back, reproducing the parsed bytes exactly.
@@ -228,8 +316,20 @@ impl Cskr {
             }
             w.u32(rule.vertex_count);
         }
-        self.vertices.write(&mut w);
-        self.normals.write(&mut w);
+        match &self.footer {
+            Footer::Mp1 { vertices, normals } => {
+                vertices.write(&mut w);
+                normals.write(&mut w);
+            }
+            Footer::Mp2(b) => {
+                w.u32(b.table.len() as u32);
+                for &e in &b.table {
+                    w.i16(e);
+                }
+                w.i32(b.map_count);
+                w.bytes(&b.vertex_map);
+            }
+        }
         w.bytes(&self.trailing);
         w.into_vec()
     }
@@ -243,12 +343,18 @@ impl Cskr {
             pos += r.size();
         }
         let vertices = pos;
-        let normals = vertices + self.vertices.size();
+        let (normals, trailing) = match &self.footer {
+            Footer::Mp1 {
+                vertices: v,
+                normals: n,
+            } => (vertices + v.size(), vertices + v.size() + n.size()),
+            Footer::Mp2(b) => (vertices + 4 + 2 * b.table.len(), vertices + b.size()),
+        };
         CskrLayout {
             rules,
             vertices,
             normals,
-            trailing: normals + self.normals.size(),
+            trailing,
         }
     }
 
@@ -421,19 +527,20 @@ impl Cskr {
             }
         }
         let total = self.vertex_total();
-        for (t, off, what) in [
-            (&self.vertices, layout.vertices, "vertex"),
-            (&self.normals, layout.normals, "normal"),
-        ] {
-            if t.count() != total {
+        let trailers = match &self.footer {
+            Footer::Mp1 { vertices, normals } => vec![
+                (vertices.count(), layout.vertices, "vertex"),
+                (normals.count(), layout.normals, "normal"),
+            ],
+            Footer::Mp2(_) => Vec::new(),
+        };
+        for (count, off, what) in trailers {
+            if count != total {
                 push(
                     Severity::Error,
                     "trailer-count",
                     off,
-                    format!(
-                        "the {what} trailer says {}, but the rules cover {total}",
-                        t.count()
-                    ),
+                    format!("the {what} trailer says {count}, but the rules cover {total}"),
                 );
             }
         }
@@ -502,19 +609,40 @@ impl Cskr {
             self.vertex_total()
         );
         json::push_int_rows(&mut s, &ranges);
-        s.push_str(",\n \"trailer\": {\n  \"vertices\": ");
-        self.vertices.push_json(&mut s, "  ");
-        s.push_str(",\n  \"normals\": ");
-        self.normals.push_json(&mut s, "  ");
+        match &self.footer {
+            Footer::Mp1 { vertices, normals } => {
+                s.push_str(",\n \"trailer\": {\n  \"vertices\": ");
+                vertices.push_json(&mut s, "  ");
+                s.push_str(",\n  \"normals\": ");
+                normals.push_json(&mut s, "  ");
+                s.push_str("\n }");
+            }
+            Footer::Mp2(b) => {
+                s.push_str(",\n \"matrix_bank_table\": ");
+                json::push_int_array(&mut s, &b.table);
+                let _ = write!(
+                    s,
+                    ",\n \"bank_count\": {},\n \"vertex_map\": {{\n  \"count\": {},\n  \"rules\": ",
+                    b.bank_count(),
+                    b.map_count
+                );
+                json::push_int_array(&mut s, &b.vertex_map);
+                s.push_str("\n }");
+            }
+        }
         let ff = self.trailing.iter().filter(|&&b| b == 0xFF).count();
-        let _ = write!(s, "\n }},\n \"trailing_ff\": {ff}\n}}\n");
+        let _ = write!(s, ",\n \"trailing_ff\": {ff}\n}}\n");
         s
     }
 
     /// Skinned positions (ANIM spec §7): position `p` with bind position `v` becomes
     /// `Σ w·(R_b·(v − origin_b) + P_b)` over the engine weights `(b, w)` of its rule, where
     /// `R_b, P_b` are bone `b`'s model-space rotation and translation from `bones` and
-    /// `origin_b` its CINF rest position (0 for bone 3, as the engine treats it).
+    /// `origin_b` its CINF rest position (MP1: 0 for bone 3, as the engine treats it).
+    ///
+    /// MP1 uses every weight as stored and the rule order; MP2 (§6.1) takes the rule from the
+    /// vertex map, gives a one-weight rule that bone's transform without using the stored
+    /// weight, and leaves a vertex of a no-weight rule at its bind position.
     ///
     /// A bone missing from `bones` stays at rest (`R = identity`, `P = origin`); a bone missing
     /// from `cinf` has origin 0. Positions no rule covers are returned unchanged. The math is
@@ -525,38 +653,108 @@ impl Cskr {
         cinf: &Cinf,
         bones: &HashMap<u32, (Quat, Vec3)>,
     ) -> Vec<Vec3> {
-        let weights = self.vertex_weights(positions.len());
+        let game = self.game();
         positions
             .iter()
-            .zip(&weights)
             .enumerate()
-            .map(|(p, (&v, w))| {
-                if self.rule_for(p).is_none() {
+            .map(|(p, &v)| {
+                let Some(rule) = self.vertex_rule(p).and_then(|i| self.rules.get(i)) else {
+                    return v;
+                };
+                let w = rule.engine_weights();
+                if game == Game::Mp2 && w.is_empty() {
                     return v;
                 }
+                let single = game == Game::Mp2 && w.len() == 1;
                 let mut acc = [0.0f32; 3];
-                for wt in w.iter() {
-                    let origin = skin_origin(cinf, wt.bone_id);
+                for wt in w {
+                    let origin = skin_origin_for(game, cinf, wt.bone_id);
                     let (r, t) = bones
                         .get(&wt.bone_id)
                         .copied()
                         .unwrap_or((IDENTITY, origin));
                     let local = [v[0] - origin[0], v[1] - origin[1], v[2] - origin[2]];
                     let moved = quat_rotate(r, local);
+                    let weight = if single { 1.0 } else { wt.weight };
                     for ((a, m), t) in acc.iter_mut().zip(moved).zip(t) {
-                        *a += wt.weight * (m + t);
+                        *a += weight * (m + t);
                     }
                 }
                 acc
             })
             .collect()
     }
+
+    /// The rule that skins position `p`: MP1 by rule order ([`Cskr::rule_for`]), MP2 by the
+    /// vertex map (the engine's CPU-side rule; [`Cskr::check_consistency`] checks it against
+    /// the rule order and the model's matrix banks).
+    pub fn vertex_rule(&self, p: usize) -> Option<usize> {
+        match &self.footer {
+            Footer::Mp1 { .. } => self.rule_for(p),
+            Footer::Mp2(b) => b.vertex_map.get(p).map(|&r| usize::from(r)),
+        }
+    }
+
+    /// MP2: the positions whose vertex-map rule differs from the rule order's (empty for MP1
+    /// and for consistent files).
+    pub fn check_consistency(&self) -> Vec<usize> {
+        let Footer::Mp2(b) = &self.footer else {
+            return Vec::new();
+        };
+        (0..b.vertex_map.len())
+            .filter(|&p| self.vertex_rule(p) != self.rule_for(p))
+            .collect()
+    }
 }
 
-/// The origin skinning subtracts for bone `id`: its CINF rest position, 0 for bone 3 (the
+/// The MP2 matrix-bank table and vertex map (§6.1), each entry checked against `rule_count`.
+fn read_banks(r: &mut ByteReader<'_>, rule_count: usize) -> Result<MatrixBanks> {
+    let n = r.count("CSKR matrix-bank table count", 2)?;
+    let mut table = Vec::with_capacity(n);
+    for _ in 0..n {
+        let at = r.offset();
+        let e = r.i16("CSKR matrix-bank table entry")?;
+        if e < -1 || (e >= 0 && e as usize >= rule_count) {
+            return Err(Error::BadValue {
+                field: "CSKR matrix-bank table entry",
+                offset: at,
+                reason: format!("entry {e} is neither -1 nor a rule index below {rule_count}"),
+            });
+        }
+        table.push(e);
+    }
+    let count_at = r.offset();
+    let map_count = r.i32("CSKR vertex-map count")?;
+    let n = usize::try_from(map_count.max(0)).unwrap_or(0);
+    r.check_count("CSKR vertex-map count", count_at, n as u64, 1)?;
+    let map = r.take(n, "CSKR vertex map")?;
+    if let Some(k) = map.iter().position(|&m| usize::from(m) >= rule_count) {
+        return Err(Error::BadValue {
+            field: "CSKR vertex map",
+            offset: count_at + 4 + k,
+            reason: format!(
+                "vertex {k} names rule {}, but there are {rule_count} rules",
+                map[k]
+            ),
+        });
+    }
+    Ok(MatrixBanks {
+        table,
+        map_count,
+        vertex_map: map.to_vec(),
+    })
+}
+
+/// The origin MP1 skinning subtracts for bone `id`: its CINF rest position, 0 for bone 3 (the
 /// engine treats the root as sitting at the model origin) or for a bone the skeleton lacks.
 pub fn skin_origin(cinf: &Cinf, id: u32) -> Vec3 {
-    if id == ROOT_MOTION_BONE {
+    skin_origin_for(Game::Mp1, cinf, id)
+}
+
+/// [`skin_origin`] for either game: MP1 zeroes bone 3's origin, MP2 uses every bone's CINF
+/// origin (its root, bone 0, is not posed and sits at the origin anyway).
+pub fn skin_origin_for(game: Game, cinf: &Cinf, id: u32) -> Vec3 {
+    if game == Game::Mp1 && id == ROOT_MOTION_BONE {
         return [0.0; 3];
     }
     cinf.bone(id).map_or([0.0; 3], |b| b.origin)
@@ -607,8 +805,10 @@ mod tests {
                     vertex_count: 1,
                 },
             ],
-            vertices: TrailerCount::Count(3),
-            normals: TrailerCount::Legacy(vec![[0.0, 0.0, 1.0]; 3]),
+            footer: Footer::Mp1 {
+                vertices: TrailerCount::Count(3),
+                normals: TrailerCount::Legacy(vec![[0.0, 0.0, 1.0]; 3]),
+            },
             trailing: vec![0xFF; 4],
         }
     }
@@ -617,7 +817,7 @@ mod tests {
     fn round_trip_and_layout() {
         let c = small();
         let bytes = c.write();
-        assert_eq!(Cskr::parse(&bytes), Ok(c.clone()));
+        assert_eq!(Cskr::parse(&bytes, crate::Game::Mp1), Ok(c.clone()));
         let l = c.layout();
         assert_eq!(l.rules, vec![4, 4 + 16]);
         assert_eq!(l.vertices, 20 + 40);
@@ -654,7 +854,9 @@ mod tests {
         assert_eq!(rules, vec!["weights-ignored", "weight-sum"], "{f:?}");
         c.rules[0].weights[0].weight = -1.0;
         c.rules[1].weights[0].bone_id = 120;
-        c.vertices = TrailerCount::Count(4);
+        if let Footer::Mp1 { vertices, .. } = &mut c.footer {
+            *vertices = TrailerCount::Count(4);
+        }
         let f = c.validate(None, Some(2), None);
         let rules: Vec<_> = f.iter().map(|f| (f.rule, f.offset)).collect();
         assert!(rules.contains(&("weight-positive", 12)), "{rules:?}");
@@ -669,7 +871,7 @@ mod tests {
         let mut b = small().write();
         b[60..64].copy_from_slice(&(-2i32).to_be_bytes());
         assert!(matches!(
-            Cskr::parse(&b),
+            Cskr::parse(&b, crate::Game::Mp1),
             Err(Error::BadValue { offset: 60, .. })
         ));
     }
@@ -716,8 +918,10 @@ mod tests {
                     vertex_count: 1,
                 },
             ],
-            vertices: TrailerCount::Count(2),
-            normals: TrailerCount::Count(2),
+            footer: Footer::Mp1 {
+                vertices: TrailerCount::Count(2),
+                normals: TrailerCount::Count(2),
+            },
             trailing: vec![],
         };
         // Bone 4 turned 90° about z and moved to (0, 0, 2); bone 3 stays put.

@@ -8,7 +8,7 @@
 //! ```
 //! use retro_anim::pak::{Compression, FourCC, NamedResource, NewResource, Pak};
 //! let bytes = include_bytes!("../../../tests-data/vectors-character/pak_spec_minimal.pak");
-//! let pak = Pak::parse(bytes)?;
+//! let pak = Pak::parse(bytes, retro_anim::Game::Mp1)?;
 //! assert_eq!(pak.write(), bytes.to_vec()); // byte-exact
 //! assert_eq!(&pak.resource_data(0)?[..4], b"ABCD");
 //! let edited = pak.with_replaced(0, b"a new texture", Compression::Zlib)?;
@@ -20,6 +20,7 @@ use crate::bytes::{ByteReader, ByteWriter};
 use crate::check::{Finding, Severity};
 use crate::error::{Error, Result};
 use crate::json::{self, Json};
+use crate::Game;
 use core::fmt::{self, Write as _};
 use std::borrow::Cow;
 use std::io::Write as _;
@@ -173,6 +174,7 @@ pub struct NewResource<'a> {
 /// drift apart; edits go through [`Pak::with_replaced`] and [`Pak::build`].
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Pak {
+    game: Game,
     version: u32,
     unused: u32,
     names: Vec<NamedResource>,
@@ -191,7 +193,7 @@ impl Pak {
     /// Parses a whole PAK. Fails on a wrong header word, a count the file cannot hold, or an
     /// entry whose block lies outside the data area; engine limits that do not stop reading
     /// (alignment, sizes, types) are left to [`Pak::validate`].
-    pub fn parse(data: &[u8]) -> Result<Self> {
+    pub fn parse(data: &[u8], game: Game) -> Result<Self> {
         let mut r = ByteReader::new(data);
         let version = r.u32("PAK version")?;
         if version != PAK_VERSION {
@@ -236,6 +238,7 @@ impl Pak {
         }
         let data_start = r.offset();
         let pak = Pak {
+            game,
             version,
             unused,
             names,
@@ -276,6 +279,11 @@ impl Pak {
             w.u32(e.size);
             w.u32(e.offset);
         }
+    }
+
+    /// The game whose compression the compressed entries use (zlib for MP1, LZO for MP2).
+    pub fn game(&self) -> Game {
+        self.game
     }
 
     /// The header word (always [`PAK_VERSION`] for a parsed file).
@@ -387,7 +395,11 @@ impl Pak {
     /// zero padding to 32, then one block per resource in order, each 0xFF-padded to 32.
     /// Rejects types outside [`ENGINE_TYPES`], compressing a [`NEVER_COMPRESSED`] type, and
     /// blocks or offsets beyond the engine's limits.
-    pub fn build(names: Vec<NamedResource>, resources: &[NewResource<'_>]) -> Result<Pak> {
+    pub fn build(
+        game: Game,
+        names: Vec<NamedResource>,
+        resources: &[NewResource<'_>],
+    ) -> Result<Pak> {
         let mut blocks = Vec::with_capacity(resources.len());
         for (i, res) in resources.iter().enumerate() {
             if !res.kind.is_engine_type() {
@@ -399,7 +411,7 @@ impl Pak {
             let (flag, block) = encode_block(res.kind, res.data, res.compression)?;
             blocks.push((flag, res.kind, res.id, Cow::Owned(block)));
         }
-        layout(PAK_VERSION, 0, names, blocks)
+        layout(game, PAK_VERSION, 0, names, blocks)
     }
 
     /// A new PAK with entry `index`'s data replaced, laid out anew as [`Pak::build`] does. Every
@@ -428,7 +440,13 @@ impl Pak {
                 ));
             }
         }
-        layout(self.version, self.unused, self.names.clone(), blocks)
+        layout(
+            self.game,
+            self.version,
+            self.unused,
+            self.names.clone(),
+            blocks,
+        )
     }
 
     /// Checks the engine limits of §1.6 and §1.7 that parsing does not enforce: offsets and
@@ -588,6 +606,7 @@ type Block<'a> = (u32, FourCC, u32, Cow<'a, [u8]>);
 
 /// The §1.10 layout: tables, zero gap to 32, blocks in table order padded with 0xFF to 32.
 fn layout(
+    game: Game,
     version: u32,
     unused: u32,
     names: Vec<NamedResource>,
@@ -630,6 +649,7 @@ fn layout(
         });
     }
     Ok(Pak {
+        game,
         version,
         unused,
         names,
@@ -816,7 +836,7 @@ mod tests {
 
     #[test]
     fn minimal_example_parses_and_rewrites() {
-        let pak = Pak::parse(MINIMAL).unwrap();
+        let pak = Pak::parse(MINIMAL, crate::Game::Mp1).unwrap();
         assert_eq!(pak.write(), MINIMAL);
         assert_eq!(pak.names().len(), 1);
         assert_eq!(pak.find_name("tEsT").map(|n| n.id), Some(0x1234_5678));
@@ -839,7 +859,10 @@ mod tests {
             data: b"ABCD",
             compression: Compression::Stored,
         }];
-        assert_eq!(Pak::build(names, &res).unwrap().write(), MINIMAL);
+        assert_eq!(
+            Pak::build(crate::Game::Mp1, names, &res).unwrap().write(),
+            MINIMAL
+        );
     }
 
     #[test]
@@ -908,14 +931,25 @@ mod tests {
             data: &[1, 2, 3],
             compression,
         };
-        assert!(Pak::build(vec![], &[mk(b"txtr", Compression::Stored)]).is_err());
-        assert!(Pak::build(vec![], &[mk(b"XXXX", Compression::Stored)]).is_err());
-        assert!(Pak::build(vec![], &[mk(b"MREA", Compression::Zlib)]).is_err());
+        assert!(Pak::build(
+            crate::Game::Mp1,
+            vec![],
+            &[mk(b"txtr", Compression::Stored)]
+        )
+        .is_err());
+        assert!(Pak::build(
+            crate::Game::Mp1,
+            vec![],
+            &[mk(b"XXXX", Compression::Stored)]
+        )
+        .is_err());
+        assert!(Pak::build(crate::Game::Mp1, vec![], &[mk(b"MREA", Compression::Zlib)]).is_err());
         // Auto keeps a tiny ANIM stored: compressing it would not save a block.
-        let pak = Pak::build(vec![], &[mk(b"ANIM", Compression::Auto)]).unwrap();
+        let pak = Pak::build(crate::Game::Mp1, vec![], &[mk(b"ANIM", Compression::Auto)]).unwrap();
         assert_eq!(pak.resources()[0].compressed_flag, 0);
         let big = vec![0u8; 4096];
         let pak = Pak::build(
+            crate::Game::Mp1,
             vec![],
             &[
                 NewResource {
@@ -938,10 +972,11 @@ mod tests {
         assert_eq!(&*pak.resource_data(0).unwrap(), &big[..]);
         let bytes = pak.write();
         assert_eq!(bytes.len() % 32, 0);
-        assert_eq!(Pak::parse(&bytes).unwrap(), pak);
+        assert_eq!(Pak::parse(&bytes, crate::Game::Mp1).unwrap(), pak);
         // Too big for the engine's 17-bit size field.
         let huge = vec![0u8; MAX_BLOCK_SIZE as usize + 1];
         assert!(Pak::build(
+            crate::Game::Mp1,
             vec![],
             &[NewResource {
                 kind: FourCC::new(b"STRG"),
@@ -958,14 +993,14 @@ mod tests {
         let mut bytes = MINIMAL.to_vec();
         bytes[0x24..0x28].copy_from_slice(b"txtr");
         bytes[0x2C..0x30].copy_from_slice(&0x1Fu32.to_be_bytes());
-        let pak = Pak::parse(&bytes).unwrap();
+        let pak = Pak::parse(&bytes, crate::Game::Mp1).unwrap();
         let rules: Vec<_> = pak.validate().iter().map(|f| f.rule).collect();
         assert_eq!(
             rules,
             ["name-without-resource", "fourcc-case", "size-alignment"]
         );
         bytes[0x24..0x28].copy_from_slice(b"QQQQ");
-        let pak = Pak::parse(&bytes).unwrap();
+        let pak = Pak::parse(&bytes, crate::Game::Mp1).unwrap();
         assert!(pak.validate().iter().any(|f| f.rule == "fourcc-unknown"));
     }
 
@@ -974,14 +1009,14 @@ mod tests {
         let mut bytes = MINIMAL.to_vec();
         bytes[0] = 0x80;
         assert!(matches!(
-            Pak::parse(&bytes),
+            Pak::parse(&bytes, crate::Game::Mp1),
             Err(Error::UnknownVersion { .. })
         ));
         // Offset pointing past the end.
         let mut bytes = MINIMAL.to_vec();
         bytes[0x30..0x34].copy_from_slice(&0x60u32.to_be_bytes());
         assert!(matches!(
-            Pak::parse(&bytes),
+            Pak::parse(&bytes, crate::Game::Mp1),
             Err(Error::BadValue {
                 field: "resource offset",
                 offset: 0x30,
@@ -991,17 +1026,20 @@ mod tests {
         // Offset pointing into the tables.
         let mut bytes = MINIMAL.to_vec();
         bytes[0x30..0x34].copy_from_slice(&0u32.to_be_bytes());
-        assert!(Pak::parse(&bytes).is_err());
+        assert!(Pak::parse(&bytes, crate::Game::Mp1).is_err());
         // Name length beyond the file.
         let mut bytes = MINIMAL.to_vec();
         bytes[0x14..0x18].copy_from_slice(&u32::MAX.to_be_bytes());
-        assert!(Pak::parse(&bytes).is_err());
+        assert!(Pak::parse(&bytes, crate::Game::Mp1).is_err());
     }
 
     #[test]
     fn every_truncation_fails() {
         for n in 0..MINIMAL.len() {
-            assert!(Pak::parse(&MINIMAL[..n]).is_err(), "length {n}");
+            assert!(
+                Pak::parse(&MINIMAL[..n], crate::Game::Mp1).is_err(),
+                "length {n}"
+            );
         }
     }
 

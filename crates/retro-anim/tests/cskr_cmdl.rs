@@ -9,7 +9,7 @@ use retro_anim::cmdl::{
     va_attributes, Attribute, Cmdl, Material, MaterialSet, NormalArray, Primitive, Surface,
     UvSource, VertexIndices, VertexLayout, MAGIC, MATERIAL_LIGHTMAP_UVS,
 };
-use retro_anim::cskr::{bone_transforms, Cskr, SkinRule, TrailerCount, Weight};
+use retro_anim::cskr::{bone_transforms, Cskr, Footer, SkinRule, TrailerCount, Weight};
 use retro_anim::pose::{pose, PoseMode};
 use retro_anim::sample::Interpolation;
 use retro_anim::{Anim, DecodeMode, Error};
@@ -70,7 +70,8 @@ fn cskr_vectors_json_and_rewrite() {
         let input = read(c["files"]["input"].as_str().unwrap());
         let want = text(c["files"]["expected"].as_str().unwrap());
         let name = c["name"].as_str().unwrap();
-        let cskr = Cskr::parse(&input).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let cskr =
+            Cskr::parse(&input, retro_anim::Game::Mp1).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(cskr.write(), input, "{name}");
         assert_same_text(name, &cskr.to_json(), &want);
         assert_eq!(
@@ -89,7 +90,8 @@ fn cmdl_vectors_json_and_rewrite() {
         let input = read(c["files"]["input"].as_str().unwrap());
         let want = text(c["files"]["expected"].as_str().unwrap());
         let name = c["name"].as_str().unwrap();
-        let cmdl = Cmdl::parse(&input).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let cmdl =
+            Cmdl::parse(&input, retro_anim::Game::Mp1).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(cmdl.write(), input, "{name}");
         assert_same_text(name, &cmdl.to_json(), &want);
         assert!(cmdl.validate().is_empty(), "{name}: {:?}", cmdl.validate());
@@ -109,8 +111,8 @@ fn cmdl_vectors_json_and_rewrite() {
 #[test]
 fn character_skins_match_their_models() {
     for ch in ["humanoid", "drone"] {
-        let cmdl = Cmdl::parse(&read(&format!("{ch}.cmdl"))).unwrap();
-        let cskr = Cskr::parse(&read(&format!("{ch}.cskr"))).unwrap();
+        let cmdl = Cmdl::parse(&read(&format!("{ch}.cmdl")), retro_anim::Game::Mp1).unwrap();
+        let cskr = Cskr::parse(&read(&format!("{ch}.cskr")), retro_anim::Game::Mp1).unwrap();
         let cinf = Cinf::parse(&read(&format!("{ch}.cinf"))).unwrap();
         let counts = cmdl.counts();
         let findings = cskr.validate(Some(&cinf), Some(counts.positions), Some(counts.normals));
@@ -124,7 +126,7 @@ fn character_skins_match_their_models() {
         }
     }
     // cskr_small: the 0.9 sum and the fourth weight are reported as warnings only.
-    let small = Cskr::parse(&read("cskr_small.cskr")).unwrap();
+    let small = Cskr::parse(&read("cskr_small.cskr"), retro_anim::Game::Mp1).unwrap();
     let rules: Vec<_> = small
         .validate(None, Some(6), Some(6))
         .iter()
@@ -149,9 +151,13 @@ fn malformed_vectors_error_with_section_and_offset() {
             serde_json::from_str(&text(c["files"]["expect"].as_str().unwrap())).unwrap();
         assert_eq!(expect["outcome"], "error");
         let err = if format == "cskr" {
-            Cskr::parse(&input).map(|_| ()).unwrap_err()
+            Cskr::parse(&input, retro_anim::Game::Mp1)
+                .map(|_| ())
+                .unwrap_err()
         } else {
-            Cmdl::parse(&input).map(|_| ()).unwrap_err()
+            Cmdl::parse(&input, retro_anim::Game::Mp1)
+                .map(|_| ())
+                .unwrap_err()
         };
         let msg = err.to_string();
         assert!(msg.contains("0x"), "{name}: {msg}");
@@ -174,10 +180,10 @@ fn malformed_vectors_error_with_section_and_offset() {
 fn every_truncation_errors_without_panicking() {
     for name in ["cskr_small.cskr", "humanoid.cskr", "drone.cskr"] {
         let input = read(name);
-        let cskr = Cskr::parse(&input).unwrap();
+        let cskr = Cskr::parse(&input, retro_anim::Game::Mp1).unwrap();
         let end = cskr.layout().trailing;
         for cut in 0..input.len() {
-            match Cskr::parse(&input[..cut]) {
+            match Cskr::parse(&input[..cut], retro_anim::Game::Mp1) {
                 Ok(c) => {
                     assert!(cut >= end, "{name} cut {cut} parsed");
                     assert_eq!(c.write(), &input[..cut]);
@@ -189,7 +195,9 @@ fn every_truncation_errors_without_panicking() {
     for name in ["cmdl_spec_minimal.cmdl", "humanoid.cmdl", "drone.cmdl"] {
         let input = read(name);
         for cut in 0..input.len() {
-            let e = Cmdl::parse(&input[..cut]).map(|_| ()).unwrap_err();
+            let e = Cmdl::parse(&input[..cut], retro_anim::Game::Mp1)
+                .map(|_| ())
+                .unwrap_err();
             // Every error names where it happened.
             assert!(e.to_string().contains("0x"), "{name} cut {cut}: {e}");
         }
@@ -204,14 +212,14 @@ fn absurd_counts_fail_before_allocating() {
     b.extend(0xFFFF_FFF0u32.to_be_bytes());
     b.extend([0; 12]);
     assert!(matches!(
-        Cskr::parse(&b),
+        Cskr::parse(&b, retro_anim::Game::Mp1),
         Err(Error::CountTooLarge { offset: 4, .. })
     ));
     let mut b = Vec::new();
     b.extend(0u32.to_be_bytes());
     b.extend(0x7FFF_FFFFu32.to_be_bytes());
     assert!(matches!(
-        Cskr::parse(&b),
+        Cskr::parse(&b, retro_anim::Game::Mp1),
         Err(Error::CountTooLarge { offset: 4, .. })
     ));
     // CMDL: huge section count, huge material set count, huge extra size.
@@ -219,23 +227,27 @@ fn absurd_counts_fail_before_allocating() {
     let mut b = input.clone();
     b[0x24..0x28].copy_from_slice(&0xFFFF_FFFFu32.to_be_bytes());
     assert!(matches!(
-        Cmdl::parse(&b),
+        Cmdl::parse(&b, retro_anim::Game::Mp1),
         Err(Error::CountTooLarge { offset: 0x24, .. })
     ));
     let mut b = input.clone();
     b[0x28..0x2C].copy_from_slice(&0xFFFF_FFFFu32.to_be_bytes());
-    assert!(Cmdl::parse(&b)
+    assert!(Cmdl::parse(&b, retro_anim::Game::Mp1)
         .unwrap_err()
         .to_string()
         .contains("material set count"));
     let mut b = input.clone();
     b[0x13C..0x140].copy_from_slice(&0xFFFF_FFF0u32.to_be_bytes());
-    let e = Cmdl::parse(&b).unwrap_err().to_string();
+    let e = Cmdl::parse(&b, retro_anim::Game::Mp1)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("surface 0") && e.contains("extra size"), "{e}");
     // A material end offset past its section.
     let mut b = input;
     b[0x68..0x6C].copy_from_slice(&0x1000u32.to_be_bytes());
-    let e = Cmdl::parse(&b).unwrap_err().to_string();
+    let e = Cmdl::parse(&b, retro_anim::Game::Mp1)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("material set 0") && e.contains("0x68"), "{e}");
 }
 
@@ -276,10 +288,13 @@ fn synthetic_cskr_binds_vertices_by_order() {
         u((i as f32).to_bits());
     }
     b.extend([0xFF; 8]);
-    let c = Cskr::parse(&b).unwrap();
+    let c = Cskr::parse(&b, retro_anim::Game::Mp1).unwrap();
     assert_eq!(c.write(), b);
-    assert_eq!(c.vertices, TrailerCount::Count(7));
-    let TrailerCount::Legacy(l) = &c.normals else {
+    let Footer::Mp1 { vertices, normals } = &c.footer else {
+        panic!("MP1 footer expected")
+    };
+    assert_eq!(*vertices, TrailerCount::Count(7));
+    let TrailerCount::Legacy(l) = normals else {
         panic!("legacy form expected")
     };
     assert_eq!(l[6], [18.0, 19.0, 20.0]);
@@ -514,7 +529,7 @@ fn synthetic_model_decodes_what_was_put_in() {
             },
         ],
     );
-    let c = Cmdl::parse(&bytes).unwrap();
+    let c = Cmdl::parse(&bytes, retro_anim::Game::Mp1).unwrap();
     assert_eq!(c.write(), bytes);
     assert!(c.validate().is_empty(), "{:?}", c.validate());
     assert_eq!(c.surfaces[1].header_size(), 0x60);
@@ -615,8 +630,10 @@ fn synthetic_model_decodes_what_was_put_in() {
                 vertex_count: 44,
             },
         ],
-        vertices: TrailerCount::Count(300),
-        normals: TrailerCount::Count(300),
+        footer: Footer::Mp1 {
+            vertices: TrailerCount::Count(300),
+            normals: TrailerCount::Count(300),
+        },
         trailing: vec![],
     };
     let w = cskr.weights_for(by_pos(&mesh.surfaces[0], 256).position_index as usize);
@@ -659,42 +676,57 @@ fn synthetic_errors_name_surface_and_offset() {
         )
     };
     // 3 positions padded to 64 bytes make 5 addressable: index 5 is the first out of range.
-    assert!(Cmdl::parse(&one(2, 0, l.encode(&[tri(0, 1, 4)]).unwrap())).is_ok());
-    let e = Cmdl::parse(&one(2, 0, l.encode(&[tri(0, 5, 1)]).unwrap()))
-        .unwrap_err()
-        .to_string();
+    assert!(Cmdl::parse(
+        &one(2, 0, l.encode(&[tri(0, 1, 4)]).unwrap()),
+        retro_anim::Game::Mp1
+    )
+    .is_ok());
+    let e = Cmdl::parse(
+        &one(2, 0, l.encode(&[tri(0, 5, 1)]).unwrap()),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("surface 0") && e.contains("POS index 5"), "{e}");
     // Material index out of range.
-    let e = Cmdl::parse(&one(2, 3, l.encode(&[tri(0, 1, 2)]).unwrap()))
-        .unwrap_err()
-        .to_string();
+    let e = Cmdl::parse(
+        &one(2, 3, l.encode(&[tri(0, 1, 2)]).unwrap()),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("surface 0") && e.contains("material 3"), "{e}");
     // A direct attribute.
-    let e = Cmdl::parse(&one(1, 0, vec![0; 32]))
+    let e = Cmdl::parse(&one(1, 0, vec![0; 32]), retro_anim::Game::Mp1)
         .unwrap_err()
         .to_string();
     assert!(e.contains("direct"), "{e}");
     // An unknown command.
-    let e = Cmdl::parse(&one(2, 0, [vec![0x48, 0, 0], vec![0; 29]].concat()))
-        .unwrap_err()
-        .to_string();
+    let e = Cmdl::parse(
+        &one(2, 0, [vec![0x48, 0, 0], vec![0; 29]].concat()),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("surface 0") && e.contains("0x48"), "{e}");
     // Vertices running past the display list.
     let mut dl = vec![0u8; 32];
     dl[..3].copy_from_slice(&[0x90, 0x00, 0x40]);
-    let e = Cmdl::parse(&one(2, 0, dl)).unwrap_err().to_string();
+    let e = Cmdl::parse(&one(2, 0, dl), retro_anim::Game::Mp1)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("surface 0") && e.contains("run past"), "{e}");
 }
 
 #[test]
 fn version_1_has_no_material_set_count() {
-    let v2 = Cmdl::parse(&read("cmdl_spec_minimal.cmdl")).unwrap();
+    let v2 = Cmdl::parse(&read("cmdl_spec_minimal.cmdl"), retro_anim::Game::Mp1).unwrap();
     let mut v1 = v2.clone();
     v1.version = 1;
     let bytes = v1.write();
     // 7 sizes from 0x28 end at 0x44: still one 32-byte step to 0x60.
     assert_eq!(bytes.len(), 384);
-    let back = Cmdl::parse(&bytes).unwrap();
+    let back = Cmdl::parse(&bytes, retro_anim::Game::Mp1).unwrap();
     assert_eq!(back.material_sets.len(), 1);
     assert_eq!(back.write(), bytes);
     assert_eq!(back.mesh().unwrap(), v2.mesh().unwrap());
@@ -733,8 +765,8 @@ fn skinning_matches_skin_vectors() {
         let name = c["name"].as_str().unwrap();
         let f = &c["files"];
         let expected: Value = serde_json::from_str(&text(f["expected"].as_str().unwrap())).unwrap();
-        let cmdl = Cmdl::parse(&read(f["cmdl"].as_str().unwrap())).unwrap();
-        let cskr = Cskr::parse(&read(f["cskr"].as_str().unwrap())).unwrap();
+        let cmdl = Cmdl::parse(&read(f["cmdl"].as_str().unwrap()), retro_anim::Game::Mp1).unwrap();
+        let cskr = Cskr::parse(&read(f["cskr"].as_str().unwrap()), retro_anim::Game::Mp1).unwrap();
         let cinf = Cinf::parse(&read(f["cinf"].as_str().unwrap())).unwrap();
         let n = expected["vertex_count"].as_u64().unwrap() as usize;
         assert_eq!(n, cmdl.counts().positions);
@@ -780,7 +812,7 @@ fn good_files(ext: &str) -> Vec<Vec<u8>> {
 }
 
 fn exercise_cskr(bytes: &[u8]) {
-    if let Ok(c) = Cskr::parse(bytes) {
+    if let Ok(c) = Cskr::parse(bytes, retro_anim::Game::Mp1) {
         assert_eq!(c.write(), bytes);
         let _ = c.to_json();
         let _ = c.validate(None, Some(10), Some(10));
@@ -789,7 +821,7 @@ fn exercise_cskr(bytes: &[u8]) {
 }
 
 fn exercise_cmdl(bytes: &[u8]) {
-    if let Ok(c) = Cmdl::parse(bytes) {
+    if let Ok(c) = Cmdl::parse(bytes, retro_anim::Game::Mp1) {
         assert_eq!(c.write(), bytes);
         let _ = c.to_json();
         let _ = c.validate();

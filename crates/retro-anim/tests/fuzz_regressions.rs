@@ -16,7 +16,11 @@ fn input(name: &str) -> Vec<u8> {
 /// 1.7 KB file, found by `parse_cmdl` under `-malloc_limit_mb=32`). It is now an error.
 #[test]
 fn zero_byte_vertices_are_refused() {
-    let err = Cmdl::parse(&input("cmdl_zero_byte_vertices.cmdl")).unwrap_err();
+    let err = Cmdl::parse(
+        &input("cmdl_zero_byte_vertices.cmdl"),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("no indexed attribute"), "{err}");
     assert!(err.to_string().contains("byte 0x"), "{err}");
 }

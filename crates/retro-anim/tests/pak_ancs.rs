@@ -98,7 +98,9 @@ fn full_pak_json(p: &Pak) -> String {
         let data = p.resource_data(i).unwrap();
         let kind = e.kind.as_str().to_string();
         if e.kind == FourCC::new(b"ANCS") {
-            characters = Ancs::parse(&data).unwrap().extract_characters_json();
+            characters = Ancs::parse(&data, retro_anim::Game::Mp1)
+                .unwrap()
+                .extract_characters_json();
         }
         let file = loose_file(&data, &kind.to_ascii_lowercase());
         if e.kind == FourCC::new(b"ANIM") {
@@ -139,7 +141,7 @@ fn pak_vectors_rewrite_and_list_exactly() {
     for c in cases {
         let name = c["name"].as_str().unwrap();
         let bytes = input(&c);
-        let p = Pak::parse(&bytes).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let p = Pak::parse(&bytes, retro_anim::Game::Mp1).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(p.write(), bytes, "{name}: byte-exact rewrite");
         assert!(p.validate().is_empty(), "{name}: {:?}", p.validate());
         let want = text(c["files"]["expected"].as_str().unwrap());
@@ -158,7 +160,8 @@ fn ancs_vectors_rewrite_and_match_json_exactly() {
     for c in cases {
         let name = c["name"].as_str().unwrap();
         let bytes = input(&c);
-        let a = Ancs::parse(&bytes).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let a =
+            Ancs::parse(&bytes, retro_anim::Game::Mp1).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(a.write(), bytes, "{name}: byte-exact rewrite");
         let want = text(c["files"]["expected"].as_str().unwrap());
         assert_same_text(&a.to_json(), &want, name);
@@ -167,12 +170,12 @@ fn ancs_vectors_rewrite_and_match_json_exactly() {
 
 #[test]
 fn the_ancs_in_the_pak_is_the_loose_one_and_its_index_names_every_anim() {
-    let p = Pak::parse(&read("characters.pak")).unwrap();
+    let p = Pak::parse(&read("characters.pak"), retro_anim::Game::Mp1).unwrap();
     let i = p.find_name("ancs_testcharacters").unwrap();
     let idx = p.find(i.kind, i.id).unwrap();
     let data = p.resource_data(idx).unwrap();
     assert_eq!(&*data, &read("characters.ancs")[..]);
-    let ancs = Ancs::parse(&data).unwrap();
+    let ancs = Ancs::parse(&data, retro_anim::Game::Mp1).unwrap();
     let index = ancs.character_index();
     for c in &index {
         for a in &c.animations {
@@ -202,8 +205,8 @@ fn malformed_files_are_errors() {
         assert_eq!(expect["outcome"], "error");
         let bytes = input(&c);
         let err = match c["format"].as_str() {
-            Some("pak") => Pak::parse(&bytes).err(),
-            _ => Ancs::parse(&bytes).err(),
+            Some("pak") => Pak::parse(&bytes, retro_anim::Game::Mp1).err(),
+            _ => Ancs::parse(&bytes, retro_anim::Game::Mp1).err(),
         };
         let err = err.unwrap_or_else(|| panic!("{name} parsed"));
         if c["severity"] == "absurd-count" {
@@ -214,7 +217,7 @@ fn malformed_files_are_errors() {
 
 #[test]
 fn bad_ancs_errors_name_the_right_place() {
-    let e = Ancs::parse(&read("bad_ancs_meta_kind.ancs")).unwrap_err();
+    let e = Ancs::parse(&read("bad_ancs_meta_kind.ancs"), retro_anim::Game::Mp1).unwrap_err();
     assert!(
         matches!(
             e,
@@ -226,7 +229,7 @@ fn bad_ancs_errors_name_the_right_place() {
         ),
         "{e}"
     );
-    let e = Pak::parse(&read("bad_pak_huge_count.pak")).unwrap_err();
+    let e = Pak::parse(&read("bad_pak_huge_count.pak"), retro_anim::Game::Mp1).unwrap_err();
     assert!(
         matches!(
             e,
@@ -239,7 +242,7 @@ fn bad_ancs_errors_name_the_right_place() {
         ),
         "{e}"
     );
-    let e = Pak::parse(&read("bad_pak_truncated.pak")).unwrap_err();
+    let e = Pak::parse(&read("bad_pak_truncated.pak"), retro_anim::Game::Mp1).unwrap_err();
     assert!(
         matches!(
             e,
@@ -257,14 +260,22 @@ fn every_truncation_errors_or_parses_a_prefix() {
     for c in cases_of("pak") {
         let bytes = input(&c);
         for n in 0..bytes.len() {
-            assert!(Pak::parse(&bytes[..n]).is_err(), "{} len {n}", c["name"]);
+            assert!(
+                Pak::parse(&bytes[..n], retro_anim::Game::Mp1).is_err(),
+                "{} len {n}",
+                c["name"]
+            );
         }
     }
     for c in cases_of("ancs") {
         let bytes = input(&c);
-        let body = bytes.len() - Ancs::parse(&bytes).unwrap().trailing.len();
+        let body = bytes.len()
+            - Ancs::parse(&bytes, retro_anim::Game::Mp1)
+                .unwrap()
+                .trailing
+                .len();
         for n in 0..bytes.len() {
-            match Ancs::parse(&bytes[..n]) {
+            match Ancs::parse(&bytes[..n], retro_anim::Game::Mp1) {
                 Ok(a) => {
                     assert!(n >= body, "{} len {n} parsed", c["name"]);
                     assert_eq!(a.write(), &bytes[..n]);
@@ -285,18 +296,18 @@ fn with_u32(bytes: &[u8], at: usize, v: u32) -> Vec<u8> {
 fn counts_of_all_ones_fail_without_allocating() {
     let pak = read("characters.pak");
     for (at, field) in [(8, "name count"), (0x2B, "resource count")] {
-        let e = Pak::parse(&with_u32(&pak, at, u32::MAX)).unwrap_err();
+        let e = Pak::parse(&with_u32(&pak, at, u32::MAX), retro_anim::Game::Mp1).unwrap_err();
         assert!(
             matches!(e, Error::CountTooLarge { field: f, offset, count: 0xFFFF_FFFF, .. } if f == field && offset == at),
             "{e}"
         );
     }
     // A name length of 0xFFFFFFFF.
-    assert!(Pak::parse(&with_u32(&pak, 0x14, u32::MAX)).is_err());
+    assert!(Pak::parse(&with_u32(&pak, 0x14, u32::MAX), retro_anim::Game::Mp1).is_err());
     // A compressed block claiming 4 GiB of data.
-    let p = Pak::parse(&pak).unwrap();
+    let p = Pak::parse(&pak, retro_anim::Game::Mp1).unwrap();
     let off = p.resources()[0].offset as usize;
-    let bad = Pak::parse(&with_u32(&pak, off, u32::MAX)).unwrap();
+    let bad = Pak::parse(&with_u32(&pak, off, u32::MAX), retro_anim::Game::Mp1).unwrap();
     assert!(matches!(
         bad.resource_data(0),
         Err(Error::BadValue {
@@ -310,7 +321,7 @@ fn counts_of_all_ones_fail_without_allocating() {
     for at in [
         4, 0x20, 0x32, 0x3A, 0x4A, 0x6B, 0x77, 0x81, 0xA3, 0xAB, 0xB7, 0xBB,
     ] {
-        let e = Ancs::parse(&with_u32(&ancs, at, u32::MAX)).unwrap_err();
+        let e = Ancs::parse(&with_u32(&ancs, at, u32::MAX), retro_anim::Game::Mp1).unwrap_err();
         assert!(
             matches!(e, Error::CountTooLarge { offset, count: 0xFFFF_FFFF, .. } if offset == at),
             "offset 0x{at:X}: {e}"
@@ -362,11 +373,11 @@ fn built_paks_follow_the_checklist_and_parse_back() {
         name: b"ANCS_Built".to_vec(),
     }];
     let res = sample_resources(&big);
-    let p = Pak::build(names, &res).unwrap();
+    let p = Pak::build(retro_anim::Game::Mp1, names, &res).unwrap();
     let bytes = p.write();
     assert_eq!(&bytes[..8], &[0, 3, 0, 5, 0, 0, 0, 0]);
     assert_eq!(bytes.len() % 32, 0);
-    let back = Pak::parse(&bytes).unwrap();
+    let back = Pak::parse(&bytes, retro_anim::Game::Mp1).unwrap();
     assert_eq!(back, p);
     assert_eq!(back.write(), bytes);
     assert!(back.validate().is_empty(), "{:?}", back.validate());
@@ -402,7 +413,7 @@ fn built_paks_follow_the_checklist_and_parse_back() {
 #[test]
 fn replace_then_get_returns_the_new_bytes() {
     let original = read("characters.pak");
-    let p = Pak::parse(&original).unwrap();
+    let p = Pak::parse(&original, retro_anim::Game::Mp1).unwrap();
     let before: Vec<Vec<u8>> = (0..p.resources().len())
         .map(|i| p.resource_data(i).unwrap().into_owned())
         .collect();
@@ -417,7 +428,7 @@ fn replace_then_get_returns_the_new_bytes() {
     for (index, data, compression) in cases {
         let q = p.with_replaced(index, data, compression).unwrap();
         let bytes = q.write();
-        let q2 = Pak::parse(&bytes).unwrap();
+        let q2 = Pak::parse(&bytes, retro_anim::Game::Mp1).unwrap();
         assert_eq!(q2, q);
         assert!(q2.validate().is_empty(), "{:?}", q2.validate());
         let got = q2.resource_data(index).unwrap();
@@ -462,18 +473,18 @@ fn forbidden_compression_is_refused() {
         data: b"area",
         compression: Compression::Zlib,
     }];
-    assert!(Pak::build(vec![], &res).is_err());
+    assert!(Pak::build(retro_anim::Game::Mp1, vec![], &res).is_err());
     assert!(pak::compressed_by_default(FourCC::new(b"PART"), 0x400));
     assert!(!pak::compressed_by_default(FourCC::new(b"PART"), 0x3FF));
 }
 
 /// Everything a user can do with parsed bytes, none of which may panic.
 fn exercise_pak(bytes: &[u8]) {
-    if let Ok(p) = Pak::parse(bytes) {
+    if let Ok(p) = Pak::parse(bytes, retro_anim::Game::Mp1) {
         assert_eq!(p.write(), bytes);
         for i in 0..p.resources().len() {
             if let Ok(d) = p.resource_data(i) {
-                let _ = Ancs::parse(&d);
+                let _ = Ancs::parse(&d, retro_anim::Game::Mp1);
             }
         }
         let _ = p.validate();
@@ -482,7 +493,7 @@ fn exercise_pak(bytes: &[u8]) {
 }
 
 fn exercise_ancs(bytes: &[u8]) {
-    if let Ok(a) = Ancs::parse(bytes) {
+    if let Ok(a) = Ancs::parse(bytes, retro_anim::Game::Mp1) {
         assert_eq!(a.write(), bytes);
         let _ = a.to_json();
         let _ = a.extract_index_json();

@@ -257,8 +257,10 @@ pub fn export_gltf(args: &ExportArgs) -> Result<ExitCode> {
     let event_names: Vec<String> = args.events.iter().map(|p| file_name(p)).collect();
     let character = match (&args.model, &args.skin) {
         (Some(m), Some(k)) => {
-            let cmdl = Cmdl::parse(&read(m)?).with_context(|| format!("{} (CMDL)", m.display()))?;
-            let cskr = Cskr::parse(&read(k)?).with_context(|| format!("{} (CSKR)", k.display()))?;
+            let cmdl = Cmdl::parse(&read(m)?, retro_anim::Game::Mp1)
+                .with_context(|| format!("{} (CMDL)", m.display()))?;
+            let cskr = Cskr::parse(&read(k)?, retro_anim::Game::Mp1)
+                .with_context(|| format!("{} (CSKR)", k.display()))?;
             Some((cmdl, cskr, file_name(m), file_name(k)))
         }
         _ => None,

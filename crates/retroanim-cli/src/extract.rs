@@ -95,12 +95,12 @@ fn load_model(lib: &Library, c: &CharacterIndex) -> Result<Option<(Cmdl, Cskr)>,
     if absent(c.cmdl) || absent(c.cskr) || !lib.has(b"CMDL", c.cmdl) || !lib.has(b"CSKR", c.cskr) {
         return Ok(None);
     }
-    let cmdl = lib
-        .get(b"CMDL", c.cmdl)
-        .and_then(|b| Cmdl::parse(&b).map_err(|e| format!("CMDL 0x{:08X}: {e}", c.cmdl)))?;
-    let cskr = lib
-        .get(b"CSKR", c.cskr)
-        .and_then(|b| Cskr::parse(&b).map_err(|e| format!("CSKR 0x{:08X}: {e}", c.cskr)))?;
+    let cmdl = lib.get(b"CMDL", c.cmdl).and_then(|b| {
+        Cmdl::parse(&b, retro_anim::Game::Mp1).map_err(|e| format!("CMDL 0x{:08X}: {e}", c.cmdl))
+    })?;
+    let cskr = lib.get(b"CSKR", c.cskr).and_then(|b| {
+        Cskr::parse(&b, retro_anim::Game::Mp1).map_err(|e| format!("CSKR 0x{:08X}: {e}", c.cskr))
+    })?;
     Ok(Some((cmdl, cskr)))
 }
 
@@ -303,7 +303,7 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
             let ancs = pak
                 .resource_data(ri)
                 .map_err(|x| x.to_string())
-                .and_then(|b| Ancs::parse(&b).map_err(|x| x.to_string()));
+                .and_then(|b| Ancs::parse(&b, retro_anim::Game::Mp1).map_err(|x| x.to_string()));
             match ancs {
                 Ok(a) => {
                     for c in a.character_index() {

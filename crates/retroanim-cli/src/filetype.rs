@@ -41,10 +41,12 @@ impl FileType {
         if let Some(t) = forced.or_else(|| Self::from_extension(path)) {
             return t;
         }
-        if Pak::parse(bytes).is_ok() {
+        if Pak::parse(bytes, retro_anim::Game::Mp1).is_ok() {
             return FileType::Pak;
         }
-        if bytes.starts_with(&[0xDE, 0xAD, 0xBA, 0xBE]) && Cmdl::parse(bytes).is_ok() {
+        if bytes.starts_with(&[0xDE, 0xAD, 0xBA, 0xBE])
+            && Cmdl::parse(bytes, retro_anim::Game::Mp1).is_ok()
+        {
             return FileType::Cmdl;
         }
         if Anim::parse(bytes)
@@ -59,10 +61,10 @@ impl FileType {
         if Evnt::parse(bytes).is_ok() {
             return FileType::Evnt;
         }
-        if Ancs::parse(bytes).is_ok() {
+        if Ancs::parse(bytes, retro_anim::Game::Mp1).is_ok() {
             return FileType::Ancs;
         }
-        if Cskr::parse(bytes).is_ok() {
+        if Cskr::parse(bytes, retro_anim::Game::Mp1).is_ok() {
             return FileType::Cskr;
         }
         // Nothing fits: report the ANIM parser's error, the most common case.

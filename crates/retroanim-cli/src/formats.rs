@@ -33,7 +33,8 @@ pub fn summary(path: &Path, bytes: &[u8], kind: FileType) -> Result<String> {
     let p = path.display();
     match kind {
         FileType::Cmdl => {
-            let m = Cmdl::parse(bytes).with_context(|| format!("{p} (CMDL)"))?;
+            let m =
+                Cmdl::parse(bytes, retro_anim::Game::Mp1).with_context(|| format!("{p} (CMDL)"))?;
             let c = m.counts();
             let _ = writeln!(
                 s,
@@ -89,7 +90,8 @@ pub fn summary(path: &Path, bytes: &[u8], kind: FileType) -> Result<String> {
             }
         }
         FileType::Cskr => {
-            let k = Cskr::parse(bytes).with_context(|| format!("{p} (CSKR)"))?;
+            let k =
+                Cskr::parse(bytes, retro_anim::Game::Mp1).with_context(|| format!("{p} (CSKR)"))?;
             let _ = writeln!(
                 s,
                 "{p}: CSKR, {} bytes, {} skin rules covering {} vertices",
@@ -112,7 +114,8 @@ pub fn summary(path: &Path, bytes: &[u8], kind: FileType) -> Result<String> {
             }
         }
         FileType::Ancs => {
-            let a = Ancs::parse(bytes).with_context(|| format!("{p} (ANCS)"))?;
+            let a =
+                Ancs::parse(bytes, retro_anim::Game::Mp1).with_context(|| format!("{p} (ANCS)"))?;
             let index = a.character_index();
             let _ = writeln!(
                 s,
@@ -146,7 +149,8 @@ pub fn summary(path: &Path, bytes: &[u8], kind: FileType) -> Result<String> {
             }
         }
         FileType::Pak => {
-            let k = Pak::parse(bytes).with_context(|| format!("{p} (PAK)"))?;
+            let k =
+                Pak::parse(bytes, retro_anim::Game::Mp1).with_context(|| format!("{p} (PAK)"))?;
             let mut counts = std::collections::BTreeMap::<String, usize>::new();
             for e in k.resources() {
                 *counts.entry(e.kind.as_str().into_owned()).or_default() += 1;
@@ -170,16 +174,16 @@ pub fn summary(path: &Path, bytes: &[u8], kind: FileType) -> Result<String> {
 pub fn dump(path: &Path, bytes: &[u8], kind: FileType) -> Result<String> {
     let p = path.display();
     Ok(match kind {
-        FileType::Cmdl => Cmdl::parse(bytes)
+        FileType::Cmdl => Cmdl::parse(bytes, retro_anim::Game::Mp1)
             .with_context(|| format!("{p} (CMDL)"))?
             .to_json(),
-        FileType::Cskr => Cskr::parse(bytes)
+        FileType::Cskr => Cskr::parse(bytes, retro_anim::Game::Mp1)
             .with_context(|| format!("{p} (CSKR)"))?
             .to_json(),
-        FileType::Ancs => Ancs::parse(bytes)
+        FileType::Ancs => Ancs::parse(bytes, retro_anim::Game::Mp1)
             .with_context(|| format!("{p} (ANCS)"))?
             .to_json(),
-        FileType::Pak => Pak::parse(bytes)
+        FileType::Pak => Pak::parse(bytes, retro_anim::Game::Mp1)
             .with_context(|| format!("{p} (PAK)"))?
             .to_listing_json()?,
         _ => String::new(),
@@ -220,7 +224,7 @@ pub fn verify(
             v.extend(roundtrip(e.write(), bytes));
         }
         FileType::Cmdl => {
-            let m = Cmdl::parse(bytes)?;
+            let m = Cmdl::parse(bytes, retro_anim::Game::Mp1)?;
             v.extend(roundtrip(m.write(), bytes));
             v.extend(
                 m.validate()
@@ -229,7 +233,7 @@ pub fn verify(
             );
         }
         FileType::Cskr => {
-            let k = Cskr::parse(bytes)?;
+            let k = Cskr::parse(bytes, retro_anim::Game::Mp1)?;
             v.extend(roundtrip(k.write(), bytes));
             v.extend(
                 k.validate(skeleton, None, None)
@@ -238,11 +242,11 @@ pub fn verify(
             );
         }
         FileType::Ancs => {
-            let a = Ancs::parse(bytes)?;
+            let a = Ancs::parse(bytes, retro_anim::Game::Mp1)?;
             v.extend(roundtrip(a.write(), bytes));
         }
         FileType::Pak => {
-            let k = Pak::parse(bytes)?;
+            let k = Pak::parse(bytes, retro_anim::Game::Mp1)?;
             v.extend(roundtrip(k.write(), bytes));
             v.extend(
                 k.validate()

@@ -74,7 +74,7 @@ pub fn parse_id(s: &str) -> Result<u32> {
 
 pub(crate) fn open_pak(path: &Path) -> Result<Pak> {
     let bytes = read(path)?;
-    Pak::parse(&bytes).with_context(|| format!("{} (PAK)", path.display()))
+    Pak::parse(&bytes, retro_anim::Game::Mp1).with_context(|| format!("{} (PAK)", path.display()))
 }
 
 /// The file name a resource is extracted to.
@@ -470,7 +470,7 @@ pub fn stats(args: &StatsArgs) -> Result<ExitCode> {
                 continue;
             }
         };
-        match Pak::parse(&bytes) {
+        match Pak::parse(&bytes, retro_anim::Game::Mp1) {
             Ok(pak) => {
                 let anims: Vec<usize> = pak
                     .resources()

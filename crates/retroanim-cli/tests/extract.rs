@@ -168,7 +168,10 @@ fn a_broken_resource_is_reported_and_the_rest_extracted() {
     // The same archive intact extracts cleanly, and rewrites byte for byte.
     let good = dir.join("good.pak");
     let bytes = synthetic_pak(false);
-    assert_eq!(Pak::parse(&bytes).unwrap().write(), bytes);
+    assert_eq!(
+        Pak::parse(&bytes, retro_anim::Game::Mp1).unwrap().write(),
+        bytes
+    );
     std::fs::write(&good, &bytes).unwrap();
     let out2 = dir.join("out2");
     let r = run(&[
@@ -188,8 +191,11 @@ fn a_broken_resource_is_reported_and_the_rest_extracted() {
 fn export_warnings_reach_the_index_and_stderr() {
     // A skin rule whose weights sum to 0.9: exported normalised, with a warning (the engine
     // uses weights as stored), and the extract still succeeds.
-    let mut skin =
-        retro_anim::cskr::Cskr::parse(&std::fs::read(chars("humanoid.cskr")).unwrap()).unwrap();
+    let mut skin = retro_anim::cskr::Cskr::parse(
+        &std::fs::read(chars("humanoid.cskr")).unwrap(),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap();
     skin.rules[0].weights[0].weight *= 0.9;
     let skin_bytes = skin.write();
     let bytes = character_pak(

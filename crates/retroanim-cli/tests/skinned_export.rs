@@ -82,7 +82,11 @@ fn ok(out: &Output) -> (String, String) {
 /// The drone's skin with vertices bound to bone 3: rule 0 half to bone 3, rule 6 wholly, and
 /// rule 2 with a fourth weight the engine (and the export) ignores.
 fn drone_root_skin(dir: &Path) -> PathBuf {
-    let mut cskr = Cskr::parse(&std::fs::read(chars("drone.cskr")).unwrap()).unwrap();
+    let mut cskr = Cskr::parse(
+        &std::fs::read(chars("drone.cskr")).unwrap(),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap();
     let w = |bone_id, weight| Weight { bone_id, weight };
     cskr.rules[0].weights = vec![w(3, 0.5), w(4, 0.5)];
     cskr.rules[2].weights = vec![w(6, 0.5), w(5, 0.25), w(3, 0.25), w(9, 0.4)];
@@ -183,8 +187,8 @@ fn export_case(
         .collect();
     Case {
         glb,
-        cmdl: Cmdl::parse(&std::fs::read(cmdl_path).unwrap()).unwrap(),
-        cskr: Cskr::parse(&std::fs::read(skin).unwrap()).unwrap(),
+        cmdl: Cmdl::parse(&std::fs::read(cmdl_path).unwrap(), retro_anim::Game::Mp1).unwrap(),
+        cskr: Cskr::parse(&std::fs::read(skin).unwrap(), retro_anim::Game::Mp1).unwrap(),
         cinf: Cinf::parse(&std::fs::read(cinf_path).unwrap()).unwrap(),
         anims,
         mode: if mode == "baked" {
@@ -782,7 +786,11 @@ fn bad_skins_and_usage_are_reported() {
     );
     assert!(!d.join("wrong.glb").exists());
     // A skin that covers fewer positions than the model uses.
-    let mut short = Cskr::parse(&std::fs::read(chars("humanoid.cskr")).unwrap()).unwrap();
+    let mut short = Cskr::parse(
+        &std::fs::read(chars("humanoid.cskr")).unwrap(),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap();
     short.rules.truncate(3);
     let p = d.join("short.cskr");
     std::fs::write(&p, short.write()).unwrap();
@@ -793,7 +801,11 @@ fn bad_skins_and_usage_are_reported() {
         "{err}"
     );
     // Weights that do not sum to 1 are normalised, with a warning.
-    let mut loose = Cskr::parse(&std::fs::read(chars("humanoid.cskr")).unwrap()).unwrap();
+    let mut loose = Cskr::parse(
+        &std::fs::read(chars("humanoid.cskr")).unwrap(),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap();
     loose.rules[1].weights[0].weight = 0.25;
     let p = d.join("loose.cskr");
     std::fs::write(&p, loose.write()).unwrap();
@@ -885,7 +897,11 @@ fn extract_uses_each_characters_model_and_falls_back_to_bones() {
         }
     }
     // The humanoid GLB skins like the vectors (the same check as the export test).
-    let cmdl = Cmdl::parse(&std::fs::read(chars("humanoid.cmdl")).unwrap()).unwrap();
+    let cmdl = Cmdl::parse(
+        &std::fs::read(chars("humanoid.cmdl")).unwrap(),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap();
     let walk: Value =
         serde_json::from_str(&std::fs::read_to_string(chars("humanoid_walk.skin.json")).unwrap())
             .unwrap();

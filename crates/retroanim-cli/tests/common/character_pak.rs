@@ -47,5 +47,7 @@ pub fn character_pak(
             compression: compression(*id),
         })
         .collect();
-    Pak::build(Vec::new(), &res).expect("PAK builds").write()
+    Pak::build(retro_anim::Game::Mp1, Vec::new(), &res)
+        .expect("PAK builds")
+        .write()
 }
