@@ -7,7 +7,7 @@
 //!
 //! ```
 //! use retro_anim::pak::{Compression, FourCC, NamedResource, NewResource, Pak};
-//! let bytes = include_bytes!("../../../tests-data/vectors-character/pak_spec_minimal.pak");
+//! let bytes = include_bytes!("../../../../tests-data/vectors-character/pak_spec_minimal.pak");
 //! let pak = Pak::parse(bytes, retro_anim::Game::Mp1)?;
 //! assert_eq!(pak.write(), bytes.to_vec()); // byte-exact
 //! assert_eq!(&pak.resource_data(0)?[..4], b"ABCD");
@@ -25,6 +25,12 @@ use core::fmt::{self, Write as _};
 use std::borrow::Cow;
 use std::io::Write as _;
 
+mod build;
+pub mod compression;
+
+pub use build::*;
+pub use compression::*;
+
 /// The header word every MP1 (and MP2) PAK starts with (§1.2).
 pub const PAK_VERSION: u32 = 0x0003_0005;
 
@@ -34,15 +40,9 @@ pub const MAX_BLOCK_SIZE: u32 = 4_194_272;
 /// Offsets must stay below this: the engine keeps `offset / 32` in 23 bits (§1.6).
 pub const MAX_OFFSET: u64 = 1 << 28;
 
-/// Largest accepted ratio of a compressed block's stored uncompressed size to the block's length.
-///
-/// Deflate cannot expand data by more than about 1032:1 (a 258-byte match costs at least two
-/// bits), so no valid stream exceeds this; a larger prefix is an absurd size and is rejected
-/// before anything is allocated for it.
-pub const MAX_INFLATE_RATIO: u64 = 1032;
-
 /// Bytes of one resource-table entry.
 const ENTRY_SIZE: usize = 20;
+
 /// Smallest name-table entry: type, id and an empty name's length word.
 const NAME_MIN_SIZE: usize = 12;
 
@@ -143,31 +143,6 @@ impl ResourceEntry {
     pub fn is_compressed(&self) -> bool {
         self.compressed_flag != 0
     }
-}
-
-/// How [`Pak::build`] and [`Pak::with_replaced`] store a resource.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Compression {
-    /// The raw bytes, flag 0.
-    Stored,
-    /// `u32 size` + a zlib stream (level 9), flag 1.
-    Zlib,
-    /// The §1.8 rule: always for TXTR CMDL CSKR ANCS ANIM FONT, from 0x400 bytes for the
-    /// particle types, never otherwise; and only if it saves at least one 32-byte block (PWE).
-    Auto,
-}
-
-/// A resource to lay out with [`Pak::build`].
-#[derive(Debug, Clone, Copy)]
-pub struct NewResource<'a> {
-    /// The resource type (one of [`ENGINE_TYPES`]).
-    pub kind: FourCC,
-    /// The resource id.
-    pub id: u32,
-    /// The uncompressed resource bytes.
-    pub data: &'a [u8],
-    /// How to store it.
-    pub compression: Compression,
 }
 
 /// A parsed MP1 PAK. The fields are private so that the tables and the kept data area cannot
@@ -391,64 +366,6 @@ impl Pak {
         table.saturating_add(ENTRY_SIZE.saturating_mul(index))
     }
 
-    /// Lays out a new PAK following §1.10: header `00030005 00000000`, the names, the table,
-    /// zero padding to 32, then one block per resource in order, each 0xFF-padded to 32.
-    /// Rejects types outside [`ENGINE_TYPES`], compressing a [`NEVER_COMPRESSED`] type, and
-    /// blocks or offsets beyond the engine's limits.
-    pub fn build(
-        game: Game,
-        names: Vec<NamedResource>,
-        resources: &[NewResource<'_>],
-    ) -> Result<Pak> {
-        let mut blocks = Vec::with_capacity(resources.len());
-        for (i, res) in resources.iter().enumerate() {
-            if !res.kind.is_engine_type() {
-                return Err(Error::InvalidInput(format!(
-                    "resource {i}: type {:?} is not one of the engine's 38 types",
-                    res.kind.as_str()
-                )));
-            }
-            let (flag, block) = encode_block(res.kind, res.data, res.compression)?;
-            blocks.push((flag, res.kind, res.id, Cow::Owned(block)));
-        }
-        layout(game, PAK_VERSION, 0, names, blocks)
-    }
-
-    /// A new PAK with entry `index`'s data replaced, laid out anew as [`Pak::build`] does. Every
-    /// other entry keeps its type, id, raw flag and stored block bytes; names, table order and
-    /// the second header word are kept. A stored block gets 0xFF padding to 32 bytes, so
-    /// [`Pak::resource_data`] returns `data` followed by that padding; a compressed one
-    /// returns exactly `data`.
-    pub fn with_replaced(
-        &self,
-        index: usize,
-        data: &[u8],
-        compression: Compression,
-    ) -> Result<Pak> {
-        let target = *self.entry(index)?;
-        let mut blocks = Vec::with_capacity(self.resources.len());
-        for (i, e) in self.resources.iter().enumerate() {
-            if i == index {
-                let (flag, block) = encode_block(target.kind, data, compression)?;
-                blocks.push((flag, e.kind, e.id, Cow::Owned(block)));
-            } else {
-                blocks.push((
-                    e.compressed_flag,
-                    e.kind,
-                    e.id,
-                    Cow::Borrowed(self.block(i)?),
-                ));
-            }
-        }
-        layout(
-            self.game,
-            self.version,
-            self.unused,
-            self.names.clone(),
-            blocks,
-        )
-    }
-
     /// Checks the engine limits of §1.6 and §1.7 that parsing does not enforce: offsets and
     /// sizes multiples of 32, sizes below 4 MiB, offsets below 256 MiB, engine FourCCs in upper
     /// case, compressed blocks that inflate to exactly their stored size, names that have a
@@ -601,196 +518,6 @@ impl Pak {
     }
 }
 
-/// One block to lay out: raw flag, type, id and the block bytes before padding.
-type Block<'a> = (u32, FourCC, u32, Cow<'a, [u8]>);
-
-/// The §1.10 layout: tables, zero gap to 32, blocks in table order padded with 0xFF to 32.
-fn layout(
-    game: Game,
-    version: u32,
-    unused: u32,
-    names: Vec<NamedResource>,
-    blocks: Vec<Block<'_>>,
-) -> Result<Pak> {
-    let too_many = |what: &str| Error::InvalidInput(format!("too many {what} for a PAK"));
-    u32::try_from(names.len()).map_err(|_| too_many("names"))?;
-    u32::try_from(blocks.len()).map_err(|_| too_many("resources"))?;
-    let mut table_end = 8 + 4 + 4 + ENTRY_SIZE * blocks.len();
-    for n in &names {
-        u32::try_from(n.name.len()).map_err(|_| too_many("name bytes"))?;
-        table_end += NAME_MIN_SIZE + n.name.len();
-    }
-    let first = round_up_32(table_end);
-    let mut data = vec![0u8; first - table_end];
-    let mut resources = Vec::with_capacity(blocks.len());
-    for (i, (flag, kind, id, block)) in blocks.into_iter().enumerate() {
-        let offset = table_end + data.len();
-        let size = round_up_32(block.len());
-        if size > MAX_BLOCK_SIZE as usize {
-            return Err(Error::InvalidInput(format!(
-                "resource {i} ({kind} 0x{id:08X}): a block of {size} bytes exceeds the engine's \
-                 {MAX_BLOCK_SIZE}"
-            )));
-        }
-        if offset as u64 >= MAX_OFFSET {
-            return Err(Error::InvalidInput(format!(
-                "resource {i} ({kind} 0x{id:08X}) would start at 0x{offset:X}, beyond the \
-                 engine's 256 MiB"
-            )));
-        }
-        data.extend_from_slice(&block);
-        data.resize(data.len() + (size - block.len()), 0xFF);
-        resources.push(ResourceEntry {
-            compressed_flag: flag,
-            kind,
-            id,
-            size: size as u32,
-            offset: offset as u32,
-        });
-    }
-    Ok(Pak {
-        game,
-        version,
-        unused,
-        names,
-        resources,
-        data_start: table_end,
-        data,
-    })
-}
-
-/// Whether §1.8's rule compresses a `len`-byte resource of type `kind` (before the PWE
-/// "saves a block" check).
-pub fn compressed_by_default(kind: FourCC, len: usize) -> bool {
-    match &kind.0 {
-        b"TXTR" | b"CMDL" | b"CSKR" | b"ANCS" | b"ANIM" | b"FONT" => true,
-        b"PART" | b"ELSC" | b"SWHC" | b"WPSC" | b"DPSC" | b"CRSC" => len >= 0x400,
-        _ => false,
-    }
-}
-
-/// The flag and the unpadded block for `data` stored as `compression` asks.
-fn encode_block(kind: FourCC, data: &[u8], compression: Compression) -> Result<(u32, Vec<u8>)> {
-    match compression {
-        Compression::Stored => Ok((0, data.to_vec())),
-        Compression::Zlib => {
-            if NEVER_COMPRESSED.contains(&kind) {
-                return Err(Error::InvalidInput(format!(
-                    "{kind} resources are read in parts by the engine and must stay uncompressed"
-                )));
-            }
-            Ok((1, compress_block(data)?))
-        }
-        Compression::Auto => {
-            if compressed_by_default(kind, data.len()) {
-                let block = compress_block(data)?;
-                if round_up_32(block.len()) < round_up_32(data.len()) {
-                    return Ok((1, block));
-                }
-            }
-            Ok((0, data.to_vec()))
-        }
-    }
-}
-
-/// A compressed block without padding: `u32 uncompressed size` then a zlib stream (level 9,
-/// header `78 DA`), as §1.7 describes.
-pub fn compress_block(data: &[u8]) -> Result<Vec<u8>> {
-    let len = u32::try_from(data.len())
-        .map_err(|_| Error::InvalidInput("a resource of 4 GiB or more".into()))?;
-    let mut out = Vec::with_capacity(data.len() / 2 + 64);
-    out.extend_from_slice(&len.to_be_bytes());
-    let mut enc = flate2::write::ZlibEncoder::new(out, flate2::Compression::best());
-    let io = |e: std::io::Error| Error::InvalidInput(format!("zlib compression failed: {e}"));
-    enc.write_all(data).map_err(io)?;
-    enc.finish().map_err(io)
-}
-
-/// Inflates a compressed block (`u32 size`, zlib stream, padding) found at file offset `at`.
-///
-/// Never allocates more than the stored size, and rejects a size above [`MAX_INFLATE_RATIO`]
-/// times the block length before allocating. The stream must be zlib-wrapped (raw deflate and
-/// gzip are refused, as by the engine), its Adler-32 must match, and it must inflate to exactly
-/// the stored size.
-pub fn inflate_block(block: &[u8], at: usize) -> Result<Vec<u8>> {
-    let mut r = ByteReader::new(block);
-    let size = r.u32("decompressed size").map_err(|e| match e {
-        Error::UnexpectedEof {
-            field,
-            needed,
-            available,
-            ..
-        } => Error::UnexpectedEof {
-            field,
-            offset: at,
-            needed,
-            available,
-        },
-        other => other,
-    })?;
-    let stream = r.rest();
-    let limit = (block.len() as u64).saturating_mul(MAX_INFLATE_RATIO);
-    if u64::from(size) > limit {
-        return Err(Error::BadValue {
-            field: "decompressed size",
-            offset: at,
-            reason: format!(
-                "{size} bytes from a {}-byte block is beyond the {MAX_INFLATE_RATIO}:1 that \
-                 deflate can reach",
-                block.len()
-            ),
-        });
-    }
-    let size = size as usize;
-    let mut out = vec![0u8; size];
-    let mut d = flate2::Decompress::new(true);
-    let mut spare = [0u8; 1];
-    let bad = |reason: String| Error::BadValue {
-        field: "zlib stream",
-        offset: at + 4,
-        reason,
-    };
-    loop {
-        let in_pos = usize::try_from(d.total_in()).unwrap_or(usize::MAX);
-        let out_pos = usize::try_from(d.total_out()).unwrap_or(usize::MAX);
-        let input = stream.get(in_pos..).unwrap_or(&[]);
-        // Once the prefix's bytes are all out, one spare byte tells "ends here" from "too long".
-        let full = out_pos >= size;
-        let dst: &mut [u8] = if full {
-            &mut spare
-        } else {
-            out.get_mut(out_pos..).unwrap_or(&mut [])
-        };
-        let status = d
-            .decompress(input, dst, flate2::FlushDecompress::Finish)
-            .map_err(|e| bad(format!("invalid zlib data: {e}")))?;
-        if full && d.total_out() > size as u64 {
-            return Err(bad(format!(
-                "the stream inflates to more than the {size} bytes the prefix gives"
-            )));
-        }
-        if status == flate2::Status::StreamEnd {
-            break;
-        }
-        let progressed = d.total_in() as usize != in_pos || d.total_out() as usize != out_pos;
-        if !progressed {
-            return Err(bad(format!(
-                "the stream ends before its end marker (after {} of {size} bytes)",
-                d.total_out()
-            )));
-        }
-    }
-    let got = d.total_out();
-    if got != size as u64 {
-        return Err(Error::BadValue {
-            field: "decompressed size",
-            offset: at,
-            reason: format!("the prefix gives {size} bytes, but the stream inflates to {got}"),
-        });
-    }
-    Ok(out)
-}
-
 /// SHA-256 of `data`, for the listing's checksums.
 pub fn sha256(data: &[u8]) -> [u8; 32] {
     use sha2::Digest;
@@ -811,7 +538,7 @@ mod tests {
     use super::*;
 
     const MINIMAL: &[u8] =
-        include_bytes!("../../../tests-data/vectors-character/pak_spec_minimal.pak");
+        include_bytes!("../../../../tests-data/vectors-character/pak_spec_minimal.pak");
 
     #[test]
     fn sha256_known_values() {

@@ -1,0 +1,359 @@
+//! CharacterInfo (§3.3, §6.3): ids, animation names, particles, bounds, effects, overlays.
+
+use super::*;
+
+/// One `CharacterInfo` with its map key (§3.3). Optional parts are `Some` exactly when the
+/// table count `T` says they are stored; [`Ancs::write`] writes the parts that are present.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Character {
+    /// The map key the engine sorts characters by (0, 1, 2, … in retail).
+    pub index: u32,
+    /// `T`, the table count that decides which optional parts follow.
+    pub table_count: u16,
+    /// Debugging name (raw bytes, no NUL).
+    pub name: Vec<u8>,
+    /// Model id.
+    pub cmdl: u32,
+    /// Skin-rules id.
+    pub cskr: u32,
+    /// Skeleton id.
+    pub cinf: u32,
+    /// Animation names (§3.4).
+    pub animation_names: Vec<AnimName>,
+    /// The PAS state machine (§3.5).
+    pub pas: PasDatabase,
+    /// Particle preload lists (§3.6).
+    pub particles: ParticleResData,
+    /// Field 9: a u32 of unknown use.
+    pub unknown: u32,
+    /// Per-animation bounds (T > 1).
+    pub bounds: Option<Vec<AnimBounds>>,
+    /// Effects (T > 2).
+    pub effects: Option<Vec<Effect>>,
+    /// Frozen-overlay model and skin ids (T > 3).
+    pub overlay: Option<(u32, u32)>,
+    /// Character-local animation id → meta-animation index (T > 4).
+    pub animation_index_list: Option<Vec<u32>>,
+}
+
+impl Character {
+    /// The name as text; bytes that are not UTF-8 become U+FFFD.
+    pub fn name_str(&self) -> Cow<'_, str> {
+        String::from_utf8_lossy(&self.name)
+    }
+}
+
+/// One animation name (§3.4).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct AnimName {
+    /// Character-local animation id.
+    pub local_id: u32,
+    /// The unused first string (usually empty), kept for byte-exact output.
+    pub unused: Vec<u8>,
+    /// The name the engine looks animations up by.
+    pub name: Vec<u8>,
+}
+
+/// Particle preload lists (§3.6, engine layout).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct ParticleResData {
+    /// Preloaded as PART.
+    pub part: Vec<u32>,
+    /// Preloaded as SWHC.
+    pub swhc: Vec<u32>,
+    /// Preloaded as ELSC by the MP1 engine.
+    pub list3: Vec<u32>,
+    /// Present when T > 5; not preloaded.
+    pub list4: Option<Vec<u32>>,
+}
+
+/// One bounds entry (T > 1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnimBounds {
+    /// Animation name (the list must be sorted by it for the engine's binary search).
+    pub name: Vec<u8>,
+    /// Minimum corner.
+    pub min: [f32; 3],
+    /// Maximum corner.
+    pub max: [f32; 3],
+}
+
+/// One effect (T > 2).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Effect {
+    /// Effect name.
+    pub name: Vec<u8>,
+    /// Its components.
+    pub components: Vec<EffectComponent>,
+}
+
+/// One effect component.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EffectComponent {
+    /// Component name.
+    pub name: Vec<u8>,
+    /// Particle type (PART, SWHC, ELSC, …).
+    pub kind: FourCC,
+    /// Particle id.
+    pub id: u32,
+    /// Bone (segment) name.
+    pub locator: Vec<u8>,
+    /// Scale.
+    pub scale: f32,
+    /// 0 Initial, 1 ContinuousEmitter, 2 ContinuousSystem.
+    pub parented_mode: u32,
+    /// Flags.
+    pub flags: u32,
+}
+
+impl Character {
+    pub(crate) fn read(r: &mut ByteReader<'_>) -> Result<Self> {
+        let index = r.u32("character index")?;
+        let t = r.u16("character table count")?;
+        let name = r.cstring("character name")?;
+        let cmdl = r.u32("character CMDL id")?;
+        let cskr = r.u32("character CSKR id")?;
+        let cinf = r.u32("character CINF id")?;
+        let n = r.count("animation name count", 6)?;
+        let mut animation_names = Vec::with_capacity(n);
+        for _ in 0..n {
+            animation_names.push(AnimName {
+                local_id: r.u32("animation name id")?,
+                unused: r.cstring("animation name unused string")?,
+                name: r.cstring("animation name")?,
+            });
+        }
+        let pas = PasDatabase::read(r)?;
+        let particles = ParticleResData {
+            part: read_u32s(r, "PART list count", "PART id")?,
+            swhc: read_u32s(r, "SWHC list count", "SWHC id")?,
+            list3: read_u32s(r, "particle list 3 count", "particle list 3 id")?,
+            list4: if t > 5 {
+                Some(read_u32s(
+                    r,
+                    "particle list 4 count",
+                    "particle list 4 value",
+                )?)
+            } else {
+                None
+            },
+        };
+        let unknown = r.u32("character unknown u32")?;
+        let bounds = if t > 1 {
+            let n = r.count("bounds count", 25)?;
+            let mut v = Vec::with_capacity(n);
+            for _ in 0..n {
+                v.push(AnimBounds {
+                    name: r.cstring("bounds animation name")?,
+                    min: read_vec3(r, "bounds min x", "bounds min y", "bounds min z")?,
+                    max: read_vec3(r, "bounds max x", "bounds max y", "bounds max z")?,
+                });
+            }
+            Some(v)
+        } else {
+            None
+        };
+        let effects = if t > 2 {
+            let n = r.count("effect count", 5)?;
+            let mut v = Vec::with_capacity(n);
+            for _ in 0..n {
+                let name = r.cstring("effect name")?;
+                let m = r.count("effect component count", 22)?;
+                let mut components = Vec::with_capacity(m);
+                for _ in 0..m {
+                    components.push(EffectComponent {
+                        name: r.cstring("effect component name")?,
+                        kind: FourCC(
+                            r.take(4, "effect component type")?
+                                .try_into()
+                                .unwrap_or_default(),
+                        ),
+                        id: r.u32("effect component id")?,
+                        locator: r.cstring("effect component locator")?,
+                        scale: r.f32("effect component scale")?,
+                        parented_mode: r.u32("effect component parented mode")?,
+                        flags: r.u32("effect component flags")?,
+                    });
+                }
+                v.push(Effect { name, components });
+            }
+            Some(v)
+        } else {
+            None
+        };
+        let overlay = if t > 3 {
+            Some((r.u32("overlay CMDL id")?, r.u32("overlay CSKR id")?))
+        } else {
+            None
+        };
+        let animation_index_list = if t > 4 {
+            Some(read_u32s(r, "animation index count", "animation index")?)
+        } else {
+            None
+        };
+        Ok(Character {
+            index,
+            table_count: t,
+            name,
+            cmdl,
+            cskr,
+            cinf,
+            animation_names,
+            pas,
+            particles,
+            unknown,
+            bounds,
+            effects,
+            overlay,
+            animation_index_list,
+        })
+    }
+
+    pub(crate) fn write(&self, w: &mut ByteWriter) {
+        w.u32(self.index);
+        w.u16(self.table_count);
+        w.cstring(&self.name);
+        w.u32(self.cmdl);
+        w.u32(self.cskr);
+        w.u32(self.cinf);
+        w.u32(self.animation_names.len() as u32);
+        for a in &self.animation_names {
+            w.u32(a.local_id);
+            w.cstring(&a.unused);
+            w.cstring(&a.name);
+        }
+        self.pas.write(w);
+        write_u32s(w, &self.particles.part);
+        write_u32s(w, &self.particles.swhc);
+        write_u32s(w, &self.particles.list3);
+        if let Some(l) = &self.particles.list4 {
+            write_u32s(w, l);
+        }
+        w.u32(self.unknown);
+        if let Some(b) = &self.bounds {
+            w.u32(b.len() as u32);
+            for b in b {
+                w.cstring(&b.name);
+                write_vec3(w, &b.min);
+                write_vec3(w, &b.max);
+            }
+        }
+        if let Some(e) = &self.effects {
+            w.u32(e.len() as u32);
+            for e in e {
+                w.cstring(&e.name);
+                w.u32(e.components.len() as u32);
+                for c in &e.components {
+                    w.cstring(&c.name);
+                    w.bytes(&c.kind.0);
+                    w.u32(c.id);
+                    w.cstring(&c.locator);
+                    w.f32(c.scale);
+                    w.u32(c.parented_mode);
+                    w.u32(c.flags);
+                }
+            }
+        }
+        if let Some((m, s)) = self.overlay {
+            w.u32(m);
+            w.u32(s);
+        }
+        if let Some(l) = &self.animation_index_list {
+            write_u32s(w, l);
+        }
+    }
+
+    pub(crate) fn json(&self) -> Json {
+        let names = self
+            .animation_names
+            .iter()
+            .map(|a| {
+                Json::obj(vec![
+                    ("local_id", Json::int(a.local_id)),
+                    ("unused", Json::str(&lossy(&a.unused))),
+                    ("name", Json::str(&lossy(&a.name))),
+                ])
+            })
+            .collect();
+        let p = &self.particles;
+        let particles = Json::obj(vec![
+            ("part", Json::ints(&p.part)),
+            ("swhc", Json::ints(&p.swhc)),
+            ("list3", Json::ints(&p.list3)),
+            (
+                "list4",
+                p.list4.as_deref().map_or_else(Json::null, Json::ints),
+            ),
+        ]);
+        let bounds = self.bounds.as_ref().map_or_else(Json::null, |b| {
+            Json::Arr(
+                b.iter()
+                    .map(|b| {
+                        Json::obj(vec![
+                            ("name", Json::str(&lossy(&b.name))),
+                            ("min", Json::f32s(&b.min)),
+                            ("max", Json::f32s(&b.max)),
+                        ])
+                    })
+                    .collect(),
+            )
+        });
+        let effects = self.effects.as_ref().map_or_else(Json::null, |e| {
+            Json::Arr(
+                e.iter()
+                    .map(|e| {
+                        let comps = e
+                            .components
+                            .iter()
+                            .map(|c| {
+                                Json::obj(vec![
+                                    ("name", Json::str(&lossy(&c.name))),
+                                    ("type", Json::str(&c.kind.as_str())),
+                                    ("id", Json::int(c.id)),
+                                    ("locator", Json::str(&lossy(&c.locator))),
+                                    ("scale", Json::f32(c.scale)),
+                                    ("parented_mode", Json::int(c.parented_mode)),
+                                    ("flags", Json::int(c.flags)),
+                                ])
+                            })
+                            .collect();
+                        Json::obj(vec![
+                            ("name", Json::str(&lossy(&e.name))),
+                            ("components", Json::Arr(comps)),
+                        ])
+                    })
+                    .collect(),
+            )
+        });
+        let (om, os) = overlay_json(self.overlay);
+        Json::obj(vec![
+            ("index", Json::int(self.index)),
+            ("table_count", Json::int(self.table_count)),
+            ("name", Json::str(&self.name_str())),
+            ("cmdl", Json::int(self.cmdl)),
+            ("cskr", Json::int(self.cskr)),
+            ("cinf", Json::int(self.cinf)),
+            ("animation_names", Json::Arr(names)),
+            ("pas", self.pas.json()),
+            ("particles", particles),
+            ("unknown", Json::int(self.unknown)),
+            ("bounds", bounds),
+            ("effects", effects),
+            ("overlay_cmdl", om),
+            ("overlay_cskr", os),
+            (
+                "animation_index_list",
+                self.animation_index_list
+                    .as_deref()
+                    .map_or_else(Json::null, Json::ints),
+            ),
+        ])
+    }
+}
+
+pub(crate) fn overlay_json(o: Option<(u32, u32)>) -> (Json, Json) {
+    match o {
+        Some((m, s)) => (Json::int(m), Json::int(s)),
+        None => (Json::null(), Json::null()),
+    }
+}

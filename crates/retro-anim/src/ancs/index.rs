@@ -1,0 +1,156 @@
+//! The character index an extractor reports (§3.10): AnimNames resolved through the index
+//! list and the meta-animation trees.
+
+use super::*;
+
+/// One character of [`Ancs::character_index`]: what an extractor reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CharacterIndex {
+    /// The character's map key.
+    pub index: u32,
+    /// Its name.
+    pub name: Vec<u8>,
+    /// Model id.
+    pub cmdl: u32,
+    /// Skin-rules id.
+    pub cskr: u32,
+    /// Skeleton id.
+    pub cinf: u32,
+    /// Overlay model and skin ids (None when T ≤ 3).
+    pub overlay: Option<(u32, u32)>,
+    /// Every AnimName in file order, resolved.
+    pub animations: Vec<IndexedAnimation>,
+}
+
+/// One AnimName resolved through the index list and the meta-animation tree (§3.10).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IndexedAnimation {
+    /// Character-local id.
+    pub local_id: u32,
+    /// The AnimName's name.
+    pub name: Vec<u8>,
+    /// `animation_index_list[local_id]`; None when the list is absent or too short.
+    pub meta_index: Option<u32>,
+    /// The meta-animation's name; None when `meta_index` does not resolve.
+    pub meta_name: Option<Vec<u8>>,
+    /// The tree's root kind; None when `meta_index` does not resolve.
+    pub kind: Option<MetaKind>,
+    /// The tree's Play nodes, depth first.
+    pub primitives: Vec<Primitive>,
+    /// The distinct ANIM ids in first-occurrence order, each with the EVNT id the
+    /// animation-resource table gives it (None when the table lacks the ANIM or is absent).
+    pub anims: Vec<AnimRef>,
+}
+
+impl IndexedAnimation {
+    /// The distinct ANIM ids, in first-occurrence order.
+    pub fn anim_ids(&self) -> Vec<u32> {
+        self.anims.iter().map(|a| a.anim).collect()
+    }
+}
+
+/// An ANIM id and its EVNT id from the animation-resource table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AnimRef {
+    /// ANIM id.
+    pub anim: u32,
+    /// EVNT id from the table (the first entry for this ANIM); None when not listed.
+    pub evnt: Option<u32>,
+}
+
+impl Ancs {
+    /// Every character with its AnimNames resolved (§3.10): `meta_index =
+    /// animation_index_list[local_id]`, then the meta-animation's Play nodes and the EVNT ids
+    /// the animation-resource table gives their ANIMs.
+    pub fn character_index(&self) -> Vec<CharacterIndex> {
+        let set = &self.animation_set;
+        self.character_set
+            .characters
+            .iter()
+            .map(|c| CharacterIndex {
+                index: c.index,
+                name: c.name.clone(),
+                cmdl: c.cmdl,
+                cskr: c.cskr,
+                cinf: c.cinf,
+                overlay: c.overlay,
+                animations: c
+                    .animation_names
+                    .iter()
+                    .map(|a| {
+                        let meta_index = c
+                            .animation_index_list
+                            .as_ref()
+                            .and_then(|l| l.get(a.local_id as usize))
+                            .copied();
+                        let meta = meta_index.and_then(|m| set.animations.get(m as usize));
+                        let primitives: Vec<Primitive> = meta
+                            .map(|m| m.meta.primitives().into_iter().cloned().collect())
+                            .unwrap_or_default();
+                        let anims = meta
+                            .map(|m| m.meta.anim_ids())
+                            .unwrap_or_default()
+                            .into_iter()
+                            .map(|anim| AnimRef {
+                                anim,
+                                evnt: set.evnt_for_anim(anim),
+                            })
+                            .collect();
+                        IndexedAnimation {
+                            local_id: a.local_id,
+                            name: a.name.clone(),
+                            meta_index,
+                            meta_name: meta.map(|m| m.name.clone()),
+                            kind: meta.map(|m| m.meta.kind()),
+                            primitives,
+                            anims,
+                        }
+                    })
+                    .collect(),
+            })
+            .collect()
+    }
+
+    pub(crate) fn extract_characters(&self) -> Json {
+        Json::Arr(
+            self.character_index()
+                .iter()
+                .map(|c| {
+                    let animations = c
+                        .animations
+                        .iter()
+                        .map(|a| {
+                            Json::obj(vec![
+                                ("name", Json::str(&lossy(&a.name))),
+                                ("anim_ids", Json::ints(&a.anim_ids())),
+                                ("kind", kind_json(a.kind)),
+                            ])
+                        })
+                        .collect();
+                    Json::obj(vec![
+                        ("name", Json::str(&lossy(&c.name))),
+                        ("skeleton", Json::int(c.cinf)),
+                        ("model", Json::int(c.cmdl)),
+                        ("skin", Json::int(c.cskr)),
+                        ("animations", Json::Arr(animations)),
+                    ])
+                })
+                .collect(),
+        )
+    }
+
+    /// The `characters` value of `NAME.pak.json` (what `extract` reports: name, skeleton,
+    /// model, skin, and per AnimName its name, ANIM ids and root kind), rendered for depth 1 so
+    /// that it can follow `"characters": ` in a top-level object (see
+    /// [`crate::pak::Pak::to_listing_json_with`]).
+    pub fn extract_characters_json(&self) -> String {
+        self.extract_characters().render(1)
+    }
+
+    /// A standalone document `{"characters": [...]}` holding [`Ancs::extract_characters_json`].
+    pub fn extract_index_json(&self) -> String {
+        let mut s = Json::obj(vec![("characters", self.extract_characters())]).render(0);
+        s.push('\n');
+        s
+    }
+}
