@@ -7,10 +7,13 @@ use super::*;
 pub enum Compression {
     /// The raw bytes, flag 0.
     Stored,
-    /// `u32 size` + a zlib stream (level 9), flag 1.
+    /// `u32 size` + a zlib stream (level 9), flag 1: MP1 only.
     Zlib,
-    /// The §1.8 rule: always for TXTR CMDL CSKR ANCS ANIM FONT, from 0x400 bytes for the
-    /// particle types, never otherwise; and only if it saves at least one 32-byte block (PWE).
+    /// `u32 size` + one LZO1X segment per 0x4000-byte piece (§2.2), flag 1: MP2 only.
+    Lzo,
+    /// The game's compression where §1.8's rule (MP2: §2.1's, with SPSC and SRSC) asks for
+    /// it: always for TXTR CMDL CSKR ANCS ANIM FONT, from 0x400 bytes for the particle types,
+    /// never otherwise; and only if it saves at least one 32-byte block (PWE).
     Auto,
 }
 
@@ -39,13 +42,15 @@ impl Pak {
     ) -> Result<Pak> {
         let mut blocks = Vec::with_capacity(resources.len());
         for (i, res) in resources.iter().enumerate() {
-            if !res.kind.is_engine_type() {
+            if !res.kind.is_engine_type_of(game) {
                 return Err(Error::InvalidInput(format!(
-                    "resource {i}: type {:?} is not one of the engine's 38 types",
-                    res.kind.as_str()
+                    "resource {i}: type {:?} is not one of the {} engine's {} types",
+                    res.kind.as_str(),
+                    game.title(),
+                    engine_types(game).len()
                 )));
             }
-            let (flag, block) = encode_block(res.kind, res.data, res.compression)?;
+            let (flag, block) = encode_block(game, res.kind, res.data, res.compression)?;
             blocks.push((flag, res.kind, res.id, Cow::Owned(block)));
         }
         layout(game, PAK_VERSION, 0, names, blocks)
@@ -66,7 +71,7 @@ impl Pak {
         let mut blocks = Vec::with_capacity(self.resources.len());
         for (i, e) in self.resources.iter().enumerate() {
             if i == index {
-                let (flag, block) = encode_block(target.kind, data, compression)?;
+                let (flag, block) = encode_block(self.game, target.kind, data, compression)?;
                 blocks.push((flag, e.kind, e.id, Cow::Owned(block)));
             } else {
                 blocks.push((
@@ -150,30 +155,49 @@ pub(crate) fn layout(
 pub fn compressed_by_default(kind: FourCC, len: usize) -> bool {
     match &kind.0 {
         b"TXTR" | b"CMDL" | b"CSKR" | b"ANCS" | b"ANIM" | b"FONT" => true,
-        b"PART" | b"ELSC" | b"SWHC" | b"WPSC" | b"DPSC" | b"CRSC" => len >= 0x400,
+        b"PART" | b"ELSC" | b"SWHC" | b"WPSC" | b"DPSC" | b"CRSC" | b"SPSC" | b"SRSC" => {
+            len >= 0x400
+        }
         _ => false,
     }
 }
 
 /// The flag and the unpadded block for `data` stored as `compression` asks.
 pub(crate) fn encode_block(
+    game: Game,
     kind: FourCC,
     data: &[u8],
     compression: Compression,
 ) -> Result<(u32, Vec<u8>)> {
+    let compress = |data: &[u8]| match game {
+        Game::Mp1 => compress_block(data),
+        Game::Mp2 => compress_lzo_block(data),
+    };
     match compression {
         Compression::Stored => Ok((0, data.to_vec())),
-        Compression::Zlib => {
+        Compression::Zlib | Compression::Lzo => {
+            let wanted = if compression == Compression::Zlib {
+                Game::Mp1
+            } else {
+                Game::Mp2
+            };
+            if wanted != game {
+                return Err(Error::InvalidInput(format!(
+                    "{} PAKs compress with {}, not {compression:?}",
+                    game.title(),
+                    if game == Game::Mp1 { "zlib" } else { "LZO" }
+                )));
+            }
             if NEVER_COMPRESSED.contains(&kind) {
                 return Err(Error::InvalidInput(format!(
                     "{kind} resources are read in parts by the engine and must stay uncompressed"
                 )));
             }
-            Ok((1, compress_block(data)?))
+            Ok((1, compress(data)?))
         }
         Compression::Auto => {
             if compressed_by_default(kind, data.len()) {
-                let block = compress_block(data)?;
+                let block = compress(data)?;
                 if round_up_32(block.len()) < round_up_32(data.len()) {
                     return Ok((1, block));
                 }

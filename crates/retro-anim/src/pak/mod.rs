@@ -1,5 +1,7 @@
-//! MP1 PAK archives (CONTAINERS.md §1): the name table, the resource table, the data blocks, zlib
-//! decompression bounded by the stored size, and a writer that follows the §1.10 checklist.
+//! PAK archives of MP1 and MP2 (CONTAINERS.md §1, §2): the name table, the resource table, the
+//! data blocks, decompression bounded by the stored size (zlib for MP1, segmented LZO1X for MP2,
+//! see [`compression`]), and a writer that follows the §1.10 checklist. The container is the
+//! same in both games; the [`Game`] given to [`Pak::parse`] says how compressed blocks read.
 //!
 //! An unmodified parse writes back byte for byte (§1.11): the data area after the resource table
 //! is kept verbatim, so stored compressed streams, 0xFF padding, gaps and odd layouts survive.
@@ -13,6 +15,10 @@
 //! assert_eq!(&pak.resource_data(0)?[..4], b"ABCD");
 //! let edited = pak.with_replaced(0, b"a new texture", Compression::Zlib)?;
 //! assert_eq!(&*edited.resource_data(0)?, b"a new texture");
+//! let echoes = include_bytes!("../../../../tests-data/vectors-echoes-character/pak_spec_minimal.pak");
+//! assert_eq!(retro_anim::pak::sniff_game(echoes), Some(retro_anim::Game::Mp2));
+//! let pak = Pak::parse(echoes, retro_anim::Game::Mp2)?;
+//! assert_eq!(&*pak.resource_data(0)?, b"Echoes!!");
 //! # Ok::<(), retro_anim::Error>(())
 //! ```
 
@@ -66,6 +72,12 @@ impl FourCC {
     pub fn is_engine_type(&self) -> bool {
         ENGINE_TYPES.contains(self)
     }
+
+    /// Whether it is one of `game`'s engine types: MP1's 38 ([`ENGINE_TYPES`]) or MP2's 46
+    /// ([`MP2_ENGINE_TYPES`], which has no EVNT).
+    pub fn is_engine_type_of(&self, game: Game) -> bool {
+        engine_types(game).contains(self)
+    }
 }
 
 impl fmt::Display for FourCC {
@@ -96,6 +108,71 @@ pub const ENGINE_TYPES: [FourCC; 38] = {
     }
     t
 };
+
+/// The 46 resource types of the MP2 engine's factory table (§2.1, DEC2 `CFactoryMgr`).
+pub const MP2_ENGINE_TYPES: [FourCC; 46] = {
+    const NAMES: [&[u8; 4]; 46] = [
+        b"CLSN", b"CSPP", b"CMDL", b"CSKR", b"ANIM", b"CINF", b"TXTR", b"PLTT", b"FONT", b"ANCS",
+        b"ANMS", b"MADF", b"MLVL", b"MREA", b"MAPW", b"MAPA", b"SAVW", b"SAVA", b"PART", b"WPSC",
+        b"SWHC", b"DPSC", b"ELSC", b"CRSC", b"SPSC", b"SRSC", b"AFSM", b"DCLN", b"AGSC", b"ATBL",
+        b"CSNG", b"STRG", b"SCAN", b"PATH", b"DGRP", b"HMAP", b"PTLA", b"STLC", b"EGMC", b"RULE",
+        b"FSM2", b"CTWK", b"FRME", b"HINT", b"MAPU", b"DUMB",
+    ];
+    let mut t = [FourCC([0; 4]); 46];
+    let mut i = 0;
+    while i < 46 {
+        t[i] = FourCC(*NAMES[i]);
+        i += 1;
+    }
+    t
+};
+
+/// The engine types of `game`.
+pub fn engine_types(game: Game) -> &'static [FourCC] {
+    match game {
+        Game::Mp1 => &ENGINE_TYPES,
+        Game::Mp2 => &MP2_ENGINE_TYPES,
+    }
+}
+
+/// Which game a PAK's bytes belong to, where they tell: the first compressed entry's block
+/// (a zlib header is MP1, an LZO segment MP2), else a type only one game has (EVNT is MP1;
+/// CSPP, ANMS, SPSC, SRSC, PTLA, STLC, EGMC, RULE, FSM2 are MP2). None when the bytes are not a
+/// PAK or do not tell (the container is the same in both games).
+pub fn sniff_game(bytes: &[u8]) -> Option<Game> {
+    let pak = Pak::parse(bytes, Game::Mp1).ok()?;
+    for (i, e) in pak.resources.iter().enumerate() {
+        if !e.is_compressed() {
+            continue;
+        }
+        let block = pak.block(i).ok()?;
+        if let Some(&[cmf, flg]) = block.get(4..6) {
+            if cmf & 0x0F == 8 && (u16::from(cmf) << 8 | u16::from(flg)) % 31 == 0 {
+                return Some(Game::Mp1);
+            }
+        }
+        if looks_like_lzo_block(block) {
+            return Some(Game::Mp2);
+        }
+    }
+    let only = |game: Game| {
+        pak.resources
+            .iter()
+            .any(|e| e.kind.is_engine_type_of(game) && !e.kind.is_engine_type_of(other_game(game)))
+    };
+    match (only(Game::Mp1), only(Game::Mp2)) {
+        (true, false) => Some(Game::Mp1),
+        (false, true) => Some(Game::Mp2),
+        _ => None,
+    }
+}
+
+fn other_game(game: Game) -> Game {
+    match game {
+        Game::Mp1 => Game::Mp2,
+        Game::Mp2 => Game::Mp1,
+    }
+}
 
 /// Types some consumers read in raw parts, which must stay uncompressed (§1.6, §1.10 item 7).
 pub const NEVER_COMPRESSED: [FourCC; 4] = [
@@ -342,11 +419,32 @@ impl Pak {
     pub fn resource_data(&self, index: usize) -> Result<Cow<'_, [u8]>> {
         let e = self.entry(index)?;
         let block = self.block(index)?;
-        if e.is_compressed() {
-            Ok(Cow::Owned(inflate_block(block, e.offset as usize)?))
-        } else {
-            Ok(Cow::Borrowed(block))
+        if !e.is_compressed() {
+            return Ok(Cow::Borrowed(block));
         }
+        let at = e.offset as usize;
+        // MP2 errors name the resource: its segments' offsets alone do not.
+        let data = match self.game {
+            Game::Mp1 => inflate_block(block, at)?,
+            Game::Mp2 => {
+                decompress_lzo_block(block, at)
+                    .map_err(|err| in_resource(err, index, e))?
+                    .data
+            }
+        };
+        Ok(Cow::Owned(data))
+    }
+
+    /// The LZO segments of a compressed MP2 entry (None for stored entries and MP1 PAKs).
+    pub fn segments(&self, index: usize) -> Result<Option<Vec<Segment>>> {
+        let e = self.entry(index)?;
+        if self.game != Game::Mp2 || !e.is_compressed() {
+            return Ok(None);
+        }
+        let block = self.block(index)?;
+        decompress_lzo_block(block, e.offset as usize)
+            .map(|b| Some(b.segments))
+            .map_err(|err| in_resource(err, index, e))
     }
 
     fn entry(&self, index: usize) -> Result<&ResourceEntry> {
@@ -400,9 +498,9 @@ impl Pak {
                     message,
                 });
             };
-            if !e.kind.is_engine_type() {
+            if !e.kind.is_engine_type_of(self.game) {
                 let upper = FourCC(e.kind.0.map(|b| b.to_ascii_uppercase()));
-                if upper.is_engine_type() {
+                if upper.is_engine_type_of(self.game) {
                     push(
                         "fourcc-case",
                         at + 4,
@@ -413,7 +511,9 @@ impl Pak {
                         "fourcc-unknown",
                         at + 4,
                         format!(
-                            "{what}: type is not one of the engine's 38 types, so it is misread"
+                            "{what}: type is not one of the {} engine's {} types, so it is misread",
+                            self.game.title(),
+                            engine_types(self.game).len()
                         ),
                     );
                 }
@@ -457,7 +557,10 @@ impl Pak {
             }
             if e.is_compressed() {
                 if let Err(err) = self.resource_data(i) {
-                    push("zlib", e.offset as usize, format!("{what}: {err}"));
+                    match self.game {
+                        Game::Mp1 => push("zlib", e.offset as usize, format!("{what}: {err}")),
+                        Game::Mp2 => push("lzo", e.offset as usize, format!("{err}")),
+                    }
                 }
             }
         }
@@ -485,7 +588,7 @@ impl Pak {
         let mut resources = Vec::with_capacity(self.resources.len());
         for (i, e) in self.resources.iter().enumerate() {
             let data = self.resource_data(i)?;
-            resources.push(Json::obj(vec![
+            let mut members = vec![
                 ("index", Json::int(i)),
                 ("id", Json::int(e.id)),
                 ("type", Json::str(&e.kind.as_str())),
@@ -495,7 +598,23 @@ impl Pak {
                 ("size", Json::int(e.size)),
                 ("data_size", Json::int(data.len())),
                 ("sha256", Json::str(&sha256_hex(&data))),
-            ]));
+            ];
+            if self.game == Game::Mp2 {
+                let segments = self.segments(i)?.map_or_else(Json::null, |v| {
+                    Json::Arr(
+                        v.iter()
+                            .map(|s| {
+                                Json::obj(vec![
+                                    ("length", Json::int(s.length)),
+                                    ("decompressed", Json::int(s.decompressed)),
+                                ])
+                            })
+                            .collect(),
+                    )
+                });
+                members.push(("segments", segments));
+            }
+            resources.push(Json::obj(members));
         }
         let mut members = vec![
             (
@@ -531,6 +650,32 @@ pub fn sha256_hex(data: &[u8]) -> String {
         let _ = write!(s, "{b:02x}");
     }
     s
+}
+
+/// Names the resource in an error raised while decoding its block.
+fn in_resource(e: Error, index: usize, entry: &ResourceEntry) -> Error {
+    let what = format!("resource {index} ({} 0x{:08X})", entry.kind, entry.id);
+    match e {
+        Error::BadValue {
+            field,
+            offset,
+            reason,
+        } => Error::BadValue {
+            field,
+            offset,
+            reason: format!("{what}: {reason}"),
+        },
+        Error::Inconsistent {
+            field,
+            offset,
+            reason,
+        } => Error::Inconsistent {
+            field,
+            offset,
+            reason: format!("{what}: {reason}"),
+        },
+        other => other,
+    }
 }
 
 #[cfg(test)]

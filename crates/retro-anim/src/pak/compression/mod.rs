@@ -2,6 +2,8 @@
 
 use super::*;
 
+pub mod lzo;
 pub mod zlib;
 
+pub use lzo::*;
 pub use zlib::*;
