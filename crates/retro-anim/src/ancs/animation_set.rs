@@ -18,8 +18,10 @@ pub struct AnimationSet {
     pub additive: Option<AdditiveAnims>,
     /// Half transitions (U > 2).
     pub half_transitions: Option<Vec<HalfTransition>>,
-    /// The ANIM/EVNT table (U > 3).
+    /// MP1: the ANIM/EVNT table (U > 3).
     pub animation_resources: Option<Vec<AnimResource>>,
+    /// MP2: the event sets, one per meta-animation (U > 3, in place of the ANIM/EVNT table).
+    pub event_sets: Option<Vec<EventSet>>,
 }
 
 /// A transition between two primitive indices.
@@ -76,7 +78,7 @@ pub struct AnimResource {
 }
 
 impl AnimationSet {
-    pub(crate) fn read(r: &mut ByteReader<'_>) -> Result<Self> {
+    pub(crate) fn read(r: &mut ByteReader<'_>, game: Game) -> Result<Self> {
         let u = r.u16("animation set table count")?;
         let n = r.count("meta-animation count", 1 + META_MIN_SIZE)?;
         let mut animations = Vec::with_capacity(n);
@@ -127,7 +129,17 @@ impl AnimationSet {
         } else {
             None
         };
-        let animation_resources = if u > 3 {
+        let event_sets = if game == Game::Mp2 && u > 3 {
+            let n = r.count("event set count", EVENT_SET_MIN_SIZE)?;
+            let mut v = Vec::with_capacity(n);
+            for _ in 0..n {
+                v.push(EventSet::read(r)?);
+            }
+            Some(v)
+        } else {
+            None
+        };
+        let animation_resources = if game == Game::Mp1 && u > 3 {
             let n = r.count("animation resource count", 8)?;
             let mut v = Vec::with_capacity(n);
             for _ in 0..n {
@@ -148,6 +160,7 @@ impl AnimationSet {
             additive,
             half_transitions,
             animation_resources,
+            event_sets,
         })
     }
 
@@ -183,6 +196,12 @@ impl AnimationSet {
                 h.trans.write(w);
             }
         }
+        if let Some(sets) = &self.event_sets {
+            w.u32(sets.len() as u32);
+            for e in sets {
+                e.write(w);
+            }
+        }
         if let Some(res) = &self.animation_resources {
             w.u32(res.len() as u32);
             for e in res {
@@ -202,7 +221,7 @@ impl AnimationSet {
             .map(|e| e.evnt)
     }
 
-    pub(crate) fn json(&self) -> Json {
+    pub(crate) fn json(&self, game: Game) -> Json {
         let animations = self
             .animations
             .iter()
@@ -277,7 +296,15 @@ impl AnimationSet {
             ("default_transition", self.default_transition.json()),
             ("additive", additive),
             ("half_transitions", half),
-            ("animation_resources", res),
+            match game {
+                Game::Mp1 => ("animation_resources", res),
+                Game::Mp2 => (
+                    "event_sets",
+                    self.event_sets.as_ref().map_or_else(Json::null, |v| {
+                        Json::Arr(v.iter().map(EventSet::json).collect())
+                    }),
+                ),
+            },
         ])
     }
 }

@@ -24,7 +24,7 @@ pub struct Character {
     pub pas: PasDatabase,
     /// Particle preload lists (§3.6).
     pub particles: ParticleResData,
-    /// Field 9: a u32 of unknown use.
+    /// Field 9: a u32 of unknown use in MP1; the default animation in MP2 (§6.3 field 11).
     pub unknown: u32,
     /// Per-animation bounds (T > 1).
     pub bounds: Option<Vec<AnimBounds>>,
@@ -34,6 +34,23 @@ pub struct Character {
     pub overlay: Option<(u32, u32)>,
     /// Character-local animation id → meta-animation index (T > 4).
     pub animation_index_list: Option<Vec<u32>>,
+    /// MP2: the CSPP (spatial primitives) id (T > 6).
+    pub spatial_primitives: Option<u32>,
+    /// MP2: the animated-scale flag byte, raw (T > 7).
+    pub animated_scale: Option<u8>,
+    /// MP2: bounds by animation id (T > 9).
+    pub indexed_bounds: Option<Vec<IndexedBounds>>,
+}
+
+/// One MP2 bounds entry keyed by animation id (T > 9).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IndexedBounds {
+    /// Animation id.
+    pub id: u32,
+    /// Minimum corner.
+    pub min: [f32; 3],
+    /// Maximum corner.
+    pub max: [f32; 3],
 }
 
 impl Character {
@@ -48,7 +65,8 @@ impl Character {
 pub struct AnimName {
     /// Character-local animation id.
     pub local_id: u32,
-    /// The unused first string (usually empty), kept for byte-exact output.
+    /// The unused first string of MP1 (usually empty), kept for byte-exact output; MP2 has no
+    /// such string (always empty there).
     pub unused: Vec<u8>,
     /// The name the engine looks animations up by.
     pub name: Vec<u8>,
@@ -63,8 +81,12 @@ pub struct ParticleResData {
     pub swhc: Vec<u32>,
     /// Preloaded as ELSC by the MP1 engine.
     pub list3: Vec<u32>,
-    /// Present when T > 5; not preloaded.
+    /// Present when T > 5; not preloaded by MP1.
     pub list4: Option<Vec<u32>>,
+    /// MP2: SPSC ids (T > 8).
+    pub spsc: Option<Vec<u32>>,
+    /// MP2: SRSC ids (T > 8).
+    pub srsc: Option<Vec<u32>>,
 }
 
 /// One bounds entry (T > 1).
@@ -87,6 +109,15 @@ pub struct Effect {
     pub components: Vec<EffectComponent>,
 }
 
+/// Where an effect component is attached.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum EffectLocator {
+    /// MP1: the bone (segment) name, raw bytes.
+    Name(Vec<u8>),
+    /// MP2: the bone (segment) id.
+    Bone(u32),
+}
+
 /// One effect component.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EffectComponent {
@@ -96,8 +127,8 @@ pub struct EffectComponent {
     pub kind: FourCC,
     /// Particle id.
     pub id: u32,
-    /// Bone (segment) name.
-    pub locator: Vec<u8>,
+    /// Where the effect is attached: a bone name (MP1) or a bone id (MP2).
+    pub locator: EffectLocator,
     /// Scale.
     pub scale: f32,
     /// 0 Initial, 1 ContinuousEmitter, 2 ContinuousSystem.
@@ -107,19 +138,26 @@ pub struct EffectComponent {
 }
 
 impl Character {
-    pub(crate) fn read(r: &mut ByteReader<'_>) -> Result<Self> {
+    pub(crate) fn read(r: &mut ByteReader<'_>, game: Game) -> Result<Self> {
+        let mp2 = game == Game::Mp2;
         let index = r.u32("character index")?;
         let t = r.u16("character table count")?;
         let name = r.cstring("character name")?;
         let cmdl = r.u32("character CMDL id")?;
         let cskr = r.u32("character CSKR id")?;
         let cinf = r.u32("character CINF id")?;
-        let n = r.count("animation name count", 6)?;
+        let n = r.count("animation name count", if mp2 { 5 } else { 6 })?;
         let mut animation_names = Vec::with_capacity(n);
         for _ in 0..n {
+            let local_id = r.u32("animation name id")?;
+            let unused = if mp2 {
+                Vec::new()
+            } else {
+                r.cstring("animation name unused string")?
+            };
             animation_names.push(AnimName {
-                local_id: r.u32("animation name id")?,
-                unused: r.cstring("animation name unused string")?,
+                local_id,
+                unused,
                 name: r.cstring("animation name")?,
             });
         }
@@ -137,7 +175,14 @@ impl Character {
             } else {
                 None
             },
+            spsc: None,
+            srsc: None,
         };
+        let mut particles = particles;
+        if mp2 && t > 8 {
+            particles.spsc = Some(read_u32s(r, "SPSC list count", "SPSC id")?);
+            particles.srsc = Some(read_u32s(r, "SRSC list count", "SRSC id")?);
+        }
         let unknown = r.u32("character unknown u32")?;
         let bounds = if t > 1 {
             let n = r.count("bounds count", 25)?;
@@ -169,7 +214,11 @@ impl Character {
                                 .unwrap_or_default(),
                         ),
                         id: r.u32("effect component id")?,
-                        locator: r.cstring("effect component locator")?,
+                        locator: if mp2 {
+                            EffectLocator::Bone(r.u32("effect component bone id")?)
+                        } else {
+                            EffectLocator::Name(r.cstring("effect component locator")?)
+                        },
                         scale: r.f32("effect component scale")?,
                         parented_mode: r.u32("effect component parented mode")?,
                         flags: r.u32("effect component flags")?,
@@ -191,6 +240,30 @@ impl Character {
         } else {
             None
         };
+        let spatial_primitives = if mp2 && t > 6 {
+            Some(r.u32("CSPP id")?)
+        } else {
+            None
+        };
+        let animated_scale = if mp2 && t > 7 {
+            Some(r.u8("animated scale flag")?)
+        } else {
+            None
+        };
+        let indexed_bounds = if mp2 && t > 9 {
+            let n = r.count("indexed bounds count", 28)?;
+            let mut v = Vec::with_capacity(n);
+            for _ in 0..n {
+                v.push(IndexedBounds {
+                    id: r.u32("indexed bounds animation id")?,
+                    min: read_vec3(r, "bounds min x", "bounds min y", "bounds min z")?,
+                    max: read_vec3(r, "bounds max x", "bounds max y", "bounds max z")?,
+                });
+            }
+            Some(v)
+        } else {
+            None
+        };
         Ok(Character {
             index,
             table_count: t,
@@ -206,10 +279,14 @@ impl Character {
             effects,
             overlay,
             animation_index_list,
+            spatial_primitives,
+            animated_scale,
+            indexed_bounds,
         })
     }
 
-    pub(crate) fn write(&self, w: &mut ByteWriter) {
+    pub(crate) fn write(&self, w: &mut ByteWriter, game: Game) {
+        let mp2 = game == Game::Mp2;
         w.u32(self.index);
         w.u16(self.table_count);
         w.cstring(&self.name);
@@ -219,7 +296,9 @@ impl Character {
         w.u32(self.animation_names.len() as u32);
         for a in &self.animation_names {
             w.u32(a.local_id);
-            w.cstring(&a.unused);
+            if !mp2 {
+                w.cstring(&a.unused);
+            }
             w.cstring(&a.name);
         }
         self.pas.write(w);
@@ -228,6 +307,14 @@ impl Character {
         write_u32s(w, &self.particles.list3);
         if let Some(l) = &self.particles.list4 {
             write_u32s(w, l);
+        }
+        if mp2 {
+            for l in [&self.particles.spsc, &self.particles.srsc]
+                .into_iter()
+                .flatten()
+            {
+                write_u32s(w, l);
+            }
         }
         w.u32(self.unknown);
         if let Some(b) = &self.bounds {
@@ -247,7 +334,10 @@ impl Character {
                     w.cstring(&c.name);
                     w.bytes(&c.kind.0);
                     w.u32(c.id);
-                    w.cstring(&c.locator);
+                    match &c.locator {
+                        EffectLocator::Name(n) => w.cstring(n),
+                        EffectLocator::Bone(b) => w.u32(*b),
+                    }
                     w.f32(c.scale);
                     w.u32(c.parented_mode);
                     w.u32(c.flags);
@@ -261,30 +351,51 @@ impl Character {
         if let Some(l) = &self.animation_index_list {
             write_u32s(w, l);
         }
+        if mp2 {
+            if let Some(c) = self.spatial_primitives {
+                w.u32(c);
+            }
+            if let Some(b) = self.animated_scale {
+                w.u8(b);
+            }
+            if let Some(v) = &self.indexed_bounds {
+                w.u32(v.len() as u32);
+                for b in v {
+                    w.u32(b.id);
+                    write_vec3(w, &b.min);
+                    write_vec3(w, &b.max);
+                }
+            }
+        }
     }
 
-    pub(crate) fn json(&self) -> Json {
+    pub(crate) fn json(&self, game: Game) -> Json {
+        let mp2 = game == Game::Mp2;
         let names = self
             .animation_names
             .iter()
             .map(|a| {
-                Json::obj(vec![
-                    ("local_id", Json::int(a.local_id)),
-                    ("unused", Json::str(&lossy(&a.unused))),
-                    ("name", Json::str(&lossy(&a.name))),
-                ])
+                let mut m = vec![("local_id", Json::int(a.local_id))];
+                if !mp2 {
+                    m.push(("unused", Json::str(&lossy(&a.unused))));
+                }
+                m.push(("name", Json::str(&lossy(&a.name))));
+                Json::obj(m)
             })
             .collect();
         let p = &self.particles;
-        let particles = Json::obj(vec![
+        let opt = |l: &Option<Vec<u32>>| l.as_deref().map_or_else(Json::null, Json::ints);
+        let mut particles = vec![
             ("part", Json::ints(&p.part)),
             ("swhc", Json::ints(&p.swhc)),
             ("list3", Json::ints(&p.list3)),
-            (
-                "list4",
-                p.list4.as_deref().map_or_else(Json::null, Json::ints),
-            ),
-        ]);
+            ("list4", opt(&p.list4)),
+        ];
+        if mp2 {
+            particles.push(("spsc", opt(&p.spsc)));
+            particles.push(("srsc", opt(&p.srsc)));
+        }
+        let particles = Json::obj(particles);
         let bounds = self.bounds.as_ref().map_or_else(Json::null, |b| {
             Json::Arr(
                 b.iter()
@@ -310,7 +421,10 @@ impl Character {
                                     ("name", Json::str(&lossy(&c.name))),
                                     ("type", Json::str(&c.kind.as_str())),
                                     ("id", Json::int(c.id)),
-                                    ("locator", Json::str(&lossy(&c.locator))),
+                                    match &c.locator {
+                                        EffectLocator::Name(n) => ("locator", Json::str(&lossy(n))),
+                                        EffectLocator::Bone(b) => ("bone_id", Json::int(*b)),
+                                    },
                                     ("scale", Json::f32(c.scale)),
                                     ("parented_mode", Json::int(c.parented_mode)),
                                     ("flags", Json::int(c.flags)),
@@ -326,7 +440,7 @@ impl Character {
             )
         });
         let (om, os) = overlay_json(self.overlay);
-        Json::obj(vec![
+        let mut members = vec![
             ("index", Json::int(self.index)),
             ("table_count", Json::int(self.table_count)),
             ("name", Json::str(&self.name_str())),
@@ -336,7 +450,10 @@ impl Character {
             ("animation_names", Json::Arr(names)),
             ("pas", self.pas.json()),
             ("particles", particles),
-            ("unknown", Json::int(self.unknown)),
+            (
+                if mp2 { "default_animation" } else { "unknown" },
+                Json::int(self.unknown),
+            ),
             ("bounds", bounds),
             ("effects", effects),
             ("overlay_cmdl", om),
@@ -347,7 +464,34 @@ impl Character {
                     .as_deref()
                     .map_or_else(Json::null, Json::ints),
             ),
-        ])
+        ];
+        if mp2 {
+            let indexed = self.indexed_bounds.as_ref().map_or_else(Json::null, |v| {
+                Json::Arr(
+                    v.iter()
+                        .map(|b| {
+                            Json::obj(vec![
+                                ("id", Json::int(b.id)),
+                                ("min", Json::f32s(&b.min)),
+                                ("max", Json::f32s(&b.max)),
+                            ])
+                        })
+                        .collect(),
+                )
+            });
+            members.extend([
+                (
+                    "spatial_primitives",
+                    self.spatial_primitives.map_or_else(Json::null, Json::int),
+                ),
+                (
+                    "animated_scale",
+                    self.animated_scale.map_or_else(Json::null, Json::int),
+                ),
+                ("indexed_bounds", indexed),
+            ]);
+        }
+        Json::obj(members)
     }
 }
 

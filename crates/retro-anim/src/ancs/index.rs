@@ -154,3 +154,22 @@ impl Ancs {
         s
     }
 }
+
+impl Ancs {
+    /// The events of meta-animation `meta_index` as an [`Evnt`](crate::evnt::Evnt): in MP2 its
+    /// event set (§6.3, paired with the meta-animations by index), converted by
+    /// [`EventSet::to_evnt`] so that they are shown and exported like MP1's EVNT files. None
+    /// for MP1 (whose events are EVNT resources named by the animation-resource table) and
+    /// for an index without an event set.
+    pub fn events_for_meta(&self, meta_index: u32) -> Option<crate::evnt::Evnt> {
+        self.event_set(meta_index).map(EventSet::to_evnt)
+    }
+
+    /// The MP2 event set of meta-animation `meta_index`, as stored.
+    pub fn event_set(&self, meta_index: u32) -> Option<&EventSet> {
+        self.animation_set
+            .event_sets
+            .as_ref()?
+            .get(usize::try_from(meta_index).ok()?)
+    }
+}

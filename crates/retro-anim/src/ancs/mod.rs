@@ -1,7 +1,8 @@
-//! MP1 ANCS animated character sets (CONTAINERS.md §3): the character set (models, skins,
-//! skeletons, animation names, PAS states, particles, bounds, effects, overlays, index lists) and
-//! the animation set (meta-animation trees, transitions, additive and half transitions, the
-//! ANIM/EVNT table).
+//! ANCS animated character sets of MP1 and MP2 (CONTAINERS.md §3, §6.3): the character set
+//! (models, skins, skeletons, animation names, PAS states, particles, bounds, effects, overlays,
+//! index lists, and MP2's CSPP, scale flag and indexed bounds) and the animation set
+//! (meta-animation trees, transitions, additive and half transitions, then MP1's ANIM/EVNT table
+//! or MP2's embedded event sets, see [`EventSet`] and [`Ancs::events_for_meta`]).
 //!
 //! Every part is parsed structurally and kept as read (table counts, unused strings, raw bool
 //! bytes, f32 bit patterns, list order, trailing padding), so an unmodified parse writes back
@@ -28,6 +29,7 @@ use std::borrow::Cow;
 
 mod animation_set;
 mod character;
+mod events;
 mod index;
 mod meta_anim;
 mod meta_trans;
@@ -35,6 +37,7 @@ mod pas;
 
 pub use animation_set::*;
 pub use character::*;
+pub use events::*;
 pub use index::*;
 pub use meta_anim::*;
 pub use meta_trans::*;
@@ -127,9 +130,9 @@ impl Ancs {
         let n = r.count("character count", CHARACTER_MIN_SIZE)?;
         let mut characters = Vec::with_capacity(n);
         for _ in 0..n {
-            characters.push(Character::read(&mut r)?);
+            characters.push(Character::read(&mut r, game)?);
         }
-        let animation_set = AnimationSet::read(&mut r)?;
+        let animation_set = AnimationSet::read(&mut r, game)?;
         Ok(Ancs {
             game,
             version,
@@ -149,7 +152,7 @@ impl Ancs {
         w.u16(self.character_set.version);
         w.u32(self.character_set.characters.len() as u32);
         for c in &self.character_set.characters {
-            c.write(&mut w);
+            c.write(&mut w, self.game);
         }
         self.animation_set.write(&mut w);
         w.bytes(&self.trailing);
@@ -218,7 +221,7 @@ impl Ancs {
                     self.character_set
                         .characters
                         .iter()
-                        .map(Character::json)
+                        .map(|c| c.json(self.game))
                         .collect(),
                 ),
             ),
@@ -226,7 +229,7 @@ impl Ancs {
         let ancs = Json::obj(vec![
             ("version", Json::int(self.version)),
             ("character_set", set),
-            ("animation_set", self.animation_set.json()),
+            ("animation_set", self.animation_set.json(self.game)),
             ("trailing_ff", Json::int(self.trailing.len())),
         ]);
         let mut s =
@@ -238,6 +241,17 @@ impl Ancs {
 
 fn kind_json(k: Option<MetaKind>) -> Json {
     k.map_or_else(Json::null, |k| Json::str(k.name()))
+}
+
+/// Which game an ANCS belongs to, where the bytes tell: the file parses completely (up to
+/// 0xFF padding) as exactly one game's layout. None when both or neither parse.
+pub fn sniff_game(bytes: &[u8]) -> Option<Game> {
+    let fits = |game| Ancs::parse(bytes, game).is_ok_and(|a| a.trailing.iter().all(|&b| b == 0xFF));
+    match (fits(Game::Mp1), fits(Game::Mp2)) {
+        (true, false) => Some(Game::Mp1),
+        (false, true) => Some(Game::Mp2),
+        _ => None,
+    }
 }
 
 #[cfg(test)]
@@ -300,12 +314,17 @@ mod tests {
                 swhc: vec![],
                 list3: vec![8],
                 list4: (t > 5).then(|| vec![5, 5, 1]),
+                spsc: None,
+                srsc: None,
             },
             unknown: 0xDEAD,
             bounds: (t > 1).then(Vec::new),
             effects: (t > 2).then(Vec::new),
             overlay: (t > 3).then_some((0, 0)),
             animation_index_list: (t > 4).then(|| vec![0]),
+            spatial_primitives: None,
+            animated_scale: None,
+            indexed_bounds: None,
         }
     }
 
@@ -358,6 +377,7 @@ mod tests {
                 }]
             }),
             animation_resources: (u > 3).then(|| vec![AnimResource { anim: 10, evnt: 20 }]),
+            event_sets: None,
         }
     }
 
