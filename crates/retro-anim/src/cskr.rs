@@ -17,6 +17,7 @@
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::check::{Finding, Severity};
 use crate::cinf::{Cinf, MAX_BONES};
+use crate::cmdl::{Attribute, Cmdl, VertexIndices};
 use crate::error::{Error, Result};
 use crate::json;
 use crate::math::{quat_rotate, Quat, Vec3, IDENTITY};
@@ -695,6 +696,55 @@ impl Cskr {
         }
     }
 
+    /// The rule that skins one display-list vertex of a surface whose matrix bank is `bank`:
+    /// in MP2 (§6.1) `table[10·bank + PNMTXIDX / 3]` when the vertex has a PNMTXIDX, else the
+    /// vertex map's entry for its position; in MP1 the rule whose range holds its position.
+    pub fn corner_rule(&self, bank: Option<i16>, v: &VertexIndices) -> Option<usize> {
+        match (&self.footer, bank, v.get(Attribute::PnMtxIdx)) {
+            (Footer::Mp2(b), Some(bank), Some(m)) => b.rule_for_slot(bank, u8::try_from(m).ok()?),
+            _ => self.vertex_rule(usize::from(v.get(Attribute::Pos)?)),
+        }
+    }
+
+    /// For each surface of `cmdl`, the rule of every corner of its triangles (degenerate ones
+    /// left out, in [`crate::cmdl::Surface::triangles`] order): what the engine's GPU path
+    /// loads for that corner (see [`Cskr::corner_rule`]).
+    pub fn corner_rules(&self, cmdl: &Cmdl) -> Vec<Vec<[Option<usize>; 3]>> {
+        cmdl.surfaces
+            .iter()
+            .map(|s| {
+                s.triangles()
+                    .iter()
+                    .map(|t| t.map(|v| self.corner_rule(s.matrix_bank(), &v)))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// MP2: the corners (surface, triangle, corner) whose bank-and-slot rule differs from the
+    /// vertex map's or the rule order's rule for their position (empty when all three views
+    /// agree, as a writer must keep them, §6.1; always empty for MP1).
+    pub fn binding_mismatches(&self, cmdl: &Cmdl) -> Vec<(usize, usize, usize)> {
+        let mut out = Vec::new();
+        if self.game() != Game::Mp2 {
+            return out;
+        }
+        for (si, s) in cmdl.surfaces.iter().enumerate() {
+            for (ti, t) in s.triangles().iter().enumerate() {
+                for (ci, v) in t.iter().enumerate() {
+                    let p = v.get(Attribute::Pos).map(usize::from);
+                    let gpu = self.corner_rule(s.matrix_bank(), v);
+                    let map = p.and_then(|p| self.vertex_rule(p));
+                    let order = p.and_then(|p| self.rule_for(p));
+                    if gpu.is_none() || gpu != map || gpu != order {
+                        out.push((si, ti, ci));
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// MP2: the positions whose vertex-map rule differs from the rule order's (empty for MP1
     /// and for consistent files).
     pub fn check_consistency(&self) -> Vec<usize> {
@@ -767,6 +817,17 @@ pub fn bone_transforms(poses: &[BonePose]) -> HashMap<u32, (Quat, Vec3)> {
         .iter()
         .map(|p| (p.id, (p.model_rotation, p.model_translation)))
         .collect()
+}
+
+/// Which game a CSKR belongs to, where the bytes tell: it parses completely (up to 0xFF
+/// padding) as exactly one game's layout. None when both or neither do.
+pub fn sniff_game(bytes: &[u8]) -> Option<Game> {
+    let fits = |game| Cskr::parse(bytes, game).is_ok_and(|c| c.trailing.iter().all(|&b| b == 0xFF));
+    match (fits(Game::Mp1), fits(Game::Mp2)) {
+        (true, false) => Some(Game::Mp1),
+        (false, true) => Some(Game::Mp2),
+        _ => None,
+    }
 }
 
 #[cfg(test)]

@@ -339,6 +339,7 @@ fn material(flags: u32, va_flags: u32) -> Material {
         flags,
         texture_indices: vec![0],
         va_flags,
+        mp2_words: None,
         group_index: 0,
         body: [0u32, 1, 0, 0, 0, 4, 0]
             .iter()
@@ -394,6 +395,7 @@ fn build(
     for s in surfaces {
         let hs = pad32(0x2C + s.extra);
         c.surfaces.push(Surface {
+            mp2_header: None,
             center: [0.0; 3],
             material_index: s.material,
             normal_hint: true,

@@ -13,8 +13,9 @@ impl Cmdl {
             Attribute::Pos => (self.positions.len(), "positions"),
             Attribute::Nrm => (self.normals.len(), "normals"),
             Attribute::Clr0 => (self.colors.len(), "colors"),
-            // The engine sets no array for colour 1: nothing to check against.
-            Attribute::Clr1 => return None,
+            // The engine sets no array for colour 1, and matrix indices are values: nothing
+            // to check against.
+            Attribute::Clr1 | Attribute::PnMtxIdx | Attribute::TexMtxIdx(_) => return None,
             Attribute::Tex(n) => match (layout.uv_source(n), &self.short_uvs) {
                 (UvSource::Short, Some(s)) => (s.len(), "short_uvs"),
                 _ => (self.float_uvs.len(), "float_uvs"),

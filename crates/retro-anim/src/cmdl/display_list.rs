@@ -205,7 +205,7 @@ pub fn decode_display_list(
             let mut v = VertexIndices::default();
             for &(a, t) in &layout.attributes {
                 let idx = match t {
-                    AttrType::Index8 => bytes.get(k).map(|&b| u16::from(b)),
+                    AttrType::Index8 | AttrType::Byte => bytes.get(k).map(|&b| u16::from(b)),
                     AttrType::Index16 => match bytes.get(k..k + 2) {
                         Some(&[hi, lo]) => Some(u16::from_be_bytes([hi, lo])),
                         _ => None,

@@ -74,10 +74,16 @@ impl Cmdl {
             .display_list
             .get(used..)
             .is_none_or(|t| t.iter().all(|&b| b == 0));
-        let mut s = String::new();
+        let mut s = String::from("  {\n");
+        if let Some((bank, group)) = sf.mp2_header {
+            let _ = write!(
+                s,
+                "   \"matrix_bank\": {bank},\n   \"surface_group\": {group},\n"
+            );
+        }
         let _ = write!(
             s,
-            "  {{\n   \"material_index\": {},\n   \"center\": {},\n   \"normal\": {},\n   \"normal_hint\": {},\n   \"extra_size\": {},\n   \"header_size\": {},\n   \"display_list_size\": {},\n   \"display_list_used\": {used},\n   \"display_list_padding_zero\": {padding_zero},\n   \"attributes\": ",
+            "   \"material_index\": {},\n   \"center\": {},\n   \"normal\": {},\n   \"normal_hint\": {},\n   \"extra_size\": {},\n   \"header_size\": {},\n   \"display_list_size\": {},\n   \"display_list_used\": {used},\n   \"display_list_padding_zero\": {padding_zero},\n   \"attributes\": ",
             sf.material_index,
             json::f32_array(&sf.center),
             json::f32_array(&sf.normal),
@@ -268,7 +274,11 @@ pub(crate) fn material_set_json(set: &MaterialSet) -> String {
                 m.group_index
             );
             push_attributes(&mut t, &m.attributes());
-            let _ = write!(t, ",\n     \"tex0_short_uv\": {}\n    }}", m.lightmap_uvs());
+            let _ = write!(t, ",\n     \"tex0_short_uv\": {}", m.lightmap_uvs());
+            if let Some(w) = m.mp2_words {
+                let _ = write!(t, ",\n     \"mp2_words\": [{},{}]", w[0], w[1]);
+            }
+            t.push_str("\n    }");
             t
         })
         .collect();

@@ -11,6 +11,8 @@ pub struct Material {
     pub texture_indices: Vec<u32>,
     /// Vertex attribute flags (spec §5.4).
     pub va_flags: u32,
+    /// MP2: the two words between the VA flags and the group index (meaning open, §6.2).
+    pub mp2_words: Option<[u32; 2]>,
     /// Group index.
     pub group_index: u32,
     /// Everything after the group index up to the material's end (konst colours, blend modes,
@@ -21,12 +23,20 @@ pub struct Material {
 impl Material {
     /// Bytes this material takes.
     pub fn size(&self) -> usize {
-        MATERIAL_MIN_SIZE + 4 * self.texture_indices.len() + self.body.len()
+        MATERIAL_MIN_SIZE
+            + 4 * self.texture_indices.len()
+            + if self.mp2_words.is_some() { 8 } else { 0 }
+            + self.body.len()
     }
 
     /// The present attributes of its VA flags.
     pub fn attributes(&self) -> Vec<(Attribute, AttrType)> {
-        va_attributes(self.va_flags)
+        let game = if self.mp2_words.is_some() {
+            Game::Mp2
+        } else {
+            Game::Mp1
+        };
+        va_attributes_for(game, self.va_flags)
     }
 
     /// Whether the material asks for short UVs on TEX0 ([`MATERIAL_LIGHTMAP_UVS`]).
@@ -69,7 +79,12 @@ impl MaterialSet {
     }
 }
 
-pub(crate) fn parse_material_set(data: &[u8], start: usize, end: usize) -> Result<MaterialSet> {
+pub(crate) fn parse_material_set(
+    data: &[u8],
+    start: usize,
+    end: usize,
+    game: Game,
+) -> Result<MaterialSet> {
     let mut r = section_reader(data, start, end);
     let n = r.count("material set texture count", 4)?;
     let mut textures = Vec::with_capacity(n);
@@ -117,11 +132,17 @@ pub(crate) fn parse_material_set(data: &[u8], start: usize, end: usize) -> Resul
                 texture_indices.push(mr.u32("material texture index")?);
             }
             let va_flags = mr.u32("material vertex attribute flags")?;
+            let mp2_words = if game == Game::Mp2 {
+                Some([mr.u32("material MP2 word")?, mr.u32("material MP2 word")?])
+            } else {
+                None
+            };
             let group_index = mr.u32("material group index")?;
             Ok(Material {
                 flags,
                 texture_indices,
                 va_flags,
+                mp2_words,
                 group_index,
                 body: mr.rest().to_vec(),
             })

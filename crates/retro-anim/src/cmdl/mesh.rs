@@ -17,6 +17,7 @@ impl Cmdl {
             let uv_sources = layout.uv_sources();
             let mut out = MeshSurface {
                 material_index: s.material_index,
+                matrix_bank: s.matrix_bank(),
                 uv_sources: uv_sources.clone(),
                 vertices: Vec::new(),
                 triangles: Vec::new(),
@@ -118,6 +119,8 @@ pub struct Mesh {
 pub struct MeshSurface {
     /// Material index into material set 0.
     pub material_index: u32,
+    /// MP2: the surface's matrix bank (§6.1); a vertex's PNMTXIDX selects a slot in it.
+    pub matrix_bank: Option<i16>,
     /// The texture coordinates each vertex carries (`TEXn`, source array), in the order of
     /// [`MeshVertex::uvs`].
     pub uv_sources: Vec<(u8, UvSource)>,

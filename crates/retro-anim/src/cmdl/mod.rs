@@ -72,6 +72,9 @@ const MATERIAL_MIN_SIZE: usize = 16;
 
 /// Number of vertex attributes the MP1 engine applies (POS, NRM, CLR0, CLR1, TEX0–TEX6).
 pub const ATTRIBUTE_COUNT: usize = 11;
+/// Slots of a [`VertexIndices`]: MP2's twelve 2-bit attributes (TEX7 added) and its eight
+/// matrix indices.
+pub const SLOT_COUNT: usize = 20;
 
 fn round_up_32(x: usize) -> usize {
     x.saturating_add(31) & !31
@@ -191,7 +194,12 @@ impl Cmdl {
         let mut r = ByteReader::new(data);
         let magic = r.u32("CMDL magic")?;
         let version = r.u32("CMDL version")?;
-        if version != 1 && version != 2 {
+        let known = match game {
+            Game::Mp1 => version == 1 || version == 2,
+            // Version 3 is the Echoes demo, 4 the game (§6.2).
+            Game::Mp2 => version == 3 || version == 4,
+        };
+        if !known {
             return Err(Error::UnknownVersion {
                 format: "CMDL",
                 offset: 4,
@@ -283,7 +291,7 @@ impl Cmdl {
         for i in 0..set_count {
             let (s, e) = sec(i);
             material_sets
-                .push(parse_material_set(data, s, e).map_err(|er| in_section(er, &what(i)))?);
+                .push(parse_material_set(data, s, e, game).map_err(|er| in_section(er, &what(i)))?);
         }
         let arr = |k: usize| -> &[u8] {
             let (s, e) = sec(set_count + k);
@@ -366,7 +374,8 @@ impl Cmdl {
         for j in 0..surface_count {
             let i = first_surface + j;
             let (s, e) = sec(i);
-            let mut surface = parse_surface(data, s, e).map_err(|er| in_section(er, &what(i)))?;
+            let mut surface =
+                parse_surface(data, s, e, game).map_err(|er| in_section(er, &what(i)))?;
             let layout = cmdl.layout_for(surface.material_index).map_err(|er| {
                 in_section(
                     match er {
@@ -409,7 +418,7 @@ impl Cmdl {
                     self.material_sets.first().map_or(0, |s| s.materials.len())
                 ),
             })?;
-        let attributes = m.attributes();
+        let attributes = va_attributes_for(self.game, m.va_flags);
         if let Some((a, _)) = attributes.iter().find(|(_, t)| *t == AttrType::Direct) {
             return Err(Error::BadValue {
                 field: "material vertex attribute flags",
@@ -465,7 +474,7 @@ impl Cmdl {
                         Attribute::Pos => &mut c.positions,
                         Attribute::Nrm => &mut c.normals,
                         Attribute::Clr0 => &mut c.colors,
-                        Attribute::Clr1 => continue,
+                        Attribute::Clr1 | Attribute::PnMtxIdx | Attribute::TexMtxIdx(_) => continue,
                         Attribute::Tex(t) => match (layout.uv_source(t), c.short_uvs.as_mut()) {
                             (UvSource::Short, Some(s)) => s,
                             _ => &mut c.float_uvs,
@@ -545,6 +554,10 @@ impl Cmdl {
                     w.u32(t);
                 }
                 w.u32(m.va_flags);
+                if let Some(words) = m.mp2_words {
+                    w.u32(words[0]);
+                    w.u32(words[1]);
+                }
                 w.u32(m.group_index);
                 w.bytes(&m.body);
             }
@@ -609,11 +622,15 @@ impl Cmdl {
             for &c in &s.normal {
                 w.f32(c);
             }
+            if let Some((bank, group)) = s.mp2_header {
+                w.i16(bank);
+                w.u16(group);
+            }
             w.bytes(&s.extra);
             push_padding(
                 &mut w,
                 &s.header_padding,
-                s.header_size() - SURFACE_FIXED_SIZE - s.extra.len(),
+                s.header_size() - s.fixed_size() - s.extra.len(),
             );
             w.bytes(&s.display_list);
             w.bytes(&s.padding);
@@ -666,6 +683,16 @@ fn push_padding(w: &mut ByteWriter, stored: &[u8], len: usize) {
     }
 }
 
+/// Which game a CMDL belongs to, from its version word at 0x04: 1 and 2 are MP1, 3 (the
+/// Echoes demo) and 4 MP2. None for anything else or a file too short to hold it.
+pub fn sniff_game(bytes: &[u8]) -> Option<Game> {
+    match bytes.get(4..8)? {
+        [0, 0, 0, 1 | 2] => Some(Game::Mp1),
+        [0, 0, 0, 3 | 4] => Some(Game::Mp2),
+        _ => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -697,6 +724,7 @@ mod tests {
                     flags: 0,
                     texture_indices: vec![],
                     va_flags: 0xF,
+                    mp2_words: None,
                     group_index: 0,
                     // blend 0, 1 colour channel (flags 0), 0 TEV stages, 0 texgens, UV-anim 4/0
                     body: [0u32, 1, 0, 0, 0, 4, 0]
@@ -716,6 +744,7 @@ mod tests {
             surface_end_offsets: vec![0x60],
             surface_table_padding: vec![0; 24],
             surfaces: vec![Surface {
+                mp2_header: None,
                 center: [third, third, 0.0],
                 material_index: 0,
                 normal_hint: true,

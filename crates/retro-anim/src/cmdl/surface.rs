@@ -15,7 +15,9 @@ pub struct Surface {
     pub pointer_storage: [u32; 2],
     /// +0x20: normal (for reflections).
     pub normal: Vec3,
-    /// +0x2C: extra data (`extraSize` at +0x1C is its length).
+    /// MP2: +0x2C `s16` matrix bank (§6.1) and +0x2E `u16` surface group (meaning open).
+    pub mp2_header: Option<(i16, u16)>,
+    /// +0x2C (MP2: +0x30): extra data (`extraSize` at +0x1C is its length).
     pub extra: Vec<u8>,
     /// Bytes between the extra data and the display list (zero padding to 32).
     pub header_padding: Vec<u8>,
@@ -29,9 +31,20 @@ pub struct Surface {
 }
 
 impl Surface {
-    /// Offset of the display list from the surface start: `ROUND_UP_32(0x2C + extraSize)`.
+    /// Bytes of the header before the extra data: 0x2C, MP2 0x30.
+    pub fn fixed_size(&self) -> usize {
+        SURFACE_FIXED_SIZE + if self.mp2_header.is_some() { 4 } else { 0 }
+    }
+
+    /// Offset of the display list from the surface start: `ROUND_UP_32(0x2C + extraSize)`
+    /// (MP2: `0x30 + extraSize`).
     pub fn header_size(&self) -> usize {
-        round_up_32(SURFACE_FIXED_SIZE + self.extra.len())
+        round_up_32(self.fixed_size() + self.extra.len())
+    }
+
+    /// MP2: the matrix bank whose rules skin this surface's vertices (None for MP1).
+    pub fn matrix_bank(&self) -> Option<i16> {
+        self.mp2_header.map(|(b, _)| b)
     }
 
     /// Bytes this surface's section takes.
@@ -55,7 +68,7 @@ impl Surface {
     }
 }
 
-pub(crate) fn parse_surface(data: &[u8], start: usize, end: usize) -> Result<Surface> {
+pub(crate) fn parse_surface(data: &[u8], start: usize, end: usize, game: Game) -> Result<Surface> {
     let mut r = section_reader(data, start, end);
     let center = read_vec3(&mut r, "surface center")?;
     let material_index = r.u32("surface material index")?;
@@ -67,14 +80,17 @@ pub(crate) fn parse_surface(data: &[u8], start: usize, end: usize) -> Result<Sur
     let extra_at = r.offset();
     let extra_size = r.u32("surface extra size")?;
     let normal = read_vec3(&mut r, "surface normal")?;
+    let mp2_header = if game == Game::Mp2 {
+        Some((r.i16("surface matrix bank")?, r.u16("surface group")?))
+    } else {
+        None
+    };
+    let fixed = r.offset() - start;
     r.check_count("surface extra size", extra_at, u64::from(extra_size), 1)?;
     let extra = r.take(extra_size as usize, "surface extra data")?.to_vec();
-    let header_size = round_up_32(SURFACE_FIXED_SIZE + extra.len());
+    let header_size = round_up_32(fixed + extra.len());
     let header_padding = r
-        .take(
-            header_size - SURFACE_FIXED_SIZE - extra.len(),
-            "surface header padding",
-        )?
+        .take(header_size - fixed - extra.len(), "surface header padding")?
         .to_vec();
     let dl_size = (word & !NORMAL_HINT_BIT) as usize;
     let dl_at = r.offset();
@@ -96,6 +112,7 @@ pub(crate) fn parse_surface(data: &[u8], start: usize, end: usize) -> Result<Sur
         normal_hint: word & NORMAL_HINT_BIT != 0,
         pointer_storage,
         normal,
+        mp2_header,
         extra,
         header_padding,
         display_list,

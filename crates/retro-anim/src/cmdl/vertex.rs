@@ -14,8 +14,12 @@ pub enum Attribute {
     Clr0,
     /// Colour 1 (bits 6–7; the engine sets no array for it).
     Clr1,
-    /// Texture coordinate `n` (0–6; bits 8 + 2n).
+    /// Texture coordinate `n` (0–6, MP2 also 7; bits 8 + 2n).
     Tex(u8),
+    /// MP2: the position/normal matrix index, a one-byte GX matrix slot `3k` (VA bit 24).
+    PnMtxIdx,
+    /// MP2: texture matrix index `n` (0–6; VA bit 25 + n), a one-byte value.
+    TexMtxIdx(u8),
 }
 
 impl Attribute {
@@ -34,7 +38,33 @@ impl Attribute {
         Attribute::Tex(6),
     ];
 
-    /// Position in display-list order (and the field number in the VA flags).
+    /// MP2's attributes in display-list (GX) order: the matrix indices first, then MP1's
+    /// eleven and TEX7 (§6.2).
+    pub const MP2_ALL: [Attribute; SLOT_COUNT] = [
+        Attribute::PnMtxIdx,
+        Attribute::TexMtxIdx(0),
+        Attribute::TexMtxIdx(1),
+        Attribute::TexMtxIdx(2),
+        Attribute::TexMtxIdx(3),
+        Attribute::TexMtxIdx(4),
+        Attribute::TexMtxIdx(5),
+        Attribute::TexMtxIdx(6),
+        Attribute::Pos,
+        Attribute::Nrm,
+        Attribute::Clr0,
+        Attribute::Clr1,
+        Attribute::Tex(0),
+        Attribute::Tex(1),
+        Attribute::Tex(2),
+        Attribute::Tex(3),
+        Attribute::Tex(4),
+        Attribute::Tex(5),
+        Attribute::Tex(6),
+        Attribute::Tex(7),
+    ];
+
+    /// Index into [`VertexIndices`]: for POS … TEX7 also the 2-bit field number in the VA
+    /// flags (bits `2·slot`); the matrix indices come after them.
     pub fn slot(self) -> usize {
         match self {
             Attribute::Pos => 0,
@@ -42,18 +72,39 @@ impl Attribute {
             Attribute::Clr0 => 2,
             Attribute::Clr1 => 3,
             Attribute::Tex(n) => 4 + n as usize,
+            Attribute::PnMtxIdx => 12,
+            Attribute::TexMtxIdx(n) => 13 + n as usize,
         }
     }
 
-    /// The name the JSON uses: `POS`, `NRM`, `CLR0`, `CLR1`, `TEX0` … `TEX6`.
+    /// Whether it is a one-byte matrix index (no array behind it).
+    pub fn is_matrix_index(self) -> bool {
+        matches!(self, Attribute::PnMtxIdx | Attribute::TexMtxIdx(_))
+    }
+
+    /// The name the JSON uses: `POS`, `NRM`, `CLR0`, `CLR1`, `TEX0` … `TEX7`, `PNMTXIDX`,
+    /// `TEX0MTXIDX` … `TEX6MTXIDX`.
     pub fn name(self) -> &'static str {
-        const TEX: [&str; 7] = ["TEX0", "TEX1", "TEX2", "TEX3", "TEX4", "TEX5", "TEX6"];
+        const TEX: [&str; 8] = [
+            "TEX0", "TEX1", "TEX2", "TEX3", "TEX4", "TEX5", "TEX6", "TEX7",
+        ];
+        const MTX: [&str; 7] = [
+            "TEX0MTXIDX",
+            "TEX1MTXIDX",
+            "TEX2MTXIDX",
+            "TEX3MTXIDX",
+            "TEX4MTXIDX",
+            "TEX5MTXIDX",
+            "TEX6MTXIDX",
+        ];
         match self {
             Attribute::Pos => "POS",
             Attribute::Nrm => "NRM",
             Attribute::Clr0 => "CLR0",
             Attribute::Clr1 => "CLR1",
             Attribute::Tex(n) => TEX.get(n as usize).copied().unwrap_or("TEX?"),
+            Attribute::PnMtxIdx => "PNMTXIDX",
+            Attribute::TexMtxIdx(n) => MTX.get(n as usize).copied().unwrap_or("TEX?MTXIDX"),
         }
     }
 }
@@ -67,6 +118,8 @@ pub enum AttrType {
     Index8,
     /// Type 3, a big-endian 16-bit index.
     Index16,
+    /// MP2's matrix-index attributes: a one-byte value (VA bits 24–31).
+    Byte,
 }
 
 impl AttrType {
@@ -74,7 +127,7 @@ impl AttrType {
     pub fn bits(self) -> u32 {
         match self {
             AttrType::Direct => 0,
-            AttrType::Index8 => 8,
+            AttrType::Index8 | AttrType::Byte => 8,
             AttrType::Index16 => 16,
         }
     }
@@ -83,7 +136,7 @@ impl AttrType {
     pub fn size(self) -> Option<usize> {
         match self {
             AttrType::Direct => None,
-            AttrType::Index8 => Some(1),
+            AttrType::Index8 | AttrType::Byte => Some(1),
             AttrType::Index16 => Some(2),
         }
     }
@@ -99,6 +152,33 @@ pub fn va_attributes(va_flags: u32) -> Vec<(Attribute, AttrType)> {
                 1 => AttrType::Direct,
                 2 => AttrType::Index8,
                 3 => AttrType::Index16,
+                _ => return None,
+            };
+            Some((a, t))
+        })
+        .collect()
+}
+
+/// The present attributes of VA flags for `game`, in display-list order: MP1 as
+/// [`va_attributes`]; MP2 (§6.2) the one-bit matrix indices of bits 24–31 first, then twelve
+/// 2-bit fields POS … TEX7.
+pub fn va_attributes_for(game: Game, va_flags: u32) -> Vec<(Attribute, AttrType)> {
+    if game == Game::Mp1 {
+        return va_attributes(va_flags);
+    }
+    Attribute::MP2_ALL
+        .iter()
+        .filter_map(|&a| {
+            let t = match a {
+                Attribute::PnMtxIdx => (va_flags >> 24) & 1,
+                Attribute::TexMtxIdx(n) => (va_flags >> (25 + u32::from(n))) & 1,
+                _ => (va_flags >> (2 * a.slot())) & 3,
+            };
+            let t = match (a.is_matrix_index(), t) {
+                (true, 1) => AttrType::Byte,
+                (false, 1) => AttrType::Direct,
+                (false, 2) => AttrType::Index8,
+                (false, 3) => AttrType::Index16,
                 _ => return None,
             };
             Some((a, t))
@@ -202,12 +282,14 @@ impl VertexLayout {
                         ))
                     })?;
                     match t {
-                        AttrType::Index8 => w.u8(u8::try_from(idx).map_err(|_| {
-                            Error::InvalidInput(format!(
+                        AttrType::Index8 | AttrType::Byte => {
+                            w.u8(u8::try_from(idx).map_err(|_| {
+                                Error::InvalidInput(format!(
                                 "primitive {pi} vertex {vi}: {} index {idx} does not fit 8 bits",
                                 a.name()
                             ))
-                        })?),
+                            })?)
+                        }
                         AttrType::Index16 => w.u16(idx),
                         AttrType::Direct => {
                             return Err(Error::InvalidInput(format!(
@@ -228,7 +310,7 @@ impl VertexLayout {
 /// The indices of one display-list vertex, by attribute slot ([`Attribute::slot`]); `None`
 /// for absent attributes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub struct VertexIndices(pub [Option<u16>; ATTRIBUTE_COUNT]);
+pub struct VertexIndices(pub [Option<u16>; SLOT_COUNT]);
 
 impl VertexIndices {
     /// The index of attribute `a`, if present.
