@@ -22,6 +22,11 @@
 //!   Triangles are reversed ([`retro_anim::cmdl::MeshSurface::reversed_triangles`]): GX fronts
 //!   are clockwise, glTF's counter-clockwise (spec §5.7; the test vectors' stored normals agree
 //!   with the reversed winding).
+//! * MP2 (containers spec §6.1): a corner's rule is the one its surface's matrix bank puts in
+//!   the slot its PNMTXIDX names (the engine skins on the GPU that way); corners where the
+//!   CSKR's vertex map or rule order say otherwise are counted in the warnings. A one-weight
+//!   rule is that bone's transform whatever the stored weight (weight 1); a rule without
+//!   weights leaves its vertices at their bind positions, which is MP2's unposed root bone 0.
 //! * Normals are renormalised (glTF wants unit length; s16 normals are only near unit). glTF
 //!   skins a normal with its vertex's joints, the engine with the rule of the normal index; the
 //!   two differ only where the arrays are not grouped alike, which is reported.
@@ -34,6 +39,7 @@ use retro_anim::cskr::{Cskr, ENGINE_WEIGHTS, WEIGHT_SUM_TOLERANCE};
 use retro_anim::json::fmt_f32;
 use retro_anim::math::Vec3;
 use retro_anim::verify::Severity;
+use retro_anim::Game;
 use std::collections::HashMap;
 
 /// A character's own model, exported in place of the bone-shaped mesh.
@@ -110,9 +116,29 @@ fn rule_influences(
     let mut unnormalised: Vec<(usize, f64)> = Vec::new();
     let mut extra_weights: Vec<usize> = Vec::new();
     let mut out = Vec::with_capacity(cskr.rules.len());
+    let mp2 = cskr.game() == Game::Mp2;
     for (i, (rule, &off)) in cskr.rules.iter().zip(&layout.rules).enumerate() {
         if rule.weights.len() > ENGINE_WEIGHTS {
             extra_weights.push(i);
+        }
+        // MP2: no weight is the identity (the unposed root, bone 0); one weight is that bone's
+        // transform, the stored weight unused (DEC2 `BuildFinalPosMatrix`).
+        let single = match (mp2, rule.engine_weights()) {
+            (true, []) => Some((Game::Mp2.root_bone(), off)),
+            (true, [w]) => Some((w.bone_id, off + 4)),
+            _ => None,
+        };
+        if let Some((bone_id, at)) = single {
+            let Some(&joint) = index.get(&bone_id) else {
+                return Err(ExportError::SkinBoneMissing {
+                    rule: i,
+                    weight: 0,
+                    bone_id,
+                    offset: at,
+                });
+            };
+            out.push(Some(([joint, 0, 0, 0], [1.0, 0.0, 0.0, 0.0])));
+            continue;
         }
         let mut inf: Vec<(u16, f64)> = Vec::with_capacity(ENGINE_WEIGHTS);
         for (j, w) in rule.engine_weights().iter().enumerate() {
@@ -234,6 +260,8 @@ pub(crate) fn build(
     let rule_offsets = cskr.layout().rules;
     let mut out = SkinnedMesh::default();
     let mut normal_rule_mismatch = 0usize;
+    let mut bank_rule_mismatch = 0usize;
+    let mp2 = cskr.game() == Game::Mp2;
     for (j, s) in mesh.surfaces.iter().enumerate() {
         if s.triangles.is_empty() || s.vertices.is_empty() {
             out.empty_surfaces += 1;
@@ -264,7 +292,17 @@ pub(crate) fn build(
                     position: pi,
                 });
             }
-            let rule = rule_of(u64::from(pi)).ok_or(ExportError::SkinUncovered {
+            let by_order = rule_of(u64::from(pi));
+            let rule = if mp2 {
+                let by_bank = cskr.corner_rule(s.matrix_bank, &v.indices);
+                if by_bank != by_order || by_bank != cskr.vertex_rule(pi as usize) {
+                    bank_rule_mismatch += 1;
+                }
+                by_bank
+            } else {
+                by_order
+            };
+            let rule = rule.ok_or(ExportError::SkinUncovered {
                 surface: j,
                 position: pi,
                 covered,
@@ -312,6 +350,11 @@ pub(crate) fn build(
             ));
         }
         out.primitives.push(p);
+    }
+    if bank_rule_mismatch > 0 {
+        warnings.push(format!(
+            "{bank_rule_mismatch} vertices have a matrix-bank slot (PNMTXIDX) whose rule differs from the CSKR's vertex map or rule order; the bank's rule is used, as the engine draws"
+        ));
     }
     if normal_rule_mismatch > 0 {
         warnings.push(format!(
@@ -553,5 +596,67 @@ mod tests {
         let k = p.position_indices.iter().position(|&i| i == 5).unwrap();
         let sum: f64 = p.weights[k].iter().map(|&x| f64::from(x)).sum();
         assert!((sum - 1.0).abs() < 1e-7, "{:?}", p.weights[k]);
+    }
+
+    /// The bones of an MP2 CINF (id, parent, origin, two quaternions, linked ids), enough for
+    /// the joints until the core crate reads MP2 skeletons.
+    fn mp2_cinf(b: &[u8]) -> Cinf {
+        let u = |at: usize| u32::from_be_bytes(b[at..at + 4].try_into().unwrap());
+        let mut at = 4;
+        let mut bones = Vec::new();
+        for _ in 0..u(0) {
+            let linked = u(at + 52) as usize;
+            bones.push(retro_anim::cinf::Bone {
+                id: u(at),
+                parent_id: u(at + 4),
+                origin: [8, 12, 16].map(|k| f32::from_bits(u(at + k))),
+                linked_ids: (0..linked).map(|k| u(at + 56 + 4 * k)).collect(),
+            });
+            at += 56 + 4 * linked;
+        }
+        Cinf {
+            bones,
+            ..Cinf::default()
+        }
+    }
+
+    #[test]
+    fn mp2_corners_take_the_rule_of_their_bank_slot() {
+        let echoes = |n: &str| {
+            std::fs::read(
+                std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("../../tests-data/vectors-echoes-character")
+                    .join(n),
+            )
+            .unwrap()
+        };
+        let cinf = mp2_cinf(&echoes("warden.cinf"));
+        let cmdl = Cmdl::parse(&echoes("warden.cmdl"), Game::Mp2).unwrap();
+        let cskr = Cskr::parse(&echoes("warden.cskr"), Game::Mp2).unwrap();
+        let joints = joints(&cinf).unwrap();
+        let m = skinned_mesh(&cinf, &cmdl, &cskr).unwrap();
+        assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+        let mesh = cmdl.mesh().unwrap();
+        for p in &m.primitives {
+            let s = &mesh.surfaces[p.surface];
+            for (k, v) in s.vertices.iter().enumerate() {
+                let rule = cskr.corner_rule(s.matrix_bank, &v.indices).unwrap();
+                let ws = cskr.rules[rule].engine_weights();
+                let sum: f32 = ws.iter().map(|w| w.weight).sum();
+                for (slot, w) in ws.iter().enumerate() {
+                    assert_eq!(joints[usize::from(p.joints[k][slot])].id, w.bone_id);
+                    let want = if ws.len() == 1 { 1.0 } else { w.weight / sum };
+                    assert!((p.weights[k][slot] - want).abs() < 1e-6);
+                }
+            }
+        }
+        // A one-weight rule is the bone's transform whatever its stored weight.
+        let mut half = cskr.clone();
+        for r in &mut half.rules {
+            if r.weights.len() == 1 {
+                r.weights[0].weight = 0.5;
+            }
+        }
+        assert_eq!(skinned_mesh(&cinf, &cmdl, &half).unwrap(), m);
     }
 }
