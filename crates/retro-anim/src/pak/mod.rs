@@ -1,5 +1,7 @@
-//! MP1 PAK archives (CONTAINERS.md §1): the name table, the resource table, the data blocks, zlib
-//! decompression bounded by the stored size, and a writer that follows the §1.10 checklist.
+//! PAK archives of MP1 and MP2 (CONTAINERS.md §1, §2): the name table, the resource table, the
+//! data blocks, decompression bounded by the stored size (zlib for MP1, segmented LZO1X for MP2,
+//! see [`compression`]), and a writer that follows the §1.10 checklist. The container is the
+//! same in both games; the [`Game`] given to [`Pak::parse`] says how compressed blocks read.
 //!
 //! An unmodified parse writes back byte for byte (§1.11): the data area after the resource table
 //! is kept verbatim, so stored compressed streams, 0xFF padding, gaps and odd layouts survive.
@@ -7,12 +9,16 @@
 //!
 //! ```
 //! use retro_anim::pak::{Compression, FourCC, NamedResource, NewResource, Pak};
-//! let bytes = include_bytes!("../../../tests-data/vectors-character/pak_spec_minimal.pak");
-//! let pak = Pak::parse(bytes)?;
+//! let bytes = include_bytes!("../../../../tests-data/vectors-character/pak_spec_minimal.pak");
+//! let pak = Pak::parse(bytes, retro_anim::Game::Mp1)?;
 //! assert_eq!(pak.write(), bytes.to_vec()); // byte-exact
 //! assert_eq!(&pak.resource_data(0)?[..4], b"ABCD");
 //! let edited = pak.with_replaced(0, b"a new texture", Compression::Zlib)?;
 //! assert_eq!(&*edited.resource_data(0)?, b"a new texture");
+//! let echoes = include_bytes!("../../../../tests-data/vectors-echoes-character/pak_spec_minimal.pak");
+//! assert_eq!(retro_anim::pak::sniff_game(echoes), Some(retro_anim::Game::Mp2));
+//! let pak = Pak::parse(echoes, retro_anim::Game::Mp2)?;
+//! assert_eq!(&*pak.resource_data(0)?, b"Echoes!!");
 //! # Ok::<(), retro_anim::Error>(())
 //! ```
 
@@ -20,9 +26,16 @@ use crate::bytes::{ByteReader, ByteWriter};
 use crate::check::{Finding, Severity};
 use crate::error::{Error, Result};
 use crate::json::{self, Json};
+use crate::Game;
 use core::fmt::{self, Write as _};
 use std::borrow::Cow;
 use std::io::Write as _;
+
+mod build;
+pub mod compression;
+
+pub use build::*;
+pub use compression::*;
 
 /// The header word every MP1 (and MP2) PAK starts with (§1.2).
 pub const PAK_VERSION: u32 = 0x0003_0005;
@@ -33,15 +46,9 @@ pub const MAX_BLOCK_SIZE: u32 = 4_194_272;
 /// Offsets must stay below this: the engine keeps `offset / 32` in 23 bits (§1.6).
 pub const MAX_OFFSET: u64 = 1 << 28;
 
-/// Largest accepted ratio of a compressed block's stored uncompressed size to the block's length.
-///
-/// Deflate cannot expand data by more than about 1032:1 (a 258-byte match costs at least two
-/// bits), so no valid stream exceeds this; a larger prefix is an absurd size and is rejected
-/// before anything is allocated for it.
-pub const MAX_INFLATE_RATIO: u64 = 1032;
-
 /// Bytes of one resource-table entry.
 const ENTRY_SIZE: usize = 20;
+
 /// Smallest name-table entry: type, id and an empty name's length word.
 const NAME_MIN_SIZE: usize = 12;
 
@@ -64,6 +71,12 @@ impl FourCC {
     /// (upper case, §1.6).
     pub fn is_engine_type(&self) -> bool {
         ENGINE_TYPES.contains(self)
+    }
+
+    /// Whether it is one of `game`'s engine types: MP1's 38 ([`ENGINE_TYPES`]) or MP2's 46
+    /// ([`MP2_ENGINE_TYPES`], which has no EVNT).
+    pub fn is_engine_type_of(&self, game: Game) -> bool {
+        engine_types(game).contains(self)
     }
 }
 
@@ -95,6 +108,71 @@ pub const ENGINE_TYPES: [FourCC; 38] = {
     }
     t
 };
+
+/// The 46 resource types of the MP2 engine's factory table (§2.1, DEC2 `CFactoryMgr`).
+pub const MP2_ENGINE_TYPES: [FourCC; 46] = {
+    const NAMES: [&[u8; 4]; 46] = [
+        b"CLSN", b"CSPP", b"CMDL", b"CSKR", b"ANIM", b"CINF", b"TXTR", b"PLTT", b"FONT", b"ANCS",
+        b"ANMS", b"MADF", b"MLVL", b"MREA", b"MAPW", b"MAPA", b"SAVW", b"SAVA", b"PART", b"WPSC",
+        b"SWHC", b"DPSC", b"ELSC", b"CRSC", b"SPSC", b"SRSC", b"AFSM", b"DCLN", b"AGSC", b"ATBL",
+        b"CSNG", b"STRG", b"SCAN", b"PATH", b"DGRP", b"HMAP", b"PTLA", b"STLC", b"EGMC", b"RULE",
+        b"FSM2", b"CTWK", b"FRME", b"HINT", b"MAPU", b"DUMB",
+    ];
+    let mut t = [FourCC([0; 4]); 46];
+    let mut i = 0;
+    while i < 46 {
+        t[i] = FourCC(*NAMES[i]);
+        i += 1;
+    }
+    t
+};
+
+/// The engine types of `game`.
+pub fn engine_types(game: Game) -> &'static [FourCC] {
+    match game {
+        Game::Mp1 => &ENGINE_TYPES,
+        Game::Mp2 => &MP2_ENGINE_TYPES,
+    }
+}
+
+/// Which game a PAK's bytes belong to, where they tell: the first compressed entry's block
+/// (a zlib header is MP1, an LZO segment MP2), else a type only one game has (EVNT is MP1;
+/// CSPP, ANMS, SPSC, SRSC, PTLA, STLC, EGMC, RULE, FSM2 are MP2). None when the bytes are not a
+/// PAK or do not tell (the container is the same in both games).
+pub fn sniff_game(bytes: &[u8]) -> Option<Game> {
+    let pak = Pak::parse(bytes, Game::Mp1).ok()?;
+    for (i, e) in pak.resources.iter().enumerate() {
+        if !e.is_compressed() {
+            continue;
+        }
+        let block = pak.block(i).ok()?;
+        if let Some(&[cmf, flg]) = block.get(4..6) {
+            if cmf & 0x0F == 8 && (u16::from(cmf) << 8 | u16::from(flg)) % 31 == 0 {
+                return Some(Game::Mp1);
+            }
+        }
+        if looks_like_lzo_block(block) {
+            return Some(Game::Mp2);
+        }
+    }
+    let only = |game: Game| {
+        pak.resources
+            .iter()
+            .any(|e| e.kind.is_engine_type_of(game) && !e.kind.is_engine_type_of(other_game(game)))
+    };
+    match (only(Game::Mp1), only(Game::Mp2)) {
+        (true, false) => Some(Game::Mp1),
+        (false, true) => Some(Game::Mp2),
+        _ => None,
+    }
+}
+
+fn other_game(game: Game) -> Game {
+    match game {
+        Game::Mp1 => Game::Mp2,
+        Game::Mp2 => Game::Mp1,
+    }
+}
 
 /// Types some consumers read in raw parts, which must stay uncompressed (§1.6, §1.10 item 7).
 pub const NEVER_COMPRESSED: [FourCC; 4] = [
@@ -144,35 +222,11 @@ impl ResourceEntry {
     }
 }
 
-/// How [`Pak::build`] and [`Pak::with_replaced`] store a resource.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Compression {
-    /// The raw bytes, flag 0.
-    Stored,
-    /// `u32 size` + a zlib stream (level 9), flag 1.
-    Zlib,
-    /// The §1.8 rule: always for TXTR CMDL CSKR ANCS ANIM FONT, from 0x400 bytes for the
-    /// particle types, never otherwise; and only if it saves at least one 32-byte block (PWE).
-    Auto,
-}
-
-/// A resource to lay out with [`Pak::build`].
-#[derive(Debug, Clone, Copy)]
-pub struct NewResource<'a> {
-    /// The resource type (one of [`ENGINE_TYPES`]).
-    pub kind: FourCC,
-    /// The resource id.
-    pub id: u32,
-    /// The uncompressed resource bytes.
-    pub data: &'a [u8],
-    /// How to store it.
-    pub compression: Compression,
-}
-
 /// A parsed MP1 PAK. The fields are private so that the tables and the kept data area cannot
 /// drift apart; edits go through [`Pak::with_replaced`] and [`Pak::build`].
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Pak {
+    game: Game,
     version: u32,
     unused: u32,
     names: Vec<NamedResource>,
@@ -191,7 +245,7 @@ impl Pak {
     /// Parses a whole PAK. Fails on a wrong header word, a count the file cannot hold, or an
     /// entry whose block lies outside the data area; engine limits that do not stop reading
     /// (alignment, sizes, types) are left to [`Pak::validate`].
-    pub fn parse(data: &[u8]) -> Result<Self> {
+    pub fn parse(data: &[u8], game: Game) -> Result<Self> {
         let mut r = ByteReader::new(data);
         let version = r.u32("PAK version")?;
         if version != PAK_VERSION {
@@ -236,6 +290,7 @@ impl Pak {
         }
         let data_start = r.offset();
         let pak = Pak {
+            game,
             version,
             unused,
             names,
@@ -276,6 +331,11 @@ impl Pak {
             w.u32(e.size);
             w.u32(e.offset);
         }
+    }
+
+    /// The game whose compression the compressed entries use (zlib for MP1, LZO for MP2).
+    pub fn game(&self) -> Game {
+        self.game
     }
 
     /// The header word (always [`PAK_VERSION`] for a parsed file).
@@ -359,11 +419,32 @@ impl Pak {
     pub fn resource_data(&self, index: usize) -> Result<Cow<'_, [u8]>> {
         let e = self.entry(index)?;
         let block = self.block(index)?;
-        if e.is_compressed() {
-            Ok(Cow::Owned(inflate_block(block, e.offset as usize)?))
-        } else {
-            Ok(Cow::Borrowed(block))
+        if !e.is_compressed() {
+            return Ok(Cow::Borrowed(block));
         }
+        let at = e.offset as usize;
+        // MP2 errors name the resource: its segments' offsets alone do not.
+        let data = match self.game {
+            Game::Mp1 => inflate_block(block, at)?,
+            Game::Mp2 => {
+                decompress_lzo_block(block, at)
+                    .map_err(|err| in_resource(err, index, e))?
+                    .data
+            }
+        };
+        Ok(Cow::Owned(data))
+    }
+
+    /// The LZO segments of a compressed MP2 entry (None for stored entries and MP1 PAKs).
+    pub fn segments(&self, index: usize) -> Result<Option<Vec<Segment>>> {
+        let e = self.entry(index)?;
+        if self.game != Game::Mp2 || !e.is_compressed() {
+            return Ok(None);
+        }
+        let block = self.block(index)?;
+        decompress_lzo_block(block, e.offset as usize)
+            .map(|b| Some(b.segments))
+            .map_err(|err| in_resource(err, index, e))
     }
 
     fn entry(&self, index: usize) -> Result<&ResourceEntry> {
@@ -381,54 +462,6 @@ impl Pak {
             .data_start
             .saturating_sub(ENTRY_SIZE.saturating_mul(self.resources.len()));
         table.saturating_add(ENTRY_SIZE.saturating_mul(index))
-    }
-
-    /// Lays out a new PAK following §1.10: header `00030005 00000000`, the names, the table,
-    /// zero padding to 32, then one block per resource in order, each 0xFF-padded to 32.
-    /// Rejects types outside [`ENGINE_TYPES`], compressing a [`NEVER_COMPRESSED`] type, and
-    /// blocks or offsets beyond the engine's limits.
-    pub fn build(names: Vec<NamedResource>, resources: &[NewResource<'_>]) -> Result<Pak> {
-        let mut blocks = Vec::with_capacity(resources.len());
-        for (i, res) in resources.iter().enumerate() {
-            if !res.kind.is_engine_type() {
-                return Err(Error::InvalidInput(format!(
-                    "resource {i}: type {:?} is not one of the engine's 38 types",
-                    res.kind.as_str()
-                )));
-            }
-            let (flag, block) = encode_block(res.kind, res.data, res.compression)?;
-            blocks.push((flag, res.kind, res.id, Cow::Owned(block)));
-        }
-        layout(PAK_VERSION, 0, names, blocks)
-    }
-
-    /// A new PAK with entry `index`'s data replaced, laid out anew as [`Pak::build`] does. Every
-    /// other entry keeps its type, id, raw flag and stored block bytes; names, table order and
-    /// the second header word are kept. A stored block gets 0xFF padding to 32 bytes, so
-    /// [`Pak::resource_data`] returns `data` followed by that padding; a compressed one
-    /// returns exactly `data`.
-    pub fn with_replaced(
-        &self,
-        index: usize,
-        data: &[u8],
-        compression: Compression,
-    ) -> Result<Pak> {
-        let target = *self.entry(index)?;
-        let mut blocks = Vec::with_capacity(self.resources.len());
-        for (i, e) in self.resources.iter().enumerate() {
-            if i == index {
-                let (flag, block) = encode_block(target.kind, data, compression)?;
-                blocks.push((flag, e.kind, e.id, Cow::Owned(block)));
-            } else {
-                blocks.push((
-                    e.compressed_flag,
-                    e.kind,
-                    e.id,
-                    Cow::Borrowed(self.block(i)?),
-                ));
-            }
-        }
-        layout(self.version, self.unused, self.names.clone(), blocks)
     }
 
     /// Checks the engine limits of §1.6 and §1.7 that parsing does not enforce: offsets and
@@ -465,9 +498,9 @@ impl Pak {
                     message,
                 });
             };
-            if !e.kind.is_engine_type() {
+            if !e.kind.is_engine_type_of(self.game) {
                 let upper = FourCC(e.kind.0.map(|b| b.to_ascii_uppercase()));
-                if upper.is_engine_type() {
+                if upper.is_engine_type_of(self.game) {
                     push(
                         "fourcc-case",
                         at + 4,
@@ -478,7 +511,9 @@ impl Pak {
                         "fourcc-unknown",
                         at + 4,
                         format!(
-                            "{what}: type is not one of the engine's 38 types, so it is misread"
+                            "{what}: type is not one of the {} engine's {} types, so it is misread",
+                            self.game.title(),
+                            engine_types(self.game).len()
                         ),
                     );
                 }
@@ -522,7 +557,10 @@ impl Pak {
             }
             if e.is_compressed() {
                 if let Err(err) = self.resource_data(i) {
-                    push("zlib", e.offset as usize, format!("{what}: {err}"));
+                    match self.game {
+                        Game::Mp1 => push("zlib", e.offset as usize, format!("{what}: {err}")),
+                        Game::Mp2 => push("lzo", e.offset as usize, format!("{err}")),
+                    }
                 }
             }
         }
@@ -550,7 +588,7 @@ impl Pak {
         let mut resources = Vec::with_capacity(self.resources.len());
         for (i, e) in self.resources.iter().enumerate() {
             let data = self.resource_data(i)?;
-            resources.push(Json::obj(vec![
+            let mut members = vec![
                 ("index", Json::int(i)),
                 ("id", Json::int(e.id)),
                 ("type", Json::str(&e.kind.as_str())),
@@ -560,7 +598,23 @@ impl Pak {
                 ("size", Json::int(e.size)),
                 ("data_size", Json::int(data.len())),
                 ("sha256", Json::str(&sha256_hex(&data))),
-            ]));
+            ];
+            if self.game == Game::Mp2 {
+                let segments = self.segments(i)?.map_or_else(Json::null, |v| {
+                    Json::Arr(
+                        v.iter()
+                            .map(|s| {
+                                Json::obj(vec![
+                                    ("length", Json::int(s.length)),
+                                    ("decompressed", Json::int(s.decompressed)),
+                                ])
+                            })
+                            .collect(),
+                    )
+                });
+                members.push(("segments", segments));
+            }
+            resources.push(Json::obj(members));
         }
         let mut members = vec![
             (
@@ -583,194 +637,6 @@ impl Pak {
     }
 }
 
-/// One block to lay out: raw flag, type, id and the block bytes before padding.
-type Block<'a> = (u32, FourCC, u32, Cow<'a, [u8]>);
-
-/// The §1.10 layout: tables, zero gap to 32, blocks in table order padded with 0xFF to 32.
-fn layout(
-    version: u32,
-    unused: u32,
-    names: Vec<NamedResource>,
-    blocks: Vec<Block<'_>>,
-) -> Result<Pak> {
-    let too_many = |what: &str| Error::InvalidInput(format!("too many {what} for a PAK"));
-    u32::try_from(names.len()).map_err(|_| too_many("names"))?;
-    u32::try_from(blocks.len()).map_err(|_| too_many("resources"))?;
-    let mut table_end = 8 + 4 + 4 + ENTRY_SIZE * blocks.len();
-    for n in &names {
-        u32::try_from(n.name.len()).map_err(|_| too_many("name bytes"))?;
-        table_end += NAME_MIN_SIZE + n.name.len();
-    }
-    let first = round_up_32(table_end);
-    let mut data = vec![0u8; first - table_end];
-    let mut resources = Vec::with_capacity(blocks.len());
-    for (i, (flag, kind, id, block)) in blocks.into_iter().enumerate() {
-        let offset = table_end + data.len();
-        let size = round_up_32(block.len());
-        if size > MAX_BLOCK_SIZE as usize {
-            return Err(Error::InvalidInput(format!(
-                "resource {i} ({kind} 0x{id:08X}): a block of {size} bytes exceeds the engine's \
-                 {MAX_BLOCK_SIZE}"
-            )));
-        }
-        if offset as u64 >= MAX_OFFSET {
-            return Err(Error::InvalidInput(format!(
-                "resource {i} ({kind} 0x{id:08X}) would start at 0x{offset:X}, beyond the \
-                 engine's 256 MiB"
-            )));
-        }
-        data.extend_from_slice(&block);
-        data.resize(data.len() + (size - block.len()), 0xFF);
-        resources.push(ResourceEntry {
-            compressed_flag: flag,
-            kind,
-            id,
-            size: size as u32,
-            offset: offset as u32,
-        });
-    }
-    Ok(Pak {
-        version,
-        unused,
-        names,
-        resources,
-        data_start: table_end,
-        data,
-    })
-}
-
-/// Whether §1.8's rule compresses a `len`-byte resource of type `kind` (before the PWE
-/// "saves a block" check).
-pub fn compressed_by_default(kind: FourCC, len: usize) -> bool {
-    match &kind.0 {
-        b"TXTR" | b"CMDL" | b"CSKR" | b"ANCS" | b"ANIM" | b"FONT" => true,
-        b"PART" | b"ELSC" | b"SWHC" | b"WPSC" | b"DPSC" | b"CRSC" => len >= 0x400,
-        _ => false,
-    }
-}
-
-/// The flag and the unpadded block for `data` stored as `compression` asks.
-fn encode_block(kind: FourCC, data: &[u8], compression: Compression) -> Result<(u32, Vec<u8>)> {
-    match compression {
-        Compression::Stored => Ok((0, data.to_vec())),
-        Compression::Zlib => {
-            if NEVER_COMPRESSED.contains(&kind) {
-                return Err(Error::InvalidInput(format!(
-                    "{kind} resources are read in parts by the engine and must stay uncompressed"
-                )));
-            }
-            Ok((1, compress_block(data)?))
-        }
-        Compression::Auto => {
-            if compressed_by_default(kind, data.len()) {
-                let block = compress_block(data)?;
-                if round_up_32(block.len()) < round_up_32(data.len()) {
-                    return Ok((1, block));
-                }
-            }
-            Ok((0, data.to_vec()))
-        }
-    }
-}
-
-/// A compressed block without padding: `u32 uncompressed size` then a zlib stream (level 9,
-/// header `78 DA`), as §1.7 describes.
-pub fn compress_block(data: &[u8]) -> Result<Vec<u8>> {
-    let len = u32::try_from(data.len())
-        .map_err(|_| Error::InvalidInput("a resource of 4 GiB or more".into()))?;
-    let mut out = Vec::with_capacity(data.len() / 2 + 64);
-    out.extend_from_slice(&len.to_be_bytes());
-    let mut enc = flate2::write::ZlibEncoder::new(out, flate2::Compression::best());
-    let io = |e: std::io::Error| Error::InvalidInput(format!("zlib compression failed: {e}"));
-    enc.write_all(data).map_err(io)?;
-    enc.finish().map_err(io)
-}
-
-/// Inflates a compressed block (`u32 size`, zlib stream, padding) found at file offset `at`.
-///
-/// Never allocates more than the stored size, and rejects a size above [`MAX_INFLATE_RATIO`]
-/// times the block length before allocating. The stream must be zlib-wrapped (raw deflate and
-/// gzip are refused, as by the engine), its Adler-32 must match, and it must inflate to exactly
-/// the stored size.
-pub fn inflate_block(block: &[u8], at: usize) -> Result<Vec<u8>> {
-    let mut r = ByteReader::new(block);
-    let size = r.u32("decompressed size").map_err(|e| match e {
-        Error::UnexpectedEof {
-            field,
-            needed,
-            available,
-            ..
-        } => Error::UnexpectedEof {
-            field,
-            offset: at,
-            needed,
-            available,
-        },
-        other => other,
-    })?;
-    let stream = r.rest();
-    let limit = (block.len() as u64).saturating_mul(MAX_INFLATE_RATIO);
-    if u64::from(size) > limit {
-        return Err(Error::BadValue {
-            field: "decompressed size",
-            offset: at,
-            reason: format!(
-                "{size} bytes from a {}-byte block is beyond the {MAX_INFLATE_RATIO}:1 that \
-                 deflate can reach",
-                block.len()
-            ),
-        });
-    }
-    let size = size as usize;
-    let mut out = vec![0u8; size];
-    let mut d = flate2::Decompress::new(true);
-    let mut spare = [0u8; 1];
-    let bad = |reason: String| Error::BadValue {
-        field: "zlib stream",
-        offset: at + 4,
-        reason,
-    };
-    loop {
-        let in_pos = usize::try_from(d.total_in()).unwrap_or(usize::MAX);
-        let out_pos = usize::try_from(d.total_out()).unwrap_or(usize::MAX);
-        let input = stream.get(in_pos..).unwrap_or(&[]);
-        // Once the prefix's bytes are all out, one spare byte tells "ends here" from "too long".
-        let full = out_pos >= size;
-        let dst: &mut [u8] = if full {
-            &mut spare
-        } else {
-            out.get_mut(out_pos..).unwrap_or(&mut [])
-        };
-        let status = d
-            .decompress(input, dst, flate2::FlushDecompress::Finish)
-            .map_err(|e| bad(format!("invalid zlib data: {e}")))?;
-        if full && d.total_out() > size as u64 {
-            return Err(bad(format!(
-                "the stream inflates to more than the {size} bytes the prefix gives"
-            )));
-        }
-        if status == flate2::Status::StreamEnd {
-            break;
-        }
-        let progressed = d.total_in() as usize != in_pos || d.total_out() as usize != out_pos;
-        if !progressed {
-            return Err(bad(format!(
-                "the stream ends before its end marker (after {} of {size} bytes)",
-                d.total_out()
-            )));
-        }
-    }
-    let got = d.total_out();
-    if got != size as u64 {
-        return Err(Error::BadValue {
-            field: "decompressed size",
-            offset: at,
-            reason: format!("the prefix gives {size} bytes, but the stream inflates to {got}"),
-        });
-    }
-    Ok(out)
-}
-
 /// SHA-256 of `data`, for the listing's checksums.
 pub fn sha256(data: &[u8]) -> [u8; 32] {
     use sha2::Digest;
@@ -786,12 +652,38 @@ pub fn sha256_hex(data: &[u8]) -> String {
     s
 }
 
+/// Names the resource in an error raised while decoding its block.
+fn in_resource(e: Error, index: usize, entry: &ResourceEntry) -> Error {
+    let what = format!("resource {index} ({} 0x{:08X})", entry.kind, entry.id);
+    match e {
+        Error::BadValue {
+            field,
+            offset,
+            reason,
+        } => Error::BadValue {
+            field,
+            offset,
+            reason: format!("{what}: {reason}"),
+        },
+        Error::Inconsistent {
+            field,
+            offset,
+            reason,
+        } => Error::Inconsistent {
+            field,
+            offset,
+            reason: format!("{what}: {reason}"),
+        },
+        other => other,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     const MINIMAL: &[u8] =
-        include_bytes!("../../../tests-data/vectors-character/pak_spec_minimal.pak");
+        include_bytes!("../../../../tests-data/vectors-character/pak_spec_minimal.pak");
 
     #[test]
     fn sha256_known_values() {
@@ -816,7 +708,7 @@ mod tests {
 
     #[test]
     fn minimal_example_parses_and_rewrites() {
-        let pak = Pak::parse(MINIMAL).unwrap();
+        let pak = Pak::parse(MINIMAL, crate::Game::Mp1).unwrap();
         assert_eq!(pak.write(), MINIMAL);
         assert_eq!(pak.names().len(), 1);
         assert_eq!(pak.find_name("tEsT").map(|n| n.id), Some(0x1234_5678));
@@ -839,7 +731,10 @@ mod tests {
             data: b"ABCD",
             compression: Compression::Stored,
         }];
-        assert_eq!(Pak::build(names, &res).unwrap().write(), MINIMAL);
+        assert_eq!(
+            Pak::build(crate::Game::Mp1, names, &res).unwrap().write(),
+            MINIMAL
+        );
     }
 
     #[test]
@@ -908,14 +803,25 @@ mod tests {
             data: &[1, 2, 3],
             compression,
         };
-        assert!(Pak::build(vec![], &[mk(b"txtr", Compression::Stored)]).is_err());
-        assert!(Pak::build(vec![], &[mk(b"XXXX", Compression::Stored)]).is_err());
-        assert!(Pak::build(vec![], &[mk(b"MREA", Compression::Zlib)]).is_err());
+        assert!(Pak::build(
+            crate::Game::Mp1,
+            vec![],
+            &[mk(b"txtr", Compression::Stored)]
+        )
+        .is_err());
+        assert!(Pak::build(
+            crate::Game::Mp1,
+            vec![],
+            &[mk(b"XXXX", Compression::Stored)]
+        )
+        .is_err());
+        assert!(Pak::build(crate::Game::Mp1, vec![], &[mk(b"MREA", Compression::Zlib)]).is_err());
         // Auto keeps a tiny ANIM stored: compressing it would not save a block.
-        let pak = Pak::build(vec![], &[mk(b"ANIM", Compression::Auto)]).unwrap();
+        let pak = Pak::build(crate::Game::Mp1, vec![], &[mk(b"ANIM", Compression::Auto)]).unwrap();
         assert_eq!(pak.resources()[0].compressed_flag, 0);
         let big = vec![0u8; 4096];
         let pak = Pak::build(
+            crate::Game::Mp1,
             vec![],
             &[
                 NewResource {
@@ -938,10 +844,11 @@ mod tests {
         assert_eq!(&*pak.resource_data(0).unwrap(), &big[..]);
         let bytes = pak.write();
         assert_eq!(bytes.len() % 32, 0);
-        assert_eq!(Pak::parse(&bytes).unwrap(), pak);
+        assert_eq!(Pak::parse(&bytes, crate::Game::Mp1).unwrap(), pak);
         // Too big for the engine's 17-bit size field.
         let huge = vec![0u8; MAX_BLOCK_SIZE as usize + 1];
         assert!(Pak::build(
+            crate::Game::Mp1,
             vec![],
             &[NewResource {
                 kind: FourCC::new(b"STRG"),
@@ -958,14 +865,14 @@ mod tests {
         let mut bytes = MINIMAL.to_vec();
         bytes[0x24..0x28].copy_from_slice(b"txtr");
         bytes[0x2C..0x30].copy_from_slice(&0x1Fu32.to_be_bytes());
-        let pak = Pak::parse(&bytes).unwrap();
+        let pak = Pak::parse(&bytes, crate::Game::Mp1).unwrap();
         let rules: Vec<_> = pak.validate().iter().map(|f| f.rule).collect();
         assert_eq!(
             rules,
             ["name-without-resource", "fourcc-case", "size-alignment"]
         );
         bytes[0x24..0x28].copy_from_slice(b"QQQQ");
-        let pak = Pak::parse(&bytes).unwrap();
+        let pak = Pak::parse(&bytes, crate::Game::Mp1).unwrap();
         assert!(pak.validate().iter().any(|f| f.rule == "fourcc-unknown"));
     }
 
@@ -974,14 +881,14 @@ mod tests {
         let mut bytes = MINIMAL.to_vec();
         bytes[0] = 0x80;
         assert!(matches!(
-            Pak::parse(&bytes),
+            Pak::parse(&bytes, crate::Game::Mp1),
             Err(Error::UnknownVersion { .. })
         ));
         // Offset pointing past the end.
         let mut bytes = MINIMAL.to_vec();
         bytes[0x30..0x34].copy_from_slice(&0x60u32.to_be_bytes());
         assert!(matches!(
-            Pak::parse(&bytes),
+            Pak::parse(&bytes, crate::Game::Mp1),
             Err(Error::BadValue {
                 field: "resource offset",
                 offset: 0x30,
@@ -991,17 +898,20 @@ mod tests {
         // Offset pointing into the tables.
         let mut bytes = MINIMAL.to_vec();
         bytes[0x30..0x34].copy_from_slice(&0u32.to_be_bytes());
-        assert!(Pak::parse(&bytes).is_err());
+        assert!(Pak::parse(&bytes, crate::Game::Mp1).is_err());
         // Name length beyond the file.
         let mut bytes = MINIMAL.to_vec();
         bytes[0x14..0x18].copy_from_slice(&u32::MAX.to_be_bytes());
-        assert!(Pak::parse(&bytes).is_err());
+        assert!(Pak::parse(&bytes, crate::Game::Mp1).is_err());
     }
 
     #[test]
     fn every_truncation_fails() {
         for n in 0..MINIMAL.len() {
-            assert!(Pak::parse(&MINIMAL[..n]).is_err(), "length {n}");
+            assert!(
+                Pak::parse(&MINIMAL[..n], crate::Game::Mp1).is_err(),
+                "length {n}"
+            );
         }
     }
 
