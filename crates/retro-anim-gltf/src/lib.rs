@@ -8,6 +8,8 @@
 //! * a small bone-shaped mesh skinned to the joints, one piece per bone, or the character's own
 //!   CMDL mesh skinned by its CSKR the way the engine skins it ([`export_character`],
 //!   [`character`]);
+//! * whole characters of game archives, as `retroanim extract` and `retroanim view` build them
+//!   ([`characters`]);
 //! * one animation per ANIM, LINEAR samplers at exactly the keyed times (or every frame slot,
 //!   sampled with the engine's blend), rotations as `(x, y, z, w)` unit quaternions with
 //!   hemisphere continuity, translations only where the ANIM has them (a node without one keeps
@@ -47,6 +49,7 @@
 pub mod axis;
 mod buffer;
 pub mod character;
+pub mod characters;
 pub mod error;
 pub mod export;
 pub mod import;
@@ -57,6 +60,9 @@ pub mod skeleton;
 
 pub use axis::UpAxis;
 pub use character::{skinned_mesh, CharacterModel, SkinnedMesh, SkinnedPrimitive};
+pub use characters::{
+    export_character_glb, list_characters, CharacterExport, CharacterExportOptions, ResourceSet,
+};
 pub use error::ExportError;
 pub use export::{
     enforce_continuity, every_frame_times, export, export_character, AnimationSource, EventSource,
