@@ -372,6 +372,8 @@ pub struct Character {
     pub animations: Vec<IndexedAnimation>,
     /// The distinct ANIMs, each once, in the order they are exported.
     pub clips: Vec<Clip>,
+    /// The label of the archive whose ANCS lists it (none for loose files).
+    pub archive: Option<String>,
 }
 
 impl Character {
@@ -410,6 +412,7 @@ impl Character {
             skin: c.cskr,
             animations: c.animations.clone(),
             clips,
+            archive: None,
         }
     }
 }
@@ -480,7 +483,10 @@ pub fn list_characters(set: &ResourceSet) -> CharacterSet {
             match ancs {
                 Ok(a) => out.characters.extend(a.character_index().iter().map(|c| {
                     let file = names.next(&String::from_utf8_lossy(&c.name));
-                    Character::from_index(c, file)
+                    Character {
+                        archive: Some(label.clone()),
+                        ..Character::from_index(c, file)
+                    }
                 })),
                 Err(error) => out.failures.push(Failure {
                     character: None,

@@ -63,6 +63,7 @@ fn the_vector_pak_lists_its_characters_with_named_clips() {
         assert_eq!(c.model, w["model"]);
         assert_eq!(c.skin, w["skin"]);
         assert_eq!(c.file_name, format!("{}.glb", c.name));
+        assert_eq!(c.archive.as_deref(), Some("characters.pak"));
         assert_eq!(
             c.animations.len(),
             w["animations"].as_array().unwrap().len()
@@ -145,6 +146,7 @@ fn loose_files_make_a_character_named_by_their_files() {
             anim: walk,
             evnt: None,
         }],
+        archive: None,
     };
     let e = export_character_glb(&set, &c, &CharacterExportOptions::default());
     assert_eq!(e.mesh, MeshKind::Model);
@@ -174,6 +176,7 @@ fn loose_with_events(evnt: Option<(u32, Option<Vec<u8>>)>) -> (ResourceSet, Char
             anim: walk,
             evnt: ev,
         }],
+        archive: None,
     };
     (set, c)
 }

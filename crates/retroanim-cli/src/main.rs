@@ -14,6 +14,7 @@ mod formats;
 mod import;
 mod output;
 mod pak;
+mod view;
 
 use filetype::FileType;
 
@@ -106,6 +107,8 @@ enum Command {
     Preview(export::PreviewArgs),
     /// Turn a glTF animation (from Blender or any tool) into a game-ready ANIM for a skeleton.
     ImportGltf(import::ImportArgs),
+    /// A local web viewer: every character and animation, playing, in the browser.
+    View(view::ViewArgs),
 }
 
 /// Arguments of `retroanim pose`.
@@ -176,6 +179,7 @@ fn main() -> ExitCode {
         Command::ExportGltf(args) => export::export_gltf(&args),
         Command::Preview(args) => export::preview(&args),
         Command::ImportGltf(args) => import::run(&args),
+        Command::View(args) => view::run(&args),
     };
     match result {
         Ok(code) => code,

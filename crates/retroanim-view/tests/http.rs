@@ -1,0 +1,456 @@
+//! The viewer's HTTP surface against a server started in this process on port 0: the token,
+//! the Host check, no paths, the upload limit, no CORS headers, malformed requests that do not
+//! stop it, and the API (list, GLB, uploads with the CLI's error line).
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+use retroanim_view::{Inputs, NamedFile, Viewer, ViewerOptions};
+use std::io::{Read, Write};
+use std::net::TcpStream;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+fn data(dir: &str, name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests-data")
+        .join(dir)
+        .join(name)
+}
+
+fn file(dir: &str, name: &str) -> NamedFile {
+    NamedFile {
+        name: name.into(),
+        bytes: std::fs::read(data(dir, name)).unwrap(),
+    }
+}
+
+const LIMIT: u64 = 64 * 1024;
+
+fn start() -> Viewer {
+    let inputs = Inputs {
+        paks: vec![file("vectors-character", "characters.pak")],
+        ..Inputs::default()
+    };
+    let options = ViewerOptions {
+        open_browser: false,
+        max_upload: LIMIT,
+        ..ViewerOptions::default()
+    };
+    Viewer::start(&options, inputs).unwrap()
+}
+
+/// A parsed answer.
+#[derive(Debug)]
+struct Answer {
+    status: u16,
+    headers: Vec<(String, String)>,
+    body: Vec<u8>,
+}
+
+impl Answer {
+    fn header(&self, name: &str) -> Option<&str> {
+        self.headers
+            .iter()
+            .find(|(k, _)| k.eq_ignore_ascii_case(name))
+            .map(|(_, v)| v.as_str())
+    }
+    fn text(&self) -> String {
+        String::from_utf8_lossy(&self.body).into_owned()
+    }
+}
+
+/// Sends raw bytes, reads until the server closes; `None` when it closes without an answer.
+fn raw(port: u16, bytes: &[u8]) -> Option<Answer> {
+    let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    // The server may close before reading everything (a refused upload): not an error here.
+    let _ = s.write_all(bytes);
+    let _ = s.shutdown(std::net::Shutdown::Write);
+    let mut out = Vec::new();
+    let _ = s.read_to_end(&mut out);
+    let end = out.windows(4).position(|w| w == b"\r\n\r\n")?;
+    let head = String::from_utf8_lossy(&out[..end]).into_owned();
+    let mut lines = head.split("\r\n");
+    let status = lines.next()?.split(' ').nth(1)?.parse().ok()?;
+    let headers = lines
+        .filter_map(|l| l.split_once(':'))
+        .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+        .collect();
+    Some(Answer {
+        status,
+        headers,
+        body: out[end + 4..].to_vec(),
+    })
+}
+
+fn request(port: u16, method: &str, target: &str, host: &str, body: &[u8]) -> Answer {
+    let mut r = format!(
+        "{method} {target} HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\nContent-Length: {}\r\n\r\n",
+        body.len()
+    )
+    .into_bytes();
+    r.extend_from_slice(body);
+    raw(port, &r).unwrap_or_else(|| panic!("no answer to {method} {target}"))
+}
+
+fn get(v: &Viewer, target: &str) -> Answer {
+    request(
+        v.port(),
+        "GET",
+        target,
+        &format!("127.0.0.1:{}", v.port()),
+        b"",
+    )
+}
+
+fn api(v: &Viewer, rest: &str) -> String {
+    format!("/t/{}/{rest}", v.token())
+}
+
+/// Still serving: the page loads.
+fn alive(v: &Viewer) {
+    let a = get(v, &format!("/?token={}", v.token()));
+    assert_eq!(a.status, 200, "the server stopped answering");
+}
+
+#[test]
+fn the_page_and_its_files_need_the_token() {
+    let v = start();
+    assert!(v
+        .url()
+        .starts_with(&format!("http://127.0.0.1:{}/?token=", v.port())));
+    assert_eq!(v.token().len(), 32);
+    let page = get(&v, &format!("/?token={}", v.token()));
+    assert_eq!(page.status, 200);
+    assert!(page
+        .text()
+        .contains(&format!("<base href=\"/t/{}/\">", v.token())));
+    assert!(page
+        .header("Content-Security-Policy")
+        .unwrap()
+        .contains("default-src 'none'"));
+    assert_eq!(get(&v, &api(&v, "")).status, 200);
+    let js = get(&v, &api(&v, "vendor/three/build/three.module.js"));
+    assert_eq!(js.status, 200);
+    assert!(js
+        .header("Content-Type")
+        .unwrap()
+        .starts_with("text/javascript"));
+    assert_eq!(get(&v, &api(&v, "app.js")).status, 200);
+
+    for target in [
+        "/".to_string(),
+        "/app.js".into(),
+        "/api/characters".into(),
+        "/?token=".into(),
+        "/?token=0123456789abcdef0123456789abcdef".into(),
+        format!("/?token={}x", v.token()),
+        format!("/?token={}", &v.token()[..31]),
+        "/t/0123456789abcdef0123456789abcdef/app.js".into(),
+        format!("/t/{}app.js", v.token()),
+        format!("/T/{}/app.js", v.token()),
+    ] {
+        let a = get(&v, &target);
+        assert_eq!(a.status, 403, "{target}");
+    }
+    // The token as a query parameter works on any path.
+    let a = get(&v, &format!("/api/characters?token={}", v.token()));
+    assert_eq!(a.status, 200);
+    alive(&v);
+}
+
+#[test]
+fn only_loopback_host_names_with_the_port_are_answered() {
+    let v = start();
+    let p = v.port();
+    let target = format!("/?token={}", v.token());
+    for host in [
+        format!("127.0.0.1:{p}"),
+        format!("localhost:{p}"),
+        format!("LOCALHOST:{p}"),
+    ] {
+        assert_eq!(request(p, "GET", &target, &host, b"").status, 200, "{host}");
+    }
+    for host in [
+        format!("evil.example:{p}"),
+        format!("127.0.0.1.evil.example:{p}"),
+        format!("localhost.:{p}"),
+        "127.0.0.1".to_string(),
+        "localhost".into(),
+        format!("127.0.0.1:{}", p.wrapping_add(1)),
+        format!("[::1]:{p}"),
+        format!("0.0.0.0:{p}"),
+        String::new(),
+    ] {
+        assert_eq!(
+            request(p, "GET", &target, &host, b"").status,
+            403,
+            "Host: {host}"
+        );
+    }
+    // No Host at all, and two of them.
+    let none = raw(p, format!("GET {target} HTTP/1.0\r\n\r\n").as_bytes()).unwrap();
+    assert_eq!(none.status, 403);
+    let two = raw(
+        p,
+        format!("GET {target} HTTP/1.1\r\nHost: 127.0.0.1:{p}\r\nHost: evil.example\r\nConnection: close\r\n\r\n")
+            .as_bytes(),
+    )
+    .unwrap();
+    assert_eq!(two.status, 403);
+    alive(&v);
+}
+
+#[test]
+fn no_path_reaches_the_file_system() {
+    let v = start();
+    let t = v.token();
+    for target in [
+        format!("/t/{t}/../../../../etc/passwd"),
+        format!("/t/{t}/vendor/three/../../app.js"),
+        format!("/t/{t}/vendor/three/build/../LICENSE"),
+        format!("/t/{t}//etc/passwd"),
+        format!("/t/{t}/%2e%2e/%2e%2e/etc/passwd"),
+        format!("/t/{t}/..%2f..%2fetc%2fpasswd"),
+        format!("/t/{t}/C:/Windows/win.ini"),
+        format!("/t/{t}/assets/app.js"),
+        format!("/t/{t}/src/lib.rs"),
+        format!("/t/{t}/Cargo.toml"),
+        format!("/etc/passwd?token={t}"),
+        format!("/..?token={t}"),
+        format!("/t/{t}/api/glb?character=/etc/passwd&anim=1"),
+        format!("/t/{t}/api/glb?character=..%2F..%2Fetc&anim=2715811841"),
+        format!("/t/{t}/api/glb?character=0&anim=/etc/passwd"),
+        format!("/t/{t}/api/glb?character=9&anim=2715811841"),
+        format!("/t/{t}/api/glb?character=0&anim=2715811843"),
+        format!("/t/{t}/api/glb"),
+        format!("/t/{t}/api/nothing"),
+    ] {
+        let a = get(&v, &target);
+        assert_eq!(a.status, 404, "{target}: {}", a.text());
+    }
+    // A name with folders is cut to its last part: no upload is written anywhere.
+    let a = request(
+        v.port(),
+        "POST",
+        &api(&v, "api/upload?name=%2Fetc%2Fpasswd"),
+        &format!("127.0.0.1:{}", v.port()),
+        b"root:x:0:0",
+    );
+    assert_eq!(a.status, 400);
+    assert_eq!(
+        a.text(),
+        "passwd: not a .pak, .anim, .cinf, .cmdl or .cskr file\n"
+    );
+    alive(&v);
+}
+
+#[test]
+fn uploads_over_the_limit_are_refused() {
+    let v = start();
+    let host = format!("127.0.0.1:{}", v.port());
+    let target = api(&v, "api/upload?name=big.pak");
+    // Declared too large: refused before the body is read.
+    let big = vec![0u8; LIMIT as usize + 1];
+    assert_eq!(request(v.port(), "POST", &target, &host, &big).status, 413);
+    let claim = raw(
+        v.port(),
+        format!("POST {target} HTTP/1.1\r\nHost: {host}\r\nContent-Length: 99999999999\r\nConnection: close\r\n\r\nxx")
+            .as_bytes(),
+    )
+    .unwrap();
+    assert_eq!(claim.status, 413);
+    // Chunked, no length: refused once the limit is passed.
+    let mut chunked = format!(
+        "POST {target} HTTP/1.1\r\nHost: {host}\r\nTransfer-Encoding: chunked\r\nConnection: close\r\n\r\n"
+    )
+    .into_bytes();
+    for _ in 0..(LIMIT / 4096 + 2) {
+        chunked.extend_from_slice(b"1000\r\n");
+        chunked.extend_from_slice(&[0u8; 4096]);
+        chunked.extend_from_slice(b"\r\n");
+    }
+    chunked.extend_from_slice(b"0\r\n\r\n");
+    assert_eq!(raw(v.port(), &chunked).unwrap().status, 413);
+    // At the limit is fine (and then fails as the PAK it is not).
+    let at = vec![0u8; LIMIT as usize];
+    let a = request(v.port(), "POST", &target, &host, &at);
+    assert_eq!(a.status, 400, "{}", a.text());
+    alive(&v);
+}
+
+#[test]
+fn no_response_carries_cors_headers() {
+    let v = start();
+    let host = format!("127.0.0.1:{}", v.port());
+    let t = v.token();
+    let mut answers = vec![
+        get(&v, &format!("/?token={t}")),
+        get(&v, &api(&v, "app.js")),
+        get(&v, &api(&v, "api/characters")),
+        get(&v, &api(&v, "api/glb?character=0&anim=2715811841")),
+        get(&v, "/"),
+        get(&v, &api(&v, "nothing")),
+    ];
+    for (method, target) in [
+        ("OPTIONS", api(&v, "api/upload?name=a.anim")),
+        ("OPTIONS", format!("/?token={t}")),
+        ("PUT", api(&v, "api/upload?name=a.anim")),
+        ("DELETE", api(&v, "api/characters")),
+    ] {
+        let mut r = format!(
+            "{method} {target} HTTP/1.1\r\nHost: {host}\r\nOrigin: https://evil.example\r\n\
+             Access-Control-Request-Method: POST\r\nConnection: close\r\nContent-Length: 0\r\n\r\n"
+        )
+        .into_bytes();
+        r.extend_from_slice(b"");
+        let a = raw(v.port(), &r).unwrap();
+        assert_eq!(a.status, 405, "{method} {target}");
+        answers.push(a);
+    }
+    for a in &answers {
+        assert!(
+            !a.headers
+                .iter()
+                .any(|(k, _)| k.to_ascii_lowercase().starts_with("access-control-")),
+            "{:?}",
+            a.headers
+        );
+    }
+    alive(&v);
+}
+
+#[test]
+fn malformed_requests_do_not_stop_the_server() {
+    let v = start();
+    let p = v.port();
+    let junk: Vec<Vec<u8>> = vec![
+        b"\x00\x01\x02\x03\xff\xfe\r\n\r\n".to_vec(),
+        b"GET\r\n\r\n".to_vec(),
+        b"GET / HTTP/9.9\r\n\r\n".to_vec(),
+        b"GET /?token=x HTTP/1.1\r\nHost 127.0.0.1\r\n\r\n".to_vec(),
+        b"GET /?token=x HTTP/1.1\r\nHost: \xff\xfe\r\n\r\n".to_vec(),
+        format!("GET /{} HTTP/1.1\r\n\r\n", "a".repeat(100_000)).into_bytes(),
+        format!("GET / HTTP/1.1\r\nX: {}\r\n\r\n", "b".repeat(100_000)).into_bytes(),
+        b"POST /t/x/api/upload HTTP/1.1\r\nContent-Length: -5\r\n\r\n".to_vec(),
+        b"POST /t/x/api/upload HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\nzz\r\n".to_vec(),
+        b"GET / HTTP/1.1\r\nHost: 127.0.0.1".to_vec(),
+        Vec::new(),
+    ];
+    for j in &junk {
+        // Any answer, or none; what matters is the next request.
+        if let Some(a) = raw(p, j) {
+            assert_ne!(
+                a.status,
+                200,
+                "{:?}",
+                String::from_utf8_lossy(&j[..j.len().min(60)])
+            );
+        }
+        alive(&v);
+    }
+    // Malformed API parameters.
+    let t = v.token();
+    for q in [
+        "character=0&anim=2715811841&decode=fast",
+        "character=0&anim=2715811841&root=2",
+    ] {
+        assert_eq!(get(&v, &format!("/t/{t}/api/glb?{q}")).status, 400, "{q}");
+    }
+    for q in [
+        "character=-1&anim=2715811841",
+        "character=18446744073709551616&anim=1",
+        "character=0&anim=0x1FFFFFFFF",
+        "character=0x&anim=",
+        "character=%ff%fe&anim=%00",
+    ] {
+        assert_eq!(get(&v, &format!("/t/{t}/api/glb?{q}")).status, 404, "{q}");
+    }
+    alive(&v);
+    let stop = v.stop_handle();
+    stop.stop();
+    v.wait();
+}
+
+#[test]
+fn the_api_lists_builds_and_parses_uploads() {
+    let v = start();
+    let host = format!("127.0.0.1:{}", v.port());
+    let list: serde_json::Value =
+        serde_json::from_slice(&get(&v, &api(&v, "api/characters")).body).unwrap();
+    let cs = list["characters"].as_array().unwrap();
+    assert_eq!(cs.len(), 2);
+    assert_eq!(cs[0]["name"], "Humanoid");
+    assert_eq!(cs[0]["mesh"], "model");
+    let walk = &cs[0]["animations"][0];
+    assert_eq!(walk["name"], "Walk");
+    assert_eq!(walk["id"], 0xA1E0_0001u32);
+    assert_eq!(walk["version"], 0);
+    assert_eq!(walk["frames"], serde_json::json!([0, 1, 2, 3, 4, 5]));
+    assert_eq!(cs[1]["animations"][0]["name"], "Hover");
+
+    let g = get(
+        &v,
+        &api(
+            &v,
+            "api/glb?character=1&anim=0xA1E00003&decode=precise&root=0",
+        ),
+    );
+    assert_eq!(g.status, 200);
+    assert_eq!(g.header("Content-Type"), Some("model/gltf-binary"));
+    assert_eq!(g.header("X-Retroanim-Mesh"), Some("model"));
+    let doc = gltf::Gltf::from_slice(&g.body).unwrap();
+    let names: Vec<&str> = doc.animations().map(|a| a.name().unwrap()).collect();
+    assert_eq!(names, ["Hover"]);
+
+    // A malformed ANIM: 400 and the line `retroanim info` prints for it (after "retroanim: ").
+    let bad = std::fs::read(data("vectors", "bad_v0_truncated.anim")).unwrap();
+    let a = request(
+        v.port(),
+        "POST",
+        &api(&v, "api/upload?name=bad_v0_truncated.anim"),
+        &host,
+        &bad,
+    );
+    assert_eq!(a.status, 400);
+    let parse_error = retro_anim::Anim::parse(&bad).unwrap_err();
+    assert_eq!(a.text(), format!("bad_v0_truncated.anim: {parse_error}\n"));
+    let a = request(
+        v.port(),
+        "POST",
+        &api(&v, "api/upload?name=x.cinf"),
+        &host,
+        b"\x00\x00",
+    );
+    assert_eq!(a.status, 400);
+    assert!(a.text().starts_with("x.cinf (CINF): "), "{}", a.text());
+
+    // Loose files make one more character, named after the skeleton.
+    for name in ["humanoid.cinf", "humanoid_wave.anim"] {
+        let bytes = std::fs::read(data("vectors-character", name)).unwrap();
+        let a = request(
+            v.port(),
+            "POST",
+            &api(&v, &format!("api/upload?name={name}")),
+            &host,
+            &bytes,
+        );
+        assert_eq!(a.status, 200, "{name}: {}", a.text());
+    }
+    let list: serde_json::Value =
+        serde_json::from_slice(&get(&v, &api(&v, "api/characters")).body).unwrap();
+    let cs = list["characters"].as_array().unwrap();
+    assert_eq!(cs.len(), 3);
+    assert_eq!(cs[2]["name"], "humanoid");
+    assert_eq!(cs[2]["mesh"], "bones");
+    assert_eq!(cs[2]["archive"], serde_json::Value::Null);
+    let wave = &cs[2]["animations"][0];
+    assert_eq!(wave["name"], "humanoid_wave");
+    assert_eq!(wave["frames"], serde_json::json!([0, 1, 3]));
+    let g = get(
+        &v,
+        &api(&v, &format!("api/glb?character=2&anim={}", wave["id"])),
+    );
+    assert_eq!(g.status, 200);
+    assert_eq!(g.header("X-Retroanim-Mesh"), Some("bones"));
+    alive(&v);
+}
