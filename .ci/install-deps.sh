@@ -24,7 +24,7 @@ blender --version 2>/dev/null | head -n 1
 
 # Each folder pins one npm package in its package-lock.json; `npm ci` only when it is missing
 # or at another version.
-for spec in tests/gltf-validator:gltf-validator tests/threejs:three; do
+for spec in tests/gltf-validator:gltf-validator tests/threejs:three crates/retroanim-view:three; do
     dir=${spec%%:*}
     pkg=${spec##*:}
     want=$(node -e "console.log(require('./$dir/package-lock.json').packages['node_modules/$pkg'].version)")
