@@ -17,7 +17,8 @@
 //! use retro_anim_gltf::characters::{
 //!     export_character_glb, list_characters, CharacterExportOptions, ResourceSet,
 //! };
-//! let pak = Pak::parse(include_bytes!("../../../tests-data/vectors-character/characters.pak"))?;
+//! let bytes = include_bytes!("../../../tests-data/vectors-character/characters.pak");
+//! let pak = Pak::parse(bytes, retro_anim::Game::Mp1)?;
 //! let set = ResourceSet::from_paks(vec![("characters.pak".into(), pak)]);
 //! let characters = list_characters(&set);
 //! assert_eq!(characters.characters[0].name, "Humanoid");
