@@ -50,10 +50,12 @@ pub mod axis;
 mod buffer;
 pub mod character;
 pub mod characters;
+mod counts;
 pub mod error;
 pub mod export;
 pub mod import;
 mod mesh;
+pub mod names;
 #[cfg(feature = "preview")]
 pub mod preview;
 pub mod skeleton;
@@ -63,6 +65,7 @@ pub use character::{skinned_mesh, CharacterModel, SkinnedMesh, SkinnedPrimitive}
 pub use characters::{
     export_character_glb, list_characters, CharacterExport, CharacterExportOptions, ResourceSet,
 };
+pub use counts::DocumentCounts;
 pub use error::ExportError;
 pub use export::{
     enforce_continuity, every_frame_times, export, export_character, AnimationSource, EventSource,

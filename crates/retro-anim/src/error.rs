@@ -74,6 +74,15 @@ pub enum Error {
     },
     /// An operation needs a value the caller passed wrongly (encoders, builders).
     InvalidInput(String),
+    /// The bytes are not the format that was expected, but read cleanly as another.
+    WrongFormat {
+        /// What the caller needed.
+        expected: crate::detect::Format,
+        /// What the bytes read as.
+        found: crate::detect::Format,
+        /// The error of reading them as `expected`.
+        source: Box<Error>,
+    },
     /// A JSON document (the canonical decoded form) could not be read.
     Json {
         /// Line of the problem (1-based).
@@ -135,8 +144,25 @@ impl fmt::Display for Error {
             } => write!(f, "inconsistent {field} at byte 0x{offset:X}: {reason}"),
             Error::InvalidInput(s) => write!(f, "invalid input: {s}"),
             Error::Json { message, .. } => write!(f, "bad JSON: {message}"),
+            Error::WrongFormat {
+                expected,
+                found,
+                source,
+            } => write!(
+                f,
+                "this is {}, not {} (read as {expected}: {source})",
+                found.description(),
+                expected.description()
+            ),
         }
     }
 }
 
-impl std::error::Error for Error {}
+impl std::error::Error for Error {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Error::WrongFormat { source, .. } => Some(source.as_ref()),
+            _ => None,
+        }
+    }
+}

@@ -29,14 +29,18 @@ pub mod check;
 pub mod cinf;
 pub mod cmdl;
 pub mod cskr;
+pub mod detect;
 pub mod encode;
+mod encode_report;
 pub mod error;
 pub mod evnt;
+pub mod file;
 pub mod game;
 pub mod json;
 pub mod math;
 pub mod pak;
 pub mod pose;
+pub mod stats;
 
 pub use anim::verify;
 pub use anim::{Anim, CharAnimTime, DecodeMode};

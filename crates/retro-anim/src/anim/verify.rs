@@ -636,3 +636,41 @@ fn check_range(
     }
     true
 }
+
+/// Checks an ANIM against the skeleton it will play on: every animated bone exists, and the
+/// skeleton has the game's root-motion bone.
+pub fn verify_against_skeleton(anim: &Anim, cinf: &crate::cinf::Cinf) -> Vec<Finding> {
+    let mut v = Vec::new();
+    let Ok(d) = anim.decode(DecodeMode::Engine) else {
+        return v;
+    };
+    let offsets: Vec<usize> = match anim {
+        Anim::V2(x) => x.offsets().descriptors,
+        Anim::V0(_) => d
+            .channels
+            .iter()
+            .map(|ch| BONE_MAP_OFFSET + ch.bone_id as usize)
+            .collect(),
+    };
+    for (ch, at) in d.channels.iter().zip(offsets) {
+        if cinf.bone(ch.bone_id).is_none() {
+            v.push(Finding::error(
+                "skeleton-bone",
+                at,
+                format!(
+                    "bone {} is animated but the skeleton has no such bone",
+                    ch.bone_id
+                ),
+            ));
+        }
+    }
+    let root = anim.game().root_bone();
+    if cinf.bone(root).is_none() {
+        v.push(Finding::error(
+            "skeleton-root",
+            0,
+            format!("the skeleton has no bone {root} (the root the engine moves)"),
+        ));
+    }
+    v
+}

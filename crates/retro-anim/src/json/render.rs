@@ -29,7 +29,11 @@ pub fn to_writer<W: std::io::Write, T: Serialize + ?Sized>(
 pub fn push<T: Serialize + ?Sized>(out: &mut String, value: &T) {
     // The renderer itself never fails; a `Serialize` impl that reports an error leaves what it
     // wrote so far, which cannot happen with the crate's derived models.
-    let _ = value.serialize(&mut Renderer { out, depth: 0 });
+    let _ = value.serialize(&mut Renderer {
+        out,
+        depth: 0,
+        inline: false,
+    });
 }
 
 /// The renderer's error: only custom errors raised by a `Serialize` impl.
@@ -53,10 +57,28 @@ impl ser::Error for RenderError {
 struct Renderer<'o> {
     out: &'o mut String,
     depth: usize,
+    /// Inside an [`Inline`] value: everything on one line, `", "` and `": "` between items.
+    inline: bool,
+}
+
+/// Renders the wrapped value on one line, with Python's default separators (`{"a": 1, "b": 2}`),
+/// for documents whose layout puts small records inline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inline<T>(pub T);
+
+const INLINE: &str = "$retro_anim::json::Inline";
+
+impl<T: Serialize> Serialize for Inline<T> {
+    fn serialize<S: ser::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_newtype_struct(INLINE, &self.0)
+    }
 }
 
 impl Renderer<'_> {
     fn newline(&mut self, depth: usize) {
+        if self.inline {
+            return;
+        }
         self.out.push('\n');
         for _ in 0..depth {
             self.out.push(' ');
@@ -67,7 +89,13 @@ impl Renderer<'_> {
         Renderer {
             out: self.out,
             depth: self.depth + 1,
+            inline: self.inline,
         }
+    }
+
+    /// The separator between two items of an array or object.
+    fn comma(&mut self) {
+        self.out.push_str(if self.inline { ", " } else { "," });
     }
 }
 
@@ -154,7 +182,15 @@ impl<'a, 'o> ser::Serializer for &'a mut Renderer<'o> {
     fn serialize_unit_variant(self, _name: &'static str, _index: u32, variant: &'static str) -> R {
         self.serialize_str(variant)
     }
-    fn serialize_newtype_struct<T: Serialize + ?Sized>(self, _name: &'static str, value: &T) -> R {
+    fn serialize_newtype_struct<T: Serialize + ?Sized>(self, name: &'static str, value: &T) -> R {
+        if name == INLINE {
+            let mut r = Renderer {
+                out: self.out,
+                depth: self.depth,
+                inline: true,
+            };
+            return value.serialize(&mut r);
+        }
         value.serialize(self)
     }
     fn serialize_newtype_variant<T: Serialize + ?Sized>(
@@ -231,7 +267,7 @@ impl ser::SerializeSeq for Seq<'_, '_> {
     fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> R {
         let lines = match self.lines {
             Some(lines) => {
-                self.r.out.push(',');
+                self.r.comma();
                 lines
             }
             None => {
@@ -288,7 +324,7 @@ pub struct Obj<'a, 'o> {
 impl Obj<'_, '_> {
     fn member_start(&mut self) {
         if !self.empty {
-            self.r.out.push(',');
+            self.r.comma();
         }
         self.empty = false;
         let depth = self.r.depth + 1;
@@ -650,6 +686,33 @@ mod tests {
 
     #[derive(Serialize)]
     struct Empty {}
+
+    #[test]
+    fn inline_records_use_python_separators() {
+        #[derive(Serialize)]
+        struct Range {
+            min: u32,
+            max: Option<u32>,
+            mean: f64,
+        }
+        #[derive(Serialize)]
+        struct Stats {
+            bytes: Inline<Range>,
+            sizes: Inline<Vec<u32>>,
+        }
+        let s = Stats {
+            bytes: Inline(Range {
+                min: 1,
+                max: None,
+                mean: 2.5,
+            }),
+            sizes: Inline(vec![1, 2]),
+        };
+        assert_eq!(
+            to_string(&s),
+            "{\n \"bytes\": {\"min\": 1, \"max\": null, \"mean\": 2.5},\n \"sizes\": [1, 2]\n}\n"
+        );
+    }
 
     #[test]
     fn layout_matches_the_vectors() {

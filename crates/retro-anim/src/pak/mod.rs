@@ -33,9 +33,11 @@ use std::io::Write as _;
 
 mod build;
 pub mod compression;
+mod tools;
 
 pub use build::*;
 pub use compression::*;
+pub use tools::*;
 
 /// The header word every MP1 (and MP2) PAK starts with (§1.2).
 pub const PAK_VERSION: u32 = 0x0003_0005;

@@ -5,9 +5,8 @@
 //! prints. Each character's entry in `index.json` says which mesh it got in `"mesh"`:
 //! `"model"`, `"bones"`, or `"none"` when no GLB was written.
 
-use crate::commands::emit;
-use crate::output::write_atomic;
-use crate::pak::{open_pak, progress};
+use crate::cli::GameFlag;
+use crate::io::{emit, load_pak, progress, write_atomic};
 use anyhow::{Context, Result};
 use retro_anim_gltf::characters::{
     extract_characters, list_characters, CharacterExportOptions, Failure, ResourceSet,
@@ -27,6 +26,8 @@ pub struct ExtractArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub game: GameFlag,
 }
 
 /// Runs `retroanim extract`.
@@ -34,7 +35,7 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
     let (paks, unreadable): (Vec<_>, Vec<_>) = args
         .paks
         .iter()
-        .map(|p| open_pak(p).map(|k| (p.display().to_string(), k)))
+        .map(|p| load_pak(p, args.game.game()).map(|k| (p.display().to_string(), k)))
         .partition(Result::is_ok);
     let set = ResourceSet::from_paks(paks.into_iter().filter_map(Result::ok).collect());
     std::fs::create_dir_all(&args.output)

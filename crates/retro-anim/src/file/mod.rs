@@ -1,0 +1,153 @@
+//! Any supported file, parsed: one entry point for front ends (CLI, Python, viewer) that print a
+//! summary, the JSON form or the findings of whatever file they are handed.
+//!
+//! ```
+//! use retro_anim::file::{AnyFile, VerifyOptions};
+//! use retro_anim::detect::{detect, Hints};
+//! let bytes = include_bytes!("../../../../samples/v2_spec_example.anim");
+//! let found = detect(bytes, &Hints::default());
+//! let file = AnyFile::parse(bytes, found.format, found.game)?;
+//! assert!(file.verify(bytes, &VerifyOptions::default()).iter().all(|f| !f.is_error()));
+//! print!("{}", file.summary("v2_spec_example.anim", bytes.len()).text);
+//! # Ok::<(), retro_anim::Error>(())
+//! ```
+
+mod summary;
+mod verify;
+
+pub use verify::VerifyOptions;
+
+use crate::ancs::Ancs;
+use crate::anim::Anim;
+use crate::cinf::Cinf;
+use crate::cmdl::Cmdl;
+use crate::cskr::Cskr;
+use crate::detect::{looks_like, Format};
+use crate::error::{Error, Result};
+use crate::evnt::Evnt;
+use crate::game::Game;
+use crate::pak::Pak;
+use crate::DecodeMode;
+
+/// A parsed file of any supported format.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnyFile {
+    /// Animation.
+    Anim(Anim),
+    /// Skeleton.
+    Cinf(Cinf),
+    /// Events.
+    Evnt(Evnt),
+    /// Model.
+    Cmdl(Cmdl),
+    /// Skin.
+    Cskr(Cskr),
+    /// Character set.
+    Ancs(Ancs),
+    /// Archive.
+    Pak(Pak),
+}
+
+/// A readable summary, and whether everything in the file could be read (an ANIM whose keys
+/// cannot be decoded still gets a summary of its header, marked incomplete).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Summary {
+    /// The text, one or more lines, each ending in a newline.
+    pub text: String,
+    /// Whether the whole file was readable.
+    pub complete: bool,
+}
+
+impl AnyFile {
+    /// Parses `bytes` as `format` of `game`. When they do not read as that format but do read
+    /// as another, the error says so ([`Error::WrongFormat`]).
+    pub fn parse(bytes: &[u8], format: Format, game: Game) -> Result<AnyFile> {
+        let parsed = match format {
+            Format::Anim => Anim::parse(bytes, game).map(AnyFile::Anim),
+            Format::Cinf => Cinf::parse(bytes, game).map(AnyFile::Cinf),
+            Format::Evnt => Evnt::parse(bytes).map(AnyFile::Evnt),
+            Format::Cmdl => Cmdl::parse(bytes, game).map(AnyFile::Cmdl),
+            Format::Cskr => Cskr::parse(bytes, game).map(AnyFile::Cskr),
+            Format::Ancs => Ancs::parse(bytes, game).map(AnyFile::Ancs),
+            Format::Pak => Pak::parse(bytes, game).map(AnyFile::Pak),
+        };
+        parsed.map_err(|e| wrong_format(bytes, format, e))
+    }
+
+    /// The format.
+    pub fn format(&self) -> Format {
+        match self {
+            AnyFile::Anim(_) => Format::Anim,
+            AnyFile::Cinf(_) => Format::Cinf,
+            AnyFile::Evnt(_) => Format::Evnt,
+            AnyFile::Cmdl(_) => Format::Cmdl,
+            AnyFile::Cskr(_) => Format::Cskr,
+            AnyFile::Ancs(_) => Format::Ancs,
+            AnyFile::Pak(_) => Format::Pak,
+        }
+    }
+
+    /// Writes the file back (byte-exact for an unmodified parse).
+    pub fn write(&self) -> Vec<u8> {
+        match self {
+            AnyFile::Anim(a) => a.write(),
+            AnyFile::Cinf(c) => c.write(),
+            AnyFile::Evnt(e) => e.write(),
+            AnyFile::Cmdl(m) => m.write(),
+            AnyFile::Cskr(k) => k.write(),
+            AnyFile::Ancs(a) => a.write(),
+            AnyFile::Pak(p) => p.write(),
+        }
+    }
+
+    /// The canonical JSON form (the vectors' schemas; an ANIM decoded in `mode`, with the
+    /// engine's integers in `engine` mode; a PAK's listing).
+    pub fn to_json(&self, mode: DecodeMode) -> Result<String> {
+        Ok(match self {
+            AnyFile::Anim(a) => a.decode(mode)?.to_json(mode == DecodeMode::Engine),
+            AnyFile::Cinf(c) => c.to_json(),
+            AnyFile::Evnt(e) => e.to_json(),
+            AnyFile::Cmdl(m) => m.to_json(),
+            AnyFile::Cskr(k) => k.to_json(),
+            AnyFile::Ancs(a) => a.to_json(),
+            AnyFile::Pak(p) => p.to_listing_json()?,
+        })
+    }
+
+    /// The readable summary `retroanim info` prints, headed by `name` (the file's name), for a
+    /// file of `len` bytes.
+    pub fn summary(&self, name: &str, len: usize) -> Summary {
+        let (text, complete) = match self {
+            AnyFile::Anim(a) => summary::anim(name, len, a),
+            AnyFile::Cinf(c) => (summary::cinf(name, len, c), true),
+            AnyFile::Evnt(e) => (summary::evnt(name, len, e), true),
+            AnyFile::Cmdl(m) => (summary::cmdl(name, len, m), true),
+            AnyFile::Cskr(k) => (summary::cskr(name, len, k), true),
+            AnyFile::Ancs(a) => (summary::ancs(name, len, a), true),
+            AnyFile::Pak(p) => (summary::pak(name, len, p), true),
+        };
+        Summary { text, complete }
+    }
+}
+
+/// Adds "this is a CINF skeleton" to a parse error when the bytes read as another format.
+fn wrong_format(bytes: &[u8], expected: Format, source: Error) -> Error {
+    match looks_like(bytes, expected) {
+        Some(found) => Error::WrongFormat {
+            expected,
+            found,
+            source: Box::new(source),
+        },
+        None => source,
+    }
+}
+
+/// Parses `bytes` as the format a caller needs (a skeleton given with `--skeleton`, an ANIM to
+/// pose), with the "this is a … , not a …" error when the user handed over something else.
+pub fn parse_as<T>(
+    bytes: &[u8],
+    expected: Format,
+    parse: impl FnOnce(&[u8]) -> Result<T>,
+) -> Result<T> {
+    parse(bytes).map_err(|e| wrong_format(bytes, expected, e))
+}

@@ -1,0 +1,210 @@
+//! Statistics over many ANIMs (`retroanim stats`): versions, channels, keys, intervals, bit
+//! widths, bitmap density, sizes, and which scratch-size rule each file follows (spec §17 Q1).
+
+use crate::anim::Anim;
+use crate::game::Game;
+use crate::json::Inline;
+use crate::pak::{FourCC, Pak};
+use core::fmt::Write as _;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Counters over every ANIM added so far.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct AnimStats {
+    anims: u64,
+    by_version: BTreeMap<u32, u64>,
+    broken: u64,
+    channels: Vec<u64>,
+    keys: Vec<u64>,
+    intervals: BTreeMap<String, u64>,
+    widths: BTreeMap<u8, u64>,
+    density: Vec<f64>,
+    bytes: Vec<u64>,
+    scratch_rule: BTreeMap<String, u64>,
+    rot_div: BTreeMap<u32, u64>,
+}
+
+/// An ANIM resource of an archive that could not be read (it counts as unreadable).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StatsFailure {
+    /// The resource id.
+    pub id: u32,
+    /// Why.
+    pub error: crate::Error,
+}
+
+#[derive(Serialize)]
+struct Range {
+    min: Option<u64>,
+    max: Option<u64>,
+    mean: Option<f64>,
+}
+
+fn range(v: &[u64]) -> Inline<Range> {
+    let mean = (!v.is_empty()).then(|| v.iter().sum::<u64>() as f64 / v.len() as f64);
+    Inline(Range {
+        min: v.iter().min().copied(),
+        max: v.iter().max().copied(),
+        mean,
+    })
+}
+
+#[derive(Serialize)]
+struct StatsJson<'a> {
+    anims: u64,
+    unreadable: u64,
+    by_version: Inline<&'a BTreeMap<u32, u64>>,
+    channels: Inline<Range>,
+    keyed_frames: Inline<Range>,
+    intervals: Inline<&'a BTreeMap<String, u64>>,
+    bit_widths: Inline<&'a BTreeMap<u8, u64>>,
+    rotation_divisors: Inline<&'a BTreeMap<u32, u64>>,
+    mean_bitmap_density: Option<f64>,
+    bytes: Inline<Range>,
+    scratch_rules: Inline<&'a BTreeMap<String, u64>>,
+}
+
+impl AnimStats {
+    /// Counts one ANIM file of `game` (unreadable ones too).
+    pub fn add(&mut self, bytes: &[u8], game: Game) {
+        let Ok(a) = Anim::parse(bytes, game) else {
+            self.broken += 1;
+            return;
+        };
+        self.anims += 1;
+        *self.by_version.entry(a.version()).or_default() += 1;
+        self.bytes.push(bytes.len() as u64);
+        match &a {
+            Anim::V0(v) => {
+                self.channels.push(v.translation_map.len() as u64);
+                self.keys.push(u64::from(v.key_count));
+                *self
+                    .intervals
+                    .entry(format!("{}", v.interval.seconds))
+                    .or_default() += 1;
+            }
+            Anim::V2(v) => {
+                self.channels.push(v.channels.len() as u64);
+                self.keys.push(u64::from(v.key_count()) + 1);
+                *self.intervals.entry(format!("{}", v.interval)).or_default() += 1;
+                *self.rot_div.entry(v.rotation_divisor).or_default() += 1;
+                for c in &v.channels {
+                    for b in [c.rotation, c.translation, c.scale].iter().flatten() {
+                        for comp in &b.components {
+                            *self.widths.entry(comp.bits).or_default() += 1;
+                        }
+                    }
+                }
+                if v.bitmap_bit_count > 0 {
+                    self.density
+                        .push(v.keyed_frames().len() as f64 / f64::from(v.bitmap_bit_count));
+                }
+                let need = v.scratch_need();
+                let s = u64::from(v.scratch_size);
+                // Spec §17 question 1: which rule did the writer follow?
+                let rule = match s.checked_sub(need) {
+                    Some(0) => "Need".to_string(),
+                    Some(2) if v.game == Game::Mp2 => "Need+2 (RDS, MP2)".to_string(),
+                    Some(4) => "Need+4 (metaforce)".to_string(),
+                    Some(12) => "Need+12 (RDS)".to_string(),
+                    Some(d) => format!("Need+{d}"),
+                    None => format!("below Need by {}", need - s),
+                };
+                *self.scratch_rule.entry(rule).or_default() += 1;
+            }
+        }
+    }
+
+    /// Counts every ANIM of an archive (inflated in parallel), returning the ones whose data
+    /// could not be read.
+    pub fn add_pak(&mut self, pak: &Pak, progress: &(dyn Fn() + Sync)) -> Vec<StatsFailure> {
+        let anim = FourCC(*b"ANIM");
+        let datas: Vec<_> = (0..pak.resources().len())
+            .into_par_iter()
+            .filter(|&i| pak.resources()[i].kind == anim)
+            .map(|i| {
+                let d = pak.resource_data(i).map(|c| c.into_owned());
+                progress();
+                (i, d)
+            })
+            .collect();
+        let mut failures = Vec::new();
+        for (i, d) in datas {
+            match d {
+                Ok(d) => self.add(&d, pak.game()),
+                Err(error) => {
+                    self.broken += 1;
+                    failures.push(StatsFailure {
+                        id: pak.resources()[i].id,
+                        error,
+                    });
+                }
+            }
+        }
+        failures
+    }
+
+    /// The JSON form.
+    pub fn to_json(&self) -> String {
+        let mean_bitmap_density = (!self.density.is_empty())
+            .then(|| self.density.iter().sum::<f64>() / self.density.len() as f64);
+        crate::json::to_string(&StatsJson {
+            anims: self.anims,
+            unreadable: self.broken,
+            by_version: Inline(&self.by_version),
+            channels: range(&self.channels),
+            keyed_frames: range(&self.keys),
+            intervals: Inline(&self.intervals),
+            bit_widths: Inline(&self.widths),
+            rotation_divisors: Inline(&self.rot_div),
+            mean_bitmap_density,
+            bytes: range(&self.bytes),
+            scratch_rules: Inline(&self.scratch_rule),
+        })
+    }
+
+    /// The readable table.
+    pub fn to_text(&self) -> String {
+        let mut s = String::new();
+        let row = |s: &mut String, k: &str, v: String| {
+            let _ = writeln!(s, "  {k:<20} {v}");
+        };
+        let _ = writeln!(s, "{} ANIM files ({} unreadable)", self.anims, self.broken);
+        row(&mut s, "by version", fmt_map(&self.by_version));
+        row(&mut s, "channels", fmt_range(&self.channels));
+        row(&mut s, "keyed frames", fmt_range(&self.keys));
+        row(&mut s, "key intervals", fmt_map(&self.intervals));
+        row(&mut s, "bit widths", fmt_map(&self.widths));
+        row(&mut s, "rotation divisors", fmt_map(&self.rot_div));
+        if !self.density.is_empty() {
+            let m = self.density.iter().sum::<f64>() / self.density.len() as f64;
+            row(
+                &mut s,
+                "bitmap density",
+                format!("mean {:.1}% of frames keyed", m * 100.0),
+            );
+        }
+        row(&mut s, "bytes", fmt_range(&self.bytes));
+        row(&mut s, "scratch size rule", fmt_map(&self.scratch_rule));
+        s
+    }
+}
+
+fn fmt_map<K: core::fmt::Display>(m: &BTreeMap<K, u64>) -> String {
+    m.iter()
+        .map(|(k, v)| format!("{k}: {v}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn fmt_range(v: &[u64]) -> String {
+    if v.is_empty() {
+        return "-".into();
+    }
+    let min = v.iter().min().copied().unwrap_or(0);
+    let max = v.iter().max().copied().unwrap_or(0);
+    let mean = v.iter().sum::<u64>() as f64 / v.len() as f64;
+    format!("min {min}, max {max}, mean {mean:.1}")
+}

@@ -1,0 +1,49 @@
+//! `retroanim info`: one readable summary per file.
+
+use crate::cli::InputFlags;
+use crate::exit::status;
+use crate::io::{emit, load};
+use anyhow::Result;
+use retro_anim::DecodeMode;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Arguments of `retroanim info`.
+#[derive(clap::Args, Debug)]
+pub struct InfoArgs {
+    /// Files to summarise.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// Print each file's JSON form (as `dump` does) instead of the summary.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    input: InputFlags,
+}
+
+/// Runs `retroanim info`. A file that cannot be read, or whose keys cannot be decoded (its
+/// summary says what could be read), counts as failed.
+pub fn run(args: &InfoArgs) -> Result<ExitCode> {
+    let mut failed = 0;
+    for path in &args.files {
+        let text = load(path, args.input.format(), args.input.game.game()).and_then(|l| {
+            if args.json {
+                Ok((l.file.to_json(DecodeMode::Engine)?, true))
+            } else {
+                let s = l.file.summary(&path.display().to_string(), l.bytes.len());
+                Ok((s.text, s.complete))
+            }
+        });
+        match text {
+            Ok((text, complete)) => {
+                emit(&text)?;
+                failed += usize::from(!complete);
+            }
+            Err(e) => {
+                failed += 1;
+                eprintln!("retroanim: {e:#}");
+            }
+        }
+    }
+    Ok(status(failed))
+}

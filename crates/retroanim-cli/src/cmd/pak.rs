@@ -1,0 +1,171 @@
+//! `retroanim pak list|extract|replace`.
+
+use crate::cli::{ForceFlag, GameFlag};
+use crate::exit::status;
+use crate::io::{check_not_input, emit, load_pak, progress, read, write_atomic};
+use anyhow::{Context, Result};
+use retro_anim::pak::{parse_id, Compression, ExtractOptions, FourCC};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// How `pak replace` stores the new data.
+#[derive(Debug, Clone, Copy, clap::ValueEnum, PartialEq, Eq)]
+pub enum CompressionArg {
+    /// The game's compression (MP1 zlib, MP2 LZO) for the types the game compresses, else
+    /// stored.
+    Auto,
+    /// zlib (MP1 archives).
+    Zlib,
+    /// Segmented LZO (MP2 archives).
+    Lzo,
+    /// Uncompressed; reads back padded to 32 bytes with 0xFF.
+    Stored,
+}
+
+/// `retroanim pak ...`.
+#[derive(clap::Subcommand, Debug)]
+pub enum PakCommand {
+    /// List every resource: type, id, compression, sizes, names.
+    List {
+        /// The archive.
+        pak: PathBuf,
+        /// Print the listing as JSON (header, names, resources with SHA-256 of their data).
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        game: GameFlag,
+    },
+    /// Write every resource (inflated) to DIR as ID.TYPE, with a listing.json.
+    Extract {
+        /// The archive.
+        pak: PathBuf,
+        /// Output directory (created if missing).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Only these types, comma-separated (e.g. ANIM,CINF).
+        #[arg(long = "type", value_delimiter = ',')]
+        types: Vec<String>,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+        #[command(flatten)]
+        game: GameFlag,
+    },
+    /// Replace one resource's data and write a new archive.
+    Replace {
+        /// The archive.
+        pak: PathBuf,
+        /// Resource id (hex like 0xA1E00001 or A1E00001, or decimal).
+        id: String,
+        /// The new resource file.
+        file: PathBuf,
+        /// The new archive.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// How to store it.
+        #[arg(long, value_enum, default_value = "auto")]
+        compression: CompressionArg,
+        #[command(flatten)]
+        force: ForceFlag,
+        #[command(flatten)]
+        game: GameFlag,
+    },
+}
+
+/// Runs a `pak` subcommand.
+pub fn run(cmd: &PakCommand) -> Result<ExitCode> {
+    match cmd {
+        PakCommand::List { pak, json, game } => {
+            let archive = load_pak(pak, game.game())?;
+            emit(&if *json {
+                archive.to_listing_json()?
+            } else {
+                archive.listing_text(&pak.display().to_string())
+            })?;
+            Ok(ExitCode::SUCCESS)
+        }
+        PakCommand::Extract {
+            pak,
+            output,
+            types,
+            quiet,
+            game,
+        } => {
+            let archive = load_pak(pak, game.game())?;
+            std::fs::create_dir_all(output)
+                .with_context(|| format!("{}: cannot create", output.display()))?;
+            let opts = ExtractOptions {
+                types: types
+                    .iter()
+                    .filter_map(|t| {
+                        let t = t.trim().to_ascii_uppercase();
+                        <[u8; 4]>::try_from(t.as_bytes()).ok().map(FourCC)
+                    })
+                    .collect(),
+            };
+            let pb = progress(archive.resources().len() as u64, *quiet, "extracting");
+            let report = archive.extract(
+                &opts,
+                &|name, data| Ok(write_atomic(&output.join(name), data)?),
+                &|| pb.inc(1),
+            );
+            pb.finish_and_clear();
+            for f in &report.failures {
+                eprintln!(
+                    "retroanim: {}: resource {} 0x{:08X}: {}",
+                    pak.display(),
+                    f.kind.as_str(),
+                    f.id,
+                    crate::io::chain(f.error.as_ref())
+                );
+            }
+            let listing = archive.extract_listing_json(&report)?;
+            write_atomic(&output.join("listing.json"), listing.as_bytes())?;
+            let failed = report.failures.len();
+            emit(&format!(
+                "{}: extracted {} resources to {}{}\n",
+                pak.display(),
+                report.files.len(),
+                output.display(),
+                if failed > 0 {
+                    format!(", {failed} failed")
+                } else {
+                    String::new()
+                }
+            ))?;
+            Ok(status(failed))
+        }
+        PakCommand::Replace {
+            pak,
+            id,
+            file,
+            output,
+            compression,
+            force,
+            game,
+        } => {
+            check_not_input(output, &[pak, file], force.force)?;
+            let archive = load_pak(pak, game.game())?;
+            let id = parse_id(id).with_context(|| format!("\"{id}\" is not a resource id"))?;
+            let data = read(file)?;
+            let compression = match compression {
+                CompressionArg::Auto => Compression::Auto,
+                CompressionArg::Zlib => Compression::Zlib,
+                CompressionArg::Lzo => Compression::Lzo,
+                CompressionArg::Stored => Compression::Stored,
+            };
+            let (new, kind) = archive
+                .replace_id(id, &data, compression)
+                .with_context(|| format!("{}: replacing with {}", pak.display(), file.display()))?;
+            write_atomic(output, &new.write())?;
+            emit(&format!(
+                "{}: replaced {} 0x{id:08X} ({} bytes) -> {}\n",
+                pak.display(),
+                kind.as_str(),
+                data.len(),
+                output.display()
+            ))?;
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
