@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # Installs what the glTF tests run besides cargo: Debian's Blender (the modder's client, with
 # the NumPy its glTF add-on imports) and the Khronos glTF validator and three.js from npm (pinned by
-# tests/gltf-validator/ and tests/threejs/ package-lock.json). Idempotent: quick when everything is there.
+# tests/gltf-validator/ and tests/threejs/ package-lock.json); for the viewer, Debian's chromium
+# (driven headless by playwright-core from tests/viewer/, which downloads no browser) and the
+# three.js release whose files crates/retroanim-view embeds (pinned by its package-lock.json).
+# Idempotent: quick when everything is there.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-apt_packages=(blender python3-numpy)
+apt_packages=(blender python3-numpy chromium)
 missing=()
 for p in "${apt_packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -21,10 +24,12 @@ else
     echo "== apt: ${apt_packages[*]} already installed"
 fi
 blender --version 2>/dev/null | head -n 1
+chromium --version 2>/dev/null | head -n 1
 
 # Each folder pins one npm package in its package-lock.json; `npm ci` only when it is missing
 # or at another version.
-for spec in tests/gltf-validator:gltf-validator tests/threejs:three; do
+for spec in tests/gltf-validator:gltf-validator tests/threejs:three crates/retroanim-view:three \
+    tests/viewer:playwright-core; do
     dir=${spec%%:*}
     pkg=${spec##*:}
     want=$(node -e "console.log(require('./$dir/package-lock.json').packages['node_modules/$pkg'].version)")

@@ -7,7 +7,8 @@
 //                  "keys": {...}, "dropError": "...", "pageErrors": [...]}
 // Usage: node check.mjs PLAN.json   (run `npm ci` in this folder first)
 //   PLAN: {"url", "clips": [{"character": INDEX, "anim": ID, "times": [...]}],
-//          "screenshot": PNG, "canvasShot": PNG, "drop": {"name", "base64"}}
+//          "screenshot": PNG, "canvasShot": PNG, "screenshotTime", "pin": BONE_ID,
+//          "drop": {"name", "path"}}
 import fs from 'fs';
 import os from 'os';
 import path from 'path';
@@ -104,7 +105,7 @@ try {
     const dt = new DataTransfer();
     dt.items.add(new File([bytes], name));
     document.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
-  }, plan.drop);
+  }, { name: plan.drop.name, base64: fs.readFileSync(plan.drop.path).toString('base64') });
   await errorShown;
   result.dropError = await page.locator('#error-text').textContent();
 } finally {

@@ -280,10 +280,14 @@ function show(gltf, buf, problems, play) {
   setStatus(`${state.character.name} · ${state.anim.name} (${hex(state.anim.id)}) · ${state.character.mesh === 'model' ? 'model' : 'bone mesh'}`);
 }
 
+/** Frames the pose shown, when another animation is picked (toggles keep the camera). */
 function fitCamera() {
   const m = state.model;
-  if (!m || state.fitFor === state.character.file_name) return;
-  state.fitFor = state.character.file_name;
+  const key = state.character.file_name + ' ' + state.anim.id;
+  if (!m || state.fitFor === key) return;
+  state.fitFor = key;
+  // The skinned box of this pose (three.js caches a skinned mesh's box; compute it anew).
+  m.scene.traverse((o) => { if (o.isSkinnedMesh) o.computeBoundingBox(); });
   const box = new THREE.Box3().setFromObject(m.scene);
   const p = new THREE.Vector3();
   for (const b of m.bones) box.expandByPoint(b.getWorldPosition(p));
@@ -293,7 +297,8 @@ function fitCamera() {
   state.modelSize = size;
   camera.near = size / 200;
   camera.far = size * 200;
-  camera.position.copy(center).add(new THREE.Vector3(0.9, 0.55, 1.3).normalize().multiplyScalar(size * 1.6));
+  const fit = size / 2 / Math.tan(THREE.MathUtils.degToRad(camera.fov) / 2);
+  camera.position.copy(center).add(new THREE.Vector3(0.9, 0.55, 1.3).normalize().multiplyScalar(fit * 0.9));
   camera.updateProjectionMatrix();
   controls.target.copy(center);
   controls.update();
@@ -301,8 +306,9 @@ function fitCamera() {
   // A floor a little wider than the model, the camera outside it (lines that pass behind
   // the camera are lost by some software renderers).
   const step = Math.pow(10, Math.floor(Math.log10(size))) / 4;
-  const cells = 2 * Math.ceil((1.2 * size) / step);
+  const cells = 2 * Math.ceil((1.5 * size) / step);
   grid = new THREE.GridHelper(cells * step, cells, 0x556070, 0x333842);
+  grid.position.set(center.x, 0, center.z);
   grid.visible = $('grid').checked;
   scene.add(grid);
 }

@@ -454,3 +454,112 @@ fn the_api_lists_builds_and_parses_uploads() {
     assert_eq!(g.header("X-Retroanim-Mesh"), Some("bones"));
     alive(&v);
 }
+
+#[test]
+fn events_of_an_animation_reach_the_list() {
+    use retro_anim::evnt::{BoolPoi, Evnt, Int32Poi, PoiBase, SoundPoi};
+    use retro_anim::pak::{Compression, FourCC, NewResource, Pak};
+    use retro_anim::{Anim, CharAnimTime};
+    let base = |name: &[u8], poi_type: u16, t: f32| PoiBase {
+        name: name.to_vec(),
+        poi_type,
+        time: CharAnimTime::from_seconds(t),
+        ..PoiBase::default()
+    };
+    let evnt = Evnt {
+        version: 2,
+        bool_pois: vec![BoolPoi {
+            base: base(b"Loop", 0, 0.0),
+            value: 1,
+        }],
+        int32_pois: vec![Int32Poi {
+            base: base(b"Fire", 6, 0.05),
+            value: 3,
+            locator: b"R_hand".to_vec(),
+        }],
+        sound_pois: vec![SoundPoi {
+            base: base(b"Step", 8, 0.025),
+            sound_id: 7,
+            falloff: 0.5,
+            max_distance: 20.0,
+        }],
+        ..Evnt::default()
+    };
+    let evnt_bytes = evnt.write();
+    let pak = Pak::build(
+        Vec::new(),
+        &[NewResource {
+            kind: FourCC(*b"EVNT"),
+            id: 0x00E7_0001,
+            data: &evnt_bytes,
+            compression: Compression::Stored,
+        }],
+    )
+    .unwrap()
+    .write();
+    let Anim::V2(mut wave) =
+        Anim::parse(&file("vectors-character", "humanoid_wave.anim").bytes).unwrap()
+    else {
+        panic!("the wave is version 2");
+    };
+    wave.evnt_id = 0x00E7_0001;
+    let inputs = Inputs {
+        paks: vec![NamedFile {
+            name: "events.pak".into(),
+            bytes: pak,
+        }],
+        anims: vec![NamedFile {
+            name: "wave.anim".into(),
+            bytes: Anim::V2(wave).write(),
+        }],
+        skeleton: Some(file("vectors-character", "humanoid.cinf")),
+        ..Inputs::default()
+    };
+    let v = Viewer::start(
+        &ViewerOptions {
+            open_browser: false,
+            ..ViewerOptions::default()
+        },
+        inputs,
+    )
+    .unwrap();
+    let list: serde_json::Value =
+        serde_json::from_slice(&get(&v, &api(&v, "api/characters")).body).unwrap();
+    let c = &list["characters"][0];
+    assert_eq!(c["name"], "humanoid");
+    let a = &c["animations"][0];
+    assert_eq!(a["name"], "wave");
+    assert_eq!(a["evnt"], 0x00E7_0001);
+    let events: Vec<(String, String, u64)> = a["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| {
+            (
+                e["name"].as_str().unwrap().to_string(),
+                e["kind"].as_str().unwrap().to_string(),
+                e["poi_type"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        events,
+        [
+            ("Loop".into(), "bool".into(), 0),
+            ("Step".into(), "sound".into(), 8),
+            ("Fire".into(), "int32".into(), 6)
+        ]
+    );
+    assert_eq!(a["events"][2]["time"], 0.05f32);
+    // The GLB carries them too.
+    let g = get(
+        &v,
+        &api(&v, &format!("api/glb?character=0&anim={}", a["id"])),
+    );
+    assert_eq!(g.status, 200);
+    let doc = gltf::Gltf::from_slice(&g.body).unwrap();
+    let anim = doc.animations().next().unwrap();
+    let extras: serde_json::Value =
+        serde_json::from_str(anim.extras().as_ref().unwrap().get()).unwrap();
+    assert_eq!(extras["events"].as_array().unwrap().len(), 3, "{extras}");
+}

@@ -26,8 +26,7 @@ fn files_under(dir: &Path, base: &Path, out: &mut Vec<String>) {
 fn embedded_three_files_equal_the_pinned_npm_release() {
     let npm = krate().join("node_modules/three");
     let lock: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(krate().join("package-lock.json")).unwrap())
-            .unwrap();
+        serde_json::from_slice(&std::fs::read(krate().join("package-lock.json")).unwrap()).unwrap();
     let pinned = lock["packages"]["node_modules/three"]["version"]
         .as_str()
         .unwrap()
@@ -48,7 +47,10 @@ fn embedded_three_files_equal_the_pinned_npm_release() {
     );
 
     let embedded = retroanim_view::vendored_three();
-    assert!(embedded.iter().any(|(p, _)| *p == "LICENSE"), "the licence ships");
+    assert!(
+        embedded.iter().any(|(p, _)| *p == "LICENSE"),
+        "the licence ships"
+    );
     assert!(embedded.iter().any(|(p, _)| *p == "build/three.module.js"));
     for (path, bytes) in &embedded {
         let want = std::fs::read(npm.join(path)).unwrap_or_else(|e| panic!("{path}: {e}"));
@@ -73,5 +75,8 @@ fn embedded_three_files_equal_the_pinned_npm_release() {
     on_disk.sort();
     let mut listed: Vec<String> = embedded.iter().map(|(p, _)| p.to_string()).collect();
     listed.sort();
-    assert_eq!(on_disk, listed, "every vendored file is embedded, and only those");
+    assert_eq!(
+        on_disk, listed,
+        "every vendored file is embedded, and only those"
+    );
 }
