@@ -145,7 +145,8 @@ function renderList(data) {
         m.textContent = `${hex(a.id)} · ${a.error}`;
       } else {
         m.textContent = `${hex(a.id)} · v${a.version} · ${fmt(a.duration, 3)} s · ${a.frames.length} keys` +
-          (a.events.length ? ` · ${a.events.length} events` : '');
+          (a.events.length ? ` · ${a.events.length} events` : '') + (a.problems.length ? ' · ⚠' : '');
+        if (a.problems.length) b.title = a.problems.join('\n');
         b.addEventListener('click', () => select(c, a));
       }
       b.append(t, m);

@@ -217,6 +217,9 @@ fn route(shared: &Shared, parts: &Parts) -> Route {
     }
 }
 
+/// Problems listed in a GLB answer's `X-Retroanim-Problems` header, at most.
+const MAX_PROBLEMS: usize = 20;
+
 /// A piece of work for the blocking pool.
 type Work = Box<dyn FnOnce(&Shared) -> Reply + Send>;
 
@@ -297,12 +300,18 @@ fn glb(shared: &Shared, ps: &[(String, String)]) -> Reply {
     let Some(export) = shared.read().glb(c, a, decode, root) else {
         return not_found();
     };
-    let problems: Vec<String> = export
+    let mut problems: Vec<String> = export
         .failures
         .iter()
         .map(|f| error_chain(&f.error))
         .chain(export.warnings.iter().cloned())
         .collect();
+    // A header has to stay small; the first few say what is wrong.
+    if problems.len() > MAX_PROBLEMS {
+        let more = problems.len() - MAX_PROBLEMS;
+        problems.truncate(MAX_PROBLEMS);
+        problems.push(format!("... and {more} more"));
+    }
     match export.glb {
         Ok(bytes) => reply(
             200,

@@ -234,8 +234,11 @@ impl Viewer {
             options.max_upload,
         ));
         let (stop, stopped) = watch::channel(false);
-        let thread =
-            std::thread::spawn(move || runtime.block_on(accept(listener, shared, stopped)));
+        let thread = std::thread::spawn(move || {
+            runtime.block_on(accept(listener, shared, stopped));
+            // Work still running (a large export) does not hold the exit up for long.
+            runtime.shutdown_timeout(GRACE);
+        });
         Ok(Viewer {
             url: format!("http://127.0.0.1:{port}/?token={token}"),
             port,

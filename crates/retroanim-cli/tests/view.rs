@@ -1,0 +1,163 @@
+//! `retroanim view` from the command line: loose files on a skeleton become one character, a
+//! bad input is the same one-line error other commands print (exit 1), and Ctrl-C stops it.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn chars(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests-data/vectors-character")
+        .join(name)
+}
+
+fn retroanim() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_retroanim"))
+}
+
+/// GET on the viewer, the body when the status is 200.
+fn get(port: u16, target: &str) -> (u16, Vec<u8>) {
+    let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+    write!(
+        s,
+        "GET {target} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nConnection: close\r\n\r\n"
+    )
+    .unwrap();
+    let mut out = Vec::new();
+    s.read_to_end(&mut out).unwrap();
+    let end = out.windows(4).position(|w| w == b"\r\n\r\n").unwrap();
+    let status = String::from_utf8_lossy(&out[9..12]).parse().unwrap();
+    (status, out[end + 4..].to_vec())
+}
+
+#[test]
+fn loose_files_play_as_one_character_and_ctrl_c_stops_it() {
+    let mut child = retroanim()
+        .args([
+            "view",
+            chars("humanoid_walk.anim").to_str().unwrap(),
+            chars("humanoid_wave.anim").to_str().unwrap(),
+            "--skeleton",
+            chars("humanoid.cinf").to_str().unwrap(),
+            "--model",
+            chars("humanoid.cmdl").to_str().unwrap(),
+            "--skin",
+            chars("humanoid.cskr").to_str().unwrap(),
+            "--no-open",
+        ])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut url = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut url)
+        .unwrap();
+    let rest = url
+        .trim_end()
+        .strip_prefix("http://127.0.0.1:")
+        .unwrap_or_else(|| panic!("first line: {url}"));
+    let (port, token) = rest.split_once("/?token=").unwrap();
+    let port: u16 = port.parse().unwrap();
+    let (status, body) = get(port, &format!("/api/characters?token={token}"));
+    assert_eq!(status, 200);
+    let list: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    let c = &list["characters"][0];
+    assert_eq!(list["characters"].as_array().unwrap().len(), 1);
+    assert_eq!(c["name"], "humanoid");
+    assert_eq!(c["mesh"], "model");
+    let names: Vec<&str> = c["animations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["humanoid_walk", "humanoid_wave"]);
+    let id = &c["animations"][0]["id"];
+    let (status, glb) = get(
+        port,
+        &format!("/api/glb?token={token}&character=0&anim={id}"),
+    );
+    assert_eq!(status, 200);
+    let doc = gltf::Gltf::from_slice(&glb).unwrap();
+    assert_eq!(
+        doc.animations().next().unwrap().name(),
+        Some("humanoid_walk")
+    );
+    let json = serde_json::to_value(doc.document.into_json()).unwrap();
+    assert_eq!(json["extras"]["mesh"], "character");
+
+    #[cfg(unix)]
+    {
+        assert!(Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success());
+        let until = Instant::now() + Duration::from_secs(15);
+        let status = loop {
+            if let Some(s) = child.try_wait().unwrap() {
+                break s;
+            }
+            assert!(Instant::now() < until, "still running 15 s after Ctrl-C");
+            std::thread::sleep(Duration::from_millis(50));
+        };
+        assert!(status.success(), "{status:?}");
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = child.kill();
+        let _ = Instant::now();
+    }
+}
+
+#[test]
+fn bad_inputs_fail_with_the_usual_line() {
+    let run = |args: &[&str]| {
+        let out = retroanim().args(args).output().unwrap();
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    // A broken archive: what `retroanim info` says about it.
+    let bad = chars("bad_pak_truncated.pak");
+    let bad = bad.to_str().unwrap();
+    let (code, out, err) = run(&["view", bad, "--no-open"]);
+    assert_eq!(code, Some(1));
+    assert!(out.is_empty(), "no URL: {out}");
+    let (_, _, info) = run(&["info", bad]);
+    assert_eq!(err, info);
+    assert!(
+        err.starts_with(&format!("retroanim: {bad} (PAK): ")),
+        "{err}"
+    );
+    // Animations without their skeleton.
+    let anim = chars("humanoid_walk.anim");
+    let (code, _, err) = run(&["view", anim.to_str().unwrap(), "--no-open"]);
+    assert_eq!(code, Some(1));
+    assert!(err.contains("--skeleton"), "{err}");
+    // A file that is not there.
+    let (code, _, err) = run(&["view", "no-such.pak", "--no-open"]);
+    assert_eq!(code, Some(1));
+    assert!(
+        err.starts_with("retroanim: no-such.pak: cannot read: "),
+        "{err}"
+    );
+    // --model without --skin is a usage error.
+    let (code, _, _) = run(&[
+        "view",
+        anim.to_str().unwrap(),
+        "--skeleton",
+        chars("humanoid.cinf").to_str().unwrap(),
+        "--model",
+        chars("humanoid.cmdl").to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(2));
+}
