@@ -154,6 +154,27 @@ function renderList(data) {
       ul.appendChild(li);
     }
     d.appendChild(ul);
+    // The ANCS's blends and random sets, each ANIM of them a link to its clip.
+    const sets = c.ancs_animations.filter((x) => x.anim_ids.length !== 1 || (x.kind && x.kind !== 'Play'));
+    if (sets.length) {
+      const box = document.createElement('div');
+      box.className = 'sets';
+      for (const set of sets) {
+        const row = document.createElement('div');
+        row.textContent = `${set.name} (${set.kind ?? 'unresolved'}): `;
+        for (const id of set.anim_ids) {
+          const a = c.animations.find((x) => x.id === id);
+          const b = document.createElement('button');
+          b.type = 'button';
+          b.className = 'link';
+          b.textContent = a ? a.name : hex(id);
+          if (a && !a.error) b.addEventListener('click', () => select(c, a)); else b.disabled = true;
+          row.appendChild(b);
+        }
+        box.appendChild(row);
+      }
+      d.appendChild(box);
+    }
     list.appendChild(d);
   }
   $('failures').textContent = data.failures.map((f) => 'retroanim: ' + f).join('\n');
