@@ -34,9 +34,20 @@ fn get(port: u16, target: &str) -> (u16, Vec<u8>) {
     (status, out[end + 4..].to_vec())
 }
 
+/// The viewer process, killed if the test fails before it is interrupted.
+struct Running(std::process::Child);
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        // Already gone after Ctrl-C; otherwise the test failed and it must not linger.
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
 #[test]
 fn loose_files_play_as_one_character_and_ctrl_c_stops_it() {
-    let mut child = retroanim()
+    let child = retroanim()
         .args([
             "view",
             chars("humanoid_walk.anim").to_str().unwrap(),
@@ -54,6 +65,8 @@ fn loose_files_play_as_one_character_and_ctrl_c_stops_it() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
+    let mut running = Running(child);
+    let child = &mut running.0;
     let mut url = String::new();
     BufReader::new(child.stdout.take().unwrap())
         .read_line(&mut url)
@@ -110,10 +123,7 @@ fn loose_files_play_as_one_character_and_ctrl_c_stops_it() {
         assert!(status.success(), "{status:?}");
     }
     #[cfg(not(unix))]
-    {
-        let _ = child.kill();
-        let _ = Instant::now();
-    }
+    let _ = Instant::now();
 }
 
 #[test]

@@ -125,8 +125,20 @@ fn pose(anim: &Path, cinf: &Path, times: &[f32], interpolation: &str) -> Vec<Vec
         .collect()
 }
 
+/// The viewer process, killed if the test fails before it is interrupted.
+struct Running(Option<Child>);
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        if let Some(mut c) = self.0.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
 /// The viewer as a user starts it; its first stdout line is the URL.
-fn start_viewer() -> (Child, String) {
+fn start_viewer() -> (Running, String) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_retroanim"))
         .args([
             "view",
@@ -147,13 +159,18 @@ fn start_viewer() -> (Child, String) {
     if first.is_empty() {
         let mut err = String::new();
         let _ = child.stderr.take().unwrap().read_to_string(&mut err);
+        let _ = child.kill();
+        let _ = child.wait();
         panic!("retroanim view printed no URL: {err}");
     }
-    (child, first.trim_end().to_string())
+    (Running(Some(child)), first.trim_end().to_string())
 }
 
 /// Ctrl-C: the server stops by itself with status 0.
-fn interrupt(mut child: Child) {
+fn interrupt(mut running: Running) {
+    let Some(mut child) = running.0.take() else {
+        return;
+    };
     #[cfg(unix)]
     {
         let s = Command::new("kill")
