@@ -13,8 +13,9 @@
 use crate::anim::CharAnimTime;
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::{Error, Result};
-use crate::json;
-use core::fmt::Write;
+use crate::json::{self, Inline};
+use serde::Serialize;
+use std::borrow::Cow;
 
 /// Smallest [`PoiBase`]: two u16s, an empty name's NUL, the time, index, unique, weight,
 /// character index and flags.
@@ -94,27 +95,6 @@ impl PoiBase {
         w.f32(self.weight);
         w.i32(self.character_index);
         w.u32(self.flags);
-    }
-
-    fn json_fields(&self) -> Vec<(&'static str, String)> {
-        vec![
-            ("unknown", self.unknown.to_string()),
-            ("name", json::string(&self.name_str())),
-            ("poi_type", self.poi_type.to_string()),
-            (
-                "time",
-                format!(
-                    "{{\"seconds\": {}, \"type\": {}}}",
-                    json::fmt_f32(self.time.seconds),
-                    self.time.kind
-                ),
-            ),
-            ("index", self.index.to_string()),
-            ("unique", self.unique.to_string()),
-            ("weight", json::fmt_f32(self.weight)),
-            ("character_index", self.character_index.to_string()),
-            ("flags", self.flags.to_string()),
-        ]
     }
 }
 
@@ -319,81 +299,140 @@ impl Evnt {
     /// `{"seconds": s, "type": t}`, `trailing_ff` = the number of trailing bytes. Version 1 has
     /// no `sound_pois` key, as it has no sound section.
     pub fn to_json(&self) -> String {
-        let mut s = String::new();
-        let _ = writeln!(s, "{{\n \"version\": {},", self.version);
-        let lossy = |b: &[u8]| json::string(&String::from_utf8_lossy(b));
-        push_list(
-            &mut s,
-            "bool_pois",
-            self.bool_pois.iter().map(|p| {
-                let mut f = p.base.json_fields();
-                f.push(("value", p.value.to_string()));
-                f
+        json::to_string(&EvntJson {
+            version: self.version,
+            bool_pois: self
+                .bool_pois
+                .iter()
+                .map(|p| BoolJson {
+                    base: PoiJson::new(&p.base),
+                    value: p.value,
+                })
+                .collect(),
+            int32_pois: self
+                .int32_pois
+                .iter()
+                .map(|p| Int32Json {
+                    base: PoiJson::new(&p.base),
+                    value: p.value,
+                    locator: String::from_utf8_lossy(&p.locator),
+                })
+                .collect(),
+            particle_pois: self
+                .particle_pois
+                .iter()
+                .map(|p| ParticleJson {
+                    base: PoiJson::new(&p.base),
+                    duration: p.duration,
+                    fourcc: String::from_utf8_lossy(&p.fourcc),
+                    id: p.id,
+                    locator: String::from_utf8_lossy(&p.locator),
+                    scale: p.scale,
+                    parent_mode: p.parent_mode,
+                })
+                .collect(),
+            sound_pois: self.has_sounds().then(|| {
+                self.sound_pois
+                    .iter()
+                    .map(|p| SoundJson {
+                        base: PoiJson::new(&p.base),
+                        sound_id: p.sound_id,
+                        falloff: p.falloff,
+                        max_distance: p.max_distance,
+                    })
+                    .collect()
             }),
-        );
-        push_list(
-            &mut s,
-            "int32_pois",
-            self.int32_pois.iter().map(|p| {
-                let mut f = p.base.json_fields();
-                f.push(("value", p.value.to_string()));
-                f.push(("locator", lossy(&p.locator)));
-                f
-            }),
-        );
-        push_list(
-            &mut s,
-            "particle_pois",
-            self.particle_pois.iter().map(|p| {
-                let mut f = p.base.json_fields();
-                f.push(("duration", p.duration.to_string()));
-                f.push(("fourcc", lossy(&p.fourcc)));
-                f.push(("id", p.id.to_string()));
-                f.push(("locator", lossy(&p.locator)));
-                f.push(("scale", json::fmt_f32(p.scale)));
-                f.push(("parent_mode", p.parent_mode.to_string()));
-                f
-            }),
-        );
-        if self.has_sounds() {
-            push_list(
-                &mut s,
-                "sound_pois",
-                self.sound_pois.iter().map(|p| {
-                    let mut f = p.base.json_fields();
-                    f.push(("sound_id", p.sound_id.to_string()));
-                    f.push(("falloff", json::fmt_f32(p.falloff)));
-                    f.push(("max_distance", json::fmt_f32(p.max_distance)));
-                    f
-                }),
-            );
-        }
-        let _ = write!(s, " \"trailing_ff\": {}\n}}\n", self.trailing.len());
-        s
+            trailing_ff: self.trailing.len(),
+        })
     }
 }
 
-/// Appends ` "key": [ {..}, .. ],` with one object per item, each field on its own line.
-fn push_list(
-    s: &mut String,
-    key: &str,
-    items: impl ExactSizeIterator<Item = Vec<(&'static str, String)>>,
-) {
-    let n = items.len();
-    if n == 0 {
-        let _ = writeln!(s, " \"{key}\": [],");
-        return;
-    }
-    let _ = writeln!(s, " \"{key}\": [");
-    for (i, fields) in items.enumerate() {
-        s.push_str("  {\n");
-        for (j, (k, v)) in fields.iter().enumerate() {
-            let _ = write!(s, "   \"{k}\": {v}");
-            s.push_str(if j + 1 == fields.len() { "\n" } else { ",\n" });
+/// The JSON form of an [`Evnt`] (borrowed).
+#[derive(Serialize)]
+struct EvntJson<'a> {
+    version: u32,
+    bool_pois: Vec<BoolJson<'a>>,
+    int32_pois: Vec<Int32Json<'a>>,
+    particle_pois: Vec<ParticleJson<'a>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    sound_pois: Option<Vec<SoundJson<'a>>>,
+    trailing_ff: usize,
+}
+
+/// The members every POI starts with.
+#[derive(Serialize)]
+struct PoiJson<'a> {
+    unknown: u16,
+    name: Cow<'a, str>,
+    poi_type: u16,
+    time: Inline<TimeJson>,
+    index: u32,
+    unique: u8,
+    weight: f32,
+    character_index: i32,
+    flags: u32,
+}
+
+#[derive(Serialize)]
+struct TimeJson {
+    seconds: f32,
+    #[serde(rename = "type")]
+    kind: u32,
+}
+
+impl<'a> PoiJson<'a> {
+    fn new(b: &'a PoiBase) -> Self {
+        PoiJson {
+            unknown: b.unknown,
+            name: String::from_utf8_lossy(&b.name),
+            poi_type: b.poi_type,
+            time: Inline(TimeJson {
+                seconds: b.time.seconds,
+                kind: b.time.kind,
+            }),
+            index: b.index,
+            unique: b.unique,
+            weight: b.weight,
+            character_index: b.character_index,
+            flags: b.flags,
         }
-        s.push_str(if i + 1 == n { "  }\n" } else { "  },\n" });
     }
-    s.push_str(" ],\n");
+}
+
+#[derive(Serialize)]
+struct BoolJson<'a> {
+    #[serde(flatten)]
+    base: PoiJson<'a>,
+    value: u8,
+}
+
+#[derive(Serialize)]
+struct Int32Json<'a> {
+    #[serde(flatten)]
+    base: PoiJson<'a>,
+    value: i32,
+    locator: Cow<'a, str>,
+}
+
+#[derive(Serialize)]
+struct ParticleJson<'a> {
+    #[serde(flatten)]
+    base: PoiJson<'a>,
+    duration: u32,
+    fourcc: Cow<'a, str>,
+    id: u32,
+    locator: Cow<'a, str>,
+    scale: f32,
+    parent_mode: u32,
+}
+
+#[derive(Serialize)]
+struct SoundJson<'a> {
+    #[serde(flatten)]
+    base: PoiJson<'a>,
+    sound_id: u32,
+    falloff: f32,
+    max_distance: f32,
 }
 
 #[cfg(test)]

@@ -2,7 +2,8 @@
 //!
 //! Objects put one member per line, indented one space per level; arrays whose first element
 //! is an object do the same; every other array (numbers, strings, rows of numbers) goes on one
-//! line without spaces. Floats are spelled as Python's `repr` of the value (f32 through its
+//! line without spaces; [`Lines`] puts an array one element per line whatever its elements are,
+//! and [`Inline`] puts a value on one line with Python's separators. Floats are spelled as Python's `repr` of the value (f32 through its
 //! exact widening), non-finite ones as `NaN` / `Infinity` the way Python's `json` does.
 
 use super::float::{push_f32, push_f64, push_string};
@@ -33,6 +34,7 @@ pub fn push<T: Serialize + ?Sized>(out: &mut String, value: &T) {
         out,
         depth: 0,
         inline: false,
+        lines: false,
     });
 }
 
@@ -59,6 +61,8 @@ struct Renderer<'o> {
     depth: usize,
     /// Inside an [`Inline`] value: everything on one line, `", "` and `": "` between items.
     inline: bool,
+    /// The value is wrapped in [`Lines`]: an array puts each element on its own line.
+    lines: bool,
 }
 
 /// Renders the wrapped value on one line, with Python's default separators (`{"a": 1, "b": 2}`),
@@ -71,6 +75,19 @@ const INLINE: &str = "$retro_anim::json::Inline";
 impl<T: Serialize> Serialize for Inline<T> {
     fn serialize<S: ser::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_newtype_struct(INLINE, &self.0)
+    }
+}
+
+/// Renders the wrapped array one element per line even when its elements are not objects
+/// (rows of numbers, one triangle per line), for documents laid out that way.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lines<T>(pub T);
+
+const LINES: &str = "$retro_anim::json::Lines";
+
+impl<T: Serialize> Serialize for Lines<T> {
+    fn serialize<S: ser::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_newtype_struct(LINES, &self.0)
     }
 }
 
@@ -90,6 +107,7 @@ impl Renderer<'_> {
             out: self.out,
             depth: self.depth + 1,
             inline: self.inline,
+            lines: false,
         }
     }
 
@@ -183,15 +201,18 @@ impl<'a, 'o> ser::Serializer for &'a mut Renderer<'o> {
         self.serialize_str(variant)
     }
     fn serialize_newtype_struct<T: Serialize + ?Sized>(self, name: &'static str, value: &T) -> R {
-        if name == INLINE {
-            let mut r = Renderer {
-                out: self.out,
-                depth: self.depth,
-                inline: true,
-            };
-            return value.serialize(&mut r);
-        }
-        value.serialize(self)
+        let (inline, lines) = match name {
+            INLINE => (true, false),
+            LINES => (self.inline, true),
+            _ => return value.serialize(self),
+        };
+        let mut r = Renderer {
+            out: self.out,
+            depth: self.depth,
+            inline,
+            lines,
+        };
+        value.serialize(&mut r)
     }
     fn serialize_newtype_variant<T: Serialize + ?Sized>(
         self,
@@ -207,9 +228,11 @@ impl<'a, 'o> ser::Serializer for &'a mut Renderer<'o> {
     }
     fn serialize_seq(self, _len: Option<usize>) -> Result<Seq<'a, 'o>, RenderError> {
         self.out.push('[');
+        let lines = self.lines.then_some(true);
         Ok(Seq {
             r: self,
-            lines: None,
+            first: true,
+            lines,
         })
     }
     fn serialize_tuple(self, len: usize) -> Result<Seq<'a, 'o>, RenderError> {
@@ -253,10 +276,11 @@ impl<'a, 'o> ser::Serializer for &'a mut Renderer<'o> {
 }
 
 /// An array being rendered. Its layout is decided by its first element: one element per line
-/// when that is an object, else everything on one line.
+/// when that is an object, else everything on one line (unless [`Lines`] decided already).
 pub struct Seq<'a, 'o> {
     r: &'a mut Renderer<'o>,
-    /// `None` before the first element.
+    first: bool,
+    /// One element per line; `None` until the first element decides.
     lines: Option<bool>,
 }
 
@@ -265,17 +289,13 @@ impl ser::SerializeSeq for Seq<'_, '_> {
     type Error = RenderError;
 
     fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> R {
-        let lines = match self.lines {
-            Some(lines) => {
-                self.r.comma();
-                lines
-            }
-            None => {
-                let lines = matches!(value.serialize(Probe), Err(Shape::Object));
-                self.lines = Some(lines);
-                lines
-            }
-        };
+        if !self.first {
+            self.r.comma();
+        }
+        self.first = false;
+        let lines = *self
+            .lines
+            .get_or_insert_with(|| matches!(value.serialize(Probe), Err(Shape::Object)));
         if lines {
             let depth = self.r.depth + 1;
             self.r.newline(depth);
@@ -284,7 +304,7 @@ impl ser::SerializeSeq for Seq<'_, '_> {
     }
 
     fn end(self) -> R {
-        if self.lines == Some(true) {
+        if self.lines == Some(true) && !self.first {
             let depth = self.r.depth;
             self.r.newline(depth);
         }
@@ -711,6 +731,25 @@ mod tests {
         assert_eq!(
             to_string(&s),
             "{\n \"bytes\": {\"min\": 1, \"max\": null, \"mean\": 2.5},\n \"sizes\": [1, 2]\n}\n"
+        );
+    }
+
+    #[test]
+    fn lines_put_each_row_on_its_own_line() {
+        #[derive(Serialize)]
+        struct Tris {
+            positions: Lines<Vec<[[f32; 2]; 2]>>,
+            none: Lines<Vec<u32>>,
+            inline: Inline<Lines<Vec<u32>>>,
+        }
+        let t = Tris {
+            positions: Lines(vec![[[0.5, 1.0], [2.0, 3.0]], [[4.0, 5.0], [6.0, 7.0]]]),
+            none: Lines(vec![]),
+            inline: Inline(Lines(vec![1, 2])),
+        };
+        assert_eq!(
+            to_string(&t),
+            "{\n \"positions\": [\n  [[0.5,1.0],[2.0,3.0]],\n  [[4.0,5.0],[6.0,7.0]]\n ],\n \"none\": [],\n \"inline\": [1, 2]\n}\n"
         );
     }
 
