@@ -23,7 +23,7 @@ use crate::json;
 use crate::math::{quat_rotate, Quat, Vec3, IDENTITY};
 use crate::pose::{BonePose, ROOT_MOTION_BONE};
 use crate::Game;
-use core::fmt::Write;
+use serde::Serialize;
 use std::collections::HashMap;
 
 /// The engine skins with this many weights of each rule and reads the rest without using them
@@ -137,23 +137,18 @@ impl TrailerCount {
         }
     }
 
-    fn push_json(&self, s: &mut String, indent: &str) {
+    fn json(&self) -> TrailerJson<'_> {
         match self {
-            TrailerCount::Count(n) => {
-                let _ = write!(
-                    s,
-                    "{{\n{indent} \"form\": \"count\",\n{indent} \"count\": {n}\n{indent}}}"
-                );
-            }
-            TrailerCount::Legacy(v) => {
-                let _ = write!(
-                    s,
-                    "{{\n{indent} \"form\": \"legacy\",\n{indent} \"count\": {},\n{indent} \"legacy\": ",
-                    v.len()
-                );
-                json::push_f32_rows(s, v);
-                let _ = write!(s, "\n{indent}}}");
-            }
+            TrailerCount::Count(n) => TrailerJson {
+                form: "count",
+                count: u64::from(*n),
+                legacy: None,
+            },
+            TrailerCount::Legacy(v) => TrailerJson {
+                form: "legacy",
+                count: v.len() as u64,
+                legacy: Some(v),
+            },
         }
     }
 }
@@ -576,64 +571,36 @@ impl Cskr {
     /// `trailing_ff` counts the 0xFF bytes among [`Cskr::trailing`] (all of it in PAK-padded
     /// files; [`Cskr::validate`] reports any other byte).
     pub fn to_json(&self) -> String {
-        let mut s = String::from("{\n");
-        if self.rules.is_empty() {
-            s.push_str(" \"rules\": [],\n");
-        } else {
-            s.push_str(" \"rules\": [\n");
-            for (i, r) in self.rules.iter().enumerate() {
-                s.push_str("  {\n   \"weights\": [");
-                let mut buf = itoa::Buffer::new();
-                for (j, w) in r.weights.iter().enumerate() {
-                    if j > 0 {
-                        s.push(',');
-                    }
-                    s.push('[');
-                    s.push_str(buf.format(w.bone_id));
-                    s.push(',');
-                    json::push_f32(&mut s, w.weight);
-                    s.push(']');
-                }
-                let _ = write!(s, "],\n   \"vertex_count\": {}\n  }}", r.vertex_count);
-                s.push_str(if i + 1 == self.rules.len() {
-                    "\n"
-                } else {
-                    ",\n"
-                });
-            }
-            s.push_str(" ],\n");
-        }
-        let ranges: Vec<[u64; 2]> = self.rule_ranges().iter().map(|&(a, b)| [a, b]).collect();
-        let _ = write!(
-            s,
-            " \"vertex_total\": {},\n \"rule_ranges\": ",
-            self.vertex_total()
-        );
-        json::push_int_rows(&mut s, &ranges);
-        match &self.footer {
-            Footer::Mp1 { vertices, normals } => {
-                s.push_str(",\n \"trailer\": {\n  \"vertices\": ");
-                vertices.push_json(&mut s, "  ");
-                s.push_str(",\n  \"normals\": ");
-                normals.push_json(&mut s, "  ");
-                s.push_str("\n }");
-            }
-            Footer::Mp2(b) => {
-                s.push_str(",\n \"matrix_bank_table\": ");
-                json::push_int_array(&mut s, &b.table);
-                let _ = write!(
-                    s,
-                    ",\n \"bank_count\": {},\n \"vertex_map\": {{\n  \"count\": {},\n  \"rules\": ",
-                    b.bank_count(),
-                    b.map_count
-                );
-                json::push_int_array(&mut s, &b.vertex_map);
-                s.push_str("\n }");
-            }
-        }
-        let ff = self.trailing.iter().filter(|&&b| b == 0xFF).count();
-        let _ = write!(s, ",\n \"trailing_ff\": {ff}\n}}\n");
-        s
+        let (trailer, banks) = match &self.footer {
+            Footer::Mp1 { vertices, normals } => (
+                Some(TrailersJson {
+                    vertices: vertices.json(),
+                    normals: normals.json(),
+                }),
+                None,
+            ),
+            Footer::Mp2(b) => (None, Some(b)),
+        };
+        json::to_string(&CskrJson {
+            rules: self
+                .rules
+                .iter()
+                .map(|r| RuleJson {
+                    weights: r.weights.iter().map(|w| (w.bone_id, w.weight)).collect(),
+                    vertex_count: r.vertex_count,
+                })
+                .collect(),
+            vertex_total: self.vertex_total(),
+            rule_ranges: self.rule_ranges(),
+            trailer,
+            matrix_bank_table: banks.map(|b| b.table.as_slice()),
+            bank_count: banks.map(MatrixBanks::bank_count),
+            vertex_map: banks.map(|b| VertexMapJson {
+                count: b.map_count,
+                rules: &b.vertex_map,
+            }),
+            trailing_ff: self.trailing.iter().filter(|&&b| b == 0xFF).count(),
+        })
     }
 
     /// Skinned positions (ANIM spec §7): position `p` with bind position `v` becomes
@@ -828,6 +795,50 @@ pub fn sniff_game(bytes: &[u8]) -> Option<Game> {
         (false, true) => Some(Game::Mp2),
         _ => None,
     }
+}
+
+/// The JSON form of a [`Cskr`] (borrowed); MP1 has `trailer`, MP2 the bank members.
+#[derive(Serialize)]
+struct CskrJson<'a> {
+    rules: Vec<RuleJson>,
+    vertex_total: u64,
+    rule_ranges: Vec<(u64, u64)>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    trailer: Option<TrailersJson<'a>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    matrix_bank_table: Option<&'a [i16]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    bank_count: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    vertex_map: Option<VertexMapJson<'a>>,
+    trailing_ff: usize,
+}
+
+#[derive(Serialize)]
+struct RuleJson {
+    /// `[bone_id, weight]` pairs.
+    weights: Vec<(u32, f32)>,
+    vertex_count: u32,
+}
+
+#[derive(Serialize)]
+struct TrailersJson<'a> {
+    vertices: TrailerJson<'a>,
+    normals: TrailerJson<'a>,
+}
+
+#[derive(Serialize)]
+struct TrailerJson<'a> {
+    form: &'static str,
+    count: u64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    legacy: Option<&'a [Vec3]>,
+}
+
+#[derive(Serialize)]
+struct VertexMapJson<'a> {
+    count: i32,
+    rules: &'a [u8],
 }
 
 #[cfg(test)]
