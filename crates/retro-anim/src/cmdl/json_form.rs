@@ -1,288 +1,285 @@
 //! The canonical JSON form (`NAME.cmdl.json` of the test vectors).
 
 use super::*;
+use crate::json::{Lines, Object};
+use serde::Serialize;
 
 impl Cmdl {
     /// The canonical JSON form (`NAME.cmdl.json` of the character vectors), byte for byte.
     pub fn to_json(&self) -> String {
-        let mut s = String::with_capacity(4096);
-        let cap = self.capacity();
         let counts = self.counts();
-        let _ = write!(
-            s,
-            "{{\n \"version\": {},\n \"flags\": {},\n \"short_normals\": {},\n \"has_short_uvs\": {},\n \"bounds\": {{\n  \"min\": ",
-            self.version,
-            self.flags,
-            self.flags & FLAG_SHORT_NORMALS != 0,
-            self.flags & FLAG_SHORT_UVS != 0,
-        );
-        json::push_f32_array(&mut s, &self.bounds_min);
-        s.push_str(",\n  \"max\": ");
-        json::push_f32_array(&mut s, &self.bounds_max);
-        s.push_str("\n },\n \"section_sizes\": ");
-        json::push_int_array(&mut s, &self.section_sizes());
-        for (key, c) in [("section_capacity", cap), ("counts", counts)] {
-            let _ = write!(
-                s,
-                ",\n \"{key}\": {{\n  \"positions\": {},\n  \"normals\": {},\n  \"colors\": {},\n  \"float_uvs\": {}",
-                c.positions, c.normals, c.colors, c.float_uvs
-            );
-            if let Some(n) = c.short_uvs {
-                let _ = write!(s, ",\n  \"short_uvs\": {n}");
-            }
-            s.push_str("\n }");
-        }
-        s.push_str(",\n \"arrays\": {\n  \"positions\": ");
-        json::push_f32_rows(&mut s, take(&self.positions, counts.positions));
-        s.push_str(",\n  \"normals\": ");
-        let normals: Vec<Vec3> = (0..counts.normals)
-            .filter_map(|i| self.normals.get(i))
-            .collect();
-        json::push_f32_rows(&mut s, &normals);
-        s.push_str(",\n  \"colors\": ");
-        json::push_int_rows(&mut s, take(&self.colors, counts.colors));
-        s.push_str(",\n  \"float_uvs\": ");
-        json::push_f32_rows(&mut s, take(&self.float_uvs, counts.float_uvs));
-        if let Some(su) = &self.short_uvs {
-            let decoded: Vec<[f32; 2]> = take(su, counts.short_uvs.unwrap_or(0))
+        json::to_string(&CmdlJson {
+            version: self.version,
+            flags: self.flags,
+            short_normals: self.flags & FLAG_SHORT_NORMALS != 0,
+            has_short_uvs: self.flags & FLAG_SHORT_UVS != 0,
+            bounds: BoundsJson {
+                min: self.bounds_min,
+                max: self.bounds_max,
+            },
+            section_sizes: self.section_sizes(),
+            section_capacity: self.capacity(),
+            counts,
+            arrays: ArraysJson {
+                positions: take(&self.positions, counts.positions),
+                normals: (0..counts.normals)
+                    .filter_map(|i| self.normals.get(i))
+                    .collect(),
+                colors: take(&self.colors, counts.colors),
+                float_uvs: take(&self.float_uvs, counts.float_uvs),
+                short_uvs: self.short_uvs.as_ref().map(|su| {
+                    take(su, counts.short_uvs.unwrap_or(0))
+                        .iter()
+                        .map(|uv| uv.map(|c| f32::from(c) / SHORT_UV_SCALE))
+                        .collect()
+                }),
+            },
+            material_sets: self.material_sets.iter().map(material_set_json).collect(),
+            surface_end_offsets: &self.surface_end_offsets,
+            surfaces: self
+                .surfaces
                 .iter()
-                .map(|uv| uv.map(|c| f32::from(c) / SHORT_UV_SCALE))
-                .collect();
-            s.push_str(",\n  \"short_uvs\": ");
-            json::push_f32_rows(&mut s, &decoded);
-        }
-        s.push_str("\n },\n \"material_sets\": ");
-        let sets: Vec<String> = self.material_sets.iter().map(material_set_json).collect();
-        push_objects(&mut s, " ", &sets);
-        s.push_str(",\n \"surface_end_offsets\": ");
-        json::push_int_array(&mut s, &self.surface_end_offsets);
-        s.push_str(",\n \"surfaces\": ");
-        let surfaces: Vec<String> = self
-            .surfaces
-            .iter()
-            .map(|sf| self.surface_json(sf))
-            .collect();
-        push_objects(&mut s, " ", &surfaces);
-        s.push_str("\n}\n");
-        s
+                .map(|sf| self.surface_json(sf))
+                .collect(),
+        })
     }
 
-    pub(crate) fn surface_json(&self, sf: &Surface) -> String {
+    fn surface_json<'a>(&'a self, sf: &'a Surface) -> SurfaceJson<'a> {
         let layout = self.layout_for(sf.material_index).unwrap_or_default();
         let used = display_list_used(sf, &layout);
-        let padding_zero = sf
-            .display_list
-            .get(used..)
-            .is_none_or(|t| t.iter().all(|&b| b == 0));
-        let mut s = String::from("  {\n");
-        if let Some((bank, group)) = sf.mp2_header {
-            let _ = write!(
-                s,
-                "   \"matrix_bank\": {bank},\n   \"surface_group\": {group},\n"
-            );
-        }
-        let _ = write!(
-            s,
-            "   \"material_index\": {},\n   \"center\": {},\n   \"normal\": {},\n   \"normal_hint\": {},\n   \"extra_size\": {},\n   \"header_size\": {},\n   \"display_list_size\": {},\n   \"display_list_used\": {used},\n   \"display_list_padding_zero\": {padding_zero},\n   \"attributes\": ",
-            sf.material_index,
-            json::f32_array(&sf.center),
-            json::f32_array(&sf.normal),
-            sf.normal_hint,
-            sf.extra.len(),
-            sf.header_size(),
-            sf.display_list.len(),
-        );
-        push_attributes(&mut s, &layout.attributes);
-        s.push_str(",\n   \"uv_sources\": [");
-        for (i, (_, src)) in layout.uv_sources().iter().enumerate() {
-            if i > 0 {
-                s.push(',');
-            }
-            s.push_str(&json::string(src.name()));
-        }
-        s.push_str("],\n   \"primitives\": ");
-        let prims: Vec<String> = sf
-            .primitives
-            .iter()
-            .map(|p| {
-                format!(
-                    "    {{\n     \"command\": {},\n     \"primitive\": {},\n     \"vertex_format\": {},\n     \"vertex_count\": {}\n    }}",
-                    p.command,
-                    json::string(p.kind().map_or("unknown", PrimitiveKind::name)),
-                    p.vertex_format(),
-                    p.vertices.len()
-                )
-            })
-            .collect();
-        push_objects(&mut s, "   ", &prims);
         let decoded = sf.decoded_triangles();
         let tris: Vec<[VertexIndices; 3]> = decoded
             .iter()
             .filter(|t| !is_degenerate(t))
             .copied()
             .collect();
-        let _ = write!(
-            s,
-            ",\n   \"triangles_decoded\": {},\n   \"degenerate_dropped\": {},\n   \"triangle_count\": {},\n   \"triangles\": {{\n    \"indices\": {{",
-            decoded.len(),
-            decoded.len() - tris.len(),
-            tris.len()
-        );
-        for (i, &(a, _)) in layout.attributes.iter().enumerate() {
-            s.push_str(if i == 0 { "\n" } else { ",\n" });
-            let rows: Vec<[u16; 3]> = tris
-                .iter()
-                .map(|t| t.map(|v| v.get(a).unwrap_or(0)))
-                .collect();
-            let _ = write!(s, "     {}: ", json::string(a.name()));
-            json::push_int_rows(&mut s, &rows);
-        }
-        s.push_str(if layout.attributes.is_empty() {
-            "}"
-        } else {
-            "\n    }"
-        });
-        let corner_rows = |f: &dyn Fn(&VertexIndices) -> Vec<f32>| -> Vec<String> {
-            tris.iter()
-                .map(|t| {
-                    let mut row = String::from("     [");
-                    for (k, v) in t.iter().enumerate() {
-                        if k > 0 {
-                            row.push(',');
-                        }
-                        json::push_f32_array(&mut row, &f(v));
-                    }
-                    row.push(']');
-                    row
-                })
-                .collect()
+        // A missing value prints as an empty corner.
+        let corners = |f: &dyn Fn(&VertexIndices) -> Option<Vec3>| -> CornerRows<Vec<f32>> {
+            Lines(
+                tris.iter()
+                    .map(|t| t.map(|v| f(&v).map_or_else(Vec::new, |p| p.to_vec())))
+                    .collect(),
+            )
         };
-        if layout.has(Attribute::Pos) {
-            s.push_str(",\n    \"positions\": ");
-            let rows = corner_rows(&|v| {
-                v.get(Attribute::Pos)
-                    .and_then(|i| self.positions.get(i as usize))
-                    .map_or_else(Vec::new, |p| p.to_vec())
-            });
-            push_objects(&mut s, "    ", &rows);
-        }
-        if layout.has(Attribute::Nrm) {
-            s.push_str(",\n    \"normals\": ");
-            let rows = corner_rows(&|v| {
-                v.get(Attribute::Nrm)
-                    .and_then(|i| self.normals.get(i as usize))
-                    .map_or_else(Vec::new, |n| n.to_vec())
-            });
-            push_objects(&mut s, "    ", &rows);
-        }
-        if layout.has(Attribute::Clr0) {
-            s.push_str(",\n    \"colors\": ");
-            let rows: Vec<String> = tris
-                .iter()
-                .map(|t| {
-                    let c: Vec<[u8; 4]> = t
-                        .iter()
-                        .map(|v| {
-                            v.get(Attribute::Clr0)
-                                .and_then(|i| self.colors.get(i as usize))
-                                .copied()
-                                .unwrap_or_default()
-                        })
-                        .collect();
-                    let mut row = String::from("     ");
-                    json::push_int_rows(&mut row, &c);
-                    row
-                })
-                .collect();
-            push_objects(&mut s, "    ", &rows);
-        }
-        let uvs = layout.uv_sources();
-        if !uvs.is_empty() {
-            s.push_str(",\n    \"uvs\": {");
-            for (i, &(n, _)) in uvs.iter().enumerate() {
-                s.push_str(if i == 0 { "\n" } else { ",\n" });
-                let _ = write!(s, "     {}: ", json::string(Attribute::Tex(n).name()));
-                let rows: Vec<String> = tris
+        let uv_sources = layout.uv_sources();
+        let triangles = TrianglesJson {
+            indices: Object(
+                layout
+                    .attributes
                     .iter()
-                    .map(|t| {
-                        let mut row = String::from("      [");
-                        for (k, v) in t.iter().enumerate() {
-                            if k > 0 {
-                                row.push(',');
-                            }
-                            let uv = v
-                                .get(Attribute::Tex(n))
-                                .and_then(|i| self.uv(&layout, n, i))
-                                .unwrap_or_default();
-                            json::push_f32_array(&mut row, &uv);
-                        }
-                        row.push(']');
-                        row
+                    .map(|&(a, _)| {
+                        let rows = tris
+                            .iter()
+                            .map(|t| t.map(|v| v.get(a).unwrap_or(0)))
+                            .collect();
+                        (a.name(), rows)
                     })
-                    .collect();
-                push_objects(&mut s, "     ", &rows);
-            }
-            s.push_str("\n    }");
+                    .collect(),
+            ),
+            positions: layout.has(Attribute::Pos).then(|| {
+                corners(&|v| {
+                    v.get(Attribute::Pos)
+                        .and_then(|i| self.positions.get(i as usize))
+                        .copied()
+                })
+            }),
+            normals: layout.has(Attribute::Nrm).then(|| {
+                corners(&|v| {
+                    v.get(Attribute::Nrm)
+                        .and_then(|i| self.normals.get(i as usize))
+                })
+            }),
+            colors: layout.has(Attribute::Clr0).then(|| {
+                Lines(
+                    tris.iter()
+                        .map(|t| {
+                            t.map(|v| {
+                                v.get(Attribute::Clr0)
+                                    .and_then(|i| self.colors.get(i as usize))
+                                    .copied()
+                                    .unwrap_or_default()
+                            })
+                        })
+                        .collect(),
+                )
+            }),
+            uvs: (!uv_sources.is_empty()).then(|| {
+                Object(
+                    uv_sources
+                        .iter()
+                        .map(|&(n, _)| {
+                            let rows = tris
+                                .iter()
+                                .map(|t| {
+                                    t.map(|v| {
+                                        v.get(Attribute::Tex(n))
+                                            .and_then(|i| self.uv(&layout, n, i))
+                                            .unwrap_or_default()
+                                    })
+                                })
+                                .collect();
+                            (Attribute::Tex(n).name(), Lines(rows))
+                        })
+                        .collect(),
+                )
+            }),
+        };
+        SurfaceJson {
+            matrix_bank: sf.mp2_header.map(|(bank, _)| bank),
+            surface_group: sf.mp2_header.map(|(_, group)| group),
+            material_index: sf.material_index,
+            center: sf.center,
+            normal: sf.normal,
+            normal_hint: sf.normal_hint,
+            extra_size: sf.extra.len(),
+            header_size: sf.header_size(),
+            display_list_size: sf.display_list.len(),
+            display_list_used: used,
+            display_list_padding_zero: sf
+                .display_list
+                .get(used..)
+                .is_none_or(|t| t.iter().all(|&b| b == 0)),
+            attributes: attributes_json(&layout.attributes),
+            uv_sources: uv_sources.iter().map(|(_, src)| src.name()).collect(),
+            primitives: sf
+                .primitives
+                .iter()
+                .map(|p| PrimitiveJson {
+                    command: p.command,
+                    primitive: p.kind().map_or("unknown", PrimitiveKind::name),
+                    vertex_format: p.vertex_format(),
+                    vertex_count: p.vertices.len(),
+                })
+                .collect(),
+            triangles_decoded: decoded.len(),
+            degenerate_dropped: decoded.len() - tris.len(),
+            triangle_count: tris.len(),
+            triangles,
         }
-        s.push_str("\n   }\n  }");
-        s
     }
 }
 
-/// `[\n item,\n item\n<indent>]`, or `[]` when empty; items carry their own indentation.
-pub(crate) fn push_objects(s: &mut String, indent: &str, items: &[String]) {
-    if items.is_empty() {
-        s.push_str("[]");
-        return;
-    }
-    s.push_str("[\n");
-    for (i, it) in items.iter().enumerate() {
-        if i > 0 {
-            s.push_str(",\n");
-        }
-        s.push_str(it);
-    }
-    s.push('\n');
-    s.push_str(indent);
-    s.push(']');
+/// `[["POS",16],…]`: each attribute's name and its VA type bits.
+fn attributes_json(attrs: &[(Attribute, AttrType)]) -> Vec<(&'static str, u32)> {
+    attrs.iter().map(|&(a, t)| (a.name(), t.bits())).collect()
 }
 
-pub(crate) fn push_attributes(s: &mut String, attrs: &[(Attribute, AttrType)]) {
-    s.push('[');
-    for (i, (a, t)) in attrs.iter().enumerate() {
-        if i > 0 {
-            s.push(',');
-        }
-        let _ = write!(s, "[{},{}]", json::string(a.name()), t.bits());
+fn material_set_json(set: &MaterialSet) -> MaterialSetJson<'_> {
+    MaterialSetJson {
+        textures: &set.textures,
+        materials: set
+            .materials
+            .iter()
+            .map(|m| MaterialJson {
+                flags: m.flags,
+                texture_indices: &m.texture_indices,
+                va_flags: m.va_flags,
+                group_index: m.group_index,
+                attributes: attributes_json(&m.attributes()),
+                tex0_short_uv: m.lightmap_uvs(),
+                mp2_words: m.mp2_words,
+            })
+            .collect(),
     }
-    s.push(']');
 }
 
-pub(crate) fn material_set_json(set: &MaterialSet) -> String {
-    let mut s = String::from("  {\n   \"textures\": ");
-    json::push_int_array(&mut s, &set.textures);
-    s.push_str(",\n   \"materials\": ");
-    let mats: Vec<String> = set
-        .materials
-        .iter()
-        .map(|m| {
-            let mut t = format!(
-                "    {{\n     \"flags\": {},\n     \"texture_indices\": {},\n     \"va_flags\": {},\n     \"group_index\": {},\n     \"attributes\": ",
-                m.flags,
-                json::int_array(&m.texture_indices),
-                m.va_flags,
-                m.group_index
-            );
-            push_attributes(&mut t, &m.attributes());
-            let _ = write!(t, ",\n     \"tex0_short_uv\": {}", m.lightmap_uvs());
-            if let Some(w) = m.mp2_words {
-                let _ = write!(t, ",\n     \"mp2_words\": [{},{}]", w[0], w[1]);
-            }
-            t.push_str("\n    }");
-            t
-        })
-        .collect();
-    push_objects(&mut s, "   ", &mats);
-    s.push_str("\n  }");
-    s
+/// The JSON form of a [`Cmdl`] (borrowed where the model holds the values as printed).
+#[derive(Serialize)]
+struct CmdlJson<'a> {
+    version: u32,
+    flags: u32,
+    short_normals: bool,
+    has_short_uvs: bool,
+    bounds: BoundsJson,
+    section_sizes: Vec<usize>,
+    section_capacity: ArrayCounts,
+    counts: ArrayCounts,
+    arrays: ArraysJson<'a>,
+    material_sets: Vec<MaterialSetJson<'a>>,
+    surface_end_offsets: &'a [u32],
+    surfaces: Vec<SurfaceJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct BoundsJson {
+    min: Vec3,
+    max: Vec3,
+}
+
+/// The arrays up to the counts the display lists use (normals and short UVs decoded).
+#[derive(Serialize)]
+struct ArraysJson<'a> {
+    positions: &'a [Vec3],
+    normals: Vec<Vec3>,
+    colors: &'a [[u8; 4]],
+    float_uvs: &'a [[f32; 2]],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    short_uvs: Option<Vec<[f32; 2]>>,
+}
+
+#[derive(Serialize)]
+struct MaterialSetJson<'a> {
+    textures: &'a [u32],
+    materials: Vec<MaterialJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct MaterialJson<'a> {
+    flags: u32,
+    texture_indices: &'a [u32],
+    va_flags: u32,
+    group_index: u32,
+    attributes: Vec<(&'static str, u32)>,
+    tex0_short_uv: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mp2_words: Option<[u32; 2]>,
+}
+
+#[derive(Serialize)]
+struct SurfaceJson<'a> {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    matrix_bank: Option<i16>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    surface_group: Option<u16>,
+    material_index: u32,
+    center: Vec3,
+    normal: Vec3,
+    normal_hint: bool,
+    extra_size: usize,
+    header_size: usize,
+    display_list_size: usize,
+    display_list_used: usize,
+    display_list_padding_zero: bool,
+    attributes: Vec<(&'static str, u32)>,
+    uv_sources: Vec<&'static str>,
+    primitives: Vec<PrimitiveJson>,
+    triangles_decoded: usize,
+    degenerate_dropped: usize,
+    triangle_count: usize,
+    triangles: TrianglesJson<'a>,
+}
+
+#[derive(Serialize)]
+struct PrimitiveJson {
+    command: u8,
+    primitive: &'static str,
+    vertex_format: u8,
+    vertex_count: usize,
+}
+
+/// One row per triangle, one value per corner, a row per line.
+type CornerRows<T> = Lines<Vec<[T; 3]>>;
+
+/// The non-degenerate triangles: per attribute the corner indices, then the corners' values.
+#[derive(Serialize)]
+struct TrianglesJson<'a> {
+    indices: Object<&'a str, Vec<[u16; 3]>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    positions: Option<CornerRows<Vec<f32>>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    normals: Option<CornerRows<Vec<f32>>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    colors: Option<CornerRows<[u8; 4]>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    uvs: Option<Object<&'a str, CornerRows<[f32; 2]>>>,
 }

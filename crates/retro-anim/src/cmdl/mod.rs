@@ -23,7 +23,6 @@ use crate::error::{Error, Result};
 use crate::json;
 use crate::math::Vec3;
 use crate::Game;
-use core::fmt::Write;
 use std::collections::HashMap;
 
 mod check;

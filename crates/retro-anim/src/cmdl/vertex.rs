@@ -399,8 +399,9 @@ pub struct ArrayPadding {
     pub short_uvs: Vec<u8>,
 }
 
-/// Entries per vertex array: what a section holds, or what the display lists use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Entries per vertex array: what a section holds, or what the display lists use. Serializes
+/// as the `section_capacity` and `counts` members of the JSON form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 pub struct ArrayCounts {
     /// Positions.
     pub positions: usize,
@@ -411,5 +412,6 @@ pub struct ArrayCounts {
     /// Float UVs.
     pub float_uvs: usize,
     /// Short UVs (None when the model has no short-UV section).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub short_uvs: Option<usize>,
 }

@@ -9,7 +9,7 @@ mod render;
 mod tree;
 
 pub use float::{fmt_f32, fmt_f64, push_f32, push_f64, push_string, string};
-pub use render::{push, to_string, to_writer, Inline, Lines, RenderError};
+pub use render::{push, to_string, to_writer, Inline, Lines, Object, RenderError};
 pub(crate) use tree::Json;
 pub use tree::{
     f32_array, f32_rows, int_array, push_f32_array, push_f32_rows, push_int_array, push_int_rows,

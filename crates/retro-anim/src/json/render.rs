@@ -85,6 +85,17 @@ pub struct Lines<T>(pub T);
 
 const LINES: &str = "$retro_anim::json::Lines";
 
+/// An object whose member names are known only at run time, in the given order (for example
+/// one member per vertex attribute of a surface).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Object<K, V>(pub Vec<(K, V)>);
+
+impl<K: Serialize, V: Serialize> Serialize for Object<K, V> {
+    fn serialize<S: ser::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.0.iter().map(|(k, v)| (k, v)))
+    }
+}
+
 impl<T: Serialize> Serialize for Lines<T> {
     fn serialize<S: ser::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_newtype_struct(LINES, &self.0)
@@ -735,21 +746,25 @@ mod tests {
     }
 
     #[test]
-    fn lines_put_each_row_on_its_own_line() {
+    fn lines_and_run_time_objects() {
         #[derive(Serialize)]
         struct Tris {
             positions: Lines<Vec<[[f32; 2]; 2]>>,
             none: Lines<Vec<u32>>,
             inline: Inline<Lines<Vec<u32>>>,
+            named: Object<&'static str, u32>,
+            no_members: Object<&'static str, u32>,
         }
         let t = Tris {
             positions: Lines(vec![[[0.5, 1.0], [2.0, 3.0]], [[4.0, 5.0], [6.0, 7.0]]]),
             none: Lines(vec![]),
             inline: Inline(Lines(vec![1, 2])),
+            named: Object(vec![("b", 1), ("a", 2)]),
+            no_members: Object(vec![]),
         };
         assert_eq!(
             to_string(&t),
-            "{\n \"positions\": [\n  [[0.5,1.0],[2.0,3.0]],\n  [[4.0,5.0],[6.0,7.0]]\n ],\n \"none\": [],\n \"inline\": [1, 2]\n}\n"
+            "{\n \"positions\": [\n  [[0.5,1.0],[2.0,3.0]],\n  [[4.0,5.0],[6.0,7.0]]\n ],\n \"none\": [],\n \"inline\": [1, 2],\n \"named\": {\n  \"b\": 1,\n  \"a\": 2\n },\n \"no_members\": {}\n}\n"
         );
     }
 
