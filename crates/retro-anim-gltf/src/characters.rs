@@ -931,7 +931,7 @@ impl ExtractReport {
                         format!(
                             "{{\"name\": {}, \"anim_ids\": {}, \"kind\": {}}}",
                             json::string(&String::from_utf8_lossy(&a.name)),
-                            json::int_array(&a.anim_ids()),
+                            json::fragment(&a.anim_ids()),
                             a.kind.map_or("null".into(), |k| json::string(k.name()))
                         )
                     })

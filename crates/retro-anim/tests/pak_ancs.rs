@@ -4,9 +4,10 @@
 //! inputs.
 
 use proptest::prelude::*;
-use retro_anim::ancs::Ancs;
+use retro_anim::ancs::{Ancs, ExtractedCharacter};
 use retro_anim::pak::{self, Compression, FourCC, NamedResource, NewResource, Pak};
-use retro_anim::{json, Anim, Error};
+use retro_anim::{Anim, Error};
+use serde::Serialize;
 use serde_json::Value;
 use std::path::PathBuf;
 
@@ -55,28 +56,6 @@ fn assert_same_text(got: &str, want: &str, what: &str) {
     }
 }
 
-/// `[{..}, {..}]` at depth 1 with the given scalar members (already spelled).
-fn objects_at_depth_1(items: &[Vec<(&str, String)>]) -> String {
-    if items.is_empty() {
-        return "[]".into();
-    }
-    let mut s = String::from("[\n");
-    for (i, members) in items.iter().enumerate() {
-        s.push_str("  {\n");
-        for (j, (k, v)) in members.iter().enumerate() {
-            s.push_str(&format!("   {}: {v}", json::string(k)));
-            s.push_str(if j + 1 == members.len() { "\n" } else { ",\n" });
-        }
-        s.push_str(if i + 1 == items.len() {
-            "  }\n"
-        } else {
-            "  },\n"
-        });
-    }
-    s.push_str(" ]");
-    s
-}
-
 /// The loose vector file whose bytes equal `data`, among files with extension `ext`.
 fn loose_file(data: &[u8], ext: &str) -> Option<String> {
     let mut names: Vec<String> = std::fs::read_dir(dir())
@@ -88,19 +67,45 @@ fn loose_file(data: &[u8], ext: &str) -> Option<String> {
     names.into_iter().find(|n| read(n) == data)
 }
 
+/// What `NAME.pak.json` adds to the listing: the extract index and the vector set's file mapping.
+#[derive(Serialize)]
+struct VectorMembers {
+    characters: Vec<ExtractedCharacter>,
+    anims: Vec<AnimFile>,
+    files: Vec<LooseFile>,
+}
+
+#[derive(Serialize)]
+struct AnimFile {
+    id: u32,
+    format_version: u32,
+    duration: f32,
+    file: String,
+}
+
+#[derive(Serialize)]
+struct LooseFile {
+    id: u32,
+    #[serde(rename = "type")]
+    kind: String,
+    file: String,
+}
+
 /// The whole `NAME.pak.json`: the PAK listing plus what the extract index and the vector set's
 /// file mapping add.
 fn full_pak_json(p: &Pak) -> String {
-    let mut characters = "[]".to_string();
-    let mut anims = Vec::new();
-    let mut files = Vec::new();
+    let mut members = VectorMembers {
+        characters: Vec::new(),
+        anims: Vec::new(),
+        files: Vec::new(),
+    };
     for (i, e) in p.resources().iter().enumerate() {
         let data = p.resource_data(i).unwrap();
         let kind = e.kind.as_str().to_string();
         if e.kind == FourCC::new(b"ANCS") {
-            characters = Ancs::parse(&data, retro_anim::Game::Mp1)
+            members.characters = Ancs::parse(&data, retro_anim::Game::Mp1)
                 .unwrap()
-                .extract_characters_json();
+                .extract_characters();
         }
         let file = loose_file(&data, &kind.to_ascii_lowercase());
         if e.kind == FourCC::new(b"ANIM") {
@@ -109,29 +114,22 @@ fn full_pak_json(p: &Pak) -> String {
                 Anim::V0(v) => v.duration.seconds,
                 Anim::V2(v) => v.duration,
             };
-            anims.push(vec![
-                ("id", e.id.to_string()),
-                ("format_version", a.version().to_string()),
-                ("duration", json::fmt_f32(duration)),
-                ("file", json::string(file.as_deref().unwrap())),
-            ]);
+            members.anims.push(AnimFile {
+                id: e.id,
+                format_version: a.version(),
+                duration,
+                file: file.clone().unwrap(),
+            });
         }
-        if let Some(f) = file {
-            files.push(vec![
-                ("id", e.id.to_string()),
-                ("type", json::string(&kind)),
-                ("file", json::string(&f)),
-            ]);
+        if let Some(file) = file {
+            members.files.push(LooseFile {
+                id: e.id,
+                kind,
+                file,
+            });
         }
     }
-    let anims = objects_at_depth_1(&anims);
-    let files = objects_at_depth_1(&files);
-    p.to_listing_json_with(&[
-        ("characters", &characters),
-        ("anims", &anims),
-        ("files", &files),
-    ])
-    .unwrap()
+    p.to_listing_json_with(&members).unwrap()
 }
 
 #[test]

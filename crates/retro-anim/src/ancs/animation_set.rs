@@ -37,8 +37,8 @@ pub struct Transition {
     pub trans: MetaTrans,
 }
 
-/// The additive-animation table (U > 1).
-#[derive(Debug, Clone, PartialEq)]
+/// The additive-animation table (U > 1); serializes as its JSON form.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AdditiveAnims {
     /// Entries (must be sorted by `anim_index` for the engine's `lower_bound`).
     pub entries: Vec<AdditiveAnim>,
@@ -48,8 +48,8 @@ pub struct AdditiveAnims {
     pub default_fade_out: f32,
 }
 
-/// One additive animation.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// One additive animation (serializes as its JSON form).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct AdditiveAnim {
     /// Meta-animation index.
     pub anim_index: u32,
@@ -68,8 +68,8 @@ pub struct HalfTransition {
     pub trans: MetaTrans,
 }
 
-/// One entry of the ANIM/EVNT table (U > 3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// One entry of the ANIM/EVNT table (U > 3); serializes as its JSON form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct AnimResource {
     /// ANIM id.
     pub anim: u32,
@@ -221,90 +221,79 @@ impl AnimationSet {
             .map(|e| e.evnt)
     }
 
-    pub(crate) fn json(&self, game: Game) -> Json {
-        let animations = self
-            .animations
-            .iter()
-            .map(|a| {
-                Json::obj(vec![
-                    ("name", Json::str(&lossy(&a.name))),
-                    ("meta", a.meta.json()),
-                ])
-            })
-            .collect();
-        let transitions = self
-            .transitions
-            .iter()
-            .map(|t| {
-                Json::obj(vec![
-                    ("unknown", Json::int(t.unknown)),
-                    ("anim_a", Json::int(t.anim_a)),
-                    ("anim_b", Json::int(t.anim_b)),
-                    ("trans", t.trans.json()),
-                ])
-            })
-            .collect();
-        let additive = self.additive.as_ref().map_or_else(Json::null, |a| {
-            let entries = a
-                .entries
+    pub(crate) fn json(&self, game: Game) -> AnimationSetJson<'_> {
+        AnimationSetJson {
+            table_count: self.table_count,
+            animations: self
+                .animations
                 .iter()
-                .map(|e| {
-                    Json::obj(vec![
-                        ("anim_index", Json::int(e.anim_index)),
-                        ("fade_in", Json::f32(e.fade_in)),
-                        ("fade_out", Json::f32(e.fade_out)),
-                    ])
+                .map(|a| NamedMetaAnimJson {
+                    name: lossy(&a.name),
+                    meta: MetaAnimJson(&a.meta),
                 })
-                .collect();
-            Json::obj(vec![
-                ("entries", Json::Arr(entries)),
-                ("default_fade_in", Json::f32(a.default_fade_in)),
-                ("default_fade_out", Json::f32(a.default_fade_out)),
-            ])
-        });
-        let half = self.half_transitions.as_ref().map_or_else(Json::null, |h| {
-            Json::Arr(
+                .collect(),
+            transitions: self
+                .transitions
+                .iter()
+                .map(|t| TransitionJson {
+                    unknown: t.unknown,
+                    anim_a: t.anim_a,
+                    anim_b: t.anim_b,
+                    trans: MetaTransJson(&t.trans),
+                })
+                .collect(),
+            default_transition: MetaTransJson(&self.default_transition),
+            additive: self.additive.as_ref(),
+            half_transitions: self.half_transitions.as_ref().map(|h| {
                 h.iter()
-                    .map(|h| {
-                        Json::obj(vec![
-                            ("anim_index", Json::int(h.anim_index)),
-                            ("trans", h.trans.json()),
-                        ])
+                    .map(|h| HalfTransitionJson {
+                        anim_index: h.anim_index,
+                        trans: MetaTransJson(&h.trans),
                     })
-                    .collect(),
-            )
-        });
-        let res = self
-            .animation_resources
-            .as_ref()
-            .map_or_else(Json::null, |r| {
-                Json::Arr(
-                    r.iter()
-                        .map(|e| {
-                            Json::obj(vec![
-                                ("anim", Json::int(e.anim)),
-                                ("evnt", Json::int(e.evnt)),
-                            ])
-                        })
-                        .collect(),
-                )
-            });
-        Json::obj(vec![
-            ("table_count", Json::int(self.table_count)),
-            ("animations", Json::Arr(animations)),
-            ("transitions", Json::Arr(transitions)),
-            ("default_transition", self.default_transition.json()),
-            ("additive", additive),
-            ("half_transitions", half),
-            match game {
-                Game::Mp1 => ("animation_resources", res),
-                Game::Mp2 => (
-                    "event_sets",
-                    self.event_sets.as_ref().map_or_else(Json::null, |v| {
-                        Json::Arr(v.iter().map(EventSet::json).collect())
-                    }),
-                ),
-            },
-        ])
+                    .collect()
+            }),
+            animation_resources: (game == Game::Mp1).then_some(self.animation_resources.as_deref()),
+            event_sets: (game == Game::Mp2).then(|| {
+                self.event_sets
+                    .as_ref()
+                    .map(|v| v.iter().map(EventSet::json).collect())
+            }),
+        }
     }
+}
+
+/// The JSON form of an [`AnimationSet`]: MP1 ends with the ANIM/EVNT table, MP2 with the
+/// event sets.
+#[derive(Serialize)]
+pub(crate) struct AnimationSetJson<'a> {
+    table_count: u16,
+    animations: Vec<NamedMetaAnimJson<'a>>,
+    transitions: Vec<TransitionJson<'a>>,
+    default_transition: MetaTransJson<'a>,
+    additive: Option<&'a AdditiveAnims>,
+    half_transitions: Option<Vec<HalfTransitionJson<'a>>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    animation_resources: Option<Option<&'a [AnimResource]>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    event_sets: Option<Option<Vec<EventSetJson<'a>>>>,
+}
+
+#[derive(Serialize)]
+struct NamedMetaAnimJson<'a> {
+    name: Cow<'a, str>,
+    meta: MetaAnimJson<'a>,
+}
+
+#[derive(Serialize)]
+struct TransitionJson<'a> {
+    unknown: u32,
+    anim_a: u32,
+    anim_b: u32,
+    trans: MetaTransJson<'a>,
+}
+
+#[derive(Serialize)]
+struct HalfTransitionJson<'a> {
+    anim_index: u32,
+    trans: MetaTransJson<'a>,
 }

@@ -42,8 +42,8 @@ pub struct Character {
     pub indexed_bounds: Option<Vec<IndexedBounds>>,
 }
 
-/// One MP2 bounds entry keyed by animation id (T > 9).
-#[derive(Debug, Clone, PartialEq)]
+/// One MP2 bounds entry keyed by animation id (T > 9); serializes as its JSON form.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct IndexedBounds {
     /// Animation id.
     pub id: u32,
@@ -369,135 +369,158 @@ impl Character {
         }
     }
 
-    pub(crate) fn json(&self, game: Game) -> Json {
+    pub(crate) fn json(&self, game: Game) -> CharacterJson<'_> {
         let mp2 = game == Game::Mp2;
-        let names = self
-            .animation_names
-            .iter()
-            .map(|a| {
-                let mut m = vec![("local_id", Json::int(a.local_id))];
-                if !mp2 {
-                    m.push(("unused", Json::str(&lossy(&a.unused))));
-                }
-                m.push(("name", Json::str(&lossy(&a.name))));
-                Json::obj(m)
-            })
-            .collect();
         let p = &self.particles;
-        let opt = |l: &Option<Vec<u32>>| l.as_deref().map_or_else(Json::null, Json::ints);
-        let mut particles = vec![
-            ("part", Json::ints(&p.part)),
-            ("swhc", Json::ints(&p.swhc)),
-            ("list3", Json::ints(&p.list3)),
-            ("list4", opt(&p.list4)),
-        ];
-        if mp2 {
-            particles.push(("spsc", opt(&p.spsc)));
-            particles.push(("srsc", opt(&p.srsc)));
-        }
-        let particles = Json::obj(particles);
-        let bounds = self.bounds.as_ref().map_or_else(Json::null, |b| {
-            Json::Arr(
+        CharacterJson {
+            index: self.index,
+            table_count: self.table_count,
+            name: self.name_str(),
+            cmdl: self.cmdl,
+            cskr: self.cskr,
+            cinf: self.cinf,
+            animation_names: self
+                .animation_names
+                .iter()
+                .map(|a| AnimNameJson {
+                    local_id: a.local_id,
+                    unused: (!mp2).then(|| lossy(&a.unused)),
+                    name: lossy(&a.name),
+                })
+                .collect(),
+            pas: self.pas.json(),
+            particles: ParticlesJson {
+                part: &p.part,
+                swhc: &p.swhc,
+                list3: &p.list3,
+                list4: p.list4.as_deref(),
+                spsc: mp2.then_some(p.spsc.as_deref()),
+                srsc: mp2.then_some(p.srsc.as_deref()),
+            },
+            unknown: (!mp2).then_some(self.unknown),
+            default_animation: mp2.then_some(self.unknown),
+            bounds: self.bounds.as_ref().map(|b| {
                 b.iter()
-                    .map(|b| {
-                        Json::obj(vec![
-                            ("name", Json::str(&lossy(&b.name))),
-                            ("min", Json::f32s(&b.min)),
-                            ("max", Json::f32s(&b.max)),
-                        ])
+                    .map(|b| AnimBoundsJson {
+                        name: lossy(&b.name),
+                        min: b.min,
+                        max: b.max,
                     })
-                    .collect(),
-            )
-        });
-        let effects = self.effects.as_ref().map_or_else(Json::null, |e| {
-            Json::Arr(
+                    .collect()
+            }),
+            effects: self.effects.as_ref().map(|e| {
                 e.iter()
-                    .map(|e| {
-                        let comps = e
+                    .map(|e| EffectJson {
+                        name: lossy(&e.name),
+                        components: e
                             .components
                             .iter()
-                            .map(|c| {
-                                Json::obj(vec![
-                                    ("name", Json::str(&lossy(&c.name))),
-                                    ("type", Json::str(&c.kind.as_str())),
-                                    ("id", Json::int(c.id)),
-                                    match &c.locator {
-                                        EffectLocator::Name(n) => ("locator", Json::str(&lossy(n))),
-                                        EffectLocator::Bone(b) => ("bone_id", Json::int(*b)),
-                                    },
-                                    ("scale", Json::f32(c.scale)),
-                                    ("parented_mode", Json::int(c.parented_mode)),
-                                    ("flags", Json::int(c.flags)),
-                                ])
+                            .map(|c| EffectComponentJson {
+                                name: lossy(&c.name),
+                                kind: c.kind.as_str(),
+                                id: c.id,
+                                locator: match &c.locator {
+                                    EffectLocator::Name(n) => Some(lossy(n)),
+                                    EffectLocator::Bone(_) => None,
+                                },
+                                bone_id: match c.locator {
+                                    EffectLocator::Name(_) => None,
+                                    EffectLocator::Bone(b) => Some(b),
+                                },
+                                scale: c.scale,
+                                parented_mode: c.parented_mode,
+                                flags: c.flags,
                             })
-                            .collect();
-                        Json::obj(vec![
-                            ("name", Json::str(&lossy(&e.name))),
-                            ("components", Json::Arr(comps)),
-                        ])
+                            .collect(),
                     })
-                    .collect(),
-            )
-        });
-        let (om, os) = overlay_json(self.overlay);
-        let mut members = vec![
-            ("index", Json::int(self.index)),
-            ("table_count", Json::int(self.table_count)),
-            ("name", Json::str(&self.name_str())),
-            ("cmdl", Json::int(self.cmdl)),
-            ("cskr", Json::int(self.cskr)),
-            ("cinf", Json::int(self.cinf)),
-            ("animation_names", Json::Arr(names)),
-            ("pas", self.pas.json()),
-            ("particles", particles),
-            (
-                if mp2 { "default_animation" } else { "unknown" },
-                Json::int(self.unknown),
-            ),
-            ("bounds", bounds),
-            ("effects", effects),
-            ("overlay_cmdl", om),
-            ("overlay_cskr", os),
-            (
-                "animation_index_list",
-                self.animation_index_list
-                    .as_deref()
-                    .map_or_else(Json::null, Json::ints),
-            ),
-        ];
-        if mp2 {
-            let indexed = self.indexed_bounds.as_ref().map_or_else(Json::null, |v| {
-                Json::Arr(
-                    v.iter()
-                        .map(|b| {
-                            Json::obj(vec![
-                                ("id", Json::int(b.id)),
-                                ("min", Json::f32s(&b.min)),
-                                ("max", Json::f32s(&b.max)),
-                            ])
-                        })
-                        .collect(),
-                )
-            });
-            members.extend([
-                (
-                    "spatial_primitives",
-                    self.spatial_primitives.map_or_else(Json::null, Json::int),
-                ),
-                (
-                    "animated_scale",
-                    self.animated_scale.map_or_else(Json::null, Json::int),
-                ),
-                ("indexed_bounds", indexed),
-            ]);
+                    .collect()
+            }),
+            overlay_cmdl: self.overlay.map(|(m, _)| m),
+            overlay_cskr: self.overlay.map(|(_, s)| s),
+            animation_index_list: self.animation_index_list.as_deref(),
+            spatial_primitives: mp2.then_some(self.spatial_primitives),
+            animated_scale: mp2.then_some(self.animated_scale),
+            indexed_bounds: mp2.then_some(self.indexed_bounds.as_deref()),
         }
-        Json::obj(members)
     }
 }
 
-pub(crate) fn overlay_json(o: Option<(u32, u32)>) -> (Json, Json) {
-    match o {
-        Some((m, s)) => (Json::int(m), Json::int(s)),
-        None => (Json::null(), Json::null()),
-    }
+/// The JSON form of a [`Character`]: MP1 has `unused` names and `unknown`, MP2 the CSPP,
+/// scale flag, indexed bounds and `default_animation` in `unknown`'s place.
+#[derive(Serialize)]
+pub(crate) struct CharacterJson<'a> {
+    index: u32,
+    table_count: u16,
+    name: Cow<'a, str>,
+    cmdl: u32,
+    cskr: u32,
+    cinf: u32,
+    animation_names: Vec<AnimNameJson<'a>>,
+    pas: PasJson<'a>,
+    particles: ParticlesJson<'a>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    unknown: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    default_animation: Option<u32>,
+    bounds: Option<Vec<AnimBoundsJson<'a>>>,
+    effects: Option<Vec<EffectJson<'a>>>,
+    overlay_cmdl: Option<u32>,
+    overlay_cskr: Option<u32>,
+    animation_index_list: Option<&'a [u32]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    spatial_primitives: Option<Option<u32>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    animated_scale: Option<Option<u8>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    indexed_bounds: Option<Option<&'a [IndexedBounds]>>,
+}
+
+#[derive(Serialize)]
+struct AnimNameJson<'a> {
+    local_id: u32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    unused: Option<Cow<'a, str>>,
+    name: Cow<'a, str>,
+}
+
+#[derive(Serialize)]
+struct ParticlesJson<'a> {
+    part: &'a [u32],
+    swhc: &'a [u32],
+    list3: &'a [u32],
+    list4: Option<&'a [u32]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    spsc: Option<Option<&'a [u32]>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    srsc: Option<Option<&'a [u32]>>,
+}
+
+#[derive(Serialize)]
+struct AnimBoundsJson<'a> {
+    name: Cow<'a, str>,
+    min: [f32; 3],
+    max: [f32; 3],
+}
+
+#[derive(Serialize)]
+struct EffectJson<'a> {
+    name: Cow<'a, str>,
+    components: Vec<EffectComponentJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct EffectComponentJson<'a> {
+    name: Cow<'a, str>,
+    #[serde(rename = "type")]
+    kind: Cow<'a, str>,
+    id: u32,
+    /// MP1: the bone name.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    locator: Option<Cow<'a, str>>,
+    /// MP2: the bone id.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    bone_id: Option<u32>,
+    scale: f32,
+    parented_mode: u32,
+    flags: u32,
 }

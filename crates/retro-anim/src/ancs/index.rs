@@ -111,47 +111,131 @@ impl Ancs {
             .collect()
     }
 
-    pub(crate) fn extract_characters(&self) -> Json {
-        Json::Arr(
-            self.character_index()
+    /// What `extract` reports of each character (the `characters` of `NAME.pak.json`): name,
+    /// skeleton, model, skin, and per AnimName its name, ANIM ids and root kind. Serializes as
+    /// that JSON; [`crate::pak::Pak::to_listing_json_with`] can append it to a PAK listing.
+    pub fn extract_characters(&self) -> Vec<ExtractedCharacter> {
+        self.character_index()
+            .iter()
+            .map(|c| ExtractedCharacter {
+                name: lossy(&c.name).into_owned(),
+                skeleton: c.cinf,
+                model: c.cmdl,
+                skin: c.cskr,
+                animations: c
+                    .animations
+                    .iter()
+                    .map(|a| ExtractedAnimation {
+                        name: lossy(&a.name).into_owned(),
+                        anim_ids: a.anim_ids(),
+                        kind: a.kind,
+                    })
+                    .collect(),
+            })
+            .collect()
+    }
+
+    /// A standalone document `{"characters": [...]}` holding [`Ancs::extract_characters`].
+    pub fn extract_index_json(&self) -> String {
+        #[derive(Serialize)]
+        struct Doc {
+            characters: Vec<ExtractedCharacter>,
+        }
+        json::to_string(&Doc {
+            characters: self.extract_characters(),
+        })
+    }
+}
+
+/// One character as `extract` reports it ([`Ancs::extract_characters`]).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct ExtractedCharacter {
+    /// The character's name (bytes that are not UTF-8 become U+FFFD).
+    pub name: String,
+    /// Skeleton (CINF) id.
+    pub skeleton: u32,
+    /// Model (CMDL) id.
+    pub model: u32,
+    /// Skin-rules (CSKR) id.
+    pub skin: u32,
+    /// Every AnimName in file order.
+    pub animations: Vec<ExtractedAnimation>,
+}
+
+/// One AnimName of an [`ExtractedCharacter`].
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct ExtractedAnimation {
+    /// The AnimName's name.
+    pub name: String,
+    /// The distinct ANIM ids of its tree, in first-occurrence order.
+    pub anim_ids: Vec<u32>,
+    /// The tree's root kind; None when the AnimName does not resolve.
+    pub kind: Option<MetaKind>,
+}
+
+/// One character of [`Ancs::to_json`]'s `characters` summary.
+#[derive(Serialize)]
+pub(crate) struct IndexJson<'a> {
+    index: u32,
+    name: Cow<'a, str>,
+    cmdl: u32,
+    cskr: u32,
+    cinf: u32,
+    overlay_cmdl: Option<u32>,
+    overlay_cskr: Option<u32>,
+    animations: Vec<IndexedAnimationJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct IndexedAnimationJson<'a> {
+    local_id: u32,
+    name: Cow<'a, str>,
+    meta_index: Option<u32>,
+    meta_name: Option<Cow<'a, str>>,
+    kind: Option<MetaKind>,
+    anim_ids: Vec<u32>,
+    primitives: Vec<IndexedPrimitiveJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct IndexedPrimitiveJson<'a> {
+    anim: u32,
+    index: u32,
+    name: Cow<'a, str>,
+}
+
+impl<'a> IndexJson<'a> {
+    pub(crate) fn new(c: &'a CharacterIndex) -> Self {
+        IndexJson {
+            index: c.index,
+            name: lossy(&c.name),
+            cmdl: c.cmdl,
+            cskr: c.cskr,
+            cinf: c.cinf,
+            overlay_cmdl: c.overlay.map(|(m, _)| m),
+            overlay_cskr: c.overlay.map(|(_, s)| s),
+            animations: c
+                .animations
                 .iter()
-                .map(|c| {
-                    let animations = c
-                        .animations
+                .map(|a| IndexedAnimationJson {
+                    local_id: a.local_id,
+                    name: lossy(&a.name),
+                    meta_index: a.meta_index,
+                    meta_name: a.meta_name.as_deref().map(lossy),
+                    kind: a.kind,
+                    anim_ids: a.anim_ids(),
+                    primitives: a
+                        .primitives
                         .iter()
-                        .map(|a| {
-                            Json::obj(vec![
-                                ("name", Json::str(&lossy(&a.name))),
-                                ("anim_ids", Json::ints(&a.anim_ids())),
-                                ("kind", kind_json(a.kind)),
-                            ])
+                        .map(|p| IndexedPrimitiveJson {
+                            anim: p.anim,
+                            index: p.index,
+                            name: lossy(&p.name),
                         })
-                        .collect();
-                    Json::obj(vec![
-                        ("name", Json::str(&lossy(&c.name))),
-                        ("skeleton", Json::int(c.cinf)),
-                        ("model", Json::int(c.cmdl)),
-                        ("skin", Json::int(c.cskr)),
-                        ("animations", Json::Arr(animations)),
-                    ])
+                        .collect(),
                 })
                 .collect(),
-        )
-    }
-
-    /// The `characters` value of `NAME.pak.json` (what `extract` reports: name, skeleton,
-    /// model, skin, and per AnimName its name, ANIM ids and root kind), rendered for depth 1 so
-    /// that it can follow `"characters": ` in a top-level object (see
-    /// [`crate::pak::Pak::to_listing_json_with`]).
-    pub fn extract_characters_json(&self) -> String {
-        self.extract_characters().render(1)
-    }
-
-    /// A standalone document `{"characters": [...]}` holding [`Ancs::extract_characters_json`].
-    pub fn extract_index_json(&self) -> String {
-        let mut s = Json::obj(vec![("characters", self.extract_characters())]).render(0);
-        s.push('\n');
-        s
+        }
     }
 }
 

@@ -61,8 +61,8 @@ pub enum MetaAnim {
     Sequence(Vec<MetaAnim>),
 }
 
-/// The kind of a meta-animation node.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The kind of a meta-animation node (serializes as its [`MetaKind::name`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum MetaKind {
     /// Kind 0.
     Play,
@@ -228,47 +228,77 @@ impl MetaAnim {
             }
         }
     }
+}
 
-    pub(crate) fn json(&self) -> Json {
-        let kind = ("kind", Json::str(self.kind().name()));
-        match self {
-            MetaAnim::Play(p) => Json::obj(vec![
+/// The JSON form of a meta-animation tree: `kind`, then the node's members.
+pub(crate) struct MetaAnimJson<'a>(pub(crate) &'a MetaAnim);
+
+#[derive(Serialize)]
+struct PlayJson<'a> {
+    kind: MetaKind,
+    anim: u32,
+    primitive_index: u32,
+    primitive_name: Cow<'a, str>,
+    start_time: (f32, u32),
+}
+
+#[derive(Serialize)]
+struct BlendJson<'a> {
+    kind: MetaKind,
+    a: MetaAnimJson<'a>,
+    b: MetaAnimJson<'a>,
+    blend: f32,
+    flag: u8,
+}
+
+#[derive(Serialize)]
+struct ChildrenJson<T> {
+    kind: MetaKind,
+    children: Vec<T>,
+}
+
+#[derive(Serialize)]
+struct RandomChildJson<'a> {
+    anim: MetaAnimJson<'a>,
+    threshold: u32,
+}
+
+impl Serialize for MetaAnimJson<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> core::result::Result<S::Ok, S::Error> {
+        let kind = self.0.kind();
+        match self.0 {
+            MetaAnim::Play(p) => PlayJson {
                 kind,
-                ("anim", Json::int(p.anim)),
-                ("primitive_index", Json::int(p.index)),
-                ("primitive_name", Json::str(&lossy(&p.name))),
-                ("start_time", time_json(&p.start_time)),
-            ]),
-            MetaAnim::Blend(b) | MetaAnim::PhaseBlend(b) => Json::obj(vec![
+                anim: p.anim,
+                primitive_index: p.index,
+                primitive_name: lossy(&p.name),
+                start_time: time_json(&p.start_time),
+            }
+            .serialize(s),
+            MetaAnim::Blend(b) | MetaAnim::PhaseBlend(b) => BlendJson {
                 kind,
-                ("a", b.a.json()),
-                ("b", b.b.json()),
-                ("blend", Json::f32(b.blend)),
-                ("flag", Json::int(b.flag)),
-            ]),
-            MetaAnim::Random(c) => Json::obj(vec![
+                a: MetaAnimJson(&b.a),
+                b: MetaAnimJson(&b.b),
+                blend: b.blend,
+                flag: b.flag,
+            }
+            .serialize(s),
+            MetaAnim::Random(c) => ChildrenJson {
                 kind,
-                (
-                    "children",
-                    Json::Arr(
-                        c.iter()
-                            .map(|c| {
-                                Json::obj(vec![
-                                    ("anim", c.anim.json()),
-                                    ("threshold", Json::int(c.threshold)),
-                                ])
-                            })
-                            .collect(),
-                    ),
-                ),
-            ]),
-            MetaAnim::Sequence(c) => Json::obj(vec![
+                children: c
+                    .iter()
+                    .map(|c| RandomChildJson {
+                        anim: MetaAnimJson(&c.anim),
+                        threshold: c.threshold,
+                    })
+                    .collect(),
+            }
+            .serialize(s),
+            MetaAnim::Sequence(c) => ChildrenJson {
                 kind,
-                (
-                    "children",
-                    Json::Arr(c.iter().map(MetaAnim::json).collect()),
-                ),
-            ]),
+                children: c.iter().map(MetaAnimJson).collect(),
+            }
+            .serialize(s),
         }
     }
 }

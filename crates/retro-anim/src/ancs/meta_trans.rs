@@ -75,27 +75,52 @@ impl MetaTrans {
             MetaTrans::Snap => w.u32(3),
         }
     }
+}
 
-    pub(crate) fn json(&self) -> Json {
-        match self {
-            MetaTrans::MetaAnim(m) => {
-                Json::obj(vec![("kind", Json::str("MetaAnim")), ("anim", m.json())])
+/// The JSON form of a meta-transition: `kind`, then the node's members.
+pub(crate) struct MetaTransJson<'a>(pub(crate) &'a MetaTrans);
+
+#[derive(Serialize)]
+struct TreeJson<'a> {
+    kind: &'static str,
+    anim: MetaAnimJson<'a>,
+}
+
+#[derive(Serialize)]
+struct ParamsJson {
+    kind: &'static str,
+    duration: (f32, u32),
+    unknown: u8,
+    run_a: u8,
+    flags: u32,
+}
+
+#[derive(Serialize)]
+struct SnapJson {
+    kind: &'static str,
+}
+
+impl Serialize for MetaTransJson<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> core::result::Result<S::Ok, S::Error> {
+        match self.0 {
+            MetaTrans::MetaAnim(m) => TreeJson {
+                kind: "MetaAnim",
+                anim: MetaAnimJson(m),
             }
-            MetaTrans::Trans(p) | MetaTrans::PhaseTrans(p) => Json::obj(vec![
-                (
-                    "kind",
-                    Json::str(if matches!(self, MetaTrans::Trans(_)) {
-                        "Trans"
-                    } else {
-                        "PhaseTrans"
-                    }),
-                ),
-                ("duration", time_json(&p.duration)),
-                ("unknown", Json::int(p.unknown)),
-                ("run_a", Json::int(p.run_a)),
-                ("flags", Json::int(p.flags)),
-            ]),
-            MetaTrans::Snap => Json::obj(vec![("kind", Json::str("Snap"))]),
+            .serialize(s),
+            MetaTrans::Trans(p) | MetaTrans::PhaseTrans(p) => ParamsJson {
+                kind: if matches!(self.0, MetaTrans::Trans(_)) {
+                    "Trans"
+                } else {
+                    "PhaseTrans"
+                },
+                duration: time_json(&p.duration),
+                unknown: p.unknown,
+                run_a: p.run_a,
+                flags: p.flags,
+            }
+            .serialize(s),
+            MetaTrans::Snap => SnapJson { kind: "Snap" }.serialize(s),
         }
     }
 }

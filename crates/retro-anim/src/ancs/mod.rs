@@ -22,9 +22,10 @@
 use crate::anim::CharAnimTime;
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::{Error, Result};
-use crate::json::Json;
+use crate::json;
 use crate::pak::FourCC;
 use crate::Game;
+use serde::Serialize;
 use std::borrow::Cow;
 
 mod animation_set;
@@ -85,8 +86,9 @@ fn lossy(b: &[u8]) -> Cow<'_, str> {
     String::from_utf8_lossy(b)
 }
 
-fn time_json(t: &CharAnimTime) -> Json {
-    Json::Arr(vec![Json::f32(t.seconds), Json::int(t.kind)])
+/// A time as the JSON forms print it: `[seconds, type]`.
+fn time_json(t: &CharAnimTime) -> (f32, u32) {
+    (t.seconds, t.kind)
 }
 
 fn read_u32s(r: &mut ByteReader<'_>, count: &'static str, elem: &'static str) -> Result<Vec<u32>> {
@@ -162,85 +164,46 @@ impl Ancs {
     /// The canonical JSON form (`NAME.ancs.json` of the test vectors), byte for byte: the
     /// resolved `characters` summary, then the full parse under `ancs`.
     pub fn to_json(&self) -> String {
-        let characters = self
-            .character_index()
-            .iter()
-            .map(|c| {
-                let (om, os) = overlay_json(c.overlay);
-                let animations = c
-                    .animations
-                    .iter()
-                    .map(|a| {
-                        let primitives = a
-                            .primitives
-                            .iter()
-                            .map(|p| {
-                                Json::obj(vec![
-                                    ("anim", Json::int(p.anim)),
-                                    ("index", Json::int(p.index)),
-                                    ("name", Json::str(&lossy(&p.name))),
-                                ])
-                            })
-                            .collect();
-                        Json::obj(vec![
-                            ("local_id", Json::int(a.local_id)),
-                            ("name", Json::str(&lossy(&a.name))),
-                            (
-                                "meta_index",
-                                a.meta_index.map_or_else(Json::null, Json::int),
-                            ),
-                            (
-                                "meta_name",
-                                a.meta_name
-                                    .as_ref()
-                                    .map_or_else(Json::null, |n| Json::str(&lossy(n))),
-                            ),
-                            ("kind", kind_json(a.kind)),
-                            ("anim_ids", Json::ints(&a.anim_ids())),
-                            ("primitives", Json::Arr(primitives)),
-                        ])
-                    })
-                    .collect();
-                Json::obj(vec![
-                    ("index", Json::int(c.index)),
-                    ("name", Json::str(&lossy(&c.name))),
-                    ("cmdl", Json::int(c.cmdl)),
-                    ("cskr", Json::int(c.cskr)),
-                    ("cinf", Json::int(c.cinf)),
-                    ("overlay_cmdl", om),
-                    ("overlay_cskr", os),
-                    ("animations", Json::Arr(animations)),
-                ])
-            })
-            .collect();
-        let set = Json::obj(vec![
-            ("version", Json::int(self.character_set.version)),
-            (
-                "characters",
-                Json::Arr(
-                    self.character_set
+        let index = self.character_index();
+        json::to_string(&AncsDocJson {
+            characters: index.iter().map(IndexJson::new).collect(),
+            ancs: AncsJson {
+                version: self.version,
+                character_set: CharacterSetJson {
+                    version: self.character_set.version,
+                    characters: self
+                        .character_set
                         .characters
                         .iter()
                         .map(|c| c.json(self.game))
                         .collect(),
-                ),
-            ),
-        ]);
-        let ancs = Json::obj(vec![
-            ("version", Json::int(self.version)),
-            ("character_set", set),
-            ("animation_set", self.animation_set.json(self.game)),
-            ("trailing_ff", Json::int(self.trailing.len())),
-        ]);
-        let mut s =
-            Json::obj(vec![("characters", Json::Arr(characters)), ("ancs", ancs)]).render(0);
-        s.push('\n');
-        s
+                },
+                animation_set: self.animation_set.json(self.game),
+                trailing_ff: self.trailing.len(),
+            },
+        })
     }
 }
 
-fn kind_json(k: Option<MetaKind>) -> Json {
-    k.map_or_else(Json::null, |k| Json::str(k.name()))
+/// The JSON form of an [`Ancs`]: the resolved index, then the full parse.
+#[derive(Serialize)]
+struct AncsDocJson<'a> {
+    characters: Vec<IndexJson<'a>>,
+    ancs: AncsJson<'a>,
+}
+
+#[derive(Serialize)]
+struct AncsJson<'a> {
+    version: u16,
+    character_set: CharacterSetJson<'a>,
+    animation_set: AnimationSetJson<'a>,
+    trailing_ff: usize,
+}
+
+#[derive(Serialize)]
+struct CharacterSetJson<'a> {
+    version: u16,
+    characters: Vec<CharacterJson<'a>>,
 }
 
 /// Which game an ANCS belongs to, where the bytes tell: the file parses completely (up to

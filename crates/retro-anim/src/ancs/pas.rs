@@ -39,8 +39,8 @@ pub struct ParmInfo {
     pub max: PasValue,
 }
 
-/// One animation record of a PAS state.
-#[derive(Debug, Clone, PartialEq)]
+/// One animation record of a PAS state (serializes as its JSON form).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PasAnim {
     /// Character-local animation id.
     pub anim_id: u32,
@@ -48,8 +48,9 @@ pub struct PasAnim {
     pub values: Vec<PasValue>,
 }
 
-/// A PAS value, typed by its parameter.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A PAS value, typed by its parameter (serializes as the bare number).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(untagged)]
 pub enum PasValue {
     /// Type 0.
     Int(i32),
@@ -84,15 +85,6 @@ impl PasValue {
             PasValue::UInt(v) => w.u32(v),
             PasValue::Float(v) => w.f32(v),
             PasValue::Bool(v) => w.u8(v),
-        }
-    }
-
-    pub(crate) fn json(&self) -> Json {
-        match *self {
-            PasValue::Int(v) | PasValue::Enum(v) => Json::int(v),
-            PasValue::UInt(v) => Json::int(v),
-            PasValue::Float(v) => Json::f32(v),
-            PasValue::Bool(v) => Json::int(v),
         }
     }
 }
@@ -189,47 +181,52 @@ impl PasDatabase {
         }
     }
 
-    pub(crate) fn json(&self) -> Json {
-        let states = self
-            .states
-            .iter()
-            .map(|s| {
-                let parms = s
-                    .parms
-                    .iter()
-                    .map(|p| {
-                        Json::obj(vec![
-                            ("type", Json::int(p.parm_type)),
-                            ("weight_function", Json::int(p.weight_function)),
-                            ("weight", Json::f32(p.weight)),
-                            ("min", p.min.json()),
-                            ("max", p.max.json()),
-                        ])
-                    })
-                    .collect();
-                let anims = s
-                    .anims
-                    .iter()
-                    .map(|a| {
-                        Json::obj(vec![
-                            ("anim_id", Json::int(a.anim_id)),
-                            (
-                                "values",
-                                Json::Arr(a.values.iter().map(PasValue::json).collect()),
-                            ),
-                        ])
-                    })
-                    .collect();
-                Json::obj(vec![
-                    ("state_id", Json::int(s.state_id)),
-                    ("parms", Json::Arr(parms)),
-                    ("anims", Json::Arr(anims)),
-                ])
-            })
-            .collect();
-        Json::obj(vec![
-            ("default_state", Json::int(self.default_state)),
-            ("states", Json::Arr(states)),
-        ])
+    pub(crate) fn json(&self) -> PasJson<'_> {
+        PasJson {
+            default_state: self.default_state,
+            states: self
+                .states
+                .iter()
+                .map(|s| PasStateJson {
+                    state_id: s.state_id,
+                    parms: s
+                        .parms
+                        .iter()
+                        .map(|p| ParmJson {
+                            parm_type: p.parm_type,
+                            weight_function: p.weight_function,
+                            weight: p.weight,
+                            min: p.min,
+                            max: p.max,
+                        })
+                        .collect(),
+                    anims: &s.anims,
+                })
+                .collect(),
+        }
     }
+}
+
+/// The JSON form of a [`PasDatabase`] (the magic is left out).
+#[derive(Serialize)]
+pub(crate) struct PasJson<'a> {
+    default_state: u32,
+    states: Vec<PasStateJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct PasStateJson<'a> {
+    state_id: u32,
+    parms: Vec<ParmJson>,
+    anims: &'a [PasAnim],
+}
+
+#[derive(Serialize)]
+struct ParmJson {
+    #[serde(rename = "type")]
+    parm_type: u32,
+    weight_function: u32,
+    weight: f32,
+    min: PasValue,
+    max: PasValue,
 }

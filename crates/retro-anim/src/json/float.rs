@@ -19,7 +19,7 @@ pub fn fmt_f64(v: f64) -> String {
 }
 
 /// Appends [`fmt_f32`]'s spelling to `out`.
-pub fn push_f32(out: &mut String, v: f32) {
+pub(crate) fn push_f32(out: &mut String, v: f32) {
     // Fast path: when the exact value has more than 18 significant digits, no two shortest
     // (≤ 17-digit) spellings can tie, so ryu's choice is Python's; only the notation differs.
     if let Some((d, _)) = exact_decimal(v) {
@@ -33,7 +33,7 @@ pub fn push_f32(out: &mut String, v: f32) {
 }
 
 /// Appends [`fmt_f64`]'s spelling to `out`.
-pub fn push_f64(out: &mut String, v: f64) {
+pub(crate) fn push_f64(out: &mut String, v: f64) {
     push_f64_from(out, v, None);
 }
 
@@ -254,7 +254,7 @@ pub fn string(s: &str) -> String {
 }
 
 /// Appends [`string`]'s literal to `out`.
-pub fn push_string(out: &mut String, s: &str) {
+pub(crate) fn push_string(out: &mut String, s: &str) {
     out.push('"');
     for c in s.chars() {
         match c {

@@ -26,8 +26,16 @@ pub fn to_writer<W: std::io::Write, T: Serialize + ?Sized>(
     w.write_all(to_string(value).as_bytes())
 }
 
+/// The rendering of `value` alone, without [`to_string`]'s trailing newline: a value to embed
+/// in other text (`[1,2,3]`, `"name"`, `0.5`).
+pub fn fragment<T: Serialize + ?Sized>(value: &T) -> String {
+    let mut out = String::new();
+    push(&mut out, value);
+    out
+}
+
 /// Appends the rendering of `value` (no trailing newline) at nesting depth 0.
-pub fn push<T: Serialize + ?Sized>(out: &mut String, value: &T) {
+fn push<T: Serialize + ?Sized>(out: &mut String, value: &T) {
     // The renderer itself never fails; a `Serialize` impl that reports an error leaves what it
     // wrote so far, which cannot happen with the crate's derived models.
     let _ = value.serialize(&mut Renderer {

@@ -25,9 +25,10 @@
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::check::{Finding, Severity};
 use crate::error::{Error, Result};
-use crate::json::{self, Json};
+use crate::json;
 use crate::Game;
 use core::fmt::{self, Write as _};
+use serde::Serialize;
 use std::borrow::Cow;
 use std::io::Write as _;
 
@@ -572,71 +573,104 @@ impl Pak {
     /// The resource listing of `NAME.pak.json` (the test vectors' `header`, `names` and
     /// `resources` members), byte for byte. Fails when a compressed block does not inflate.
     pub fn to_listing_json(&self) -> Result<String> {
-        self.to_listing_json_with(&[])
+        Ok(json::to_string(&self.listing()?))
     }
 
-    /// [`Pak::to_listing_json`] with more top-level members appended after `resources`, each a
-    /// key and an already rendered JSON value whose inner lines are indented for depth 1 (as
-    /// [`crate::ancs::Ancs::extract_characters_json`] renders them).
-    pub fn to_listing_json_with(&self, extra: &[(&str, &str)]) -> Result<String> {
-        let mut names = Vec::with_capacity(self.names.len());
-        for n in &self.names {
-            names.push(Json::obj(vec![
-                ("name", Json::str(&n.name_str())),
-                ("type", Json::str(&n.kind.as_str())),
-                ("id", Json::int(n.id)),
-            ]));
+    /// [`Pak::to_listing_json`] with the members of `extra` (a struct or map) appended after
+    /// `resources`, for documents that say more about the archive (the vectors' characters and
+    /// files, `pak extract`'s files).
+    pub fn to_listing_json_with<E: Serialize>(&self, extra: &E) -> Result<String> {
+        #[derive(Serialize)]
+        struct With<'a, E> {
+            #[serde(flatten)]
+            listing: ListingJson<'a>,
+            #[serde(flatten)]
+            extra: &'a E,
         }
+        Ok(json::to_string(&With {
+            listing: self.listing()?,
+            extra,
+        }))
+    }
+
+    fn listing(&self) -> Result<ListingJson<'_>> {
         let mut resources = Vec::with_capacity(self.resources.len());
         for (i, e) in self.resources.iter().enumerate() {
             let data = self.resource_data(i)?;
-            let mut members = vec![
-                ("index", Json::int(i)),
-                ("id", Json::int(e.id)),
-                ("type", Json::str(&e.kind.as_str())),
-                ("compressed", Json::bool(e.is_compressed())),
-                ("compressed_flag", Json::int(e.compressed_flag)),
-                ("offset", Json::int(e.offset)),
-                ("size", Json::int(e.size)),
-                ("data_size", Json::int(data.len())),
-                ("sha256", Json::str(&sha256_hex(&data))),
-            ];
-            if self.game == Game::Mp2 {
-                let segments = self.segments(i)?.map_or_else(Json::null, |v| {
-                    Json::Arr(
-                        v.iter()
-                            .map(|s| {
-                                Json::obj(vec![
-                                    ("length", Json::int(s.length)),
-                                    ("decompressed", Json::int(s.decompressed)),
-                                ])
-                            })
-                            .collect(),
-                    )
-                });
-                members.push(("segments", segments));
-            }
-            resources.push(Json::obj(members));
+            resources.push(ResourceJson {
+                index: i,
+                id: e.id,
+                kind: e.kind.as_str(),
+                compressed: e.is_compressed(),
+                compressed_flag: e.compressed_flag,
+                offset: e.offset,
+                size: e.size,
+                data_size: data.len(),
+                sha256: sha256_hex(&data),
+                segments: match self.game {
+                    Game::Mp1 => None,
+                    Game::Mp2 => Some(self.segments(i)?),
+                },
+            });
         }
-        let mut members = vec![
-            (
-                "header".to_string(),
-                Json::obj(vec![
-                    ("version", Json::int(self.version)),
-                    ("unused", Json::int(self.unused)),
-                    ("header_gap", Json::int(self.header_gap())),
-                ]),
-            ),
-            ("names".to_string(), Json::Arr(names)),
-            ("resources".to_string(), Json::Arr(resources)),
-        ];
-        for (k, v) in extra {
-            members.push(((*k).to_string(), Json::Raw((*v).to_string())));
-        }
-        let mut s = Json::Obj(members).render(0);
-        s.push('\n');
-        Ok(s)
+        Ok(ListingJson {
+            header: HeaderJson {
+                version: self.version,
+                unused: self.unused,
+                header_gap: self.header_gap(),
+            },
+            names: self
+                .names
+                .iter()
+                .map(|n| NameJson {
+                    name: n.name_str(),
+                    kind: n.kind.as_str(),
+                    id: n.id,
+                })
+                .collect(),
+            resources,
+        })
     }
+}
+
+/// The listing of [`Pak::to_listing_json`].
+#[derive(Serialize)]
+struct ListingJson<'a> {
+    header: HeaderJson,
+    names: Vec<NameJson<'a>>,
+    resources: Vec<ResourceJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct HeaderJson {
+    version: u32,
+    unused: u32,
+    header_gap: usize,
+}
+
+#[derive(Serialize)]
+struct NameJson<'a> {
+    name: Cow<'a, str>,
+    #[serde(rename = "type")]
+    kind: Cow<'a, str>,
+    id: u32,
+}
+
+#[derive(Serialize)]
+struct ResourceJson<'a> {
+    index: usize,
+    id: u32,
+    #[serde(rename = "type")]
+    kind: Cow<'a, str>,
+    compressed: bool,
+    compressed_flag: u32,
+    offset: u32,
+    size: u32,
+    data_size: usize,
+    sha256: String,
+    /// MP2 only: the LZO segments (null for a stored block).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    segments: Option<Option<Vec<Segment>>>,
 }
 
 /// SHA-256 of `data`, for the listing's checksums.
@@ -915,18 +949,5 @@ mod tests {
                 "length {n}"
             );
         }
-    }
-
-    #[test]
-    fn json_layout() {
-        let j = Json::obj(vec![
-            ("a", Json::ints(&[1, 2])),
-            ("b", Json::Arr(vec![])),
-            ("c", Json::Arr(vec![Json::obj(vec![("d", Json::null())])])),
-        ]);
-        assert_eq!(
-            j.render(0),
-            "{\n \"a\": [1,2],\n \"b\": [],\n \"c\": [\n  {\n   \"d\": null\n  }\n ]\n}"
-        );
     }
 }
