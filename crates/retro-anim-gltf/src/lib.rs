@@ -50,6 +50,8 @@ pub mod axis;
 mod buffer;
 pub mod character;
 pub mod characters;
+#[cfg(feature = "preview")]
+pub mod characters_preview;
 mod counts;
 pub mod error;
 pub mod export;

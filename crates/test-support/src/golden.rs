@@ -39,3 +39,26 @@ pub fn check(path: &Path, actual: &str) -> Result<(), String> {
         actual.lines().nth(line).unwrap_or("<end>")
     ))
 }
+
+/// [`check`] for binary files: equal bytes, or (when blessing) rewritten.
+pub fn check_bytes(path: &Path, actual: &[u8]) -> Result<(), String> {
+    if blessing() {
+        return std::fs::write(path, actual).map_err(|e| format!("{}: {e}", path.display()));
+    }
+    let want = std::fs::read(path).map_err(|e| {
+        format!(
+            "{}: {e} (run with RETROANIM_BLESS=1 to create it)",
+            path.display()
+        )
+    })?;
+    if want == actual {
+        Ok(())
+    } else {
+        Err(format!(
+            "{}: {} bytes differ from the {} built now (RETROANIM_BLESS=1 rewrites it)",
+            path.display(),
+            want.len(),
+            actual.len()
+        ))
+    }
+}

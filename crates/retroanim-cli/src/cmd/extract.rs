@@ -8,9 +8,13 @@
 use crate::cli::GameFlag;
 use crate::io::{emit, load_pak, progress, write_atomic};
 use anyhow::{Context, Result};
+use retro_anim::pose::PoseMode;
+use retro_anim::sample::Interpolation;
 use retro_anim_gltf::characters::{
     extract_characters, list_characters, CharacterExportOptions, Failure, ResourceSet,
 };
+use retro_anim_gltf::characters_preview::{gif_file_name, preview_characters};
+use retro_anim_gltf::preview::{PreviewOptions, View};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -26,6 +30,9 @@ pub struct ExtractArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Also draw each character's first animation as a stick-figure GIF (NAME.gif).
+    #[arg(long)]
+    pub preview: bool,
     #[command(flatten)]
     pub game: GameFlag,
 }
@@ -41,6 +48,20 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("{}: cannot create", args.output.display()))?;
     let characters = list_characters(&set);
+    let (previews, preview_failures) = if args.preview {
+        let opts = PreviewOptions {
+            view: View::Front,
+            width: 240,
+            height: 240,
+            pose_mode: PoseMode::Engine,
+            interpolation: Interpolation::Engine,
+        };
+        preview_characters(&set, &characters, &opts, &|c, gif| {
+            Ok(write_atomic(&args.output.join(gif_file_name(c)), gif)?)
+        })
+    } else {
+        (Vec::new(), Vec::new())
+    };
     let pb = progress(characters.characters.len() as u64, args.quiet, "characters");
     let mut report = extract_characters(
         &set,
@@ -50,6 +71,7 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
         &|c, glb| Ok(write_atomic(&args.output.join(&c.file_name), glb)?),
     );
     pb.finish_and_clear();
+    report.failures.extend(preview_failures);
     report.failures.splice(
         0..0,
         unreadable
@@ -73,6 +95,13 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
             format!("; {} problems", report.failures.len())
         }
     ))?;
+    if !previews.is_empty() {
+        let files: Vec<String> = previews
+            .iter()
+            .map(|f| args.output.join(f).display().to_string())
+            .collect();
+        emit(&format!("previews: {}\n", files.join(", ")))?;
+    }
     Ok(if report.failures.is_empty() {
         ExitCode::SUCCESS
     } else {
