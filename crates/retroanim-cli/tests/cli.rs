@@ -767,3 +767,96 @@ fn import_gltf_bad_input_writes_nothing() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn info_on_a_file_it_cannot_decode_prints_what_it_read_and_fails() {
+    // Key a frame more than the first channel's count allows: the header reads, the keys do not.
+    let mut bytes = std::fs::read(data("v2_spec_example.anim")).unwrap();
+    let bitmap = 0x34;
+    bytes[bitmap + 3] |= 0x04; // frame 2
+    let dir = test_support::out_dir("info-undecodable");
+    let f = dir.join("extra_key.anim");
+    std::fs::write(&f, &bytes).unwrap();
+    let out = run(&["info", f.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("ANIM version 2"), "{text}");
+    assert!(text.contains("cannot decode"), "{text}");
+}
+
+#[test]
+fn a_file_of_another_format_is_named_for_what_it_is() {
+    let cinf = data("v2_spec_example.cinf");
+    for args in [
+        vec!["pose", cinf.to_str().unwrap(), "--time", "0"],
+        vec!["dump", "--type", "anim", cinf.to_str().unwrap()],
+    ] {
+        let out = run(&args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.contains("this is a CINF skeleton, not an ANIM animation"),
+            "{err}"
+        );
+    }
+    // And an animation given as the skeleton.
+    let anim = data("v2_spec_example.anim");
+    let out = run(&[
+        "pose",
+        anim.to_str().unwrap(),
+        "--skeleton",
+        anim.to_str().unwrap(),
+        "--time",
+        "0",
+    ]);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("this is an ANIM animation, not a CINF skeleton"),
+        "{err}"
+    );
+}
+
+#[test]
+fn usage_errors_exit_2_and_help_exits_0() {
+    let out = run(&["encode", "x.json", "-o", "y.anim", "--version", "1"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--version"));
+    let out = run(&["--help"]);
+    assert_eq!(out.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("Exit status"));
+    let out = run(&["info", "--game", "mp3", "x.anim"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn export_gltf_overwrites_an_input_only_with_force() {
+    // An animation saved under a .glb name, exported onto itself.
+    let dir = test_support::out_dir("export-force");
+    let glb = dir.join("walk.glb");
+    let original = std::fs::read(data("v2_spec_example.anim")).unwrap();
+    std::fs::write(&glb, &original).unwrap();
+    let cinf = data("v2_spec_example.cinf");
+    let args = [
+        "export-gltf",
+        glb.to_str().unwrap(),
+        "--skeleton",
+        cinf.to_str().unwrap(),
+        "-o",
+        glb.to_str().unwrap(),
+    ];
+    let refused = run(&args);
+    assert_eq!(refused.status.code(), Some(1));
+    let err = String::from_utf8(refused.stderr).unwrap();
+    assert!(err.contains("refusing to overwrite an input"), "{err}");
+    assert_eq!(std::fs::read(&glb).unwrap(), original);
+    let mut forced_args = args.to_vec();
+    forced_args.push("--force");
+    let forced = run(&forced_args);
+    assert!(
+        forced.status.success(),
+        "{}",
+        String::from_utf8_lossy(&forced.stderr)
+    );
+    assert_eq!(&std::fs::read(&glb).unwrap()[..4], b"glTF");
+}
