@@ -1,13 +1,21 @@
 #![no_main]
-//! Any bytes: parse must not panic, and a successful parse must rewrite exactly.
+//! Any bytes, read as an ANIM of either game: parse must not panic, a successful parse must
+//! rewrite exactly, and decoding, verifying, sampling and the JSON form must not panic.
 use libfuzzer_sys::fuzz_target;
-use retro_anim::{verify, Anim, DecodeMode};
+use retro_anim::{sample, verify, Anim, DecodeMode, Game};
 
 fuzz_target!(|data: &[u8]| {
-    if let Ok(a) = Anim::parse(data) {
-        assert_eq!(a.write(), data);
-        let _ = a.decode(DecodeMode::Engine);
-        let _ = a.decode(DecodeMode::Precise);
-        let _ = verify::verify(&a, data);
+    for game in Game::ALL {
+        if let Ok(a) = Anim::parse(data, game) {
+            assert_eq!(a.write(), data);
+            assert_eq!(a.game(), game);
+            let _ = verify::verify(&a, data);
+            for mode in [DecodeMode::Engine, DecodeMode::Precise] {
+                if let Ok(d) = a.decode(mode) {
+                    let _ = d.to_json(true);
+                    let _ = sample::sample(&d, d.duration * 0.5, sample::Interpolation::Engine);
+                }
+            }
+        }
     }
 });
