@@ -25,7 +25,14 @@ pub mod bytes;
 pub mod cinf;
 pub mod cmdl;
 pub mod cskr;
-pub mod encode;
+/// Encoders: float curves → game-safe version 2 and version 0 files (spec §4, §6, §14). The
+/// version 2 encoder lives in [`anim::v2::encode`], the version 0 one in [`anim::v0::encode`].
+pub mod encode {
+    pub use crate::anim::v0::encode::encode_v0;
+    pub use crate::anim::v2::encode::{
+        encode_v2, floor, measure, rotation_error_deg, EncodeOptions, EncodeReport, Encoded, Floor,
+    };
+}
 pub mod error;
 pub mod evnt;
 pub mod game;

@@ -11,12 +11,23 @@ pub type Vec3 = [f32; 3];
 /// The identity rotation.
 pub const IDENTITY: Quat = [1.0, 0.0, 0.0, 0.0];
 
+/// Runs `f` with the CPU's fused multiply-add instructions enabled when it has them (runtime
+/// detection): every `f32::mul_add` inlined into `f` then compiles to the hardware instruction
+/// instead of a call to the C library's exact software `fmaf`. Both round once, so the results
+/// are bit-identical either way; only the speed differs. The detection and the call into the
+/// feature-enabled code are `pulp`'s (a safe interface), so this crate keeps
+/// `forbid(unsafe_code)`.
+#[inline]
+pub fn with_fma<R>(f: impl FnOnce() -> R) -> R {
+    pulp::Arch::new().dispatch(f)
+}
+
 const PI_F: f32 = core::f32::consts::PI;
 const TWO_PI_F: f32 = 6.283_185_5;
 const INV_TWO_PI_F: f32 = 0.159_154_94;
 
 /// FastSinR (spec §5.1): range reduction, then a 7th-order polynomial.
-#[inline]
+#[inline(always)]
 pub fn fast_sin_r(mut x: f32) -> f32 {
     if f64::from(x.abs()) > f64::from(PI_F) {
         // `as` saturates and maps NaN to 0, so odd inputs cannot panic.
@@ -43,7 +54,7 @@ pub fn fast_sin_r(mut x: f32) -> f32 {
 }
 
 /// FastArcCosR (spec §5.2): exact acos near ±1, a polynomial elsewhere.
-#[inline]
+#[inline(always)]
 pub fn fast_arc_cos_r(x: f32) -> f32 {
     if x.abs() > 0.925 {
         return f64::from(x).acos() as f32;
@@ -64,7 +75,7 @@ pub fn fast_arc_cos_r(x: f32) -> f32 {
 }
 
 /// SqrtF (spec §5.3): the engine refines `frsqrte` to the correctly rounded result.
-#[inline]
+#[inline(always)]
 pub fn sqrt_f(x: f32) -> f32 {
     if x == 0.0 {
         0.0
@@ -74,13 +85,14 @@ pub fn sqrt_f(x: f32) -> f32 {
 }
 
 /// InvSqrtF (spec §5.3): `1 / sqrt(x)` formed in double and rounded once.
-#[inline]
+#[inline(always)]
 pub fn inv_sqrt_f(x: f32) -> f32 {
     (1.0_f64 / f64::from(x).sqrt()) as f32
 }
 
 /// `CAnimMathUtils::Slerp` (spec §5.4), the blend the pose path uses. It never takes the short
 /// arc: keys in opposite hemispheres blend the long way round, as on the console.
+#[inline]
 pub fn slerp_engine(a: Quat, b: Quat, t: f32) -> Quat {
     if t <= f32::from_bits(0x3727_C5AC) {
         return a;
@@ -115,7 +127,7 @@ pub fn slerp_engine(a: Quat, b: Quat, t: f32) -> Quat {
 }
 
 /// The engine's translation blend: `a·(1−t) + b·t` with one fused multiply-add per component.
-#[inline]
+#[inline(always)]
 pub fn lerp_engine(a: Vec3, b: Vec3, t: f32) -> Vec3 {
     let u = 1.0 - t;
     [

@@ -1,5 +1,7 @@
 //! Version 0: uncompressed quaternion and translation arrays (spec §3.1).
 
+pub mod encode;
+
 use super::CharAnimTime;
 use crate::animation::{Animation, Channel};
 use crate::bytes::{ByteReader, ByteWriter};

@@ -1,5 +1,7 @@
 //! Version 2: the bitstream-compressed layout (spec §4).
 
+pub mod encode;
+
 use crate::animation::{Animation, Channel};
 use crate::bits::BitReader;
 use crate::bytes::{ByteReader, ByteWriter};
@@ -499,24 +501,30 @@ impl AnimV2 {
         }
         let ints = self.accumulate()?;
         let kq = core::f32::consts::FRAC_PI_2 / (self.rotation_divisor as f32);
-        let sin: fn(f32) -> f32 = match mode {
-            DecodeMode::Engine => fast_sin_r,
-            DecodeMode::Precise => f32::sin,
-        };
         let tm = self.translation_multiplier;
+        let mut rotations: Vec<Vec<[f32; 4]>> = Vec::with_capacity(ints.len());
+        match mode {
+            // The hot loop, with FastSinR's fused multiply-adds on the hardware when it has them.
+            DecodeMode::Engine => crate::math::with_fma(|| {
+                for c in &ints {
+                    rotations.push(dequantise_all(kq, fast_sin_r, &c.rotation));
+                }
+            }),
+            DecodeMode::Precise => {
+                for c in &ints {
+                    rotations.push(dequantise_all(kq, f32::sin, &c.rotation));
+                }
+            }
+        }
         let mut channels = Vec::with_capacity(self.channels.len());
         for (
-            c,
+            (c, rotations),
             ChannelInts {
                 rotation: rv,
                 translation: tv,
             },
-        ) in self.channels.iter().zip(ints)
+        ) in self.channels.iter().zip(rotations).zip(ints)
         {
-            let rotations = rv
-                .iter()
-                .map(|&[x, y, z, s]| dequantise_rotation(kq, sin, x, y, z, s != 0))
-                .collect();
             let translations = tv.as_ref().map(|tv| {
                 tv.iter()
                     .map(|t| t.map(|v| f32::from(v) * tm))
@@ -543,11 +551,21 @@ impl AnimV2 {
     }
 }
 
+/// Every rotation key of a channel (the decoder's hot loop; inlined into the FMA path).
+#[inline(always)]
+fn dequantise_all(k: f32, sin: impl Fn(f32) -> f32 + Copy, rv: &[[i16; 4]]) -> Vec<[f32; 4]> {
+    let mut out = Vec::with_capacity(rv.len());
+    for &[x, y, z, s] in rv {
+        out.push(dequantise_rotation(k, sin, x, y, z, s != 0));
+    }
+    out
+}
+
 /// One rotation key from its integers (spec §4.6), in the engine's float order.
-#[inline]
+#[inline(always)]
 pub fn dequantise_rotation(
     k: f32,
-    sin: fn(f32) -> f32,
+    sin: impl Fn(f32) -> f32,
     x: i16,
     y: i16,
     z: i16,

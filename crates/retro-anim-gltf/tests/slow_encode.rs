@@ -1,0 +1,62 @@
+//! The fuzzing input that kept `import-gltf --all` busy for over a minute in the encoder: three
+//! unnormalised keys of 180° rotations about different axes, the last 312 s after the first,
+//! resampled to 9,360 frames. Import and encode must finish with a result or a clean error.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+use retro_anim::cinf::Cinf;
+use retro_anim::encode::{encode_v2, floor, EncodeOptions};
+use retro_anim::verify::{verify, Severity};
+use retro_anim::Anim;
+use retro_anim_gltf::import::{import, ImportOptions};
+use std::path::PathBuf;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+#[test]
+fn half_turn_keys_far_apart_encode_or_fail_cleanly() {
+    let bytes =
+        std::fs::read(root().join("tests-data/regressions/gltf_slow_encode_180_keys.glb")).unwrap();
+    let cinf =
+        Cinf::parse(&std::fs::read(root().join("samples/v2_mf_smooth.cinf")).unwrap()).unwrap();
+    let no_files = |uri: &str| Err(format!("no external buffers here ({uri})"));
+    let imported = import(
+        &bytes,
+        &no_files,
+        &cinf,
+        None,
+        true,
+        &ImportOptions::default(),
+    )
+    .unwrap();
+    assert!(!imported.is_empty());
+    for im in &imported {
+        let a = &im.animation;
+        assert!(a.frames.len() > 9000, "{} frames", a.frames.len());
+        let opts = EncodeOptions::default();
+        match encode_v2(a, &opts, Some(&cinf)) {
+            Ok(e) => {
+                assert!(e.report.max_rotation_error_deg <= opts.max_rotation_error_deg);
+                assert!(e.report.max_translation_error <= opts.max_translation_error);
+                let anim = Anim::parse(&e.bytes).unwrap();
+                assert_eq!(anim.write(), e.bytes);
+                let errors: Vec<_> = verify(&anim, &e.bytes)
+                    .into_iter()
+                    .filter(|f| f.severity == Severity::Error)
+                    .collect();
+                assert!(errors.is_empty(), "{errors:#?}");
+            }
+            Err(err) => {
+                // Refused only below the format's floor, which the message states.
+                let fl = floor(a).unwrap();
+                assert!(
+                    fl.rotation_deg > opts.max_rotation_error_deg
+                        || fl.translation > opts.max_translation_error,
+                    "{err} (floor {fl})"
+                );
+                assert!(err.to_string().contains("floor"), "{err}");
+            }
+        }
+    }
+}

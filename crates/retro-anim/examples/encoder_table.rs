@@ -1,0 +1,61 @@
+//! The encoder's size-versus-error table on the motion clips (BENCHMARKS.md):
+//! `cargo run --release -p retro-anim --example encoder_table`.
+//!
+//! Per clip: our bytes and errors at the default budget, metaforce's rules (`--baseline`), and
+//! ours at the baseline's rotation error with a translation error of at most the smaller of the
+//! baseline's and the default budget, with the size ratio. Errors are measured on the engine's
+//! decode sampled at every original frame.
+
+#[path = "../benches/common/motion.rs"]
+mod motion;
+
+use retro_anim::encode::{encode_v2, EncodeOptions, Encoded};
+use std::time::Instant;
+
+fn run(a: &retro_anim::Animation, opts: &EncodeOptions) -> (Encoded, f64) {
+    let t = Instant::now();
+    let e = encode_v2(a, opts, None).expect("encodes");
+    (e, t.elapsed().as_secs_f64())
+}
+
+fn main() {
+    println!("| clip | bones × frames | ours at 0.05° / 0.0005 | metaforce rules | ours at the baseline's error | ratio |");
+    println!("| --- | --- | --- | --- | --- | --- |");
+    for name in motion::clip_names() {
+        let a = motion::clip(&name);
+        let (ours, t_ours) = run(&a, &EncodeOptions::default());
+        let (base, _) = run(
+            &a,
+            &EncodeOptions {
+                baseline: true,
+                ..Default::default()
+            },
+        );
+        let same = EncodeOptions {
+            max_rotation_error_deg: base.report.max_rotation_error_deg,
+            max_translation_error: base.report.max_translation_error.min(0.0005),
+            ..Default::default()
+        };
+        let (at, t_at) = run(&a, &same);
+        let r = |e: &Encoded| {
+            format!(
+                "{} B, {} of {} frames, {} bits/key, {:.4}° / {:.6}",
+                e.report.bytes,
+                e.report.frames_kept,
+                e.report.frames_total,
+                e.report.bits_per_key,
+                e.report.max_rotation_error_deg,
+                e.report.max_translation_error
+            )
+        };
+        println!(
+            "| {name} | {} × {} | {} ({t_ours:.2} s) | {} | {} ({t_at:.2} s) | {:.3} |",
+            a.channels.len(),
+            a.frames.len(),
+            r(&ours),
+            r(&base),
+            r(&at),
+            at.report.bytes as f64 / base.report.bytes as f64
+        );
+    }
+}

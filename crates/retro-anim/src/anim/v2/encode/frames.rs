@@ -1,0 +1,100 @@
+//! Which frames to store (spec §4.3, §14.3): the engine interpolates the dropped ones, so a
+//! frame may go when the engine's blend of its neighbours reproduces it.
+
+use super::measure::{rotation_error_deg, translation_error};
+use super::prepare::dot;
+use crate::animation::Animation;
+use crate::math::{lerp_engine, slerp_engine};
+
+/// Smallest quaternion dot product accepted across a gap, so that moving the keys a little
+/// (quantisation) cannot put them in opposite hemispheres.
+const GAP_DOT: f32 = 0.02;
+
+/// The engine's blend factor for frame `f` between stored frames `p` and `n` (spec §4.3).
+#[inline]
+pub(crate) fn blend_t(f: u32, p: u32, n: u32, interval: f32) -> f32 {
+    let ts = f as f32 * interval;
+    ((ts / interval - p as f32) / (n - p) as f32).min(1.0)
+}
+
+/// Whether the engine's blend of keys `i` and `j` reproduces every key between them.
+fn segment_ok(a: &Animation, i: usize, j: usize, br: f64, bt: f64) -> bool {
+    let (p, n) = (a.frames[i], a.frames[j]);
+    a.channels.iter().all(|c| {
+        let (ra, rb) = (c.rotations[i], c.rotations[j]);
+        if j > i + 1 && dot(ra, rb) < GAP_DOT {
+            return false;
+        }
+        (i + 1..j).all(|f| {
+            let t = blend_t(a.frames[f], p, n, a.interval);
+            rotation_error_deg(slerp_engine(ra, rb, t), c.rotations[f]) <= br
+                && c.translations
+                    .as_ref()
+                    .is_none_or(|o| translation_error(lerp_engine(o[i], o[j], t), o[f]) <= bt)
+        })
+    })
+}
+
+/// Greedy selection: from each stored key, jump as far as interpolation allows. The reach is
+/// found by doubling, then bisection, so the work is about keys × channels × log(gap).
+pub(crate) fn select_frames(a: &Animation, br: f64, bt: f64) -> Vec<usize> {
+    let k = a.frames.len();
+    let mut kept = vec![0usize];
+    let mut i = 0;
+    while i + 1 < k {
+        // `good` is known to work; `bad` is known not to (or is past the end).
+        let (mut good, mut bad, mut step) = (i + 1, k, 1);
+        loop {
+            let j = (i + 2 * step).min(k - 1);
+            if j <= good {
+                break;
+            }
+            if segment_ok(a, i, j, br, bt) {
+                good = j;
+                step *= 2;
+            } else {
+                bad = j;
+                break;
+            }
+        }
+        while bad - good > 1 {
+            let mid = good + (bad - good) / 2;
+            if segment_ok(a, i, mid, br, bt) {
+                good = mid;
+            } else {
+                bad = mid;
+            }
+        }
+        kept.push(good);
+        i = good;
+    }
+    kept
+}
+
+/// Per channel and stored segment, the largest error of the blend of the exact keys:
+/// `(rotation°, translation)`, indexed by the segment's first stored key.
+pub(crate) fn segment_errors(a: &Animation, kept: &[usize]) -> Vec<Vec<(f64, f64)>> {
+    a.channels
+        .iter()
+        .map(|c| {
+            kept.windows(2)
+                .map(|w| {
+                    let (i, j) = (w[0], w[1]);
+                    let (p, n) = (a.frames[i], a.frames[j]);
+                    let mut e = (0.0f64, 0.0f64);
+                    for f in i + 1..j {
+                        let t = blend_t(a.frames[f], p, n, a.interval);
+                        e.0 = e.0.max(rotation_error_deg(
+                            slerp_engine(c.rotations[i], c.rotations[j], t),
+                            c.rotations[f],
+                        ));
+                        if let Some(o) = &c.translations {
+                            e.1 = e.1.max(translation_error(lerp_engine(o[i], o[j], t), o[f]));
+                        }
+                    }
+                    e
+                })
+                .collect()
+        })
+        .collect()
+}

@@ -1,0 +1,245 @@
+//! How close an encoded file is to its input, as the engine decodes and samples it at every
+//! original frame.
+
+use super::EncodeReport;
+use crate::anim::{Anim, DecodeMode};
+use crate::animation::{Animation, Channel};
+use crate::cinf::Cinf;
+use crate::error::{Error, Result};
+use crate::math::{Quat, Vec3};
+use crate::pose::{pose, PoseMode};
+use crate::sample::{sample_channel, Interpolation, KeyPair};
+
+/// Angle in degrees between two rotations (sign-blind; either may be slightly non-unit).
+/// Computed as 4·atan2(|â − b̂|, |â + b̂|), which stays exact for equal keys where acos of a dot
+/// product would not.
+pub fn rotation_error_deg(a: Quat, b: Quat) -> f64 {
+    let a64 = a.map(f64::from);
+    let b64 = b.map(f64::from);
+    let na = a64.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let nb = b64.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if na == 0.0 || nb == 0.0 {
+        return 180.0;
+    }
+    let d: f64 = a64.iter().zip(&b64).map(|(x, y)| x * y).sum();
+    let s = if d < 0.0 { -1.0 } else { 1.0 };
+    let (mut diff, mut sum) = (0.0, 0.0);
+    for (x, y) in a64.iter().zip(&b64) {
+        let (x, y) = (x / na, s * y / nb);
+        diff += (x - y) * (x - y);
+        sum += (x + y) * (x + y);
+    }
+    4.0 * diff.sqrt().atan2(sum.sqrt()).to_degrees()
+}
+
+/// Euclidean distance between two translations.
+pub(crate) fn translation_error(a: Vec3, b: Vec3) -> f64 {
+    a.iter()
+        .zip(&b)
+        .map(|(x, y)| (f64::from(*x) - f64::from(*y)).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The engine's time → key mapping of version 2 (spec §4.3) for non-decreasing times: the walk
+/// from the start always passes the keys the previous call passed, so it resumes there.
+pub(crate) struct Walker<'a> {
+    frames: &'a [u32],
+    interval: f32,
+    last_frame: u32,
+    prior_key: usize,
+    last_ts: f32,
+}
+
+impl<'a> Walker<'a> {
+    pub(crate) fn new(frames: &'a [u32], duration: f32, interval: f32) -> Self {
+        Walker {
+            frames,
+            interval,
+            last_frame: (0.5f32 + duration / interval) as u32,
+            prior_key: 0,
+            last_ts: f32::NEG_INFINITY,
+        }
+    }
+
+    /// The same result as [`crate::sample::locate`] on a version 2 animation.
+    pub(crate) fn locate(&mut self, ts: f32) -> KeyPair {
+        let frames = self.frames;
+        if frames.len() < 2 {
+            return KeyPair {
+                prior: 0,
+                next: 0,
+                t: 0.0,
+            };
+        }
+        if ts < self.last_ts || ts.is_nan() {
+            self.prior_key = 0;
+        }
+        self.last_ts = ts;
+        let interval = self.interval;
+        while self.prior_key + 2 < frames.len() {
+            let next = frames[self.prior_key + 1];
+            if ts > next as f32 * interval && next < self.last_frame {
+                self.prior_key += 1;
+            } else {
+                break;
+            }
+        }
+        let prior = frames[self.prior_key];
+        let next = frames[self.prior_key + 1];
+        let t = ((ts / interval - prior as f32) / (next.wrapping_sub(prior)) as f32).min(1.0);
+        KeyPair {
+            prior: self.prior_key,
+            next: self.prior_key + 1,
+            t,
+        }
+    }
+}
+
+/// A measurement with where its largest errors are.
+pub(crate) struct Measured {
+    pub(crate) report: EncodeReport,
+    /// (bone, frame) of the largest rotation error.
+    pub(crate) worst_rotation: (u32, u32),
+    /// (bone, frame) of the largest translation error.
+    pub(crate) worst_translation: (u32, u32),
+}
+
+/// Measures an encoded file against the original keys, as the engine decodes and samples it.
+pub fn measure(
+    original: &Animation,
+    encoded: &Anim,
+    skeleton: Option<&Cinf>,
+) -> Result<EncodeReport> {
+    measure_detail(original, encoded, skeleton).map(|m| m.report)
+}
+
+pub(crate) fn measure_detail(
+    original: &Animation,
+    encoded: &Anim,
+    skeleton: Option<&Cinf>,
+) -> Result<Measured> {
+    let dec = encoded.decode(DecodeMode::Engine)?;
+    let mut index = [usize::MAX; 256];
+    for (i, c) in dec.channels.iter().enumerate().rev() {
+        index[(c.bone_id & 0xFF) as usize] = i;
+    }
+    let mut lookup = Vec::with_capacity(original.channels.len());
+    for c in &original.channels {
+        let found = (c.bone_id < 256)
+            .then(|| index[c.bone_id as usize])
+            .filter(|&i| i != usize::MAX && dec.channels[i].bone_id == c.bone_id);
+        let Some(i) = found else {
+            return Err(Error::InvalidInput(format!(
+                "bone {} is missing from the encoded file",
+                c.bone_id
+            )));
+        };
+        lookup.push(i);
+    }
+    let (mut max_r, mut sum_r, mut n_r) = (0.0f64, 0.0, 0usize);
+    let (mut max_t, mut sum_t, mut n_t) = (0.0f64, 0.0, 0usize);
+    let (mut worst_r, mut worst_t) = ((0, 0), (0, 0));
+    let mut max_m: Option<f64> = skeleton.map(|_| 0.0);
+    let mut walker = Walker::new(&dec.frames, dec.duration, dec.interval);
+    let v2 = dec.format_version == 2;
+    for (fi, &f) in original.frames.iter().enumerate() {
+        let ts = f as f32 * original.interval;
+        let kp = if v2 {
+            walker.locate(ts)
+        } else {
+            crate::sample::locate(&dec, ts)
+        };
+        for (c, &di) in original.channels.iter().zip(&lookup) {
+            let s = sample_channel(
+                dec.format_version,
+                &dec.channels[di],
+                kp,
+                Interpolation::Engine,
+            );
+            let e = rotation_error_deg(s.rotation, c.rotations[fi]);
+            if e > max_r {
+                max_r = e;
+                worst_r = (c.bone_id, f);
+            }
+            sum_r += e;
+            n_r += 1;
+            if let Some(t) = &c.translations {
+                let e = translation_error(s.translation.unwrap_or([0.0; 3]), t[fi]);
+                if e > max_t {
+                    max_t = e;
+                    worst_t = (c.bone_id, f);
+                }
+                sum_t += e;
+                n_t += 1;
+            }
+        }
+        if let (Some(cinf), Some(m)) = (skeleton, max_m.as_mut()) {
+            // Both ways the game shows it: with bone 3 as root motion and with it applied.
+            for mode in [PoseMode::Engine, PoseMode::Baked] {
+                let want = pose_at_key(original, cinf, fi, mode);
+                let have = pose(&dec, cinf, ts, mode, Interpolation::Engine);
+                for (a, b) in want.iter().zip(&have) {
+                    *m = m.max(translation_error(a.model_translation, b.model_translation));
+                }
+            }
+        }
+    }
+    let bytes = encoded.write().len();
+    let (bits_per_key, rd, tm) = match encoded {
+        Anim::V2(v) => (
+            v.bits_per_key(),
+            Some(v.rotation_divisor),
+            Some(v.translation_multiplier),
+        ),
+        Anim::V0(v) => (v.bits_per_frame(), None, None),
+    };
+    Ok(Measured {
+        report: EncodeReport {
+            max_rotation_error_deg: max_r,
+            mean_rotation_error_deg: if n_r > 0 { sum_r / n_r as f64 } else { 0.0 },
+            max_translation_error: max_t,
+            mean_translation_error: if n_t > 0 { sum_t / n_t as f64 } else { 0.0 },
+            max_model_position_error: max_m,
+            bytes,
+            bits_per_key,
+            frames_kept: dec.frames.len(),
+            frames_total: original.frames.len(),
+            rotation_divisor: rd,
+            translation_multiplier: tm,
+            notes: Vec::new(),
+        },
+        worst_rotation: worst_r,
+        worst_translation: worst_t,
+    })
+}
+
+/// The original animation's pose at one of its own keys (no interpolation involved).
+fn pose_at_key(
+    a: &Animation,
+    cinf: &Cinf,
+    key: usize,
+    mode: PoseMode,
+) -> Vec<crate::pose::BonePose> {
+    let single = Animation {
+        format_version: a.format_version,
+        duration: 0.0,
+        interval: a.interval,
+        root_bone_id: a.root_bone_id,
+        evnt_id: a.evnt_id,
+        looping: a.looping,
+        frames: vec![0],
+        channels: a
+            .channels
+            .iter()
+            .map(|c| Channel {
+                bone_id: c.bone_id,
+                rotations: vec![c.rotations[key]],
+                translations: c.translations.as_ref().map(|t| vec![t[key]]),
+                rotation_ints: None,
+                translation_ints: None,
+            })
+            .collect(),
+    };
+    pose(&single, cinf, 0.0, mode, Interpolation::Engine)
+}

@@ -1,0 +1,323 @@
+//! The version 2 encoder: float curves → game-safe files (spec §4, §6, §14).
+//!
+//! It quantises against the engine's own decode (FastSinR and the w reconstruction), chooses
+//! the frames to store through the bitmap, the rotation divisor and the translation multiplier
+//! from the data and the error budget, and moves each stored key's integers inside its error
+//! tube so that the largest delta of every component (its bit width) is as small as possible.
+//! Every candidate is decoded and blended again at every original frame with the engine's
+//! rules; the budget is an upper bound, never exceeded. The finest encoding the format allows
+//! for the data (its floor, see [`floor`]) is always a fallback, so a budget at or above the
+//! floor is never refused.
+//!
+//! The stages live in their own modules: input cleanup (`prepare`), integers and tubes
+//! (`quantise`), frame selection (`frames`), the search (`search`), file assembly (`build`),
+//! measurement (`measure`) and metaforce's rules (`baseline`). Channels are lists of
+//! components, so a third per-channel block (MP2 scale, spec §9.1) is one more list.
+
+mod baseline;
+mod build;
+mod frames;
+mod measure;
+pub(crate) mod prepare;
+mod quantise;
+mod search;
+
+pub use measure::{measure, rotation_error_deg};
+
+use crate::anim::Anim;
+use crate::animation::Animation;
+use crate::cinf::Cinf;
+use crate::error::{Error, Result};
+use build::{build_v2, Header};
+use measure::measure_detail;
+use prepare::prepare;
+
+/// What to optimise for and within which bounds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EncodeOptions {
+    /// Largest rotation error allowed at any original frame, in degrees.
+    pub max_rotation_error_deg: f64,
+    /// Largest translation error allowed at any original frame, in model units.
+    pub max_translation_error: f64,
+    /// Keep every frame instead of dropping the ones interpolation reproduces.
+    pub keep_all_frames: bool,
+    /// Reproduce metaforce's encoder (spec §14.1) instead, for comparisons.
+    pub baseline: bool,
+    /// Largest model-space joint position error (needs a skeleton): per-bone errors add up down
+    /// a chain, so the per-channel budgets are tightened until every joint is within this.
+    pub max_position_error: Option<f64>,
+}
+
+impl Default for EncodeOptions {
+    fn default() -> Self {
+        EncodeOptions {
+            max_rotation_error_deg: 0.05,
+            max_translation_error: 0.0005,
+            keep_all_frames: false,
+            baseline: false,
+            max_position_error: None,
+        }
+    }
+}
+
+/// How good an encode is, measured on the engine's decode sampled at every original frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EncodeReport {
+    /// Largest rotation error in degrees.
+    pub max_rotation_error_deg: f64,
+    /// Mean rotation error in degrees (over every channel and original frame).
+    pub mean_rotation_error_deg: f64,
+    /// Largest translation error (Euclidean distance, model units).
+    pub max_translation_error: f64,
+    /// Mean translation error.
+    pub mean_translation_error: f64,
+    /// Largest model-space joint position error, when a skeleton was given (posed both in
+    /// engine mode and with bone 3 applied).
+    pub max_model_position_error: Option<f64>,
+    /// File size.
+    pub bytes: usize,
+    /// Bits per stored key row (version 2), or the float bits per frame (version 0).
+    pub bits_per_key: u64,
+    /// Keys kept (frame 0 included).
+    pub frames_kept: usize,
+    /// Original keyed frames.
+    pub frames_total: usize,
+    /// The rotation divisor chosen (version 2).
+    pub rotation_divisor: Option<u32>,
+    /// The translation multiplier chosen (version 2).
+    pub translation_multiplier: Option<f32>,
+    /// Notes about changes the encoder had to make (added bone 3, resampling, ...).
+    pub notes: Vec<String>,
+}
+
+/// The encoded file with its report.
+#[derive(Debug, Clone)]
+pub struct Encoded {
+    /// The file, ready to write.
+    pub anim: Anim,
+    /// Its bytes.
+    pub bytes: Vec<u8>,
+    /// How close it is to the input.
+    pub report: EncodeReport,
+}
+
+/// The smallest errors version 2 can reach on a clip with this encoder: every frame stored,
+/// each key's integers the closest the engine's decode allows, at the rotation divisor whose
+/// worst key is best and the finest translation multiplier that keeps the 16-bit accumulators
+/// in range. Any budget at or above both values is met.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Floor {
+    /// Largest rotation error of the finest encoding, in degrees.
+    pub rotation_deg: f64,
+    /// The bone whose key sets it.
+    pub rotation_bone: u32,
+    /// The frame of that key.
+    pub rotation_frame: u32,
+    /// The rotation divisor of the finest encoding.
+    pub rotation_divisor: u32,
+    /// Largest translation error of the finest encoding (model units).
+    pub translation: f64,
+    /// The bone whose key sets it.
+    pub translation_bone: u32,
+    /// The frame of that key.
+    pub translation_frame: u32,
+    /// The translation multiplier of the finest encoding (set by the largest |value|).
+    pub translation_multiplier: f32,
+}
+
+impl core::fmt::Display for Floor {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "rotation {:.6}° (bone {}, frame {}, at rotDiv {}), translation {:.3e} (bone {}, frame {}, at transMult {:e})",
+            self.rotation_deg,
+            self.rotation_bone,
+            self.rotation_frame,
+            self.rotation_divisor,
+            self.translation,
+            self.translation_bone,
+            self.translation_frame,
+            self.translation_multiplier
+        )
+    }
+}
+
+/// The header settings the input asks for, with the engine's "no EVNT" spelled 0.
+fn header_flags(input: &Animation, notes: &mut Vec<String>) -> (bool, u32) {
+    let looping = input.looping.unwrap_or(false);
+    let evnt = if input.evnt_id == 0xFFFF_FFFF {
+        notes.push("EVNT id 0xFFFFFFFF written as 0 (the engine's \"none\")".into());
+        0
+    } else {
+        input.evnt_id
+    };
+    (looping, evnt)
+}
+
+/// Builds and measures a candidate.
+fn realise(
+    a: &Animation,
+    c: &search::Candidate,
+    looping: bool,
+    evnt_id: u32,
+    skeleton: Option<&Cinf>,
+) -> Result<(Encoded, measure::Measured)> {
+    let frames: Vec<u32> = c.kept.iter().map(|&i| a.frames[i]).collect();
+    let v2 = build_v2(
+        &frames,
+        &c.channels,
+        Header {
+            interval: a.interval,
+            rot_div: c.rot_div,
+            mult: c.mult,
+            looping,
+            evnt_id,
+            min_bits: 0,
+        },
+    )?;
+    let anim = Anim::V2(v2);
+    let m = measure_detail(a, &anim, skeleton)?;
+    let bytes = anim.write();
+    Ok((
+        Encoded {
+            anim,
+            bytes,
+            report: m.report.clone(),
+        },
+        m,
+    ))
+}
+
+/// The format's floor for `input` (see [`Floor`]).
+pub fn floor(input: &Animation) -> Result<Floor> {
+    let mut notes = Vec::new();
+    let a = prepare(input, &mut notes)?;
+    floor_of(&a).map(|(f, _)| f)
+}
+
+fn floor_of(a: &Animation) -> Result<(Floor, search::Candidate)> {
+    let c = search::floor_candidate(a);
+    let (_, m) = realise(a, &c, false, 0, None)?;
+    Ok((
+        Floor {
+            rotation_deg: m.report.max_rotation_error_deg,
+            rotation_bone: m.worst_rotation.0,
+            rotation_frame: m.worst_rotation.1,
+            rotation_divisor: c.rot_div,
+            translation: m.report.max_translation_error,
+            translation_bone: m.worst_translation.0,
+            translation_frame: m.worst_translation.1,
+            translation_multiplier: c.mult,
+        },
+        c,
+    ))
+}
+
+/// Encodes a game-safe version 2 file within the budgets of `opts`.
+pub fn encode_v2(
+    input: &Animation,
+    opts: &EncodeOptions,
+    skeleton: Option<&Cinf>,
+) -> Result<Encoded> {
+    let (Some(limit), Some(cinf), false) = (opts.max_position_error, skeleton, opts.baseline)
+    else {
+        return encode_v2_within(input, opts, skeleton);
+    };
+    if limit.is_nan() || limit <= 0.0 {
+        return Err(Error::InvalidInput(
+            "the position budget must be positive".into(),
+        ));
+    }
+    // Model-space error shrinks roughly in proportion to the channel budgets: scale them down
+    // by the overshoot until every joint fits, never below the floor.
+    let mut notes = Vec::new();
+    let fl = floor(input)?;
+    let _ = prepare(input, &mut notes)?;
+    let mut scaled = opts.clone();
+    for attempt in 0..12 {
+        scaled.max_rotation_error_deg = scaled.max_rotation_error_deg.max(fl.rotation_deg);
+        scaled.max_translation_error = scaled.max_translation_error.max(fl.translation);
+        let e = encode_v2_within(input, &scaled, Some(cinf))?;
+        let measured = e.report.max_model_position_error.unwrap_or(f64::INFINITY);
+        if measured <= limit {
+            let mut e = e;
+            if attempt > 0 {
+                e.report.notes.push(format!(
+                    "channel budgets tightened to {:.4}° / {:.6} to keep every joint within {limit}",
+                    scaled.max_rotation_error_deg, scaled.max_translation_error
+                ));
+            }
+            return Ok(e);
+        }
+        let at_floor = scaled.max_rotation_error_deg <= fl.rotation_deg
+            && scaled.max_translation_error <= fl.translation;
+        if at_floor {
+            break;
+        }
+        let factor = (0.9 * limit / measured).clamp(0.1, 0.7);
+        scaled.max_rotation_error_deg *= factor;
+        scaled.max_translation_error *= factor;
+    }
+    Err(Error::InvalidInput(format!(
+        "cannot keep every joint within {limit} model units (channel budgets down to {:.5}° / {}; the format's floor for this clip: {fl})",
+        scaled.max_rotation_error_deg, scaled.max_translation_error
+    )))
+}
+
+/// [`encode_v2`] under the per-channel budgets only.
+fn encode_v2_within(
+    input: &Animation,
+    opts: &EncodeOptions,
+    skeleton: Option<&Cinf>,
+) -> Result<Encoded> {
+    let mut notes = Vec::new();
+    let a = prepare(input, &mut notes)?;
+    let (looping, evnt) = header_flags(input, &mut notes);
+    if opts.baseline {
+        let anim = Anim::V2(baseline::encode_baseline(&a, looping, evnt)?);
+        return finish(&a, anim, notes, skeleton);
+    }
+    let (br, bt) = (opts.max_rotation_error_deg, opts.max_translation_error);
+    if !(br >= 0.0 && bt >= 0.0) {
+        return Err(Error::InvalidInput(
+            "error budgets must not be negative".into(),
+        ));
+    }
+    let within = |r: &EncodeReport| r.max_rotation_error_deg <= br && r.max_translation_error <= bt;
+    if let Some(c) = search::search(&a, br, bt, opts.keep_all_frames) {
+        let (mut e, _) = realise(&a, &c, looping, evnt, skeleton)?;
+        if within(&e.report) {
+            e.report.notes = notes;
+            return Ok(e);
+        }
+    }
+    // Nothing smaller fits: the finest encoding does whenever the budget is at or above it.
+    let (fl, c) = floor_of(&a)?;
+    if br >= fl.rotation_deg && bt >= fl.translation {
+        let (mut e, _) = realise(&a, &c, looping, evnt, skeleton)?;
+        if within(&e.report) {
+            e.report.notes = notes;
+            return Ok(e);
+        }
+    }
+    Err(Error::InvalidInput(format!(
+        "cannot meet the error budget ({br}°, {bt} units): it is below the format's floor for this clip: {fl}"
+    )))
+}
+
+/// Measures the written file and bundles it with its report.
+pub(crate) fn finish(
+    original: &Animation,
+    anim: Anim,
+    notes: Vec<String>,
+    skeleton: Option<&Cinf>,
+) -> Result<Encoded> {
+    let mut report = measure(original, &anim, skeleton)?;
+    report.notes = notes;
+    let bytes = anim.write();
+    Ok(Encoded {
+        anim,
+        bytes,
+        report,
+    })
+}

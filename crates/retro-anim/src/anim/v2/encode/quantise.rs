@@ -1,0 +1,362 @@
+//! Integers for keys: the engine-in-the-loop rotation quantiser (spec §14.3), the translation
+//! quantiser, the error tube around each key, and the path through the tubes whose largest
+//! delta (the bit width of every key of the component) is smallest.
+
+use super::prepare::dot;
+use crate::anim::v2::dequantise_rotation;
+use crate::math::{fast_sin_r, sqrt_f, Quat, Vec3};
+
+/// Largest rotation integer (spec §14.2 item 4).
+pub(crate) const ROT_MAX: i32 = 32767;
+
+/// The engine's rotation step `k = f32(π/2) / f32(rotDiv)`.
+#[inline]
+pub(crate) fn rot_step(rot_div: u32) -> f32 {
+    core::f32::consts::FRAC_PI_2 / rot_div as f32
+}
+
+/// The engine's decode of one rotation key.
+#[inline]
+pub(crate) fn decode_rotation(k: f32, v: [i32; 3], neg: bool) -> Quat {
+    dequantise_rotation(k, fast_sin_r, v[0] as i16, v[1] as i16, v[2] as i16, neg)
+}
+
+/// One quantised rotation key.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct QRot {
+    pub(crate) v: [i32; 3],
+    pub(crate) neg: bool,
+}
+
+/// The integer whose FastSinR is closest to `c`: the arcsine estimate, corrected by Newton
+/// steps on FastSinR itself (near ±1 its error spans many steps), then the neighbours.
+#[inline]
+fn nearest(c: f32, k: f32) -> i32 {
+    let kd = f64::from(k);
+    let est = (f64::from(c).clamp(-1.0, 1.0).asin() / kd).round();
+    let mut v = est.clamp(-f64::from(ROT_MAX), f64::from(ROT_MAX)) as i32;
+    for _ in 0..4 {
+        let slope = kd * (kd * f64::from(v)).cos();
+        if slope < 1e-12 {
+            break;
+        }
+        let step = (f64::from(c - fast_sin_r(k * v as f32)) / slope)
+            .round()
+            .clamp(-256.0, 256.0) as i32;
+        if step == 0 {
+            break;
+        }
+        v = (v + step).clamp(-ROT_MAX, ROT_MAX);
+    }
+    let mut bv = v;
+    let mut be = f32::INFINITY;
+    for x in (v - 2).max(-ROT_MAX)..=(v + 2).min(ROT_MAX) {
+        let e = (fast_sin_r(k * x as f32) - c).abs();
+        if e < be {
+            be = e;
+            bv = x;
+        }
+    }
+    bv
+}
+
+/// The integers whose engine decode is closest to `q` (spec §14.3: round, then search the
+/// neighbours jointly, since w depends on all three). Near 180° (small w) the w rebuilt from
+/// x, y, z is ill-conditioned: the two smaller components are searched more widely and the
+/// largest one is solved for the target length, so the work per key stays bounded. With `prev`
+/// (the previous stored key's decode), candidates whose decode lies in the other hemisphere are
+/// avoided: keys exactly 90° apart (dot 0) would otherwise blend the long way round.
+pub(crate) fn quantise_rotation(q: Quat, k: f32, prev: Option<Quat>) -> (QRot, Quat) {
+    let neg = q[0] < 0.0;
+    let w = q[0].abs();
+    let centre: [i32; 3] = core::array::from_fn(|j| nearest(q[j + 1], k));
+    let q64 = q.map(f64::from);
+    // (keeps the hemisphere, cosine of the half-angle error), then the choice.
+    let mut best = (false, f64::NEG_INFINITY);
+    let mut choice = QRot { v: centre, neg };
+    let mut decoded = decode_rotation(k, centre, neg);
+    // `s` holds FastSinR of the three integers, so candidates share the sine evaluations.
+    let mut consider = |v: [i32; 3], s: [f32; 3], sign: bool| {
+        // The engine's w (spec §4.6).
+        let ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+        let w32 = sqrt_f((1.0 - ss).max(0.0));
+        let d = [if sign { -w32 } else { w32 }, s[0], s[1], s[2]];
+        let keeps = prev.is_none_or(|p| dot(p, d) >= 0.0);
+        let d64 = d.map(f64::from);
+        let n = d64.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let c = (d64[0] * q64[0] + d64[1] * q64[1] + d64[2] * q64[2] + d64[3] * q64[3]).abs() / n;
+        if (keeps, c) > best {
+            best = (keeps, c);
+            choice = QRot { v, neg: sign };
+            decoded = d;
+        }
+        best
+    };
+    let sin = |v: i32| fast_sin_r(k * v as f32);
+    if w > 0.3 {
+        let tab: [[f32; 3]; 3] =
+            core::array::from_fn(|j| core::array::from_fn(|i| sin(centre[j] + i as i32 - 1)));
+        for (dx, &x) in tab[0].iter().enumerate() {
+            for (dy, &y) in tab[1].iter().enumerate() {
+                for (dz, &z) in tab[2].iter().enumerate() {
+                    let v = [
+                        centre[0] + dx as i32 - 1,
+                        centre[1] + dy as i32 - 1,
+                        centre[2] + dz as i32 - 1,
+                    ];
+                    if v.iter().all(|c| c.abs() <= ROT_MAX) {
+                        consider(v, [x, y, z], neg);
+                    }
+                }
+            }
+        }
+        return (choice, decoded);
+    }
+    // Near 180° the length of (x, y, z) must match 1 − w² closely: the two smaller components
+    // are searched in a square that grows until the key is close enough, and the largest one
+    // is solved for the target length.
+    let signs: &[bool] = if w < 0.05 { &[neg, !neg] } else { &[neg] };
+    let big = (0..3)
+        .max_by(|&a, &b| q[a + 1].abs().total_cmp(&q[b + 1].abs()))
+        .unwrap_or(0);
+    let (o1, o2) = ((big + 1) % 3, (big + 2) % 3);
+    let target_ss = 1.0 - f64::from(w) * f64::from(w);
+    let sb = if q[big + 1] < 0.0 { -1.0 } else { 1.0 };
+    // Good enough: within 0.01° or one step of this divisor (2k of rotation angle), whichever
+    // is larger; a coarse divisor cannot do better, however far the search goes.
+    let enough = (0.01f64.to_radians().max(2.0 * f64::from(k)) / 2.0).cos();
+    let mut done = 0i32;
+    let mut reached = (false, f64::NEG_INFINITY);
+    for r in [2i32, 4, 8, 12] {
+        for a in (centre[o1] - r).max(-ROT_MAX)..=(centre[o1] + r).min(ROT_MAX) {
+            let xa = sin(a);
+            for b in (centre[o2] - r).max(-ROT_MAX)..=(centre[o2] + r).min(ROT_MAX) {
+                // Only the ring not searched at the previous radius.
+                if (a - centre[o1]).abs() <= done && (b - centre[o2]).abs() <= done {
+                    continue;
+                }
+                let xb = sin(b);
+                let (fa, fb) = (f64::from(xa), f64::from(xb));
+                let rest = (target_ss - fa * fa - fb * fb).max(0.0).sqrt().min(1.0);
+                let est = nearest((sb * rest) as f32, k);
+                let near = (centre[big] - 1)..=(centre[big] + 1);
+                let solved = (est - 2)..=(est + 2);
+                for c in solved.chain(near.filter(|c| (c - est).abs() > 2)) {
+                    if c.abs() > ROT_MAX {
+                        continue;
+                    }
+                    let xc = sin(c);
+                    let mut v = [0; 3];
+                    let mut s3 = [0.0; 3];
+                    (v[big], v[o1], v[o2]) = (c, a, b);
+                    (s3[big], s3[o1], s3[o2]) = (xc, xa, xb);
+                    for &sign in signs {
+                        reached = consider(v, s3, sign);
+                    }
+                }
+            }
+        }
+        done = r;
+        if reached.1 >= enough || w > 0.1 {
+            break;
+        }
+    }
+    (choice, decoded)
+}
+
+/// How far (in LSBs, the same for x, y and z) the integers of a key may move while its error
+/// grows by at most `slack_deg`: the first-order change of the decode is Σ δⱼ·Jⱼ, largest at a
+/// corner of the box. Near 180° (small w) no freedom is given.
+pub(crate) fn rotation_tube(decoded: Quat, v: [i32; 3], k: f32, slack_deg: f64) -> i32 {
+    let w = f64::from(decoded[0]).abs();
+    if w < 0.05 || slack_deg <= 0.0 {
+        return 0;
+    }
+    let kd = f64::from(k);
+    // ∂q/∂vⱼ = k·cos(k·vⱼ)·(eⱼ − xⱼ/w · e_w), with the decode's own sign of w.
+    let sw = f64::from(decoded[0]);
+    let cols: [[f64; 4]; 3] = core::array::from_fn(|j| {
+        let s = kd * (kd * f64::from(v[j])).cos();
+        let mut c = [0.0; 4];
+        c[j + 1] = s;
+        c[0] = -s * f64::from(decoded[j + 1]) / sw;
+        c
+    });
+    let mut worst = 0.0f64;
+    for signs in [
+        [1.0, 1.0, 1.0],
+        [1.0, 1.0, -1.0],
+        [1.0, -1.0, 1.0],
+        [1.0, -1.0, -1.0],
+    ] {
+        let mut s = [0.0f64; 4];
+        for (col, sg) in cols.iter().zip(signs) {
+            for (x, c) in s.iter_mut().zip(col) {
+                *x += sg * c;
+            }
+        }
+        worst = worst.max(s.iter().map(|x| x * x).sum::<f64>().sqrt());
+    }
+    if worst <= 0.0 {
+        return 0;
+    }
+    // Rotation angle = 2·|Δq| for small changes.
+    let h = slack_deg.to_radians() / (2.0 * worst);
+    h.clamp(0.0, 4096.0) as i32
+}
+
+/// The integers of a translation at multiplier `mult`, rounded and clamped to s16.
+#[inline]
+pub(crate) fn quantise_translation(t: Vec3, mult: f32) -> [i32; 3] {
+    t.map(|c| {
+        (f64::from(c) / f64::from(mult))
+            .round()
+            .clamp(-32768.0, 32767.0) as i32
+    })
+}
+
+/// The engine's decode of one translation key.
+#[inline]
+pub(crate) fn decode_translation(v: [i32; 3], mult: f32) -> Vec3 {
+    v.map(|x| x as f32 * mult)
+}
+
+/// The integer box of a translation key whose every point is within `budget` (Euclidean) of
+/// `t`: each component within budget/√3. `None` when the box holds no integer.
+pub(crate) fn translation_tube(t: Vec3, mult: f32, budget: f64) -> Option<[(i32, i32); 3]> {
+    let d = budget / 3f64.sqrt();
+    let m = f64::from(mult);
+    let mut out = [(0, 0); 3];
+    for (o, &c) in out.iter_mut().zip(&t) {
+        let c = f64::from(c);
+        let lo = ((c - d) / m).ceil().max(-32768.0);
+        let hi = ((c + d) / m).floor().min(32767.0);
+        if lo > hi {
+            return None;
+        }
+        *o = (lo as i32, hi as i32);
+    }
+    Some(out)
+}
+
+/// The delta range a width allows: `[−2^(b−1), 2^(b−1) − 1]`, and {0} for width 0.
+#[inline]
+pub(crate) fn delta_range(bits: u8) -> (i64, i64) {
+    if bits == 0 {
+        (0, 0)
+    } else {
+        let h = 1i64 << (bits - 1);
+        (-h, h - 1)
+    }
+}
+
+/// Widest delta a component may need: 17 bits hold any difference of two s16 values.
+pub(crate) const MAX_BITS: u8 = 17;
+
+/// Chooses one integer per key inside `[lo, hi]` so that the bit width (of the largest delta)
+/// is smallest, preferring `pref` where there is a choice. Returns the width and fills `out`.
+/// Every tube must contain its `pref`.
+pub(crate) fn solve_path(lo: &[i32], hi: &[i32], pref: &[i32], out: &mut Vec<i32>) -> u8 {
+    let m = lo.len();
+    out.clear();
+    if m == 0 {
+        return 0;
+    }
+    let mut reach: Vec<(i64, i64)> = Vec::with_capacity(m);
+    let feasible = |bits: u8, reach: &mut Vec<(i64, i64)>| -> bool {
+        let (dmin, dmax) = delta_range(bits);
+        reach.clear();
+        let mut r = (i64::from(lo[0]), i64::from(hi[0]));
+        reach.push(r);
+        for i in 1..m {
+            let a = i64::from(lo[i]).max(r.0 + dmin);
+            let b = i64::from(hi[i]).min(r.1 + dmax);
+            if a > b {
+                return false;
+            }
+            r = (a, b);
+            reach.push(r);
+        }
+        true
+    };
+    // The smallest feasible width, by bisection (feasibility is monotone in the width).
+    let (mut lo_b, mut hi_b) = (0u8, MAX_BITS);
+    while lo_b < hi_b {
+        let mid = (lo_b + hi_b) / 2;
+        if feasible(mid, &mut reach) {
+            hi_b = mid;
+        } else {
+            lo_b = mid + 1;
+        }
+    }
+    let bits = lo_b;
+    let ok = feasible(bits, &mut reach);
+    debug_assert!(ok);
+    let (dmin, dmax) = delta_range(bits);
+    out.resize(m, 0);
+    let mut v = i64::from(pref[m - 1]).clamp(reach[m - 1].0, reach[m - 1].1);
+    out[m - 1] = v as i32;
+    for i in (0..m - 1).rev() {
+        let a = reach[i].0.max(v - dmax);
+        let b = reach[i].1.min(v - dmin);
+        v = i64::from(pref[i]).clamp(a, b.max(a));
+        out[i] = v as i32;
+    }
+    bits
+}
+
+/// The engine's w for integers `v` (used to test a path's decode cheaply).
+#[allow(dead_code)]
+#[inline]
+pub(crate) fn engine_w(k: f32, v: [i32; 3]) -> f32 {
+    let x = fast_sin_r(k * v[0] as f32);
+    let y = fast_sin_r(k * v[1] as f32);
+    let z = fast_sin_r(k * v[2] as f32);
+    sqrt_f((1.0 - (x * x + y * y + z * z)).max(0.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn path_stays_in_tubes_and_minimises_width() {
+        // A noisy ramp: the tube absorbs the noise, so deltas of 1 suffice (2 bits).
+        let ideal: Vec<i32> = (0..50)
+            .map(|i| i + if i % 2 == 0 { 3 } else { -3 })
+            .collect();
+        let lo: Vec<i32> = ideal.iter().map(|v| v - 3).collect();
+        let hi: Vec<i32> = ideal.iter().map(|v| v + 3).collect();
+        let mut out = Vec::new();
+        let bits = solve_path(&lo, &hi, &ideal, &mut out);
+        assert_eq!(bits, 2);
+        let (dmin, dmax) = delta_range(bits);
+        for i in 0..out.len() {
+            assert!(lo[i] <= out[i] && out[i] <= hi[i]);
+            if i > 0 {
+                let d = i64::from(out[i] - out[i - 1]);
+                assert!(dmin <= d && d <= dmax);
+            }
+        }
+        // Without a tube the noise costs 4 bits.
+        let bits = solve_path(&ideal, &ideal, &ideal, &mut out);
+        assert_eq!(bits, 4);
+        assert_eq!(out, ideal);
+        // A constant inside every tube: width 0.
+        let bits = solve_path(&[0, 2, 1], &[5, 3, 4], &[0, 2, 1], &mut out);
+        assert_eq!((bits, out.as_slice()), (0, &[2, 2, 2][..]));
+    }
+
+    #[test]
+    fn half_turn_keys_are_found() {
+        // 180° about an axis sweeping in the xy plane: w = 0 exactly.
+        let k = rot_step(32767);
+        for i in 0..50 {
+            let a = f64::from(i) * 0.031;
+            let q = [0.0, a.cos() as f32, a.sin() as f32, 0.0];
+            let (_, d) = quantise_rotation(q, k, None);
+            let e = super::super::measure::rotation_error_deg(d, q);
+            assert!(e < 0.01, "{i}: {e}");
+        }
+    }
+}

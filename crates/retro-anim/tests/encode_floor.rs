@@ -1,0 +1,270 @@
+//! The encoder never refuses a budget at or above the format's floor for the data, and never
+//! exceeds a budget: checked on random character-like clips (keys near 180°, whole tracks at
+//! |w| ≈ 0, long walks, noise) with the engine's decode sampled at every original frame, and on
+//! every clip of the motion set at the default budget.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+#[path = "../benches/common/motion.rs"]
+mod motion;
+
+use proptest::prelude::*;
+use retro_anim::encode::{encode_v2, floor, rotation_error_deg, EncodeOptions, Encoded};
+use retro_anim::sample::{sample, Interpolation};
+use retro_anim::verify::{verify, Severity};
+use retro_anim::{Anim, Animation, Channel, DecodeMode};
+
+/// The largest rotation (°) and translation errors of an encoded file, measured here from the
+/// bytes with the public decoder and sampler (independently of the encoder's own report).
+fn engine_errors(original: &Animation, bytes: &[u8]) -> (f64, f64) {
+    let dec = Anim::parse(bytes)
+        .unwrap()
+        .decode(DecodeMode::Engine)
+        .unwrap();
+    let (mut r, mut t) = (0.0f64, 0.0f64);
+    for (fi, &f) in original.frames.iter().enumerate() {
+        let got = sample(&dec, f as f32 * original.interval, Interpolation::Engine);
+        for c in &original.channels {
+            let s = got.iter().find(|s| s.bone_id == c.bone_id).unwrap();
+            r = r.max(rotation_error_deg(s.rotation, c.rotations[fi]));
+            if let Some(tr) = &c.translations {
+                let have = s.translation.unwrap();
+                let d: f64 = (0..3)
+                    .map(|j| (f64::from(have[j]) - f64::from(tr[fi][j])).powi(2))
+                    .sum();
+                t = t.max(d.sqrt());
+            }
+        }
+    }
+    (r, t)
+}
+
+/// Checks one encode: within budget by the independent measurement, game-safe, byte-exact.
+fn check(a: &Animation, e: &Encoded, br: f64, bt: f64, what: &str) {
+    let (r, t) = engine_errors(a, &e.bytes);
+    assert!(r <= br && t <= bt, "{what}: {r}° / {t} above {br}° / {bt}");
+    let anim = Anim::parse(&e.bytes).unwrap();
+    assert_eq!(anim.write(), e.bytes, "{what}: rewrite");
+    let errors: Vec<_> = verify(&anim, &e.bytes)
+        .into_iter()
+        .filter(|f| f.severity == Severity::Error)
+        .collect();
+    assert!(errors.is_empty(), "{what}: {errors:#?}");
+}
+
+fn axis_angle(axis: [f64; 3], deg: f64) -> [f32; 4] {
+    let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
+        .sqrt()
+        .max(1e-9);
+    let h = deg.to_radians() / 2.0;
+    let s = h.sin() / n;
+    [
+        h.cos() as f32,
+        (axis[0] * s) as f32,
+        (axis[1] * s) as f32,
+        (axis[2] * s) as f32,
+    ]
+}
+
+/// What a bone does in a random clip.
+#[derive(Debug, Clone, Copy)]
+enum Track {
+    /// Sums of sines, like a limb in a gait.
+    Swing,
+    /// Held within `off`° of 180° while the axis sweeps (|w| ≈ 0 throughout).
+    HalfTurn { off: f64 },
+    /// Spinning through 180° and beyond.
+    Spin,
+}
+
+#[derive(Debug, Clone)]
+struct Spec {
+    frames: u32,
+    walk: f64,
+    noise: f64,
+    seed: u64,
+    tracks: Vec<Track>,
+}
+
+fn track() -> impl Strategy<Value = Track> {
+    prop_oneof![
+        3 => Just(Track::Swing),
+        1 => (0.0f64..1.5).prop_map(|off| Track::HalfTurn { off }),
+        1 => Just(Track::Spin),
+    ]
+}
+
+fn spec() -> impl Strategy<Value = Spec> {
+    (
+        4u32..48,
+        prop_oneof![Just(0.0), 0.0f64..2.0, 5.0f64..40.0],
+        prop_oneof![Just(0.0), 0.0f64..0.3],
+        any::<u64>(),
+        prop::collection::vec(track(), 1..5),
+    )
+        .prop_map(|(frames, walk, noise, seed, tracks)| Spec {
+            frames,
+            walk,
+            noise,
+            seed,
+            tracks,
+        })
+}
+
+/// A clip from a spec: bone 3 walks (its translation), the other bones follow their tracks.
+fn clip(s: &Spec) -> Animation {
+    let mut seed = s.seed | 1;
+    let mut rnd = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let n = s.frames as usize;
+    let mut channels = vec![Channel {
+        bone_id: 3,
+        rotations: (0..n)
+            .map(|f| axis_angle([0.0, 0.0, 1.0], 5.0 * (f as f64 * 0.1).sin()))
+            .collect(),
+        translations: Some(
+            (0..n)
+                .map(|f| {
+                    let t = f as f64 / 30.0;
+                    [
+                        (s.walk * t) as f32,
+                        (0.03 * (8.0 * t).sin()) as f32,
+                        (0.9 + 0.02 * (16.0 * t).cos()) as f32,
+                    ]
+                })
+                .collect(),
+        ),
+        rotation_ints: None,
+        translation_ints: None,
+    }];
+    for (b, tr) in s.tracks.iter().enumerate() {
+        let ph = rnd() * 6.0;
+        let rotations = (0..n)
+            .map(|f| {
+                let t = f as f64 / 30.0;
+                let jitter = s.noise * rnd();
+                match *tr {
+                    Track::Swing => axis_angle(
+                        [(t + ph).sin(), (1.3 * t + ph).cos(), 0.5],
+                        40.0 * (2.0 * t + ph).sin() + 15.0 * (5.1 * t).sin() + jitter,
+                    ),
+                    Track::HalfTurn { off } => axis_angle(
+                        [
+                            (0.4 * t + ph).cos(),
+                            (0.4 * t + ph).sin(),
+                            0.3 * (0.7 * t).sin(),
+                        ],
+                        180.0 - off + jitter,
+                    ),
+                    Track::Spin => axis_angle([0.2, 0.3, 1.0], 200.0 * t + ph * 30.0 + jitter),
+                }
+            })
+            .collect();
+        let translations = (b % 2 == 1).then(|| {
+            (0..n)
+                .map(|f| {
+                    let t = f as f32 / 30.0;
+                    [0.1 + 0.05 * t.sin(), 0.2, 0.01 * (7.0 * t).cos()]
+                })
+                .collect()
+        });
+        channels.push(Channel {
+            bone_id: 4 + b as u32,
+            rotations,
+            translations,
+            rotation_ints: None,
+            translation_ints: None,
+        });
+    }
+    Animation {
+        format_version: 0,
+        duration: (n.max(2) - 1) as f32 / 30.0,
+        interval: 1.0 / 30.0,
+        root_bone_id: 3,
+        evnt_id: 0,
+        looping: Some(false),
+        frames: (0..s.frames).collect(),
+        channels,
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// At the floor, a little above it, and at a loose budget: always encoded, never above.
+    #[test]
+    fn budgets_at_or_above_the_floor_are_met(s in spec(), over in 0.0f64..2.0, loose in 0.02f64..2.0) {
+        let a = clip(&s);
+        let fl = floor(&a).unwrap();
+        prop_assert!(fl.rotation_deg.is_finite() && fl.translation.is_finite());
+        for (br, bt) in [
+            (fl.rotation_deg, fl.translation),
+            (fl.rotation_deg * (1.0 + over), fl.translation * (1.0 + over)),
+            (loose.max(fl.rotation_deg), (loose * 0.01).max(fl.translation)),
+        ] {
+            let opts = EncodeOptions {
+                max_rotation_error_deg: br,
+                max_translation_error: bt,
+                ..Default::default()
+            };
+            let e = encode_v2(&a, &opts, None);
+            prop_assert!(e.is_ok(), "{:?} at {}° / {} (floor {})", e.err(), br, bt, fl);
+            check(&a, &e.unwrap(), br, bt, "random clip");
+        }
+        // Below the floor: refused, naming the floor.
+        if fl.rotation_deg > 1e-6 {
+            let opts = EncodeOptions {
+                max_rotation_error_deg: fl.rotation_deg * 0.5,
+                max_translation_error: 1.0,
+                keep_all_frames: true,
+                ..Default::default()
+            };
+            if let Err(err) = encode_v2(&a, &opts, None) {
+                let msg = err.to_string();
+                prop_assert!(msg.contains("floor") && msg.contains(&format!("bone {}", fl.rotation_bone)), "{}", msg);
+            }
+        }
+    }
+}
+
+#[test]
+fn motion_clips_at_the_default_budget() {
+    let opts = EncodeOptions::default();
+    for name in motion::clip_names() {
+        let a = motion::clip(&name);
+        match encode_v2(&a, &opts, None) {
+            Ok(e) => check(
+                &a,
+                &e,
+                opts.max_rotation_error_deg,
+                opts.max_translation_error,
+                &name,
+            ),
+            Err(err) => {
+                // Only a clip whose floor is above the budget may be refused (the 180° sweep:
+                // near |w| ≈ 0 the 16-bit lattice cannot place w finely enough).
+                let fl = floor(&a).unwrap();
+                assert!(
+                    fl.rotation_deg > opts.max_rotation_error_deg,
+                    "{name}: {err} (floor {fl})"
+                );
+                let msg = err.to_string();
+                assert!(
+                    msg.contains(&format!("bone {}", fl.rotation_bone))
+                        && msg.contains(&format!("frame {}", fl.rotation_frame)),
+                    "{name}: {msg}"
+                );
+                // At the floor it encodes.
+                let at = EncodeOptions {
+                    max_rotation_error_deg: fl.rotation_deg,
+                    ..opts.clone()
+                };
+                let e = encode_v2(&a, &at, None).unwrap();
+                check(&a, &e, fl.rotation_deg, opts.max_translation_error, &name);
+            }
+        }
+    }
+}
