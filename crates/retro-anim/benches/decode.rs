@@ -1,4 +1,5 @@
-//! Parse + full version 2 decode of a large synthetic file (80 bones × 600 keys).
+//! Parse + full version 2 decode of a large synthetic file (80 bones × 600 keys). The encoder
+//! has its own benchmark (`benches/encode.rs`).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use retro_anim::{Anim, DecodeMode};
@@ -34,23 +35,6 @@ fn decode(c: &mut Criterion) {
         b.iter(|| retro_anim::json::animation(black_box(&decoded), true))
     });
     g.finish();
-
-    // The encoder on a smaller clip (its search re-encodes several candidates).
-    let small = Anim::parse(&synth::synthetic_v2(20, 120).write())
-        .and_then(|a| a.decode(DecodeMode::Engine))
-        .expect("decodes");
-    let mut e = c.benchmark_group("encode_20x120");
-    e.sample_size(10);
-    e.bench_function("encode_v2_default_budget", |b| {
-        b.iter(|| {
-            retro_anim::encode::encode_v2(
-                black_box(&small),
-                &retro_anim::encode::EncodeOptions::default(),
-                None,
-            )
-        })
-    });
-    e.finish();
 }
 
 criterion_group!(benches, decode);

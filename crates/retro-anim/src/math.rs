@@ -11,12 +11,39 @@ pub type Vec3 = [f32; 3];
 /// The identity rotation.
 pub const IDENTITY: Quat = [1.0, 0.0, 0.0, 0.0];
 
-/// Runs `f` with the CPU's fused multiply-add instructions enabled when it has them (runtime
-/// detection): every `f32::mul_add` inlined into `f` then compiles to the hardware instruction
-/// instead of a call to the C library's exact software `fmaf`. Both round once, so the results
-/// are bit-identical either way; only the speed differs. The detection and the call into the
+/// A computation whose `f32::mul_add`s should use the CPU's fused multiply-add instructions
+/// (see [`run_fma`]). Mark `run` `#[inline(always)]`, and everything it calls that matters:
+/// only code inlined into the feature-enabled entry point is compiled with the feature.
+pub trait FmaKernel {
+    /// What the computation returns.
+    type Output;
+    /// The computation.
+    fn run(self) -> Self::Output;
+}
+
+struct Dispatch<K>(K);
+
+impl<K: FmaKernel> pulp::WithSimd for Dispatch<K> {
+    type Output = K::Output;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) -> K::Output {
+        self.0.run()
+    }
+}
+
+/// Runs `k` with the CPU's fused multiply-add instructions enabled when it has them (runtime
+/// detection): every `f32::mul_add` inlined into `k` then compiles to the hardware instruction
+/// instead of a call to the exact software `fmaf`. Both round once, so the results are
+/// bit-identical either way; only the speed differs. The detection and the call into the
 /// feature-enabled code are `pulp`'s (a safe interface), so this crate keeps
 /// `forbid(unsafe_code)`.
+#[inline]
+pub fn run_fma<K: FmaKernel>(k: K) -> K::Output {
+    pulp::Arch::new().dispatch(Dispatch(k))
+}
+
+/// [`run_fma`] for a closure: the closure's own body gets the feature only when the compiler
+/// inlines it, so hot loops should use a [`FmaKernel`] instead.
 #[inline]
 pub fn with_fma<R>(f: impl FnOnce() -> R) -> R {
     pulp::Arch::new().dispatch(f)
@@ -208,5 +235,37 @@ mod tests {
         let r = slerp_engine(a, b, 0.25);
         assert_eq!(r[0].to_bits(), 0x3F77_4783);
         assert_eq!(r[3].to_bits(), 0x3E84_7F80);
+    }
+}
+
+#[cfg(test)]
+mod fma_tests {
+    use super::*;
+
+    struct Sines<'a>(&'a [f32]);
+
+    impl FmaKernel for Sines<'_> {
+        type Output = Vec<u32>;
+        #[inline(always)]
+        fn run(self) -> Vec<u32> {
+            let mut out = Vec::with_capacity(self.0.len());
+            for &x in self.0 {
+                out.push(fast_sin_r(x).to_bits());
+            }
+            out
+        }
+    }
+
+    #[test]
+    fn hardware_and_software_fma_agree_bit_for_bit() {
+        // Every rotation angle of rotDiv 32767 and some large arguments (range reduction).
+        let k = core::f32::consts::FRAC_PI_2 / 32767.0;
+        let xs: Vec<f32> = (-32768..=32767)
+            .map(|v| k * v as f32)
+            .chain((0..2000).map(|i| i as f32 * 0.37 - 370.0))
+            .collect();
+        let soft: Vec<u32> = xs.iter().map(|&x| fast_sin_r(x).to_bits()).collect();
+        assert_eq!(run_fma(Sines(&xs)), soft);
+        assert_eq!(with_fma(|| Sines(&xs).run()), soft);
     }
 }

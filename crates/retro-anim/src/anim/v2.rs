@@ -410,6 +410,23 @@ impl AnimV2 {
                 translation: c.translation.map(|_| Vec::with_capacity(k as usize)),
             })
             .collect();
+        if self.bits_per_key().saturating_mul(u64::from(k)) <= 32 * self.bitstream.len() as u64 {
+            // Every field is known to be there: read without per-field checks.
+            let mut bits = FastBits::new(&self.bitstream);
+            for _ in 1..=k {
+                for (c, d) in self.channels.iter().zip(out.iter_mut()) {
+                    if let Some(b) = &c.rotation {
+                        let s = bits.read(1) as i32;
+                        let [x, y, z] = b.components.map(|comp| bits.signed(comp.bits));
+                        d.rotation.push([x, y, z, s]);
+                    }
+                    if let (Some(b), Some(tv)) = (&c.translation, d.translation.as_mut()) {
+                        tv.push(b.components.map(|comp| bits.signed(comp.bits)));
+                    }
+                }
+            }
+            return Ok(out);
+        }
         let mut bits = BitReader::new(&self.bitstream);
         for key in 1..=k {
             for (ch, (c, d)) in self.channels.iter().zip(out.iter_mut()).enumerate() {
@@ -447,6 +464,56 @@ impl AnimV2 {
     /// Reads the bitstream into the engine's 16-bit wrapping accumulators (spec §4.6): per
     /// channel and key, rotation `[X, Y, Z, wsign]` and translation `[X, Y, Z]`.
     pub fn accumulate(&self) -> Result<Vec<ChannelInts>> {
+        self.check_decodable()?;
+        let k = self.key_count();
+        if self.bits_per_key().saturating_mul(u64::from(k)) <= 32 * self.bitstream.len() as u64 {
+            // Every field is there: read and accumulate in one pass (the decoder's hot path).
+            let init = |b: Option<KeyBlock>| b.map_or([0; 3], |b| b.components.map(|x| x.initial));
+            let mut acc: Vec<([i16; 3], [i16; 3])> = self
+                .channels
+                .iter()
+                .map(|c| (init(c.rotation), init(c.translation)))
+                .collect();
+            let mut out: Vec<ChannelInts> = self
+                .channels
+                .iter()
+                .zip(&acc)
+                .map(|(c, (r, t))| {
+                    let mut rotation = Vec::with_capacity(k as usize + 1);
+                    rotation.push([r[0], r[1], r[2], 0]);
+                    ChannelInts {
+                        rotation,
+                        translation: c.translation.map(|_| {
+                            let mut v = Vec::with_capacity(k as usize + 1);
+                            v.push(*t);
+                            v
+                        }),
+                    }
+                })
+                .collect();
+            let mut bits = FastBits::new(&self.bitstream);
+            let add = |a: i16, d: i32| i32::from(a).wrapping_add(d) as i16;
+            for _ in 1..=k {
+                for ((c, o), (ra, ta)) in
+                    self.channels.iter().zip(out.iter_mut()).zip(acc.iter_mut())
+                {
+                    if let Some(b) = &c.rotation {
+                        let s = bits.read(1) as i16;
+                        for (a, comp) in ra.iter_mut().zip(&b.components) {
+                            *a = add(*a, bits.signed(comp.bits));
+                        }
+                        o.rotation.push([ra[0], ra[1], ra[2], s]);
+                    }
+                    if let (Some(b), Some(tv)) = (&c.translation, o.translation.as_mut()) {
+                        for (a, comp) in ta.iter_mut().zip(&b.components) {
+                            *a = add(*a, bits.signed(comp.bits));
+                        }
+                        tv.push(*ta);
+                    }
+                }
+            }
+            return Ok(out);
+        }
         let deltas = self.deltas()?;
         Ok(self
             .channels
@@ -505,11 +572,9 @@ impl AnimV2 {
         let mut rotations: Vec<Vec<[f32; 4]>> = Vec::with_capacity(ints.len());
         match mode {
             // The hot loop, with FastSinR's fused multiply-adds on the hardware when it has them.
-            DecodeMode::Engine => crate::math::with_fma(|| {
-                for c in &ints {
-                    rotations.push(dequantise_all(kq, fast_sin_r, &c.rotation));
-                }
-            }),
+            DecodeMode::Engine => {
+                rotations = crate::math::run_fma(EngineRotations { k: kq, ints: &ints });
+            }
             DecodeMode::Precise => {
                 for c in &ints {
                     rotations.push(dequantise_all(kq, f32::sin, &c.rotation));
@@ -548,6 +613,68 @@ impl AnimV2 {
             frames,
             channels,
         })
+    }
+}
+
+/// The bit reader of [`AnimV2::deltas`] once the stream is known to hold every field: a 64-bit
+/// buffer refilled a word at a time (spec §4.5 bit order), widths at most 32.
+struct FastBits<'a> {
+    words: &'a [u32],
+    next: usize,
+    buf: u64,
+    have: u32,
+}
+
+impl<'a> FastBits<'a> {
+    fn new(words: &'a [u32]) -> Self {
+        FastBits {
+            words,
+            next: 0,
+            buf: 0,
+            have: 0,
+        }
+    }
+
+    #[inline(always)]
+    fn read(&mut self, n: u32) -> u32 {
+        if self.have < n {
+            let w = self.words.get(self.next).copied().unwrap_or(0);
+            self.buf |= u64::from(w) << self.have;
+            self.have += 32;
+            self.next += 1;
+        }
+        let v = self.buf & ((1u64 << n) - 1);
+        self.buf >>= n;
+        self.have -= n;
+        v as u32
+    }
+
+    #[inline(always)]
+    fn signed(&mut self, n: u8) -> i32 {
+        let n = u32::from(n);
+        if n == 0 {
+            return 0;
+        }
+        let v = u64::from(self.read(n));
+        ((v << (64 - n)) as i64 >> (64 - n)) as i32
+    }
+}
+
+/// The engine decode of every channel's rotation keys, as one FMA kernel.
+struct EngineRotations<'a> {
+    k: f32,
+    ints: &'a [ChannelInts],
+}
+
+impl crate::math::FmaKernel for EngineRotations<'_> {
+    type Output = Vec<Vec<[f32; 4]>>;
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        let mut out = Vec::with_capacity(self.ints.len());
+        for c in self.ints {
+            out.push(dequantise_all(self.k, fast_sin_r, &c.rotation));
+        }
+        out
     }
 }
 
