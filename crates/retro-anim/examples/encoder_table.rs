@@ -9,7 +9,7 @@
 #[path = "../benches/common/motion.rs"]
 mod motion;
 
-use retro_anim::encode::{encode_v2, EncodeOptions, Encoded};
+use retro_anim::encode::{encode_v2, floor, EncodeOptions, Encoded};
 use std::time::Instant;
 
 fn run(a: &retro_anim::Animation, opts: &EncodeOptions) -> (Encoded, f64) {
@@ -23,7 +23,24 @@ fn main() {
     println!("| --- | --- | --- | --- | --- | --- |");
     for name in motion::clip_names() {
         let a = motion::clip(&name);
-        let (ours, t_ours) = run(&a, &EncodeOptions::default());
+        // A clip whose floor is above the default budget is refused; it is shown at its floor.
+        let fl = floor(&a).expect("floor");
+        let default = EncodeOptions::default();
+        let (first, note) = if fl.rotation_deg > default.max_rotation_error_deg {
+            (
+                EncodeOptions {
+                    max_rotation_error_deg: fl.rotation_deg,
+                    ..default
+                },
+                format!(
+                    "refused (floor {:.4}° at bone {} frame {}); at the floor: ",
+                    fl.rotation_deg, fl.rotation_bone, fl.rotation_frame
+                ),
+            )
+        } else {
+            (default, String::new())
+        };
+        let (ours, t_ours) = run(&a, &first);
         let (base, _) = run(
             &a,
             &EncodeOptions {
@@ -49,7 +66,7 @@ fn main() {
             )
         };
         println!(
-            "| {name} | {} × {} | {} ({t_ours:.2} s) | {} | {} ({t_at:.2} s) | {:.3} |",
+            "| {name} | {} × {} | {note}{} ({t_ours:.2} s) | {} | {} ({t_at:.2} s) | {:.3} |",
             a.channels.len(),
             a.frames.len(),
             r(&ours),

@@ -44,7 +44,7 @@ fn widths(values: impl Iterator<Item = [i32; 3]> + Clone, min: u32) -> [u8; 3] {
 
 /// A duration whose `round(duration / interval)` is `last` (spec §4.3), as close to
 /// `last × interval` as f32 allows.
-fn duration_for(last: u32, interval: f32) -> f32 {
+pub(crate) fn duration_for(last: u32, interval: f32) -> f32 {
     let mut d = last as f32 * interval;
     let frame = |d: f32| (0.5f32 + d / interval) as u32;
     for _ in 0..64 {

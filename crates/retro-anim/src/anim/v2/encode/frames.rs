@@ -1,7 +1,8 @@
 //! Which frames to store (spec §4.3, §14.3): the engine interpolates the dropped ones, so a
 //! frame may go when the engine's blend of its neighbours reproduces it.
 
-use super::measure::{rotation_error_deg, translation_error};
+use super::build::duration_for;
+use super::measure::{rotation_error_deg, translation_error, Walker};
 use super::prepare::dot;
 use crate::animation::Animation;
 use crate::math::{lerp_engine, slerp_engine};
@@ -95,6 +96,22 @@ pub(crate) fn segment_errors(a: &Animation, kept: &[usize]) -> Vec<Vec<(f64, f64
                     e
                 })
                 .collect()
+        })
+        .collect()
+}
+
+/// Where the engine samples each original frame once `kept` are the stored keys: the stored
+/// segment (its first key's ordinal) and the blend factor, from the file's own time mapping
+/// (spec §4.3), float rounding included.
+pub(crate) fn sample_plan(a: &Animation, kept: &[usize]) -> Vec<(usize, f32)> {
+    let frames: Vec<u32> = kept.iter().map(|&i| a.frames[i]).collect();
+    let last = frames.last().copied().unwrap_or(0);
+    let mut walker = Walker::new(&frames, duration_for(last, a.interval), a.interval);
+    a.frames
+        .iter()
+        .map(|&f| {
+            let kp = walker.locate(f as f32 * a.interval);
+            (kp.prior, kp.t)
         })
         .collect()
 }

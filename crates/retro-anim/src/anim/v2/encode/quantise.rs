@@ -30,7 +30,7 @@ pub(crate) struct QRot {
 
 /// The integer whose FastSinR is closest to `c`: the arcsine estimate, corrected by Newton
 /// steps on FastSinR itself (near ±1 its error spans many steps), then the neighbours.
-#[inline]
+#[inline(always)]
 fn nearest(c: f32, k: f32) -> i32 {
     let kd = f64::from(k);
     let est = (f64::from(c).clamp(-1.0, 1.0).asin() / kd).round();
@@ -66,7 +66,14 @@ fn nearest(c: f32, k: f32) -> i32 {
 /// largest one is solved for the target length, so the work per key stays bounded. With `prev`
 /// (the previous stored key's decode), candidates whose decode lies in the other hemisphere are
 /// avoided: keys exactly 90° apart (dot 0) would otherwise blend the long way round.
-pub(crate) fn quantise_rotation(q: Quat, k: f32, prev: Option<Quat>) -> (QRot, Quat) {
+#[inline(always)]
+///
+/// `prev` also carries the engine's blend factor at this key's frame: where float rounding
+/// leaves it just below 1, the engine shows a blend of the previous key and this one (and, for
+/// keys slightly longer than 1, the previous key itself), so that is what is scored.
+pub(crate) fn quantise_rotation(q: Quat, k: f32, prev: Option<(Quat, f32)>) -> (QRot, Quat) {
+    let blend = prev.filter(|&(_, t)| t < f32::from_bits(0x3F7F_FF58));
+    let prev = prev.map(|(p, _)| p);
     let neg = q[0] < 0.0;
     let w = q[0].abs();
     let centre: [i32; 3] = core::array::from_fn(|j| nearest(q[j + 1], k));
@@ -82,7 +89,8 @@ pub(crate) fn quantise_rotation(q: Quat, k: f32, prev: Option<Quat>) -> (QRot, Q
         let w32 = sqrt_f((1.0 - ss).max(0.0));
         let d = [if sign { -w32 } else { w32 }, s[0], s[1], s[2]];
         let keeps = prev.is_none_or(|p| dot(p, d) >= 0.0);
-        let d64 = d.map(f64::from);
+        let shown = blend.map_or(d, |(p, t)| crate::math::slerp_engine(p, d, t));
+        let d64 = shown.map(f64::from);
         let n = d64.iter().map(|x| x * x).sum::<f64>().sqrt();
         let c = (d64[0] * q64[0] + d64[1] * q64[1] + d64[2] * q64[2] + d64[3] * q64[3]).abs() / n;
         if (keeps, c) > best {
@@ -357,6 +365,15 @@ mod tests {
             let (_, d) = quantise_rotation(q, k, None);
             let e = super::super::measure::rotation_error_deg(d, q);
             assert!(e < 0.01, "{i}: {e}");
+            // Just after a key in the same hemisphere, a blend factor of 0.99998 must still
+            // show this key, not the previous one (keys longer than 1 have dot ≥ 1 with it).
+            let (_, d2) = quantise_rotation(q, k, Some((d, 0.999_98)));
+            let b = f64::from(i) * 0.031 + 0.02;
+            let next = [0.0, b.cos() as f32, b.sin() as f32, 0.0];
+            let (_, dn) = quantise_rotation(next, k, Some((d2, 0.999_98)));
+            let shown = crate::math::slerp_engine(d2, dn, 0.999_98);
+            let e = super::super::measure::rotation_error_deg(shown, next);
+            assert!(e < 0.05, "{i}: {e}");
         }
     }
 }

@@ -5,7 +5,7 @@
 //! encoding (the format's floor for the data) is always a fallback.
 
 use super::build::{file_bytes, ChannelInts};
-use super::frames::{blend_t, segment_errors, select_frames};
+use super::frames::{sample_plan, segment_errors, select_frames};
 use super::measure::{rotation_error_deg, translation_error};
 use super::prepare::dot;
 use super::quantise::{
@@ -13,7 +13,7 @@ use super::quantise::{
     rotation_tube, solve_path, translation_tube, QRot, ROT_MAX,
 };
 use crate::animation::Animation;
-use crate::math::{lerp_engine, slerp_engine, with_fma, Quat};
+use crate::math::{lerp_engine, run_fma, slerp_engine, with_fma, FmaKernel, Quat};
 use rayon::prelude::*;
 
 /// Rounds of tube shrinking before a candidate is given up.
@@ -92,28 +92,50 @@ fn unreachable_quant(rot_div: u32) -> RotQuant {
     }
 }
 
+/// One channel's keys at one divisor, as an FMA kernel (the encoder's hottest loop).
+struct QuantiseChannel<'a> {
+    rotations: &'a [Quat],
+    /// The engine's blend factor at each frame, every frame stored.
+    ts: &'a [f32],
+    k: f32,
+    limit: f64,
+}
+
+impl FmaKernel for QuantiseChannel<'_> {
+    type Output = Option<ChanRot>;
+    #[inline(always)]
+    fn run(self) -> Option<ChanRot> {
+        let n = self.rotations.len();
+        let mut best = Vec::with_capacity(n);
+        let mut dec: Vec<Quat> = Vec::with_capacity(n);
+        let mut err = Vec::with_capacity(n);
+        for (&q, &t) in self.rotations.iter().zip(self.ts) {
+            let (b, d) = quantise_rotation(q, self.k, dec.last().map(|&p| (p, t)));
+            let e = rotation_error_deg(d, q);
+            if e > self.limit {
+                return None;
+            }
+            best.push(b);
+            dec.push(d);
+            err.push(e);
+        }
+        Some(ChanRot { best, dec, err })
+    }
+}
+
 /// [`quantise_all`], giving up (`None`) as soon as one key's error exceeds `limit`.
 pub(crate) fn quantise_within(a: &Animation, rot_div: u32, limit: f64) -> Option<RotQuant> {
     let k = rot_step(rot_div);
     let mut worst = (0.0f64, 0, 0);
     let mut channels: Vec<ChanRot> = Vec::with_capacity(a.channels.len());
+    let all: Vec<usize> = (0..a.frames.len()).collect();
+    let ts: Vec<f32> = sample_plan(a, &all).iter().map(|p| p.1).collect();
     for c in &a.channels {
-        let ch = with_fma(|| {
-            let n = c.rotations.len();
-            let mut best = Vec::with_capacity(n);
-            let mut dec: Vec<Quat> = Vec::with_capacity(n);
-            let mut err = Vec::with_capacity(n);
-            for &q in &c.rotations {
-                let (b, d) = quantise_rotation(q, k, dec.last().copied());
-                let e = rotation_error_deg(d, q);
-                if e > limit {
-                    return None;
-                }
-                best.push(b);
-                dec.push(d);
-                err.push(e);
-            }
-            Some(ChanRot { best, dec, err })
+        let ch = run_fma(QuantiseChannel {
+            rotations: &c.rotations,
+            ts: &ts,
+            k,
+            limit,
         })?;
         channels.push(ch);
     }
@@ -153,11 +175,15 @@ pub(crate) fn solve_rotation(
     q: &ChanRot,
     k: f32,
     kept: &[usize],
+    plan: &[(usize, f32)],
     seg: &[(f64, f64)],
     budget: f64,
 ) -> Option<(Vec<QRot>, u64)> {
     let c = &a.channels[ci];
     let m = kept.len();
+    if m < 2 {
+        return None;
+    }
     if kept.iter().any(|&i| q.err[i] > budget) {
         return None;
     }
@@ -199,7 +225,9 @@ pub(crate) fn solve_rotation(
         for i in 1..m {
             if dot(dec[i - 1], dec[i]) < 0.0 {
                 if pinned[i].is_none() {
-                    let (p, _) = quantise_rotation(c.rotations[kept[i]], k, Some(dec[i - 1]));
+                    let (seg_of, t) = plan[kept[i]];
+                    let t = if seg_of + 1 == i { t } else { 1.0 };
+                    let (p, _) = quantise_rotation(c.rotations[kept[i]], k, Some((dec[i - 1], t)));
                     pinned[i] = Some(p);
                 } else if h[i - 1] > 0 {
                     h[i - 1] = 0;
@@ -216,24 +244,12 @@ pub(crate) fn solve_rotation(
         // Every original frame, as the engine decodes and blends it.
         let mut bad = vec![false; m];
         let mut any = false;
-        for i in 0..m {
-            let key = kept[i];
-            if rotation_error_deg(dec[i], c.rotations[key]) > budget {
-                bad[i] = true;
+        for (&(j, t), &want) in plan.iter().zip(&c.rotations) {
+            let shown = slerp_engine(dec[j], dec[j + 1], t);
+            if rotation_error_deg(shown, want) > budget {
+                bad[j] = true;
+                bad[j + 1] = true;
                 any = true;
-            }
-            if i + 1 < m {
-                let (p, n) = (a.frames[key], a.frames[kept[i + 1]]);
-                for f in key + 1..kept[i + 1] {
-                    let t = blend_t(a.frames[f], p, n, a.interval);
-                    let e = rotation_error_deg(slerp_engine(dec[i], dec[i + 1], t), c.rotations[f]);
-                    if e > budget {
-                        bad[i] = true;
-                        bad[i + 1] = true;
-                        any = true;
-                        break;
-                    }
-                }
             }
         }
         if !any {
@@ -259,11 +275,15 @@ pub(crate) fn solve_translation(
     ci: usize,
     mult: f32,
     kept: &[usize],
+    plan: &[(usize, f32)],
     seg: &[(f64, f64)],
     budget: f64,
 ) -> Option<(Vec<[i32; 3]>, u64)> {
     let t = a.channels[ci].translations.as_ref()?;
     let m = kept.len();
+    if m < 2 {
+        return None;
+    }
     let best: Vec<[i32; 3]> = kept
         .iter()
         .map(|&i| quantise_translation(t[i], mult))
@@ -301,23 +321,11 @@ pub(crate) fn solve_translation(
         dec.extend((0..m).map(|i| decode_translation([vals[0][i], vals[1][i], vals[2][i]], mult)));
         let mut bad = vec![false; m];
         let mut any = false;
-        for i in 0..m {
-            let key = kept[i];
-            if translation_error(dec[i], t[key]) > budget {
-                bad[i] = true;
+        for (&(j, tt), &want) in plan.iter().zip(t) {
+            if translation_error(lerp_engine(dec[j], dec[j + 1], tt), want) > budget {
+                bad[j] = true;
+                bad[j + 1] = true;
                 any = true;
-            }
-            if i + 1 < m {
-                let (p, n) = (a.frames[key], a.frames[kept[i + 1]]);
-                for (f, &want) in t.iter().enumerate().take(kept[i + 1]).skip(key + 1) {
-                    let tt = blend_t(a.frames[f], p, n, a.interval);
-                    if translation_error(lerp_engine(dec[i], dec[i + 1], tt), want) > budget {
-                        bad[i] = true;
-                        bad[i + 1] = true;
-                        any = true;
-                        break;
-                    }
-                }
             }
         }
         if !any {
@@ -433,6 +441,7 @@ pub(crate) fn search(a: &Animation, br: f64, bt: f64, keep_all: bool) -> Option<
         .map(|kept| {
             with_fma(|| {
                 let seg = segment_errors(a, kept);
+                let plan = sample_plan(a, kept);
                 // Rotation: the divisor with the fewest bits.
                 let mut best_r: Option<(u64, usize, Vec<Vec<QRot>>)> = None;
                 let mut worse = 0;
@@ -444,7 +453,7 @@ pub(crate) fn search(a: &Animation, br: f64, bt: f64, keep_all: bool) -> Option<
                     let mut keys = Vec::with_capacity(nch);
                     let mut ok = true;
                     for (ci, (cq, cs)) in rq.channels.iter().zip(&seg).enumerate() {
-                        match solve_rotation(a, ci, cq, rq.k, kept, cs, br) {
+                        match solve_rotation(a, ci, cq, rq.k, kept, &plan, cs, br) {
                             Some((kk, b)) => {
                                 bits += b;
                                 keys.push(kk);
@@ -481,7 +490,7 @@ pub(crate) fn search(a: &Animation, br: f64, bt: f64, keep_all: bool) -> Option<
                             keys.push(None);
                             continue;
                         }
-                        match solve_translation(a, ci, mult, kept, cs, bt) {
+                        match solve_translation(a, ci, mult, kept, &plan, cs, bt) {
                             Some((kk, b)) => {
                                 bits += b;
                                 keys.push(Some(kk));
