@@ -1,6 +1,8 @@
 //! Version 0: uncompressed quaternion and translation arrays (spec §3.1), and MP2's variant
 //! with rotation, translation and scale index maps and frame-major scale keys (§9.2).
 
+pub mod encode;
+
 use super::CharAnimTime;
 use crate::animation::{Animation, Channel};
 use crate::bytes::{ByteReader, ByteWriter};
