@@ -1,5 +1,6 @@
 //! A deterministic character-like clip of any size, for the encoder benchmark: a root (bone 3)
-//! walking away from the origin with a bob, limbs swinging with sums of sines at gait
+//! walking a circle of radius 5 (up to 10 units from the origin, so every length stays within
+//! the default translation budget's 16-bit range) with a bob, limbs swinging with sums of sines at gait
 //! frequencies, one joint spinning through 180° and beyond, and about 0.1° of per-frame noise.
 
 use retro_anim::{Animation, Channel};
@@ -47,8 +48,8 @@ pub fn character(bones: u32, frames: u32) -> Animation {
                         let t = f64::from(f) / 30.0;
                         if b == 0 {
                             [
-                                (1.2 * t) as f32,
-                                (0.03 * (7.0 * t).sin()) as f32,
+                                (5.0 * (0.24 * t).sin()) as f32,
+                                (5.0 * (1.0 - (0.24 * t).cos()) + 0.03 * (7.0 * t).sin()) as f32,
                                 (0.9 + 0.02 * (14.0 * t).cos()) as f32,
                             ]
                         } else {

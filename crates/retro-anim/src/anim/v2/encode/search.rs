@@ -221,21 +221,24 @@ pub(crate) fn solve_rotation(
             dec.push(decode_rotation(k, v, neg));
         }
         let mut changed = false;
-        // Hemisphere continuity between stored keys (spec §6).
+        // Hemisphere continuity between stored keys (spec §6), all in one pass: a key in the
+        // other hemisphere is pinned to the quantisation that keeps its predecessor's.
         for i in 1..m {
-            if dot(dec[i - 1], dec[i]) < 0.0 {
-                if pinned[i].is_none() {
-                    let (seg_of, t) = plan[kept[i]];
-                    let t = if seg_of + 1 == i { t } else { 1.0 };
-                    let (p, _) = quantise_rotation(c.rotations[kept[i]], k, Some((dec[i - 1], t)));
-                    pinned[i] = Some(p);
-                } else if h[i - 1] > 0 {
-                    h[i - 1] = 0;
-                } else {
-                    return None;
-                }
-                changed = true;
-                break;
+            if dot(dec[i - 1], dec[i]) >= 0.0 {
+                continue;
+            }
+            changed = true;
+            if pinned[i].is_none() {
+                let (seg_of, t) = plan[kept[i]];
+                let t = if seg_of + 1 == i { t } else { 1.0 };
+                let (p, d) = quantise_rotation(c.rotations[kept[i]], k, Some((dec[i - 1], t)));
+                pinned[i] = Some(p);
+                keys[i] = p;
+                dec[i] = d;
+            } else if h[i - 1] > 0 {
+                h[i - 1] = 0;
+            } else {
+                return None;
             }
         }
         if changed {
@@ -550,7 +553,7 @@ fn floor_grid(r_max: u32) -> Vec<u32> {
     let mut r = f64::from(r_max);
     while r >= 64.0 {
         out.push(r as u32);
-        r *= if out.len() < 32 { 0.995 } else { 0.9 };
+        r *= if out.len() < 16 { 0.995 } else { 0.88 };
     }
     out.dedup();
     out
