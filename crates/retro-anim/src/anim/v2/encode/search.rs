@@ -169,6 +169,7 @@ fn allowances(seg: &[(f64, f64)], m: usize, budget: f64, rotation: bool) -> Vec<
 
 /// The smallest-width rotation integers of one channel at the stored keys `kept`, such that
 /// the engine's decode and blend stay within `budget` at every original frame.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_rotation(
     a: &Animation,
     ci: usize,
