@@ -5,6 +5,7 @@
 //! after the bitmap) and the descriptors (a one-byte id, optional rotation, a scale block).
 
 mod decode;
+pub mod encode;
 
 pub use decode::{dequantise_rotation, ChannelDeltas, ChannelInts};
 
