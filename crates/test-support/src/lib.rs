@@ -37,6 +37,89 @@ pub fn manifest_cases(set: &str) -> Vec<serde_json::Value> {
     m["cases"].as_array().cloned().unwrap_or_default()
 }
 
+/// The text of a vector file.
+pub fn vector_text(set: &str, name: &str) -> String {
+    String::from_utf8(vector_bytes(set, name))
+        .unwrap_or_else(|e| panic!("{set}/{name} is not UTF-8: {e}"))
+}
+
+/// A vector file parsed as JSON.
+pub fn vector_json(set: &str, name: &str) -> serde_json::Value {
+    serde_json::from_str(&vector_text(set, name))
+        .unwrap_or_else(|e| panic!("{set}/{name} is not JSON: {e}"))
+}
+
+/// The cases of a vector set's manifest whose `kind` is `kind` (`"pak"`, `"malformed"`, …).
+pub fn manifest_cases_of(set: &str, kind: &str) -> Vec<serde_json::Value> {
+    manifest_cases(set)
+        .into_iter()
+        .filter(|c| c["kind"].as_str() == Some(kind))
+        .collect()
+}
+
+/// The bytes of a manifest case's `files.input`.
+pub fn case_input(set: &str, case: &serde_json::Value) -> Vec<u8> {
+    let name = case["files"]["input"]
+        .as_str()
+        .unwrap_or_else(|| panic!("{set}: case without files.input: {case}"));
+    vector_bytes(set, name)
+}
+
+/// The names of a vector set's files ending in `suffix` (for example `".cskr"`), sorted; the
+/// malformed `bad_*` files included.
+pub fn vector_files(set: &str, suffix: &str) -> Vec<String> {
+    let dir = repo().join("tests-data").join(set);
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(suffix))
+        .collect();
+    names.sort();
+    names
+}
+
+/// The bytes of every file of [`vector_files`], in its order.
+pub fn vector_files_bytes(set: &str, suffix: &str) -> Vec<Vec<u8>> {
+    vector_files(set, suffix)
+        .iter()
+        .map(|n| vector_bytes(set, n))
+        .collect()
+}
+
+/// `bytes` with the big-endian u32 at `at` replaced by `v` (a count or offset made absurd).
+pub fn with_u32(bytes: &[u8], at: usize, v: u32) -> Vec<u8> {
+    let mut b = bytes.to_vec();
+    b[at..at + 4].copy_from_slice(&v.to_be_bytes());
+    b
+}
+
+/// Asserts that two documents are the same text, failing with the first differing line (far
+/// easier to read than two whole documents).
+pub fn assert_same_text(got: &str, want: &str, what: &str) {
+    if got != want {
+        let line = got
+            .lines()
+            .zip(want.lines())
+            .position(|(a, b)| a != b)
+            .unwrap_or_else(|| got.lines().count().min(want.lines().count()));
+        panic!(
+            "{what} differs at line {}:\n got: {:?}\nwant: {:?}",
+            line + 1,
+            got.lines().nth(line).unwrap_or("<end>"),
+            want.lines().nth(line).unwrap_or("<end>")
+        );
+    }
+}
+
+/// The numbers of a JSON array, as f32.
+pub fn f32s(v: &serde_json::Value) -> Vec<f32> {
+    v.as_array()
+        .unwrap_or_else(|| panic!("not an array: {v}"))
+        .iter()
+        .map(|x| x.as_f64().unwrap_or_else(|| panic!("not a number: {x}")) as f32)
+        .collect()
+}
+
 /// A fresh, empty folder under the workspace's `target/test-output/` for one test's files.
 pub fn out_dir(test: &str) -> PathBuf {
     let d = repo().join("target/test-output").join(test);

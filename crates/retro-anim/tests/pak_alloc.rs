@@ -1,7 +1,8 @@
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 //! Memory: an MP2 archive whose LZO blocks claim more output than their segments can give fails
-//! without allocating for the claim. A counting allocator (stats_alloc) adds up what is requested; this file
-//! holds one test so that nothing else allocates meanwhile.
+//! without allocating for the claim. A counting allocator (stats_alloc) adds up what is
+//! requested; it is global to the test binary, so this file holds one test and nothing else
+//! allocates meanwhile (the other PAK tests are in `pak.rs`).
 
 use retro_anim::pak::Pak;
 use retro_anim::Game;
@@ -13,9 +14,7 @@ static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
 #[test]
 fn claims_beyond_the_segments_fail_without_allocating_for_them() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests-data/vectors-echoes-character");
-    let original = std::fs::read(dir.join("characters.pak")).unwrap();
+    let original = test_support::vector_bytes("vectors-echoes-character", "characters.pak");
     let p = Pak::parse(&original, Game::Mp2).unwrap();
     let compressed: Vec<usize> = (0..p.resources().len())
         .filter(|&i| p.resources()[i].is_compressed())
