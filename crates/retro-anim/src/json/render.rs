@@ -777,6 +777,13 @@ mod tests {
     }
 
     #[test]
+    fn fragments_have_no_newline() {
+        assert_eq!(fragment(&[1u32, 2, 3]), "[1,2,3]");
+        assert_eq!(fragment("a\u{e9}"), "\"a\\u00e9\"");
+        assert_eq!(fragment(&0.1f32), "0.10000000149011612");
+    }
+
+    #[test]
     fn layout_matches_the_vectors() {
         let d = Doc {
             version: 2,

@@ -755,6 +755,40 @@ mod tests {
     }
 
     #[test]
+    fn extract_listing_puts_each_file_on_one_line() {
+        let pak = Pak::parse(MINIMAL, crate::Game::Mp1).unwrap();
+        let report = pak.extract(&ExtractOptions::default(), &|_, _| Ok(()), &|| {});
+        let listing = pak.to_listing_json().unwrap();
+        let body = listing.strip_suffix("\n}\n").unwrap();
+        assert_eq!(
+            pak.extract_listing_json(&report).unwrap(),
+            format!(
+                "{body},\n \"files\": [{{\"id\": 305419896, \"type\": \"TXTR\", \"file\": \"12345678.TXTR\"}}]\n}}\n"
+            )
+        );
+        // Extra members follow `resources`, laid out like the rest of the document.
+        #[derive(Serialize)]
+        struct Extra {
+            characters: Vec<u32>,
+            files: Vec<File>,
+        }
+        #[derive(Serialize)]
+        struct File {
+            id: u32,
+        }
+        assert_eq!(
+            pak.to_listing_json_with(&Extra {
+                characters: vec![],
+                files: vec![File { id: 7 }],
+            })
+            .unwrap(),
+            format!(
+                "{body},\n \"characters\": [],\n \"files\": [\n  {{\n   \"id\": 7\n  }}\n ]\n}}\n"
+            )
+        );
+    }
+
+    #[test]
     fn build_reproduces_the_spec_example() {
         let names = vec![NamedResource {
             kind: FourCC::new(b"TXTR"),
