@@ -94,6 +94,34 @@ pub enum Error {
     },
 }
 
+impl Error {
+    /// The same error with `what` (the structure it was read for, such as a PAK resource) put
+    /// before its reason; errors without a reason are returned unchanged.
+    pub(crate) fn within(self, what: &str) -> Error {
+        match self {
+            Error::BadValue {
+                field,
+                offset,
+                reason,
+            } => Error::BadValue {
+                field,
+                offset,
+                reason: format!("{what}: {reason}"),
+            },
+            Error::Inconsistent {
+                field,
+                offset,
+                reason,
+            } => Error::Inconsistent {
+                field,
+                offset,
+                reason: format!("{what}: {reason}"),
+            },
+            other => other,
+        }
+    }
+}
+
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

@@ -1,11 +1,14 @@
-//! Read, write, verify and decode the animations of Retro Studios' Metroid Prime (GameCube).
+//! Read, write, verify and decode the animations of Retro Studios' Metroid Prime and Metroid
+//! Prime 2: Echoes (GameCube): ANIM (raw layout [`Anim`], decoded [`Animation`]), CINF skeletons,
+//! EVNT events, CMDL models, CSKR skins, ANCS character sets and PAK archives, every parser taking
+//! the [`Game`] and keeping it so that `write()` reproduces the input byte for byte.
 //!
 //! The crate works on byte slices and never does I/O. Parsing never panics: every malformed
 //! input gives an [`Error`] naming the field and its byte (or bit) offset, and no count is
 //! allocated for before it is checked against the bytes that remain.
 //!
 //! ```
-//! use retro_anim::{pose::{PoseOptions, Rig}, Anim, Cinf, DecodeMode, Game};
+//! use retro_anim::{Anim, Cinf, DecodeMode, Game, PoseOptions, Rig};
 //! let bytes = include_bytes!("../../../samples/v2_spec_example.anim");
 //! let anim = Anim::parse(bytes, Game::Mp1)?;
 //! assert_eq!(anim.write(), bytes.to_vec()); // byte-exact
@@ -49,11 +52,20 @@ pub mod pak;
 pub mod pose;
 pub mod stats;
 
+pub use ancs::Ancs;
 pub use anim::verify;
 pub use anim::{Anim, CharAnimTime, DecodeMode};
 pub use animation::{Animation, Channel};
 pub use check::{Finding, Severity};
 pub use cinf::Cinf;
+pub use cmdl::Cmdl;
+pub use cskr::Cskr;
+pub use detect::{detect, Format};
 pub use error::{Error, Result};
+pub use evnt::Evnt;
+pub use file::AnyFile;
 pub use game::Game;
+pub use math::{Quat, Vec3, IDENTITY};
+pub use pak::Pak;
 pub use pose::sample;
+pub use pose::{PoseMode, PoseOptions, Rig};

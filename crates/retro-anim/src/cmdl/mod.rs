@@ -160,25 +160,7 @@ fn in_section(e: Error, what: &str) -> Error {
             offset,
             reason: format!("{what}: the count is {count}, but the rest of the section holds at most {max}"),
         },
-        Error::BadValue {
-            field,
-            offset,
-            reason,
-        } => Error::BadValue {
-            field,
-            offset,
-            reason: format!("{what}: {reason}"),
-        },
-        Error::Inconsistent {
-            field,
-            offset,
-            reason,
-        } => Error::Inconsistent {
-            field,
-            offset,
-            reason: format!("{what}: {reason}"),
-        },
-        other => other,
+        other => other.within(&what),
     }
 }
 

@@ -656,28 +656,10 @@ pub fn sha256_hex(data: &[u8]) -> String {
 
 /// Names the resource in an error raised while decoding its block.
 fn in_resource(e: Error, index: usize, entry: &ResourceEntry) -> Error {
-    let what = format!("resource {index} ({} 0x{:08X})", entry.kind, entry.id);
-    match e {
-        Error::BadValue {
-            field,
-            offset,
-            reason,
-        } => Error::BadValue {
-            field,
-            offset,
-            reason: format!("{what}: {reason}"),
-        },
-        Error::Inconsistent {
-            field,
-            offset,
-            reason,
-        } => Error::Inconsistent {
-            field,
-            offset,
-            reason: format!("{what}: {reason}"),
-        },
-        other => other,
-    }
+    e.within(&format!(
+        "resource {index} ({} 0x{:08X})",
+        entry.kind, entry.id
+    ))
 }
 
 #[cfg(test)]

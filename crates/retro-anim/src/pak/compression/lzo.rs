@@ -148,18 +148,7 @@ pub fn decompress_lzo_block(block: &[u8], at: usize) -> Result<LzoBlock> {
 }
 
 fn in_segment(e: Error, k: usize) -> Error {
-    match e {
-        Error::BadValue {
-            field,
-            offset,
-            reason,
-        } => Error::BadValue {
-            field,
-            offset,
-            reason: format!("segment {k}: {reason}"),
-        },
-        other => other,
-    }
+    e.within(&format!("segment {k}"))
 }
 
 /// Decodes one LZO1X stream (§2.2.1) starting at file offset `at`, appending at most `limit`
