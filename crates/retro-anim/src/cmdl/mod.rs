@@ -160,7 +160,7 @@ fn in_section(e: Error, what: &str) -> Error {
             offset,
             reason: format!("{what}: the count is {count}, but the rest of the section holds at most {max}"),
         },
-        other => other.within(&what),
+        other => other.within(what),
     }
 }
 
