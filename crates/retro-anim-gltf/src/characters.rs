@@ -39,7 +39,6 @@ use retro_anim::cskr::Cskr;
 use retro_anim::evnt::Evnt;
 use retro_anim::json;
 use retro_anim::pak::{FourCC, Pak};
-use retro_anim::pose::PoseMode;
 use retro_anim::{Anim, Animation, DecodeMode, Game};
 use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap};
@@ -680,9 +679,9 @@ impl MeshKind {
 pub struct CharacterExportOptions {
     /// How version 2 keys are decoded (default: as the engine does).
     pub decode_mode: DecodeMode,
-    /// [`PoseMode::Engine`] (default): bone 3 is root motion and gets no channel, the
-    /// character plays in place; [`PoseMode::Baked`]: it moves through the scene.
-    pub pose_mode: PoseMode,
+    /// Leave out the root-motion bone's channel so the character plays in place (default
+    /// `false`: it moves through the scene as in the game; see [`ExportOptions::in_place`]).
+    pub in_place: bool,
     /// Keys as stored (default) or every frame.
     pub sampling: Sampling,
     /// Axis convention (default Y up).
@@ -695,7 +694,7 @@ impl Default for CharacterExportOptions {
     fn default() -> Self {
         CharacterExportOptions {
             decode_mode: DecodeMode::Engine,
-            pose_mode: PoseMode::Engine,
+            in_place: false,
             sampling: Sampling::Keys,
             up_axis: UpAxis::Y,
             only: None,
@@ -778,7 +777,7 @@ pub fn export_character_glb(
             let opts = ExportOptions {
                 up_axis: options.up_axis,
                 sampling: options.sampling,
-                pose_mode: options.pose_mode,
+                in_place: options.in_place,
                 skeleton_source: Some(set.source_name(kind::CINF, c.skeleton)),
                 ..ExportOptions::default()
             };

@@ -14,7 +14,6 @@ use retro_anim::cinf::Cinf;
 use retro_anim::cskr::skin_origin;
 use retro_anim::evnt::Evnt;
 use retro_anim::math::{Quat, Vec3, IDENTITY};
-use retro_anim::pose::{PoseMode, ROOT_MOTION_BONE};
 use retro_anim::sample::{key_times, locate, sample_channel, Interpolation};
 use retro_anim::DecodeMode;
 use serde_json::{json, Value};
@@ -41,10 +40,11 @@ pub struct ExportOptions {
     pub up_axis: UpAxis,
     /// Keys as stored, or every frame.
     pub sampling: Sampling,
-    /// [`PoseMode::Engine`]: bone 3 is root motion and gets no channel (its node keeps the
-    /// rest pose, as `retroanim pose` shows); [`PoseMode::Baked`]: bone 3's channel is exported
-    /// like any other, so the skeleton walks through the scene.
-    pub pose_mode: PoseMode,
+    /// Leave out the root-motion bone's channel ([`Game::root_bone`](retro_anim::Game::root_bone):
+    /// MP1 bone 3), so the character plays in place and that node keeps its rest pose, as
+    /// `retroanim pose` shows it. Default `false`: the channel is exported like any other and
+    /// the character moves through the scene as it does in the game.
+    pub in_place: bool,
     /// Add the bone-shaped mesh (skinned to the joints) when there is no character model; a
     /// model given to [`export_character`] replaces it.
     pub bone_mesh: bool,
@@ -57,7 +57,7 @@ impl Default for ExportOptions {
         ExportOptions {
             up_axis: UpAxis::Y,
             sampling: Sampling::Keys,
-            pose_mode: PoseMode::Engine,
+            in_place: false,
             bone_mesh: true,
             skeleton_source: None,
         }
@@ -343,6 +343,7 @@ impl Builder<'_> {
             .collect();
         let mut seen: HashSet<u32> = HashSet::new();
         let mut tracks: Vec<Track> = Vec::new();
+        let root_bone = anim.game.root_bone();
         let mut root_motion = "none in the animation";
         let mut fixes = Fixes::default();
         for c in &anim.channels {
@@ -353,12 +354,12 @@ impl Builder<'_> {
                 ));
                 continue;
             }
-            if c.bone_id == ROOT_MOTION_BONE {
-                if self.options.pose_mode == PoseMode::Engine {
-                    root_motion = "left out of the pose (engine mode); bone 3 keeps its rest pose";
+            if c.bone_id == root_bone {
+                if self.options.in_place {
+                    root_motion = "left out (in place): the root-motion bone keeps its rest pose";
                     continue;
                 }
-                root_motion = "applied to bone 3 as its own channels (baked mode)";
+                root_motion = "exported as the root-motion bone's own channels";
             }
             let Some(&joint) = index.get(&c.bone_id) else {
                 self.warnings.push(format!(
@@ -413,9 +414,7 @@ impl Builder<'_> {
             let joint = self
                 .joints
                 .iter()
-                .position(|j| {
-                    !(self.options.pose_mode == PoseMode::Engine && j.id == ROOT_MOTION_BONE)
-                })
+                .position(|j| !(self.options.in_place && j.id == root_bone))
                 .unwrap_or(0);
             tracks_ok.push(Track {
                 joint,
@@ -480,16 +479,13 @@ impl Builder<'_> {
             "evnt_id": anim.evnt_id,
             "evnt_id_hex": format!("0x{:08X}", anim.evnt_id),
             "root_bone_id": anim.root_bone_id,
-            "root_motion_bone": ROOT_MOTION_BONE,
+            "root_motion_bone": root_bone,
             "root_motion": root_motion,
             "decode_mode": match src.decode_mode {
                 DecodeMode::Engine => "engine",
                 DecodeMode::Precise => "precise",
             },
-            "pose_mode": match self.options.pose_mode {
-                PoseMode::Engine => "engine",
-                PoseMode::Baked => "baked",
-            },
+            "in_place": self.options.in_place,
             "sampling": match self.options.sampling {
                 Sampling::Keys => "keys",
                 Sampling::EveryFrame => "every_frame",
@@ -918,7 +914,7 @@ pub fn export_character(
         "skeleton_source": options.skeleton_source,
         "up_axis": axis.label(),
         "source_axes": "Metroid Prime model space: right-handed, Z up, +Y forward",
-        "root_motion_bone": ROOT_MOTION_BONE,
+        "root_motion_bone": cinf.game.root_bone(),
         "bone_ids": joints.iter().map(|j| j.id).collect::<Vec<_>>(),
         "mesh": mesh_kind,
         "model_source": model.and_then(|m| m.model_source),

@@ -15,8 +15,8 @@
 //!   hemisphere continuity, translations only where the ANIM has them (a node without one keeps
 //!   its rest offset, as in the engine);
 //! * Z-up → Y-up the way Blender's exporter swizzles ([`UpAxis`]);
-//! * bone 3 (root motion) left out in [`PoseMode::Engine`](retro_anim::pose::PoseMode), exported
-//!   as its own channels in `Baked` mode;
+//! * the root-motion bone (MP1 bone 3) exported as its own channels, so the character moves as
+//!   in the game, or left out with [`ExportOptions::in_place`];
 //! * the loop flag, key interval, EVNT id and events in `extras`.
 //!
 //! Quaternions are renormalised on export (glTF requires unit length; decoded v2 keys are unit

@@ -5,7 +5,6 @@
 
 use retro_anim::ancs::Ancs;
 use retro_anim::pak::{FourCC, Pak};
-use retro_anim::pose::PoseMode;
 use retro_anim_gltf::characters::{
     export_character_glb, extract_characters, kind, list_characters, Character, CharacterError,
     CharacterExportOptions, Clip, MeshKind, ResourceSet,
@@ -109,13 +108,13 @@ fn the_vector_pak_lists_its_characters_with_named_clips() {
 }
 
 #[test]
-fn one_clip_and_root_motion_on_request() {
+fn one_clip_in_place_on_request() {
     let set = vector_set();
     let list = list_characters(&set);
     let drone = &list.characters[1];
     let opts = CharacterExportOptions {
         only: Some(vec![0xA1E0_0004]),
-        pose_mode: PoseMode::Baked,
+        in_place: true,
         ..CharacterExportOptions::default()
     };
     let e = export_character_glb(&set, drone, &opts);

@@ -108,12 +108,23 @@ fn src<'a>(name: &str, anim: &'a Animation) -> AnimationSource<'a> {
     }
 }
 
+/// Export options for a pose mode: engine mode is the in-place export (the root-motion bone
+/// keeps its rest pose), baked mode keeps its channel.
 fn opts(axis: UpAxis, sampling: Sampling, mode: PoseMode) -> ExportOptions {
     ExportOptions {
         up_axis: axis,
         sampling,
-        pose_mode: mode,
+        in_place: mode == PoseMode::Engine,
         ..ExportOptions::default()
+    }
+}
+
+/// The pose mode an export shows: in place is the engine's pose, else bone 3 is applied.
+fn pose_mode(o: &ExportOptions) -> PoseMode {
+    if o.in_place {
+        PoseMode::Engine
+    } else {
+        PoseMode::Baked
     }
 }
 
@@ -369,8 +380,7 @@ fn check_document(doc: &GltfDocument, cinf: &Cinf, anims: &[&Animation], o: &Exp
         // Exactly the animated bones of the skeleton, bone 3 only in baked mode.
         for c in &anim.channels {
             let in_skeleton = cinf.bone(c.bone_id).is_some();
-            let expect =
-                in_skeleton && (c.bone_id != ROOT_MOTION_BONE || o.pose_mode == PoseMode::Baked);
+            let expect = in_skeleton && (c.bone_id != ROOT_MOTION_BONE || !o.in_place);
             assert_eq!(animated.contains(&(c.bone_id, true)), expect);
             assert_eq!(
                 animated.contains(&(c.bone_id, false)),
@@ -387,9 +397,7 @@ fn check_document(doc: &GltfDocument, cinf: &Cinf, anims: &[&Animation], o: &Exp
                 (n - 1.0).abs() > 1e-6
             })
             .count();
-        if o.pose_mode == PoseMode::Baked
-            && anim.channels.iter().all(|c| cinf.bone(c.bone_id).is_some())
-        {
+        if !o.in_place && anim.channels.iter().all(|c| cinf.bone(c.bone_id).is_some()) {
             assert_eq!(extras["rotations_renormalized"], off);
         }
         // Evaluate the glTF at each key: joints land where the engine's pose (of the unit keys)
@@ -397,7 +405,7 @@ fn check_document(doc: &GltfDocument, cinf: &Cinf, anims: &[&Animation], o: &Exp
         let unit_anim = normalized(anim);
         for (k, &t) in times.iter().enumerate() {
             let world = world_at(&g, &blob, ai, k);
-            let posed = pose(&unit_anim, cinf, t, o.pose_mode, Interpolation::Engine);
+            let posed = pose(&unit_anim, cinf, t, pose_mode(o), Interpolation::Engine);
             for (i, b) in posed.iter().enumerate() {
                 if !b.model_translation.iter().all(|c| c.is_finite()) {
                     // The engine's slerp of exactly opposite keys is 0/0; the bake takes the
@@ -498,14 +506,17 @@ fn baked_sampling_holds_the_engine_blend_at_every_frame() {
 }
 
 #[test]
-fn engine_mode_leaves_bone_3_at_rest_and_baked_mode_moves_it() {
+fn root_motion_is_kept_by_default_and_in_place_leaves_bone_3_at_rest() {
     let (anim, cinf) = load("vectors-character", "humanoid_walk.anim", "humanoid.cinf");
     assert!(anim.channel(ROOT_MOTION_BONE).is_some());
-    let engine = export(&cinf, &[src("walk", &anim)], &ExportOptions::default()).unwrap();
-    let baked = export(
+    let moving = export(&cinf, &[src("walk", &anim)], &ExportOptions::default()).unwrap();
+    let in_place = export(
         &cinf,
         &[src("walk", &anim)],
-        &opts(UpAxis::Y, Sampling::Keys, PoseMode::Baked),
+        &ExportOptions {
+            in_place: true,
+            ..ExportOptions::default()
+        },
     )
     .unwrap();
     let targets = |d: &GltfDocument| -> Vec<u32> {
@@ -516,14 +527,14 @@ fn engine_mode_leaves_bone_3_at_rest_and_baked_mode_moves_it() {
             .map(|c| order[c.target.node.value()])
             .collect()
     };
-    assert!(!targets(&engine).contains(&ROOT_MOTION_BONE));
-    assert!(targets(&baked).contains(&ROOT_MOTION_BONE));
+    assert!(targets(&moving).contains(&ROOT_MOTION_BONE));
+    assert!(!targets(&in_place).contains(&ROOT_MOTION_BONE));
     let ex = |d: &GltfDocument| -> serde_json::Value {
         serde_json::from_str(d.root.animations[0].extras.as_ref().unwrap().get()).unwrap()
     };
-    assert_eq!(ex(&engine)["pose_mode"], "engine");
-    assert_eq!(ex(&baked)["pose_mode"], "baked");
-    assert_eq!(ex(&engine)["root_motion_bone"], 3);
+    assert_eq!(ex(&moving)["in_place"], false);
+    assert_eq!(ex(&in_place)["in_place"], true);
+    assert_eq!(ex(&moving)["root_motion_bone"], 3);
 }
 
 #[test]

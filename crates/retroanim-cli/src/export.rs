@@ -43,9 +43,10 @@ pub struct ExportArgs {
     /// Keep Retro's Z-up axes instead of converting to glTF's Y up.
     #[arg(long)]
     keep_z_up: bool,
-    /// `engine`: bone 3 is root motion and gets no channel; `baked`: bone 3 is animated.
-    #[arg(long, value_enum, default_value = "engine")]
-    mode: crate::ModeArg,
+    /// Leave out the root-motion bone's channel (bone 3): the character plays in place instead
+    /// of moving as in the game.
+    #[arg(long)]
+    in_place: bool,
     /// Decode mode for version 2 rotations.
     #[arg(long, value_enum, default_value = "engine")]
     decode: crate::DecodeArg,
@@ -305,7 +306,7 @@ pub fn export_gltf(args: &ExportArgs) -> Result<ExitCode> {
         } else {
             Sampling::Keys
         },
-        pose_mode: pose_mode(args.mode),
+        in_place: args.in_place,
         bone_mesh: !args.no_mesh,
         skeleton_source: Some(file_name(&args.skeleton)),
     };

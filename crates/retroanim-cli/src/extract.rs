@@ -27,6 +27,10 @@ pub struct ExtractArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Leave out the root-motion bone's channel (bone 3): characters play in place instead of
+    /// moving as in the game.
+    #[arg(long)]
+    pub in_place: bool,
 }
 
 /// Runs `retroanim extract`.
@@ -44,7 +48,10 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
     let mut report = extract_characters(
         &set,
         characters,
-        &CharacterExportOptions::default(),
+        &CharacterExportOptions {
+            in_place: args.in_place,
+            ..CharacterExportOptions::default()
+        },
         &|| pb.inc(1),
         &|c, glb| Ok(write_atomic(&args.output.join(&c.file_name), glb)?),
     );

@@ -103,11 +103,12 @@ fn blender_imports_our_glb_and_poses_every_bone_like_retroanim_pose() {
             anim.to_str().unwrap(),
             "--skeleton",
             cinf.to_str().unwrap(),
-            "--mode",
-            mode,
             "-o",
             glb.to_str().unwrap(),
         ];
+        if *mode == "engine" {
+            args.push("--in-place");
+        }
         if *bake {
             args.push("--bake");
         }

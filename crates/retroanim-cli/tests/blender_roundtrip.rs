@@ -72,7 +72,7 @@ struct Job {
     name: &'static str,
     anim: PathBuf,
     cinf: PathBuf,
-    /// `export-gltf --mode` and `pose --mode`.
+    /// `pose --mode`; `engine` exports with `export-gltf --in-place`.
     mode: &'static str,
     /// `None`: the script's default (TEMPERANCE).
     heuristic: Option<&'static str>,
@@ -215,16 +215,18 @@ fn blender_edits_and_reexports_and_import_gltf_poses_like_blender() {
         ),
     ];
     for j in &jobs {
-        retroanim(&[
+        let mut args = vec![
             "export-gltf",
             s(&j.anim),
             "--skeleton",
             s(&j.cinf),
-            "--mode",
-            j.mode,
             "-o",
             s(&j.ours),
-        ]);
+        ];
+        if j.mode == "engine" {
+            args.push("--in-place");
+        }
+        retroanim(&args);
     }
 
     let Some(blender) = test_support::clients::blender("Blender round-trip check") else {

@@ -579,8 +579,6 @@ fn export_then_import_reproduces_the_keys() {
             cinf.to_str().unwrap(),
             "-o",
             glb.to_str().unwrap(),
-            "--mode",
-            "baked",
         ]);
         assert!(
             e.status.success(),

@@ -89,7 +89,7 @@ fn exports_in_every_mode_and_the_validator_accepts_them() {
         ("keys.gltf", vec![]),
         ("bake.glb", vec!["--bake"]),
         ("zup.glb", vec!["--keep-z-up"]),
-        ("baked_root.glb", vec!["--mode", "baked"]),
+        ("in_place.glb", vec!["--in-place"]),
         ("precise.glb", vec!["--decode", "precise", "--no-mesh"]),
         ("events.glb", vec!["--events", e, "--name", "hover"]),
     ];
@@ -156,8 +156,8 @@ fn exports_in_every_mode_and_the_validator_accepts_them() {
     assert_eq!(j["nodes"][1]["name"], "Pelvis");
     let j = json_of(&d.join("zup.glb"));
     assert_eq!(j["extras"]["up_axis"], "Z");
-    let engine = json_of(&d.join("keys.glb"));
-    let baked = json_of(&d.join("baked_root.glb"));
+    let moving = json_of(&d.join("keys.glb"));
+    let in_place = json_of(&d.join("in_place.glb"));
     let on_root = |j: &serde_json::Value| {
         j["animations"][0]["channels"]
             .as_array()
@@ -166,12 +166,12 @@ fn exports_in_every_mode_and_the_validator_accepts_them() {
             .filter(|c| c["target"]["node"] == 0)
             .count()
     };
-    assert_eq!(on_root(&engine), 0, "engine mode: no channel on bone 3");
     assert_eq!(
-        on_root(&baked),
+        on_root(&moving),
         2,
-        "baked mode: bone 3 rotation and translation"
+        "by default: bone 3 rotation and translation (root motion kept)"
     );
+    assert_eq!(on_root(&in_place), 0, "--in-place: no channel on bone 3");
 }
 
 #[test]

@@ -157,7 +157,9 @@ fn export_case(
         args.push(flag.into());
         args.push(v.display().to_string());
     }
-    args.extend(["--mode".into(), mode.into()]);
+    if mode == "engine" {
+        args.push("--in-place".into());
+    }
     if bake {
         args.push("--bake".into());
     }
@@ -867,12 +869,14 @@ fn extract_uses_each_characters_model_and_falls_back_to_bones() {
     use retro_anim::pak::Compression;
     let d = out_dir("extract");
     let out = d.join("all");
+    // In place: the vectors' skinned poses are the engine's, with bone 3 not posed.
     let (_, stderr) = ok(&run(&[
         "extract",
         chars("characters.pak").to_str().unwrap(),
         "-o",
         out.to_str().unwrap(),
         "--quiet",
+        "--in-place",
     ]));
     assert!(stderr.is_empty(), "{stderr}");
     let index: Value =

@@ -7,7 +7,6 @@ use retro_anim::cinf::Cinf;
 use retro_anim::cmdl::Cmdl;
 use retro_anim::cskr::Cskr;
 use retro_anim::pak::{FourCC, Pak};
-use retro_anim::pose::PoseMode;
 use retro_anim::{Anim, DecodeMode};
 use retro_anim_gltf::characters::{
     error_chain, export_character_glb, kind, list_characters, load_clips, AnimationInfo, Character,
@@ -300,11 +299,7 @@ impl Library {
         }
         let options = CharacterExportOptions {
             decode_mode,
-            pose_mode: if root_motion {
-                PoseMode::Baked
-            } else {
-                PoseMode::Engine
-            },
+            in_place: !root_motion,
             only: Some(vec![anim]),
             ..CharacterExportOptions::default()
         };

@@ -1,0 +1,176 @@
+//! Export → import → encode round trips with default options, as a user runs `export-gltf` then
+//! `import-gltf`: every channel of every shared vector comes back, the root-motion bone
+//! included, within the encoder's default budget (version 2) or exactly (version 0).
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+use retro_anim::animation::Animation;
+use retro_anim::cinf::Cinf;
+use retro_anim::encode::{encode_v0, encode_v2, rotation_error_deg, EncodeOptions};
+use retro_anim::pak::Pak;
+use retro_anim::sample::{sample, Interpolation};
+use retro_anim::{Anim, DecodeMode, Game};
+use retro_anim_gltf::characters::{
+    export_character_glb, kind, list_characters, load_clips, CharacterExportOptions, MeshKind,
+    ResourceSet,
+};
+use retro_anim_gltf::import::{import, ImportOptions};
+use retro_anim_gltf::{export, AnimationSource, ExportOptions};
+use std::path::Path;
+
+fn data(dir: &str, name: &str) -> Vec<u8> {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests-data")
+        .join(dir)
+        .join(name);
+    std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// Every shared vector that comes with its skeleton (the ANIM/CINF set and the character set).
+const CASES: &[(&str, &str, &str)] = &[
+    ("vectors", "v0_small.anim", "v0_small.cinf"),
+    ("vectors", "v0_bone_order.anim", "v0_bone_order.cinf"),
+    ("vectors", "v2_mf_smooth.anim", "v2_mf_smooth.cinf"),
+    ("vectors", "v2_mf_gaps.anim", "v2_mf_gaps.cinf"),
+    ("vectors", "v2_spec_example.anim", "v2_spec_example.cinf"),
+    ("vectors-character", "humanoid_walk.anim", "humanoid.cinf"),
+    ("vectors-character", "humanoid_wave.anim", "humanoid.cinf"),
+    ("vectors-character", "drone_hover.anim", "drone.cinf"),
+    ("vectors-character", "drone_twitch.anim", "drone.cinf"),
+];
+
+fn no_files(uri: &str) -> Result<Vec<u8>, String> {
+    Err(format!("{uri}: no files in this test"))
+}
+
+/// Default import of every animation of `glb`, then the encoder `import-gltf` runs, for the
+/// version of the matching original.
+fn import_and_encode(glb: &[u8], cinf: &Cinf, originals: &[&Animation]) -> Vec<Animation> {
+    let imported = import(glb, &no_files, cinf, None, true, &ImportOptions::default()).unwrap();
+    assert_eq!(imported.len(), originals.len());
+    imported
+        .iter()
+        .zip(originals)
+        .map(|(im, anim)| {
+            assert!(im.unmapped_bones.is_empty(), "{:?}", im.unmapped_bones);
+            let encoded = if anim.format_version == 0 {
+                encode_v0(&im.animation, Some(cinf)).unwrap()
+            } else {
+                encode_v2(&im.animation, &EncodeOptions::default(), Some(cinf)).unwrap()
+            };
+            encoded.anim.decode(DecodeMode::Engine).unwrap()
+        })
+        .collect()
+}
+
+/// `back` holds every channel of `anim`: version 0 the same frames and keys bit for bit (q and
+/// −q are the same rotation; the export keeps keys in one hemisphere), version 2 within the
+/// encoder's default budget at every keyed frame, as the engine samples the file.
+fn assert_reproduces(label: &str, anim: &Animation, back: &Animation) {
+    let budget = EncodeOptions::default();
+    if anim.format_version == 0 {
+        assert_eq!(back.frames, anim.frames, "{label}");
+        for ch in &anim.channels {
+            let got = back
+                .channel(ch.bone_id)
+                .unwrap_or_else(|| panic!("{label}: bone {} lost", ch.bone_id));
+            assert_eq!(got.rotations.len(), ch.rotations.len(), "{label}");
+            for (k, (q, want)) in got.rotations.iter().zip(&ch.rotations).enumerate() {
+                let neg = want.map(|x| -x);
+                assert!(
+                    q == want || *q == neg,
+                    "{label} bone {} key {k}: {q:?} vs {want:?}",
+                    ch.bone_id
+                );
+            }
+            assert_eq!(
+                got.translations, ch.translations,
+                "{label} bone {}",
+                ch.bone_id
+            );
+        }
+        return;
+    }
+    for (k, &f) in anim.frames.iter().enumerate() {
+        let got = sample(back, f as f32 * anim.interval, Interpolation::Engine);
+        for ch in &anim.channels {
+            let s = got
+                .iter()
+                .find(|s| s.bone_id == ch.bone_id)
+                .unwrap_or_else(|| panic!("{label}: bone {} lost", ch.bone_id));
+            let e = rotation_error_deg(s.rotation, ch.rotations[k]);
+            assert!(
+                e <= budget.max_rotation_error_deg,
+                "{label} bone {} frame {f}: {e}°",
+                ch.bone_id
+            );
+            if let Some(tr) = &ch.translations {
+                let have = s
+                    .translation
+                    .unwrap_or_else(|| panic!("{label} bone {}: translation lost", ch.bone_id));
+                let d = (0..3)
+                    .map(|i| (f64::from(have[i]) - f64::from(tr[k][i])).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                assert!(
+                    d <= budget.max_translation_error,
+                    "{label} bone {} frame {f}: translation off by {d}",
+                    ch.bone_id
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn default_export_then_import_keeps_every_channel_and_root_motion() {
+    let mut root_motion_checked = 0;
+    for &(set, a, c) in CASES {
+        let anim = Anim::parse(&data(set, a), Game::Mp1)
+            .unwrap()
+            .decode(DecodeMode::Engine)
+            .unwrap();
+        let cinf = Cinf::parse(&data(set, c), Game::Mp1).unwrap();
+        if anim.channel(anim.game.root_bone()).is_some() {
+            root_motion_checked += 1;
+        }
+        let src = AnimationSource {
+            name: "clip".into(),
+            source: a.into(),
+            animation: &anim,
+            decode_mode: DecodeMode::Engine,
+            events: None,
+        };
+        let glb = export(&cinf, &[src], &ExportOptions::default())
+            .unwrap()
+            .to_glb()
+            .unwrap();
+        let back = import_and_encode(&glb, &cinf, &[&anim]);
+        assert_reproduces(a, &anim, &back[0]);
+    }
+    // Most of the vectors move bone 3.
+    assert!(root_motion_checked >= 4, "{root_motion_checked}");
+}
+
+#[test]
+fn extracted_characters_import_back_with_every_channel() {
+    let pak = Pak::parse(&data("vectors-character", "characters.pak"), Game::Mp1).unwrap();
+    let set = ResourceSet::from_paks(vec![("characters.pak".into(), pak)]);
+    let list = list_characters(&set);
+    assert_eq!(list.characters.len(), 2);
+    let mut clips_checked = 0;
+    for c in &list.characters {
+        let e = export_character_glb(&set, c, &CharacterExportOptions::default());
+        assert_eq!(e.mesh, MeshKind::Model, "{}", c.name);
+        let glb = e.glb.unwrap();
+        let cinf = Cinf::parse(&set.get(kind::CINF, c.skeleton).unwrap(), Game::Mp1).unwrap();
+        let (clips, failures) = load_clips(&set, c, DecodeMode::Engine, None);
+        assert!(failures.is_empty());
+        let originals: Vec<&Animation> = clips.iter().map(|k| &k.animation).collect();
+        let back = import_and_encode(&glb, &cinf, &originals);
+        for (k, b) in clips.iter().zip(&back) {
+            assert_reproduces(&format!("{} {}", c.name, k.clip.name), &k.animation, b);
+            clips_checked += 1;
+        }
+    }
+    assert_eq!(clips_checked, 4);
+}
