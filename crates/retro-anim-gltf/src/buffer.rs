@@ -1,11 +1,85 @@
-//! The single binary buffer and the accessors into it. Every accessor gets its own buffer view,
-//! 4-byte aligned, so no view needs a byte stride (the validator forbids strides on animation
-//! and inverse-bind-matrix views, and requires them for shared vertex views).
+//! The single binary buffer and the accessors into it, and buffer URIs. Every accessor gets its
+//! own buffer view, 4-byte aligned, so no view needs a byte stride (the validator forbids strides
+//! on animation and inverse-bind-matrix views, and requires them for shared vertex views).
 
+use base64::Engine as _;
 use gltf_json as json;
 use json::accessor::{ComponentType, GenericComponentType, Type};
 use json::validation::{Checked, USize64};
+use percent_encoding::{percent_decode_str, utf8_percent_encode, AsciiSet, NON_ALPHANUMERIC};
 use serde_json::Value;
+use std::path::{Component, Path};
+
+/// What a relative URI path keeps as it is: RFC 3986's unreserved characters and `/`; the
+/// rest (spaces, `#`, `%`, non-ASCII) is percent-encoded as UTF-8.
+const URI_PATH: &AsciiSet = &NON_ALPHANUMERIC
+    .remove(b'-')
+    .remove(b'.')
+    .remove(b'_')
+    .remove(b'~')
+    .remove(b'/');
+
+/// A file name as a relative URI reference.
+pub(crate) fn encode_uri_path(name: &str) -> String {
+    utf8_percent_encode(name, URI_PATH).to_string()
+}
+
+/// Where a buffer's bytes are.
+#[derive(Debug, PartialEq, Eq)]
+pub(crate) enum BufferUri {
+    /// A `data:` URI's payload, decoded.
+    Data(Vec<u8>),
+    /// A file relative to the glTF's folder: percent-decoded, inside that folder.
+    File(String),
+}
+
+/// Reads a buffer URI: `data:` URIs (base64 or percent-encoded) are decoded here; anything
+/// else must be a relative reference to a file in the glTF's folder or below (no scheme, no
+/// absolute path, no `..`, checked after decoding), given back as its decoded path.
+pub(crate) fn resolve_uri(uri: &str) -> Result<BufferUri, String> {
+    if let Some(rest) = uri.strip_prefix("data:") {
+        let (header, payload) = rest
+            .split_once(',')
+            .ok_or_else(|| "data URI without a comma before its data".to_string())?;
+        return if header.ends_with(";base64") {
+            base64::engine::general_purpose::STANDARD
+                .decode(payload)
+                .map(BufferUri::Data)
+                .map_err(|e| format!("data URI: {e}"))
+        } else {
+            Ok(BufferUri::Data(percent_decode_str(payload).collect()))
+        };
+    }
+    let not_relative = |why: &str| format!("buffer URI \"{uri}\" {why}");
+    // A query or fragment is not part of the file name.
+    let path = uri.split(['?', '#']).next().unwrap_or_default();
+    // A scheme (`http:`, `file:`, a drive `C:`) ends before the first `/`; a relative
+    // reference has none there.
+    if path.split('/').next().unwrap_or_default().contains(':') {
+        return Err(not_relative(
+            "is not a relative file name (it has a scheme)",
+        ));
+    }
+    let decoded = percent_decode_str(path)
+        .decode_utf8()
+        .map_err(|_| not_relative("is not UTF-8 once decoded"))?;
+    if decoded.is_empty() {
+        return Err(not_relative("names no file"));
+    }
+    if decoded.contains(['\\', '\0']) {
+        return Err(not_relative("holds a backslash or NUL"));
+    }
+    if decoded.split('/').any(|s| s == "..") {
+        return Err(not_relative("leaves the glTF's folder (`..`)"));
+    }
+    let plain = Path::new(&*decoded)
+        .components()
+        .all(|c| matches!(c, Component::Normal(_) | Component::CurDir));
+    if !plain {
+        return Err(not_relative("is not a relative file name"));
+    }
+    Ok(BufferUri::File(decoded.into_owned()))
+}
 
 /// Collects the bytes of buffer 0 while accessors are added to the root.
 #[derive(Debug, Default)]
@@ -203,6 +277,67 @@ impl Bin {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn file_names_encode_and_decode_back() {
+        for name in [
+            "walk_01.bin",
+            "walk #1 ü.bin",
+            "a b#%?.bin",
+            "sub/dir/x.bin",
+        ] {
+            let uri = encode_uri_path(name);
+            assert!(uri.is_ascii() && !uri.contains([' ', '#', '?']), "{uri}");
+            assert_eq!(resolve_uri(&uri), Ok(BufferUri::File(name.into())));
+        }
+        assert_eq!(encode_uri_path("a b#%.bin"), "a%20b%23%25.bin");
+        assert_eq!(encode_uri_path("walk_01.bin"), "walk_01.bin");
+        assert_eq!(encode_uri_path("ü"), "%C3%BC");
+        // What other tools write: a fragment is not part of the name.
+        assert_eq!(
+            resolve_uri("x.bin#part"),
+            Ok(BufferUri::File("x.bin".into()))
+        );
+    }
+
+    #[test]
+    fn data_uris_decode() {
+        assert_eq!(
+            resolve_uri("data:application/octet-stream;base64,AAEC"),
+            Ok(BufferUri::Data(vec![0, 1, 2]))
+        );
+        assert_eq!(
+            resolve_uri("data:application/gltf-buffer,%00%01a"),
+            Ok(BufferUri::Data(vec![0, 1, b'a']))
+        );
+        assert!(resolve_uri("data:application/octet-stream;base64,@@").is_err());
+        assert!(resolve_uri("data:nocomma").is_err());
+    }
+
+    #[test]
+    fn uris_outside_the_folder_are_refused() {
+        for uri in [
+            "../x.bin",
+            "a/../../x.bin",
+            "%2E%2E/x.bin",
+            "a%2F..%2F..%2Fx.bin",
+            "/etc/passwd",
+            "%2Fetc/passwd",
+            "//host/share/x.bin",
+            "http://example.com/x.bin",
+            "file:///etc/passwd",
+            "C:/x.bin",
+            "C:x.bin",
+            "..%5Cx.bin",
+            "x%00.bin",
+            "",
+            "#only",
+            "%FF.bin",
+        ] {
+            let e = resolve_uri(uri).expect_err(uri);
+            assert!(e.contains("buffer URI"), "{uri}: {e}");
+        }
+    }
 
     #[test]
     fn indices_widen_before_the_restart_value() {

@@ -970,32 +970,19 @@ impl GltfDocument {
         Ok(out)
     }
 
-    /// The document as `.gltf` JSON text whose buffer lives in a separate file at `bin_uri`
-    /// (a relative URI, percent-encoded here), and that file's bytes.
+    /// The document as `.gltf` JSON text whose buffer lives in a separate file named `bin_uri`
+    /// beside it (any file name: it is percent-encoded into a relative URI here), and that
+    /// file's bytes.
     pub fn to_gltf(&self, bin_uri: &str) -> Result<(String, Vec<u8>), ExportError> {
         let mut root = self.root.clone();
         if let Some(buf) = root.buffers.first_mut() {
-            buf.uri = Some(percent_encode(bin_uri));
+            buf.uri = Some(crate::buffer::encode_uri_path(bin_uri));
         }
         let text = root
             .to_string_pretty()
             .map_err(|e| ExportError::Encode(e.to_string()))?;
         Ok((text, self.bin.clone()))
     }
-}
-
-/// Percent-encodes everything but RFC 3986 unreserved characters and `/`, so any file name is
-/// a valid relative URI.
-pub fn percent_encode(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for &b in s.as_bytes() {
-        if b.is_ascii_alphanumeric() || matches!(b, b'-' | b'.' | b'_' | b'~' | b'/') {
-            out.push(b as char);
-        } else {
-            out.push_str(&format!("%{b:02X}"));
-        }
-    }
-    out
 }
 
 #[cfg(test)]
@@ -1030,11 +1017,5 @@ mod tests {
         assert_eq!(v.to_string(), "0.033333335");
         assert_eq!(v.as_f64().unwrap() as f32, x);
         assert_eq!(short(f32::NAN), Value::Null);
-    }
-
-    #[test]
-    fn uris_are_percent_encoded() {
-        assert_eq!(percent_encode("a b#%.bin"), "a%20b%23%25.bin");
-        assert_eq!(percent_encode("walk_01.bin"), "walk_01.bin");
     }
 }

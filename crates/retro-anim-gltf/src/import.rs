@@ -16,7 +16,7 @@
 //! are kept in one hemisphere, since the engine's slerp does not take the short way.
 
 use crate::axis::UpAxis;
-use base64::Engine as _;
+use crate::buffer::{resolve_uri, BufferUri};
 use glam::{DMat3, DMat4, DQuat, DVec3};
 use gltf::animation::util::ReadOutputs;
 use gltf::animation::{Interpolation as GInterp, Property};
@@ -26,6 +26,7 @@ use retro_anim::pose::bone_order;
 use retro_anim::{Animation, Channel};
 use std::collections::HashMap;
 use std::fmt;
+use std::path::{Path, PathBuf};
 
 /// Why an import failed.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,8 +88,33 @@ pub struct ImportedAnimation {
     pub notes: Vec<String>,
 }
 
-/// Loads a buffer's bytes given its URI (relative file names are resolved by the caller).
+/// Loads an external buffer's bytes. It is given the file's path relative to the glTF's
+/// folder, already percent-decoded and checked (no scheme, not absolute, no `..`); `data:` URIs
+/// never reach it. [`folder_loader`] reads the files beside a `.gltf`.
 pub type UriLoader<'a> = dyn Fn(&str) -> Result<Vec<u8>, String> + 'a;
+
+/// A [`UriLoader`] that reads buffers from the folder of the `.gltf` file at `gltf_path`,
+/// refusing any file that resolves (through links) outside that folder.
+pub fn folder_loader(gltf_path: &Path) -> impl Fn(&str) -> Result<Vec<u8>, String> {
+    let base = match gltf_path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    move |rel: &str| {
+        let path = base.join(rel);
+        let inside = match (std::fs::canonicalize(&base), std::fs::canonicalize(&path)) {
+            (Ok(b), Ok(p)) => p.starts_with(b),
+            (_, Err(e)) | (Err(e), _) => return Err(format!("{}: {e}", path.display())),
+        };
+        if !inside {
+            return Err(format!(
+                "{}: leads outside the glTF's folder (a link?)",
+                path.display()
+            ));
+        }
+        std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))
+    }
+}
 
 /// The animations of a glTF document, by name, for `--animation`.
 pub fn animation_names(bytes: &[u8]) -> Result<Vec<String>, ImportError> {
@@ -111,15 +137,9 @@ fn load_buffers(doc: &gltf::Gltf, load: &UriLoader<'_>) -> Result<Vec<Vec<u8>>, 
                 .clone()
                 .ok_or_else(|| ImportError::Buffer("the GLB has no BIN chunk".into()))?,
             gltf::buffer::Source::Uri(uri) => {
-                if let Some(rest) = uri.strip_prefix("data:") {
-                    let (_, payload) = rest
-                        .split_once(";base64,")
-                        .ok_or_else(|| ImportError::Buffer("data URI is not base64".into()))?;
-                    base64::engine::general_purpose::STANDARD
-                        .decode(payload)
-                        .map_err(|e| ImportError::Buffer(format!("data URI: {e}")))?
-                } else {
-                    load(uri).map_err(ImportError::Buffer)?
+                match resolve_uri(uri).map_err(ImportError::Buffer)? {
+                    BufferUri::Data(bytes) => bytes,
+                    BufferUri::File(rel) => load(&rel).map_err(ImportError::Buffer)?,
                 }
             }
         };

@@ -13,9 +13,9 @@ use retro_anim_gltf::characters::{
     export_character_glb, kind, list_characters, load_clips, CharacterExportOptions, MeshKind,
     ResourceSet,
 };
-use retro_anim_gltf::import::{import, ImportOptions};
+use retro_anim_gltf::import::{folder_loader, import, ImportOptions};
 use retro_anim_gltf::{export, AnimationSource, ExportOptions};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 fn data(dir: &str, name: &str) -> Vec<u8> {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -173,4 +173,98 @@ fn extracted_characters_import_back_with_every_channel() {
         }
     }
     assert_eq!(clips_checked, 4);
+}
+
+fn out_dir(test: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("gltf-roundtrip")
+        .join(test);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn a_gltf_named_with_hash_spaces_and_non_ascii_imports_back() {
+    let anim = Anim::parse(&data("vectors", "v0_bone_order.anim"), Game::Mp1)
+        .unwrap()
+        .decode(DecodeMode::Engine)
+        .unwrap();
+    let cinf = Cinf::parse(&data("vectors", "v0_bone_order.cinf"), Game::Mp1).unwrap();
+    let src = AnimationSource {
+        name: "walk".into(),
+        source: "walk.anim".into(),
+        animation: &anim,
+        decode_mode: DecodeMode::Engine,
+        events: None,
+    };
+    let doc = export(&cinf, &[src], &ExportOptions::default()).unwrap();
+    let dir = out_dir("names");
+    let gltf_path = dir.join("walk #1 ü.gltf");
+    let (text, bin) = doc.to_gltf("walk #1 ü.bin").unwrap();
+    std::fs::write(&gltf_path, &text).unwrap();
+    std::fs::write(dir.join("walk #1 ü.bin"), &bin).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(json["buffers"][0]["uri"], "walk%20%231%20%C3%BC.bin");
+    let load = folder_loader(&gltf_path);
+    let im = import(
+        text.as_bytes(),
+        &load,
+        &cinf,
+        None,
+        false,
+        &ImportOptions::default(),
+    )
+    .unwrap();
+    let back = encode_v0(&im[0].animation, Some(&cinf))
+        .unwrap()
+        .anim
+        .decode(DecodeMode::Engine)
+        .unwrap();
+    assert_reproduces("walk #1 ü.gltf", &anim, &back);
+
+    // The same file whose URI leaves the folder, directly or through a link, loads nothing.
+    let outside = dir.join("outside");
+    std::fs::create_dir_all(&outside).unwrap();
+    std::fs::write(outside.join("x.bin"), &bin).unwrap();
+    let inner = dir.join("inner");
+    std::fs::create_dir_all(&inner).unwrap();
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(outside.join("x.bin"), inner.join("link.bin")).unwrap();
+    for (uri, why) in [
+        ("../outside/x.bin", "leaves the glTF's folder"),
+        ("%2E%2E/outside/x.bin", "leaves the glTF's folder"),
+        ("link.bin", "outside the glTF's folder"),
+    ] {
+        let mut j = json.clone();
+        j["buffers"][0]["uri"] = uri.into();
+        let e = import(
+            j.to_string().as_bytes(),
+            &folder_loader(&inner.join("a.gltf")),
+            &cinf,
+            None,
+            false,
+            &ImportOptions::default(),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains(why), "{uri}: {e}");
+    }
+    // A data: URI needs no loader.
+    use base64::Engine as _;
+    let mut j = json.clone();
+    j["buffers"][0]["uri"] = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bin)
+    )
+    .into();
+    let im = import(
+        j.to_string().as_bytes(),
+        &no_files,
+        &cinf,
+        None,
+        false,
+        &ImportOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(im[0].animation.channels.len(), anim.channels.len());
 }

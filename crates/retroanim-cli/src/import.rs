@@ -125,17 +125,10 @@ fn unique_stems<'a>(names: impl IntoIterator<Item = &'a str>) -> Vec<String> {
         .collect()
 }
 
-/// Loads a .gltf file's external buffers from beside it: relative URIs only (percent-escaped
-/// spaces are the common case), never a URL or an absolute path.
+/// Loads a .gltf file's external buffers from its folder (the library decodes and checks the
+/// URIs: relative files inside that folder only).
 pub fn buffer_loader(input: &Path) -> impl Fn(&str) -> Result<Vec<u8>, String> {
-    let base = input.parent().map(Path::to_path_buf).unwrap_or_default();
-    move |uri: &str| {
-        let rel = uri.replace("%20", " ");
-        if rel.contains("://") || Path::new(&rel).is_absolute() {
-            return Err(format!("buffer URI \"{uri}\" is not a relative file"));
-        }
-        std::fs::read(base.join(&rel)).map_err(|e| format!("{rel}: {e}"))
-    }
+    retro_anim_gltf::import::folder_loader(input)
 }
 
 /// Runs `retroanim import-gltf`.
