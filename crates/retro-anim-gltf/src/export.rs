@@ -939,35 +939,33 @@ pub fn export_character(
 }
 
 impl GltfDocument {
-    /// The document as one binary `.glb`: header, JSON chunk padded with spaces, BIN chunk
-    /// padded with zeros (both 4-byte aligned).
+    /// The document as one binary `.glb` (framed by the gltf crate: header, JSON chunk padded
+    /// with spaces, BIN chunk padded with zeros, both 4-byte aligned).
     pub fn to_glb(&self) -> Result<Vec<u8>, ExportError> {
-        let mut js = self
+        let json = self
             .root
             .to_vec()
             .map_err(|e| ExportError::Encode(e.to_string()))?;
-        while js.len() % 4 != 0 {
-            js.push(b' ');
-        }
-        let total = 12 + 8 + js.len() + 8 + self.bin.len();
-        let (Ok(total32), Ok(js32), Ok(bin32)) = (
-            u32::try_from(total),
-            u32::try_from(js.len()),
-            u32::try_from(self.bin.len()),
-        ) else {
-            return Err(ExportError::TooLarge);
+        // The container's lengths are 32-bit: the 12-byte header, two 8-byte chunk headers and
+        // the padded chunks must fit.
+        let length = [json.len(), self.bin.len()]
+            .iter()
+            .try_fold(12usize, |n, &c| {
+                n.checked_add(8)?
+                    .checked_add(c.checked_next_multiple_of(4)?)
+            })
+            .and_then(|n| u32::try_from(n).ok())
+            .ok_or(ExportError::TooLarge)?;
+        let glb = gltf::binary::Glb {
+            header: gltf::binary::Header {
+                magic: *b"glTF",
+                version: 2,
+                length,
+            },
+            json: json.into(),
+            bin: Some(self.bin.as_slice().into()),
         };
-        let mut out = Vec::with_capacity(total);
-        out.extend_from_slice(b"glTF");
-        out.extend_from_slice(&2u32.to_le_bytes());
-        out.extend_from_slice(&total32.to_le_bytes());
-        out.extend_from_slice(&js32.to_le_bytes());
-        out.extend_from_slice(b"JSON");
-        out.extend_from_slice(&js);
-        out.extend_from_slice(&bin32.to_le_bytes());
-        out.extend_from_slice(b"BIN\0");
-        out.extend_from_slice(&self.bin);
-        Ok(out)
+        glb.to_vec().map_err(|e| ExportError::Encode(e.to_string()))
     }
 
     /// The document as `.gltf` JSON text whose buffer lives in a separate file named `bin_uri`
@@ -1008,6 +1006,34 @@ mod tests {
         // Unit within f32 rounding: kept bit for bit.
         let q = [0.117_178_41, 0.667_317_3, -0.725_640_4, 0.120_012_21];
         assert_eq!(normalize(q), Some(q));
+    }
+
+    #[test]
+    fn glb_frames_the_json_and_the_buffer() {
+        let mut root = json::Root::default();
+        root.asset.generator = Some("x".into()); // an odd JSON length, to be padded
+        let doc = GltfDocument {
+            root,
+            bin: vec![1, 2, 3, 4, 5, 6, 7, 8],
+            warnings: Vec::new(),
+        };
+        let glb = doc.to_glb().unwrap();
+        let js = doc.root.to_vec().unwrap();
+        let padded = js.len().next_multiple_of(4);
+        assert_ne!(padded, js.len());
+        assert_eq!(&glb[..8], b"glTF\x02\0\0\0");
+        assert_eq!(glb.len(), 12 + 8 + padded + 8 + 8);
+        assert_eq!(glb[8..12], (glb.len() as u32).to_le_bytes());
+        assert_eq!(glb[12..16], (padded as u32).to_le_bytes());
+        assert_eq!(&glb[16..20], b"JSON");
+        assert_eq!(&glb[20..20 + js.len()], &js[..]);
+        assert!(glb[20 + js.len()..20 + padded].iter().all(|&b| b == b' '));
+        let bin = &glb[20 + padded..];
+        assert_eq!(bin[..4], 8u32.to_le_bytes());
+        assert_eq!(&bin[4..8], b"BIN\0");
+        assert_eq!(&bin[8..], &doc.bin[..]);
+        let back = gltf::binary::Glb::from_slice(&glb).unwrap();
+        assert_eq!(back.bin.as_deref(), Some(&doc.bin[..]));
     }
 
     #[test]
