@@ -145,7 +145,8 @@ function renderList(data) {
         m.textContent = `${hex(a.id)} · ${a.error}`;
       } else {
         m.textContent = `${hex(a.id)} · v${a.version} · ${fmt(a.duration, 3)} s · ${a.frames.length} keys` +
-          (a.events.length ? ` · ${a.events.length} events` : '');
+          (a.events.length ? ` · ${a.events.length} events` : '') + (a.problems.length ? ' · ⚠' : '');
+        if (a.problems.length) b.title = a.problems.join('\n');
         b.addEventListener('click', () => select(c, a));
       }
       b.append(t, m);
@@ -153,6 +154,27 @@ function renderList(data) {
       ul.appendChild(li);
     }
     d.appendChild(ul);
+    // The ANCS's blends and random sets, each ANIM of them a link to its clip.
+    const sets = c.ancs_animations.filter((x) => x.anim_ids.length !== 1 || (x.kind && x.kind !== 'Play'));
+    if (sets.length) {
+      const box = document.createElement('div');
+      box.className = 'sets';
+      for (const set of sets) {
+        const row = document.createElement('div');
+        row.textContent = `${set.name} (${set.kind ?? 'unresolved'}): `;
+        for (const id of set.anim_ids) {
+          const a = c.animations.find((x) => x.id === id);
+          const b = document.createElement('button');
+          b.type = 'button';
+          b.className = 'link';
+          b.textContent = a ? a.name : hex(id);
+          if (a && !a.error) b.addEventListener('click', () => select(c, a)); else b.disabled = true;
+          row.appendChild(b);
+        }
+        box.appendChild(row);
+      }
+      d.appendChild(box);
+    }
     list.appendChild(d);
   }
   $('failures').textContent = data.failures.map((f) => 'retroanim: ' + f).join('\n');
@@ -280,10 +302,14 @@ function show(gltf, buf, problems, play) {
   setStatus(`${state.character.name} · ${state.anim.name} (${hex(state.anim.id)}) · ${state.character.mesh === 'model' ? 'model' : 'bone mesh'}`);
 }
 
+/** Frames the pose shown, when another animation is picked (toggles keep the camera). */
 function fitCamera() {
   const m = state.model;
-  if (!m || state.fitFor === state.character.file_name) return;
-  state.fitFor = state.character.file_name;
+  const key = state.character.file_name + ' ' + state.anim.id;
+  if (!m || state.fitFor === key) return;
+  state.fitFor = key;
+  // The skinned box of this pose (three.js caches a skinned mesh's box; compute it anew).
+  m.scene.traverse((o) => { if (o.isSkinnedMesh) o.computeBoundingBox(); });
   const box = new THREE.Box3().setFromObject(m.scene);
   const p = new THREE.Vector3();
   for (const b of m.bones) box.expandByPoint(b.getWorldPosition(p));
@@ -293,7 +319,8 @@ function fitCamera() {
   state.modelSize = size;
   camera.near = size / 200;
   camera.far = size * 200;
-  camera.position.copy(center).add(new THREE.Vector3(0.9, 0.55, 1.3).normalize().multiplyScalar(size * 1.6));
+  const fit = size / 2 / Math.tan(THREE.MathUtils.degToRad(camera.fov) / 2);
+  camera.position.copy(center).add(new THREE.Vector3(0.9, 0.55, 1.3).normalize().multiplyScalar(fit * 0.9));
   camera.updateProjectionMatrix();
   controls.target.copy(center);
   controls.update();
@@ -301,8 +328,9 @@ function fitCamera() {
   // A floor a little wider than the model, the camera outside it (lines that pass behind
   // the camera are lost by some software renderers).
   const step = Math.pow(10, Math.floor(Math.log10(size))) / 4;
-  const cells = 2 * Math.ceil((1.2 * size) / step);
+  const cells = 2 * Math.ceil((1.5 * size) / step);
   grid = new THREE.GridHelper(cells * step, cells, 0x556070, 0x333842);
+  grid.position.set(center.x, 0, center.z);
   grid.visible = $('grid').checked;
   scene.add(grid);
 }
