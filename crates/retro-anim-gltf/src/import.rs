@@ -17,7 +17,9 @@
 
 use crate::axis::UpAxis;
 use crate::buffer::{resolve_uri, BufferUri};
+use crate::read::{check_accessor, contained};
 use glam::{DMat3, DMat4, DQuat, DVec3};
+use gltf::accessor::{DataType, Dimensions};
 use gltf::animation::util::ReadOutputs;
 use gltf::animation::{Interpolation as GInterp, Property};
 use retro_anim::cinf::Cinf;
@@ -43,6 +45,15 @@ pub enum ImportError {
     BadKeys(String),
     /// Anything else that makes the input unusable.
     Invalid(String),
+    /// The file breaks a rule of glTF that reading it relies on, or the glTF reader failed on
+    /// it.
+    Malformed {
+        /// Where: the JSON path of the field (`animations[0].channels[1].target.path`), a
+        /// header byte, or the reading step when the field is not known.
+        field: String,
+        /// What is wrong with it.
+        message: String,
+    },
 }
 
 impl fmt::Display for ImportError {
@@ -54,6 +65,9 @@ impl fmt::Display for ImportError {
             | ImportError::NoMatchingJoints(s)
             | ImportError::BadKeys(s)
             | ImportError::Invalid(s) => f.write_str(s),
+            ImportError::Malformed { field, message } => {
+                write!(f, "malformed glTF file: {field}: {message}")
+            }
         }
     }
 }
@@ -118,7 +132,7 @@ pub fn folder_loader(gltf_path: &Path) -> impl Fn(&str) -> Result<Vec<u8>, Strin
 
 /// The animations of a glTF document, by name, for `--animation`.
 pub fn animation_names(bytes: &[u8]) -> Result<Vec<String>, ImportError> {
-    let doc = gltf::Gltf::from_slice(bytes).map_err(|e| ImportError::Gltf(e.to_string()))?;
+    let doc = crate::read::parse(bytes)?;
     Ok(doc.animations().map(|a| anim_name(&a)).collect())
 }
 
@@ -326,6 +340,10 @@ struct Tracks {
     notes: Vec<String>,
 }
 
+/// The general path evaluates every node at or above a joint at every frame; real rigs (a few
+/// hundred nodes, at most 65535 frames) stay far below this, a crafted node chain need not.
+const MAX_NODE_FRAMES: usize = 100_000_000;
+
 /// Scale factors this close to 1 are float noise (Blender's rest scales are 0.99999994).
 const UNIT_SCALE_TOLERANCE: f32 = 1e-5;
 
@@ -337,16 +355,43 @@ fn read_tracks(anim: &gltf::Animation<'_>, buffers: &[Vec<u8>]) -> Result<Tracks
     let name = anim_name(anim);
     for ch in anim.channels() {
         let node = ch.target().node();
+        let what = format!(
+            "animation \"{name}\", node \"{}\"",
+            node.name().unwrap_or("?")
+        );
+        let property = ch.target().property();
+        if property == Property::MorphTargetWeights {
+            notes.push(format!("{what}: morph weights ignored"));
+            continue;
+        }
+        // What the crate's readers take for granted.
+        let sampler = ch.sampler();
+        check_accessor(
+            &sampler.input(),
+            buffers,
+            Dimensions::Scalar,
+            &[DataType::F32],
+        )?;
+        let (dimensions, types) = match property {
+            Property::Rotation => (
+                Dimensions::Vec4,
+                &[
+                    DataType::F32,
+                    DataType::I8,
+                    DataType::U8,
+                    DataType::I16,
+                    DataType::U16,
+                ][..],
+            ),
+            _ => (Dimensions::Vec3, &[DataType::F32][..]),
+        };
+        check_accessor(&sampler.output(), buffers, dimensions, types)?;
         let reader = ch.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
         let times: Vec<f32> = reader
             .read_inputs()
             .ok_or_else(|| ImportError::BadKeys(format!("{name}: a sampler has no input")))?
             .collect();
-        let interp = ch.sampler().interpolation();
-        let what = format!(
-            "animation \"{name}\", node \"{}\"",
-            node.name().unwrap_or("?")
-        );
+        let interp = sampler.interpolation();
         match reader.read_outputs() {
             Some(ReadOutputs::Rotations(r)) => {
                 let t = Track {
@@ -366,7 +411,7 @@ fn read_tracks(anim: &gltf::Animation<'_>, buffers: &[Vec<u8>]) -> Result<Tracks
                 t.check(&what)?;
                 tra.insert(node.index(), t);
             }
-            Some(ReadOutputs::Scales(v)) if ch.target().property() == Property::Scale => {
+            Some(ReadOutputs::Scales(v)) => {
                 let t = Track {
                     times,
                     values: v.collect(),
@@ -387,7 +432,6 @@ fn read_tracks(anim: &gltf::Animation<'_>, buffers: &[Vec<u8>]) -> Result<Tracks
                     scale.insert(node.index(), t);
                 }
             }
-            Some(ReadOutputs::Scales(_)) => {}
             Some(ReadOutputs::MorphTargetWeights(_)) => {
                 notes.push(format!("{what}: morph weights ignored"));
             }
@@ -514,6 +558,36 @@ fn map_joints(
     (mapped, unmapped)
 }
 
+/// Each node's depth below its root, every node walked once. glTF validation does not rule out
+/// parent loops: a walk stops where it meets itself, the loop's top counting as a root.
+fn depths(parent: &[Option<usize>]) -> Vec<usize> {
+    const UNSET: usize = usize::MAX;
+    let mut depth = vec![UNSET; parent.len()];
+    let mut on_walk = vec![false; parent.len()];
+    for i in 0..parent.len() {
+        let mut walk = Vec::new();
+        let mut at = Some(i);
+        let mut base = 0;
+        while let Some(j) = at {
+            if depth[j] != UNSET {
+                base = depth[j] + 1;
+                break;
+            }
+            if on_walk[j] {
+                break;
+            }
+            on_walk[j] = true;
+            walk.push(j);
+            at = parent[j];
+        }
+        for (k, &j) in walk.iter().rev().enumerate() {
+            depth[j] = base + k;
+            on_walk[j] = false;
+        }
+    }
+    depth
+}
+
 fn trs(node: &gltf::Node<'_>) -> (DVec3, DQuat, DVec3) {
     let (t, r, s) = node.transform().decomposed();
     (
@@ -532,7 +606,7 @@ pub fn import(
     all: bool,
     opts: &ImportOptions,
 ) -> Result<Vec<ImportedAnimation>, ImportError> {
-    let doc = gltf::Gltf::from_slice(bytes).map_err(|e| ImportError::Gltf(e.to_string()))?;
+    let doc = crate::read::parse(bytes)?;
     let anims: Vec<gltf::Animation<'_>> = doc.animations().collect();
     if anims.is_empty() {
         return Err(ImportError::NoAnimation("the file has no animation".into()));
@@ -599,19 +673,18 @@ pub fn import(
             }
         }
     }
-    let depth = |mut i: usize| {
-        let mut d = 0;
-        while let Some(p) = parent[i] {
-            d += 1;
-            i = p;
-            if d > nodes.len() {
-                break;
-            }
+    // Only the matched joints and the nodes above them move them, parents first.
+    let depth = depths(&parent);
+    let mut relevant = vec![false; nodes.len()];
+    for &n in mapped.values() {
+        let mut at = Some(n);
+        while let Some(j) = at.filter(|&j| !relevant[j]) {
+            relevant[j] = true;
+            at = parent[j];
         }
-        d
-    };
-    let mut topo: Vec<usize> = (0..nodes.len()).collect();
-    topo.sort_by_key(|&i| depth(i));
+    }
+    let mut topo: Vec<usize> = (0..nodes.len()).filter(|&i| relevant[i]).collect();
+    topo.sort_by_key(|&i| depth[i]);
     let rest: Vec<(DVec3, DQuat, DVec3)> = nodes.iter().map(trs).collect();
 
     // Direct path: joints already follow the engine's convention (identity rest rotations,
@@ -622,16 +695,13 @@ pub fn import(
             let (_, r, s) = rest[n];
             let parent_ok = match cinf.parent_of(id) {
                 Some(p) => parent[n] == mapped.get(&p).copied(),
-                None => {
-                    let mut up = parent[n];
-                    let mut ok = true;
-                    while let Some(u) = up {
+                // Bounded: a parent loop would never reach a root.
+                None => std::iter::successors(parent[n], |&u| parent[u])
+                    .take(nodes.len())
+                    .all(|u| {
                         let (t, r, s) = rest[u];
-                        ok &= t == DVec3::ZERO && r == DQuat::IDENTITY && s == DVec3::ONE;
-                        up = parent[u];
-                    }
-                    ok
-                }
+                        t == DVec3::ZERO && r == DQuat::IDENTITY && s == DVec3::ONE
+                    }),
             };
             r == DQuat::IDENTITY && s == DVec3::ONE && parent_ok
         });
@@ -645,7 +715,9 @@ pub fn import(
             tra: tra_tracks,
             scale: scale_tracks,
             mut notes,
-        } = read_tracks(anim, &buffers)?;
+        } = contained("reading the animation samplers", || {
+            read_tracks(anim, &buffers)
+        })?;
         let end = rot_tracks
             .values()
             .flat_map(|t| t.times.last().copied())
@@ -660,6 +732,8 @@ pub fn import(
             .as_ref()
             .and_then(|e| serde_json::from_str::<serde_json::Value>(e.get()).ok())
             .and_then(|v| v["key_interval"].as_f64())
+            // As the f32 it becomes: a tiny double would round to 0.
+            .map(|i| i as f32)
             .filter(|i| i.is_finite() && *i > 0.0);
         let interval = match (opts.fps, from_extras) {
             (Some(fps), _) => {
@@ -668,7 +742,7 @@ pub fn import(
                 }
                 (1.0 / fps) as f32
             }
-            (None, Some(i)) => i as f32,
+            (None, Some(i)) => i,
             (None, None) => 1.0 / 30.0,
         };
         let fps = 1.0 / f64::from(interval);
@@ -725,6 +799,15 @@ pub fn import(
                 }
             }
         } else {
+            if topo.len().saturating_mul(times.len()) > MAX_NODE_FRAMES {
+                return Err(ImportError::Invalid(format!(
+                    "animation \"{}\": {} nodes over the joints at {} frames is more than an \
+                     import evaluates ({MAX_NODE_FRAMES} node-frames)",
+                    anim_name(anim),
+                    topo.len(),
+                    times.len()
+                )));
+            }
             notes.push(
                 "joints have their own rest pose: transforms taken relative to it in model space"
                     .into(),
@@ -866,4 +949,21 @@ pub fn import(
         });
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn depths_walk_each_node_once_and_stop_on_loops() {
+        // 0 ← 1 ← 2, 3 alone, 4 ⇄ 5.
+        let parent = [None, Some(0), Some(1), None, Some(5), Some(4)];
+        let d = depths(&parent);
+        assert_eq!(d[..4], [0, 1, 2, 0]);
+        assert_eq!(d[4].abs_diff(d[5]), 1);
+        // A long chain is linear work.
+        let chain: Vec<Option<usize>> = (0..200_000usize).map(|i| i.checked_sub(1)).collect();
+        assert_eq!(depths(&chain)[199_999], 199_999);
+    }
 }

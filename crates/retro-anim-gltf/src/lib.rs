@@ -60,6 +60,7 @@ mod mesh;
 pub mod names;
 #[cfg(feature = "preview")]
 pub mod preview;
+mod read;
 pub mod skeleton;
 
 pub use axis::UpAxis;
