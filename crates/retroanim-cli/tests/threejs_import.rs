@@ -106,11 +106,12 @@ fn threejs_plays_our_glb_like_retroanim_pose() {
             anim.to_str().unwrap(),
             "--skeleton",
             cinf.to_str().unwrap(),
-            "--mode",
-            mode,
             "-o",
             glb.to_str().unwrap(),
         ];
+        if *mode == "engine" {
+            args.push("--in-place");
+        }
         args.extend(extra.iter());
         retroanim(&args);
         let decoded = Anim::parse(&std::fs::read(&anim).unwrap(), retro_anim::Game::Mp1)
