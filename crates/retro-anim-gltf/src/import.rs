@@ -342,7 +342,7 @@ struct Tracks {
 
 /// The general path evaluates every node at or above a joint at every frame; real rigs (a few
 /// hundred nodes, at most 65535 frames) stay far below this, a crafted node chain need not.
-const MAX_NODE_FRAMES: usize = 100_000_000;
+const MAX_NODE_FRAMES: usize = 20_000_000;
 
 /// Scale factors this close to 1 are float noise (Blender's rest scales are 0.99999994).
 const UNIT_SCALE_TOLERANCE: f32 = 1e-5;

@@ -41,8 +41,11 @@ fn u32_at(b: &[u8], at: usize) -> Option<u32> {
     b.get(at..at + 4)?.try_into().ok().map(u32::from_le_bytes)
 }
 
+/// A document's JSON text and its GLB BIN chunk, if any.
+type Chunks<'a> = (Cow<'a, [u8]>, Option<Vec<u8>>);
+
 /// A GLB's JSON chunk and BIN chunk, after checking the header the crate would subtract from.
-fn glb_chunks(bytes: &[u8]) -> Result<(Cow<'_, [u8]>, Option<Vec<u8>>), ImportError> {
+fn glb_chunks(bytes: &[u8]) -> Result<Chunks<'_>, ImportError> {
     let (Some(version), Some(length)) = (u32_at(bytes, 4), u32_at(bytes, 8)) else {
         return Err(malformed(
             "GLB header",

@@ -117,12 +117,15 @@ fn glb(json: &[u8], length: Option<u32>, version: u32) -> Vec<u8> {
     out
 }
 
+/// One way of breaking [`good`].
+type Breaker = Box<dyn Fn(&mut serde_json::Value)>;
+
 #[test]
 fn what_the_gltf_crate_would_unwrap_is_checked_first() {
     let [_, named] = skeletons();
     let ok = import_all(&good().to_string().into_bytes(), &named).unwrap();
     assert!(ok[0].animation.channel(4).is_some(), "arm drives bone 4");
-    let cases: Vec<(&str, Box<dyn Fn(&mut serde_json::Value)>)> = vec![
+    let cases: Vec<(&str, Breaker)> = vec![
         (
             "animations[0].channels[0].target.node",
             Box::new(|v| v["animations"][0]["channels"][0]["target"]["node"] = 9.into()),
