@@ -11,12 +11,50 @@ pub type Vec3 = [f32; 3];
 /// The identity rotation.
 pub const IDENTITY: Quat = [1.0, 0.0, 0.0, 0.0];
 
+/// A computation whose `f32::mul_add`s should use the CPU's fused multiply-add instructions
+/// (see [`run_fma`]). Mark `run` `#[inline(always)]`, and everything it calls that matters:
+/// only code inlined into the feature-enabled entry point is compiled with the feature.
+pub trait FmaKernel {
+    /// What the computation returns.
+    type Output;
+    /// The computation.
+    fn run(self) -> Self::Output;
+}
+
+struct Dispatch<K>(K);
+
+impl<K: FmaKernel> pulp::WithSimd for Dispatch<K> {
+    type Output = K::Output;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) -> K::Output {
+        self.0.run()
+    }
+}
+
+/// Runs `k` with the CPU's fused multiply-add instructions enabled when it has them (runtime
+/// detection): every `f32::mul_add` inlined into `k` then compiles to the hardware instruction
+/// instead of a call to the exact software `fmaf`. Both round once, so the results are
+/// bit-identical either way; only the speed differs. The detection and the call into the
+/// feature-enabled code are `pulp`'s (a safe interface), so this crate keeps
+/// `forbid(unsafe_code)`.
+#[inline]
+pub fn run_fma<K: FmaKernel>(k: K) -> K::Output {
+    pulp::Arch::new().dispatch(Dispatch(k))
+}
+
+/// [`run_fma`] for a closure: the closure's own body gets the feature only when the compiler
+/// inlines it, so hot loops should use a [`FmaKernel`] instead.
+#[inline]
+pub fn with_fma<R>(f: impl FnOnce() -> R) -> R {
+    pulp::Arch::new().dispatch(f)
+}
+
 const PI_F: f32 = core::f32::consts::PI;
 const TWO_PI_F: f32 = 6.283_185_5;
 const INV_TWO_PI_F: f32 = 0.159_154_94;
 
 /// FastSinR (spec §5.1): range reduction, then a 7th-order polynomial.
-#[inline]
+#[inline(always)]
 pub fn fast_sin_r(mut x: f32) -> f32 {
     if f64::from(x.abs()) > f64::from(PI_F) {
         // `as` saturates and maps NaN to 0, so odd inputs cannot panic.
@@ -43,7 +81,7 @@ pub fn fast_sin_r(mut x: f32) -> f32 {
 }
 
 /// FastArcCosR (spec §5.2): exact acos near ±1, a polynomial elsewhere.
-#[inline]
+#[inline(always)]
 pub fn fast_arc_cos_r(x: f32) -> f32 {
     if x.abs() > 0.925 {
         return f64::from(x).acos() as f32;
@@ -64,7 +102,7 @@ pub fn fast_arc_cos_r(x: f32) -> f32 {
 }
 
 /// SqrtF (spec §5.3): the engine refines `frsqrte` to the correctly rounded result.
-#[inline]
+#[inline(always)]
 pub fn sqrt_f(x: f32) -> f32 {
     if x == 0.0 {
         0.0
@@ -74,13 +112,14 @@ pub fn sqrt_f(x: f32) -> f32 {
 }
 
 /// InvSqrtF (spec §5.3): `1 / sqrt(x)` formed in double and rounded once.
-#[inline]
+#[inline(always)]
 pub fn inv_sqrt_f(x: f32) -> f32 {
     (1.0_f64 / f64::from(x).sqrt()) as f32
 }
 
 /// `CAnimMathUtils::Slerp` (spec §5.4), the blend the pose path uses. It never takes the short
 /// arc: keys in opposite hemispheres blend the long way round, as on the console.
+#[inline]
 pub fn slerp_engine(a: Quat, b: Quat, t: f32) -> Quat {
     if t <= f32::from_bits(0x3727_C5AC) {
         return a;
@@ -115,7 +154,7 @@ pub fn slerp_engine(a: Quat, b: Quat, t: f32) -> Quat {
 }
 
 /// The engine's translation blend: `a·(1−t) + b·t` with one fused multiply-add per component.
-#[inline]
+#[inline(always)]
 pub fn lerp_engine(a: Vec3, b: Vec3, t: f32) -> Vec3 {
     let u = 1.0 - t;
     [
@@ -196,5 +235,37 @@ mod tests {
         let r = slerp_engine(a, b, 0.25);
         assert_eq!(r[0].to_bits(), 0x3F77_4783);
         assert_eq!(r[3].to_bits(), 0x3E84_7F80);
+    }
+}
+
+#[cfg(test)]
+mod fma_tests {
+    use super::*;
+
+    struct Sines<'a>(&'a [f32]);
+
+    impl FmaKernel for Sines<'_> {
+        type Output = Vec<u32>;
+        #[inline(always)]
+        fn run(self) -> Vec<u32> {
+            let mut out = Vec::with_capacity(self.0.len());
+            for &x in self.0 {
+                out.push(fast_sin_r(x).to_bits());
+            }
+            out
+        }
+    }
+
+    #[test]
+    fn hardware_and_software_fma_agree_bit_for_bit() {
+        // Every rotation angle of rotDiv 32767 and some large arguments (range reduction).
+        let k = core::f32::consts::FRAC_PI_2 / 32767.0;
+        let xs: Vec<f32> = (-32768..=32767)
+            .map(|v| k * v as f32)
+            .chain((0..2000).map(|i| i as f32 * 0.37 - 370.0))
+            .collect();
+        let soft: Vec<u32> = xs.iter().map(|&x| fast_sin_r(x).to_bits()).collect();
+        assert_eq!(run_fma(Sines(&xs)), soft);
+        assert_eq!(with_fma(|| Sines(&xs).run()), soft);
     }
 }
