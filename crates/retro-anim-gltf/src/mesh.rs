@@ -5,6 +5,7 @@
 //! the figure stays connected even where an animation translates a bone.
 
 use crate::skeleton::Joint;
+use glam::DVec3;
 
 /// Flat-shaded, non-indexed triangles in Retro model axes (bind pose = rest pose).
 #[derive(Debug, Default)]
@@ -15,45 +16,21 @@ pub(crate) struct BoneMesh {
     pub(crate) joint: Vec<u16>,
 }
 
-type V = [f64; 3];
-
-fn sub(a: V, b: V) -> V {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn add(a: V, b: V) -> V {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-fn scale(a: V, s: f64) -> V {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-fn cross(a: V, b: V) -> V {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn len(a: V) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
-}
-
 impl BoneMesh {
     /// Adds one triangle whose vertices follow joints `j`, with its face normal. Triangles too
     /// small to have a normal are left out (they would show nothing and fail the unit-normal
     /// rule).
-    fn tri(&mut self, p: [V; 3], j: [u16; 3]) {
-        let n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
-        let l = len(n);
+    fn tri(&mut self, p: [DVec3; 3], j: [u16; 3]) {
+        let n = (p[1] - p[0]).cross(p[2] - p[0]);
+        let l = n.length();
         if l.is_nan() || l <= 1e-12 {
             return;
         }
-        let n = scale(n, 1.0 / l);
-        let n32 = n.map(|c| c as f32);
+        let n32 = (n * (1.0 / l)).as_vec3();
         // Renormalise after rounding so the validator's unit-length check holds.
-        let l32 = (n32[0] * n32[0] + n32[1] * n32[1] + n32[2] * n32[2]).sqrt();
-        let n32 = n32.map(|c| c / l32);
+        let n32 = (n32 / n32.length()).to_array();
         for k in 0..3 {
-            self.positions.push(p[k].map(|c| c as f32));
+            self.positions.push(p[k].as_vec3().to_array());
             self.normals.push(n32);
             self.joint.push(j[k]);
         }
@@ -61,32 +38,27 @@ impl BoneMesh {
 
     /// An octahedron from `head` to `tip` with its waist at 10% of the way; the head and waist
     /// follow `jh`, the tip follows `jt`.
-    fn link(&mut self, head: V, tip: V, width: f64, jh: u16, jt: u16) {
-        let d = sub(tip, head);
-        let l = len(d);
+    fn link(&mut self, head: DVec3, tip: DVec3, width: f64, jh: u16, jt: u16) {
+        let d = tip - head;
+        let l = d.length();
         if l.is_nan() || l <= 1e-9 {
             return;
         }
-        let axis = scale(d, 1.0 / l);
+        let axis = d * (1.0 / l);
         // Any vector not parallel to the axis gives the waist's plane.
-        let helper = if axis[2].abs() < 0.9 {
-            [0.0, 0.0, 1.0]
+        let helper = if axis.z.abs() < 0.9 {
+            DVec3::Z
         } else {
-            [1.0, 0.0, 0.0]
+            DVec3::X
         };
         let u = {
-            let c = cross(axis, helper);
-            scale(c, 1.0 / len(c))
+            let c = axis.cross(helper);
+            c * (1.0 / c.length())
         };
-        let v = cross(axis, u);
+        let v = axis.cross(u);
         let w = width.min(0.2 * l);
-        let mid = add(head, scale(d, 0.1));
-        let ring = [
-            add(mid, scale(u, w)),
-            add(mid, scale(v, w)),
-            add(mid, scale(u, -w)),
-            add(mid, scale(v, -w)),
-        ];
+        let mid = head + d * 0.1;
+        let ring = [mid + u * w, mid + v * w, mid + u * -w, mid + v * -w];
         for k in 0..4 {
             let (a, b) = (ring[k], ring[(k + 1) % 4]);
             self.tri([head, b, a], [jh, jh, jh]);
@@ -95,13 +67,13 @@ impl BoneMesh {
     }
 
     /// A small octahedron around `c` following joint `j`.
-    fn marker(&mut self, c: V, r: f64, j: u16) {
-        let px = add(c, [r, 0.0, 0.0]);
-        let nx = add(c, [-r, 0.0, 0.0]);
-        let py = add(c, [0.0, r, 0.0]);
-        let ny = add(c, [0.0, -r, 0.0]);
-        let pz = add(c, [0.0, 0.0, r]);
-        let nz = add(c, [0.0, 0.0, -r]);
+    fn marker(&mut self, c: DVec3, r: f64, j: u16) {
+        let px = c + DVec3::new(r, 0.0, 0.0);
+        let nx = c + DVec3::new(-r, 0.0, 0.0);
+        let py = c + DVec3::new(0.0, r, 0.0);
+        let ny = c + DVec3::new(0.0, -r, 0.0);
+        let pz = c + DVec3::new(0.0, 0.0, r);
+        let nz = c + DVec3::new(0.0, 0.0, -r);
         let ring = [px, py, nx, ny];
         for k in 0..4 {
             let (a, b) = (ring[k], ring[(k + 1) % 4]);
@@ -117,7 +89,7 @@ pub(crate) fn bone_mesh(joints: &[Joint]) -> BoneMesh {
         .iter()
         .filter_map(|j| {
             let p = joints.get(j.parent?)?;
-            let l = len(sub(j.model, p.model));
+            let l = DVec3::from(j.model).distance(DVec3::from(p.model));
             (l > 1e-9 && l.is_finite()).then_some(l)
         })
         .collect();
@@ -131,10 +103,16 @@ pub(crate) fn bone_mesh(joints: &[Joint]) -> BoneMesh {
         let Ok(ji) = u16::try_from(i) else {
             break;
         };
-        m.marker(j.model, marker, ji);
+        m.marker(DVec3::from(j.model), marker, ji);
         if let Some(p) = j.parent {
             if let (Some(parent), Ok(pi)) = (joints.get(p), u16::try_from(p)) {
-                m.link(parent.model, j.model, width, pi, ji);
+                m.link(
+                    DVec3::from(parent.model),
+                    DVec3::from(j.model),
+                    width,
+                    pi,
+                    ji,
+                );
             }
         }
     }
