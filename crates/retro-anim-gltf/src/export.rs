@@ -14,7 +14,6 @@ use retro_anim::cinf::Cinf;
 use retro_anim::cskr::skin_origin;
 use retro_anim::evnt::Evnt;
 use retro_anim::math::{Quat, Vec3, IDENTITY};
-use retro_anim::pose::{PoseMode, ROOT_MOTION_BONE};
 use retro_anim::sample::{key_times, locate, sample_channel, Interpolation};
 use retro_anim::DecodeMode;
 use serde_json::{json, Value};
@@ -41,10 +40,11 @@ pub struct ExportOptions {
     pub up_axis: UpAxis,
     /// Keys as stored, or every frame.
     pub sampling: Sampling,
-    /// [`PoseMode::Engine`]: bone 3 is root motion and gets no channel (its node keeps the
-    /// rest pose, as `retroanim pose` shows); [`PoseMode::Baked`]: bone 3's channel is exported
-    /// like any other, so the skeleton walks through the scene.
-    pub pose_mode: PoseMode,
+    /// Leave out the root-motion bone's channel ([`Game::root_bone`](retro_anim::Game::root_bone):
+    /// MP1 bone 3), so the character plays in place and that node keeps its rest pose, as
+    /// `retroanim pose` shows it. Default `false`: the channel is exported like any other and
+    /// the character moves through the scene as it does in the game.
+    pub in_place: bool,
     /// Add the bone-shaped mesh (skinned to the joints) when there is no character model; a
     /// model given to [`export_character`] replaces it.
     pub bone_mesh: bool,
@@ -57,7 +57,7 @@ impl Default for ExportOptions {
         ExportOptions {
             up_axis: UpAxis::Y,
             sampling: Sampling::Keys,
-            pose_mode: PoseMode::Engine,
+            in_place: false,
             bone_mesh: true,
             skeleton_source: None,
         }
@@ -343,6 +343,7 @@ impl Builder<'_> {
             .collect();
         let mut seen: HashSet<u32> = HashSet::new();
         let mut tracks: Vec<Track> = Vec::new();
+        let root_bone = anim.game.root_bone();
         let mut root_motion = "none in the animation";
         let mut fixes = Fixes::default();
         for c in &anim.channels {
@@ -353,12 +354,12 @@ impl Builder<'_> {
                 ));
                 continue;
             }
-            if c.bone_id == ROOT_MOTION_BONE {
-                if self.options.pose_mode == PoseMode::Engine {
-                    root_motion = "left out of the pose (engine mode); bone 3 keeps its rest pose";
+            if c.bone_id == root_bone {
+                if self.options.in_place {
+                    root_motion = "left out (in place): the root-motion bone keeps its rest pose";
                     continue;
                 }
-                root_motion = "applied to bone 3 as its own channels (baked mode)";
+                root_motion = "exported as the root-motion bone's own channels";
             }
             let Some(&joint) = index.get(&c.bone_id) else {
                 self.warnings.push(format!(
@@ -413,9 +414,7 @@ impl Builder<'_> {
             let joint = self
                 .joints
                 .iter()
-                .position(|j| {
-                    !(self.options.pose_mode == PoseMode::Engine && j.id == ROOT_MOTION_BONE)
-                })
+                .position(|j| !(self.options.in_place && j.id == root_bone))
                 .unwrap_or(0);
             tracks_ok.push(Track {
                 joint,
@@ -480,16 +479,13 @@ impl Builder<'_> {
             "evnt_id": anim.evnt_id,
             "evnt_id_hex": format!("0x{:08X}", anim.evnt_id),
             "root_bone_id": anim.root_bone_id,
-            "root_motion_bone": ROOT_MOTION_BONE,
+            "root_motion_bone": root_bone,
             "root_motion": root_motion,
             "decode_mode": match src.decode_mode {
                 DecodeMode::Engine => "engine",
                 DecodeMode::Precise => "precise",
             },
-            "pose_mode": match self.options.pose_mode {
-                PoseMode::Engine => "engine",
-                PoseMode::Baked => "baked",
-            },
+            "in_place": self.options.in_place,
             "sampling": match self.options.sampling {
                 Sampling::Keys => "keys",
                 Sampling::EveryFrame => "every_frame",
@@ -918,7 +914,7 @@ pub fn export_character(
         "skeleton_source": options.skeleton_source,
         "up_axis": axis.label(),
         "source_axes": "Metroid Prime model space: right-handed, Z up, +Y forward",
-        "root_motion_bone": ROOT_MOTION_BONE,
+        "root_motion_bone": cinf.game.root_bone(),
         "bone_ids": joints.iter().map(|j| j.id).collect::<Vec<_>>(),
         "mesh": mesh_kind,
         "model_source": model.and_then(|m| m.model_source),
@@ -943,63 +939,48 @@ pub fn export_character(
 }
 
 impl GltfDocument {
-    /// The document as one binary `.glb`: header, JSON chunk padded with spaces, BIN chunk
-    /// padded with zeros (both 4-byte aligned).
+    /// The document as one binary `.glb` (framed by the gltf crate: header, JSON chunk padded
+    /// with spaces, BIN chunk padded with zeros, both 4-byte aligned).
     pub fn to_glb(&self) -> Result<Vec<u8>, ExportError> {
-        let mut js = self
+        let json = self
             .root
             .to_vec()
             .map_err(|e| ExportError::Encode(e.to_string()))?;
-        while js.len() % 4 != 0 {
-            js.push(b' ');
-        }
-        let total = 12 + 8 + js.len() + 8 + self.bin.len();
-        let (Ok(total32), Ok(js32), Ok(bin32)) = (
-            u32::try_from(total),
-            u32::try_from(js.len()),
-            u32::try_from(self.bin.len()),
-        ) else {
-            return Err(ExportError::TooLarge);
+        // The container's lengths are 32-bit: the 12-byte header, two 8-byte chunk headers and
+        // the padded chunks must fit.
+        let length = [json.len(), self.bin.len()]
+            .iter()
+            .try_fold(12usize, |n, &c| {
+                n.checked_add(8)?
+                    .checked_add(c.checked_next_multiple_of(4)?)
+            })
+            .and_then(|n| u32::try_from(n).ok())
+            .ok_or(ExportError::TooLarge)?;
+        let glb = gltf::binary::Glb {
+            header: gltf::binary::Header {
+                magic: *b"glTF",
+                version: 2,
+                length,
+            },
+            json: json.into(),
+            bin: Some(self.bin.as_slice().into()),
         };
-        let mut out = Vec::with_capacity(total);
-        out.extend_from_slice(b"glTF");
-        out.extend_from_slice(&2u32.to_le_bytes());
-        out.extend_from_slice(&total32.to_le_bytes());
-        out.extend_from_slice(&js32.to_le_bytes());
-        out.extend_from_slice(b"JSON");
-        out.extend_from_slice(&js);
-        out.extend_from_slice(&bin32.to_le_bytes());
-        out.extend_from_slice(b"BIN\0");
-        out.extend_from_slice(&self.bin);
-        Ok(out)
+        glb.to_vec().map_err(|e| ExportError::Encode(e.to_string()))
     }
 
-    /// The document as `.gltf` JSON text whose buffer lives in a separate file at `bin_uri`
-    /// (a relative URI, percent-encoded here), and that file's bytes.
+    /// The document as `.gltf` JSON text whose buffer lives in a separate file named `bin_uri`
+    /// beside it (any file name: it is percent-encoded into a relative URI here), and that
+    /// file's bytes.
     pub fn to_gltf(&self, bin_uri: &str) -> Result<(String, Vec<u8>), ExportError> {
         let mut root = self.root.clone();
         if let Some(buf) = root.buffers.first_mut() {
-            buf.uri = Some(percent_encode(bin_uri));
+            buf.uri = Some(crate::buffer::encode_uri_path(bin_uri));
         }
         let text = root
             .to_string_pretty()
             .map_err(|e| ExportError::Encode(e.to_string()))?;
         Ok((text, self.bin.clone()))
     }
-}
-
-/// Percent-encodes everything but RFC 3986 unreserved characters and `/`, so any file name is
-/// a valid relative URI.
-pub fn percent_encode(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for &b in s.as_bytes() {
-        if b.is_ascii_alphanumeric() || matches!(b, b'-' | b'.' | b'_' | b'~' | b'/') {
-            out.push(b as char);
-        } else {
-            out.push_str(&format!("%{b:02X}"));
-        }
-    }
-    out
 }
 
 #[cfg(test)]
@@ -1028,17 +1009,39 @@ mod tests {
     }
 
     #[test]
+    fn glb_frames_the_json_and_the_buffer() {
+        let mut root = json::Root::default();
+        root.asset.generator = Some("x".into()); // an odd JSON length, to be padded
+        let doc = GltfDocument {
+            root,
+            bin: vec![1, 2, 3, 4, 5, 6, 7, 8],
+            warnings: Vec::new(),
+        };
+        let glb = doc.to_glb().unwrap();
+        let js = doc.root.to_vec().unwrap();
+        let padded = js.len().next_multiple_of(4);
+        assert_ne!(padded, js.len());
+        assert_eq!(&glb[..8], b"glTF\x02\0\0\0");
+        assert_eq!(glb.len(), 12 + 8 + padded + 8 + 8);
+        assert_eq!(glb[8..12], (glb.len() as u32).to_le_bytes());
+        assert_eq!(glb[12..16], (padded as u32).to_le_bytes());
+        assert_eq!(&glb[16..20], b"JSON");
+        assert_eq!(&glb[20..20 + js.len()], &js[..]);
+        assert!(glb[20 + js.len()..20 + padded].iter().all(|&b| b == b' '));
+        let bin = &glb[20 + padded..];
+        assert_eq!(bin[..4], 8u32.to_le_bytes());
+        assert_eq!(&bin[4..8], b"BIN\0");
+        assert_eq!(&bin[8..], &doc.bin[..]);
+        let back = gltf::binary::Glb::from_slice(&glb).unwrap();
+        assert_eq!(back.bin.as_deref(), Some(&doc.bin[..]));
+    }
+
+    #[test]
     fn short_floats_read_back_as_the_same_f32() {
         let x = 1.0f32 / 30.0;
         let v = short(x);
         assert_eq!(v.to_string(), "0.033333335");
         assert_eq!(v.as_f64().unwrap() as f32, x);
         assert_eq!(short(f32::NAN), Value::Null);
-    }
-
-    #[test]
-    fn uris_are_percent_encoded() {
-        assert_eq!(percent_encode("a b#%.bin"), "a%20b%23%25.bin");
-        assert_eq!(percent_encode("walk_01.bin"), "walk_01.bin");
     }
 }

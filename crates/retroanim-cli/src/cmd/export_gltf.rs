@@ -1,6 +1,6 @@
 //! `retroanim export-gltf`: animations on their skeleton (and model) as glTF 2.0.
 
-use crate::cli::{DecodeArg, ForceFlag, GameFlag, ModeArg};
+use crate::cli::{DecodeArg, ForceFlag, GameFlag};
 use crate::io::{
     check_not_input, extension, file_name, load_cinf, load_cmdl, load_cskr, load_decoded,
     load_evnt, write_atomic,
@@ -39,9 +39,10 @@ pub struct ExportArgs {
     /// Keep Retro's Z-up axes instead of converting to glTF's Y up.
     #[arg(long)]
     keep_z_up: bool,
-    /// `engine`: bone 3 is root motion and gets no channel; `baked`: bone 3 is animated.
-    #[arg(long, value_enum, default_value = "engine")]
-    mode: ModeArg,
+    /// Leave out the root-motion bone's channel (bone 3): the character plays in place instead
+    /// of moving as in the game.
+    #[arg(long)]
+    in_place: bool,
     /// Decode mode for version 2 rotations.
     #[arg(long, value_enum, default_value = "engine")]
     decode: DecodeArg,
@@ -157,7 +158,7 @@ pub fn run(args: &ExportArgs) -> Result<ExitCode> {
         } else {
             Sampling::Keys
         },
-        pose_mode: args.mode.into(),
+        in_place: args.in_place,
         bone_mesh: !args.no_mesh,
         skeleton_source: Some(file_name(&args.skeleton)),
     };

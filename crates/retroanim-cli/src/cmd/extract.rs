@@ -35,6 +35,10 @@ pub struct ExtractArgs {
     pub preview: bool,
     #[command(flatten)]
     pub game: GameFlag,
+    /// Leave out the root-motion bone's channel (bone 3): characters play in place instead of
+    /// moving as in the game.
+    #[arg(long)]
+    pub in_place: bool,
 }
 
 /// Runs `retroanim extract`.
@@ -66,7 +70,10 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
     let mut report = extract_characters(
         &set,
         characters,
-        &CharacterExportOptions::default(),
+        &CharacterExportOptions {
+            in_place: args.in_place,
+            ..CharacterExportOptions::default()
+        },
         &|| pb.inc(1),
         &|c, glb| Ok(write_atomic(&args.output.join(&c.file_name), glb)?),
     );
