@@ -5,6 +5,7 @@
 
 pub mod character_pak;
 pub mod clients;
+pub mod disc;
 pub mod golden;
 pub mod validator;
 
