@@ -40,6 +40,7 @@ use retro_anim::evnt::Evnt;
 use retro_anim::json;
 use retro_anim::pak::{FourCC, Pak};
 use retro_anim::pose::PoseMode;
+use retro_anim::detect::Format;
 use retro_anim::{Anim, Animation, DecodeMode, Game};
 use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap};
@@ -82,10 +83,12 @@ enum Location {
 struct LooseFile {
     name: String,
     bytes: Vec<u8>,
+    game: Game,
 }
 
 /// Every resource of several archives (and loose files), by type and id; the first one added
-/// under a (type, id) wins, as when a game searches its archives in order.
+/// under a (type, id) wins, as when a game searches its archives in order. Each resource is
+/// parsed with its archive's game ([`Pak::game`]), so one set can hold both games' archives.
 #[derive(Debug, Default)]
 pub struct ResourceSet {
     paks: Vec<(String, Pak)>,
@@ -120,8 +123,16 @@ impl ResourceSet {
     }
 
     /// Adds one loose file (a resource that is in no archive) under a fresh id, which it
-    /// returns; `name` is its file name, recorded in the exports.
+    /// returns; `name` is its file name, recorded in the exports. Its game is the one its bytes
+    /// tell ([`retro_anim::detect::detect_game`]); [`ResourceSet::add_file_as`] names it.
     pub fn add_file(&mut self, kind: FourCC, name: String, bytes: Vec<u8>) -> u32 {
+        let game = Format::from_fourcc(&kind.0)
+            .map_or(Game::Mp1, |f| retro_anim::detect::detect_game(&bytes, f));
+        self.add_file_as(kind, name, bytes, game)
+    }
+
+    /// [`ResourceSet::add_file`] for a file of `game`.
+    pub fn add_file_as(&mut self, kind: FourCC, name: String, bytes: Vec<u8>, game: Game) -> u32 {
         // Ids counted down from just below FFFFFFFF (which means "none" in an ANCS).
         let mut id = u32::MAX - 1 - self.loose.len() as u32;
         while self.index.contains_key(&(kind, id)) {
@@ -129,13 +140,21 @@ impl ResourceSet {
         }
         self.index
             .insert((kind, id), Location::Loose(self.loose.len()));
-        self.loose.push(LooseFile { name, bytes });
+        self.loose.push(LooseFile { name, bytes, game });
         id
     }
 
     /// The archives, in the order they were added, with their labels.
     pub fn paks(&self) -> &[(String, Pak)] {
         &self.paks
+    }
+
+    /// The game whose layout a resource is read with: its archive's, or the loose file's.
+    pub fn game_of(&self, kind: FourCC, id: u32) -> Option<Game> {
+        match self.index.get(&(kind, id))? {
+            Location::Pak(p, _) => Some(self.paks[*p].1.game()),
+            Location::Loose(i) => Some(self.loose[*i].game),
+        }
     }
 
     /// Whether any archive (or loose file) holds this resource.
@@ -164,15 +183,17 @@ impl ResourceSet {
         }
     }
 
-    /// Parses a resource with `parse`, its errors named by type and id.
+    /// Parses a resource with `parse` for its game ([`ResourceSet::game_of`]), its errors
+    /// named by type and id.
     fn parse<T>(
         &self,
         kind: FourCC,
         id: u32,
-        parse: impl FnOnce(&[u8]) -> retro_anim::Result<T>,
+        parse: impl FnOnce(&[u8], Game) -> retro_anim::Result<T>,
     ) -> Result<T, CharacterError> {
         let bytes = self.get(kind, id)?;
-        parse(&bytes).map_err(|source| CharacterError::Parse { kind, id, source })
+        let game = self.game_of(kind, id).unwrap_or_default();
+        parse(&bytes, game).map_err(|source| CharacterError::Parse { kind, id, source })
     }
 }
 
@@ -344,15 +365,36 @@ impl fmt::Display for Failure {
 }
 
 /// One distinct ANIM of a character, with the glTF animation name it gets.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Clip {
     /// The animation's name: the ANCS animation that plays it alone, else `SET_i` for the
     /// i-th ANIM of a blend or random set.
     pub name: String,
     /// ANIM id.
     pub anim: u32,
-    /// EVNT id from the ANCS animation-resource table (when it lists the ANIM).
+    /// EVNT id from the ANCS animation-resource table (when it lists the ANIM; MP1).
     pub evnt: Option<u32>,
+    /// MP2: the event set the ANCS stores for the meta-animation the name comes from (MP2 has
+    /// no EVNT files), as an EVNT; None in MP1 and without an event set.
+    pub event_set: Option<EventSet>,
+}
+
+/// The events an MP2 ANCS embeds for one meta-animation ([`Ancs::events_for_meta`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EventSet {
+    /// The ANCS id.
+    pub ancs: u32,
+    /// The meta-animation's index in its animation set.
+    pub meta_index: u32,
+    /// The events, in EVNT form.
+    pub evnt: Evnt,
+}
+
+impl EventSet {
+    /// How exports name the events' source: `ANCS_ID.ANCS#event_set_N`.
+    pub fn source(&self) -> String {
+        format!("{:08X}.ANCS#event_set_{}", self.ancs, self.meta_index)
+    }
 }
 
 /// One character: its resources and its animations.
@@ -382,6 +424,16 @@ impl Character {
     /// an animation plays alone (a Play), then those only a blend or random set uses, named
     /// after the set with their position in it.
     pub fn from_index(c: &CharacterIndex, file_name: String) -> Self {
+        Character::from_index_with_events(c, file_name, &|_| None)
+    }
+
+    /// [`Character::from_index`] with each clip's MP2 event set: `events(meta_index)` gives
+    /// the set of the meta-animation the clip's name comes from.
+    pub fn from_index_with_events(
+        c: &CharacterIndex,
+        file_name: String,
+        events: &dyn Fn(u32) -> Option<EventSet>,
+    ) -> Self {
         let mut clips: Vec<Clip> = Vec::new();
         for single in [true, false] {
             for a in &c.animations {
@@ -400,6 +452,7 @@ impl Character {
                             name,
                             anim: r.anim,
                             evnt: r.evnt,
+                            event_set: a.meta_index.and_then(events),
                         });
                     }
                 }
@@ -475,7 +528,7 @@ pub fn list_characters(set: &ResourceSet) -> CharacterSet {
             }
             let ancs = pak
                 .resource_data(ri)
-                .and_then(|b| Ancs::parse(&b, retro_anim::Game::Mp1))
+                .and_then(|b| Ancs::parse(&b, pak.game()))
                 .map_err(|source| CharacterError::Ancs {
                     archive: label.clone(),
                     id: e.id,
@@ -484,9 +537,16 @@ pub fn list_characters(set: &ResourceSet) -> CharacterSet {
             match ancs {
                 Ok(a) => out.characters.extend(a.character_index().iter().map(|c| {
                     let file = names.next(&String::from_utf8_lossy(&c.name));
+                    let events = |meta_index| {
+                        a.events_for_meta(meta_index).map(|evnt| EventSet {
+                            ancs: e.id,
+                            meta_index,
+                            evnt,
+                        })
+                    };
                     Character {
                         archive: Some(label.clone()),
-                        ..Character::from_index(c, file)
+                        ..Character::from_index_with_events(c, file, &events)
                     }
                 })),
                 Err(error) => out.failures.push(Failure {
@@ -545,8 +605,19 @@ pub struct LoadedClip {
     pub version: u32,
     /// The decoded keys.
     pub animation: Animation,
-    /// Its events and their id, when it has any and they could be read.
-    pub events: Option<(u32, Evnt)>,
+    /// Its events, when it has any and they could be read.
+    pub events: Option<ClipEvents>,
+}
+
+/// A clip's events: an MP1 EVNT resource, or an MP2 ANCS event set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClipEvents {
+    /// The EVNT id (MP1); None for an MP2 event set.
+    pub evnt_id: Option<u32>,
+    /// The file name the exports record (`ID.EVNT`, `ID.ANCS#event_set_N`).
+    pub source: String,
+    /// The events.
+    pub evnt: Evnt,
 }
 
 impl LoadedClip {
@@ -572,8 +643,8 @@ pub fn load_clips(
         if only.is_some_and(|o| !o.contains(&clip.anim)) {
             continue;
         }
-        let decoded = set.parse(kind::ANIM, clip.anim, |b| {
-            let a = Anim::parse(b, retro_anim::Game::Mp1)?;
+        let decoded = set.parse(kind::ANIM, clip.anim, |b, game| {
+            let a = Anim::parse(b, game)?;
             Ok((a.version(), a.decode(decode_mode)?))
         });
         let (version, animation) = match decoded {
@@ -583,9 +654,19 @@ pub fn load_clips(
                 continue;
             }
         };
-        let events = LoadedClip::evnt_id(clip, &animation).and_then(|id| {
-            match set.parse(kind::EVNT, id, Evnt::parse) {
-                Ok(ev) => Some((id, ev)),
+        let embedded = clip.event_set.as_ref().map(|e| ClipEvents {
+            evnt_id: None,
+            source: e.source(),
+            evnt: e.evnt.clone(),
+        });
+        let events = embedded.or_else(|| {
+            let id = LoadedClip::evnt_id(clip, &animation)?;
+            match set.parse(kind::EVNT, id, |b, _| Evnt::parse(b)) {
+                Ok(evnt) => Some(ClipEvents {
+                    evnt_id: Some(id),
+                    source: set.source_name(kind::EVNT, id),
+                    evnt,
+                }),
                 Err(e) => {
                     let e = match e {
                         CharacterError::Parse { .. } => e,
@@ -643,11 +724,11 @@ impl AnimationInfo {
             interval: c.animation.interval,
             looping: c.animation.looping,
             frames: c.animation.frames.clone(),
-            evnt: c.events.as_ref().map(|(id, _)| *id),
+            evnt: c.events.as_ref().and_then(|e| e.evnt_id),
             events: c
                 .events
                 .as_ref()
-                .map(|(_, e)| event_markers(e))
+                .map(|e| event_markers(&e.evnt))
                 .unwrap_or_default(),
         }
     }
@@ -730,8 +811,8 @@ fn load_model(set: &ResourceSet, c: &Character) -> Result<Option<(Cmdl, Cskr)>, 
     {
         return Ok(None);
     }
-    let cmdl = set.parse(kind::CMDL, c.model, |b| Cmdl::parse(b, Game::Mp1))?;
-    let cskr = set.parse(kind::CSKR, c.skin, |b| Cskr::parse(b, Game::Mp1))?;
+    let cmdl = set.parse(kind::CMDL, c.model, Cmdl::parse)?;
+    let cskr = set.parse(kind::CSKR, c.skin, Cskr::parse)?;
     Ok(Some((cmdl, cskr)))
 }
 
@@ -747,32 +828,19 @@ pub fn export_character_glb(
     let mut warnings = Vec::new();
     let mut mesh = MeshKind::Bones;
     let glb = set
-        .parse(kind::CINF, c.skeleton, |b| Cinf::parse(b, Game::Mp1))
+        .parse(kind::CINF, c.skeleton, Cinf::parse)
         .and_then(|cinf| {
-            let sources: Vec<(String, Option<String>)> = clips
-                .iter()
-                .map(|k| {
-                    (
-                        set.source_name(kind::ANIM, k.clip.anim),
-                        k.events
-                            .as_ref()
-                            .map(|(id, _)| set.source_name(kind::EVNT, *id)),
-                    )
-                })
-                .collect();
             let sources: Vec<AnimationSource<'_>> = clips
                 .iter()
-                .zip(&sources)
-                .map(|(k, (anim, ev))| AnimationSource {
+                .map(|k| AnimationSource {
                     name: k.clip.name.clone(),
-                    source: anim.clone(),
+                    source: set.source_name(kind::ANIM, k.clip.anim),
                     animation: &k.animation,
                     decode_mode: options.decode_mode,
-                    events: k
-                        .events
-                        .as_ref()
-                        .zip(ev.as_deref())
-                        .map(|((_, e), s)| EventSource { evnt: e, source: s }),
+                    events: k.events.as_ref().map(|e| EventSource {
+                        evnt: &e.evnt,
+                        source: &e.source,
+                    }),
                 })
                 .collect();
             let opts = ExportOptions {
@@ -906,6 +974,31 @@ pub fn extract_characters(
     report
 }
 
+/// One exported clip in `index.json`: its GLB animation name, ANIM id, EVNT id (MP1) and its
+/// events in time order (MP1 EVNT or MP2 ANCS event set, as in the GLB's extras).
+fn clip_json(a: &AnimationInfo) -> String {
+    let events: Vec<String> = a
+        .events
+        .iter()
+        .map(|m| {
+            format!(
+                "{{\"time\": {}, \"kind\": {}, \"name\": {}, \"poi_type\": {}}}",
+                json::fmt_f32(m.time),
+                json::string(m.kind),
+                json::string(&m.name),
+                m.poi_type
+            )
+        })
+        .collect();
+    format!(
+        "{{\"name\": {}, \"anim\": {}, \"evnt\": {}, \"events\": [{}]}}",
+        json::string(&a.name),
+        a.id,
+        a.evnt.map_or("null".into(), |id| id.to_string()),
+        events.join(", ")
+    )
+}
+
 impl ExtractReport {
     /// The distinct ANIMs exported, by id: (format version, duration).
     pub fn anims(&self) -> BTreeMap<u32, (u32, f32)> {
@@ -917,7 +1010,8 @@ impl ExtractReport {
     }
 
     /// `index.json` of `retroanim extract`: every character (ids, GLB file, mesh, ANCS
-    /// animations), every distinct ANIM, the failures and the warnings.
+    /// animations, and the clips in its GLB with their events), every distinct ANIM, the
+    /// failures and the warnings.
     pub fn index_json(&self) -> String {
         let characters: Vec<String> = self
             .characters
@@ -936,8 +1030,9 @@ impl ExtractReport {
                         )
                     })
                     .collect();
+                let clips: Vec<String> = e.animations.iter().map(clip_json).collect();
                 format!(
-                    "{{\"name\": {}, \"skeleton\": {}, \"model\": {}, \"skin\": {}, \"glb\": {}, \"mesh\": {}, \"animations\": [{}]}}",
+                    "{{\"name\": {}, \"skeleton\": {}, \"model\": {}, \"skin\": {}, \"glb\": {}, \"mesh\": {}, \"animations\": [{}], \"clips\": [{}]}}",
                     json::string(&c.name),
                     c.skeleton,
                     c.model,
@@ -948,7 +1043,8 @@ impl ExtractReport {
                         "null".into()
                     },
                     json::string(e.mesh.name()),
-                    anims.join(", ")
+                    anims.join(", "),
+                    clips.join(", ")
                 )
             })
             .collect();

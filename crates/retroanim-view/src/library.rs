@@ -255,6 +255,7 @@ impl Library {
                         name: n.clone(),
                         anim: *id,
                         evnt: None,
+                        event_set: None,
                     })
                     .collect(),
                 archive: None,
