@@ -145,6 +145,7 @@ fn loose_files_make_a_character_named_by_their_files() {
             name: "walk".into(),
             anim: walk,
             evnt: None,
+            event_set: None,
         }],
         archive: None,
     };
@@ -175,6 +176,7 @@ fn loose_with_events(evnt: Option<(u32, Option<Vec<u8>>)>) -> (ResourceSet, Char
             name: "walk".into(),
             anim: walk,
             evnt: ev,
+            event_set: None,
         }],
         archive: None,
     };
