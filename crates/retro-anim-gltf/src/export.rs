@@ -11,10 +11,10 @@ use gltf_json as json;
 use json::validation::{Checked, USize64};
 use retro_anim::animation::{Animation, Channel};
 use retro_anim::cinf::Cinf;
-use retro_anim::cskr::skin_origin;
+use retro_anim::cskr::skin_origin_for;
 use retro_anim::evnt::Evnt;
 use retro_anim::math::{Quat, Vec3, IDENTITY};
-use retro_anim::pose::{PoseMode, ROOT_MOTION_BONE};
+use retro_anim::pose::PoseMode;
 use retro_anim::sample::{key_times, locate, sample_channel, Interpolation};
 use retro_anim::DecodeMode;
 use serde_json::{json, Value};
@@ -343,6 +343,7 @@ impl Builder<'_> {
             .collect();
         let mut seen: HashSet<u32> = HashSet::new();
         let mut tracks: Vec<Track> = Vec::new();
+        let root_bone = anim.game.root_bone();
         let mut root_motion = "none in the animation";
         let mut fixes = Fixes::default();
         for c in &anim.channels {
@@ -353,12 +354,13 @@ impl Builder<'_> {
                 ));
                 continue;
             }
-            if c.bone_id == ROOT_MOTION_BONE {
+            if c.bone_id == root_bone {
                 if self.options.pose_mode == PoseMode::Engine {
-                    root_motion = "left out of the pose (engine mode); bone 3 keeps its rest pose";
+                    root_motion =
+                        "left out of the pose (engine mode); the root-motion bone keeps its rest pose";
                     continue;
                 }
-                root_motion = "applied to bone 3 as its own channels (baked mode)";
+                root_motion = "applied to the root-motion bone as its own channels (baked mode)";
             }
             let Some(&joint) = index.get(&c.bone_id) else {
                 self.warnings.push(format!(
@@ -413,9 +415,7 @@ impl Builder<'_> {
             let joint = self
                 .joints
                 .iter()
-                .position(|j| {
-                    !(self.options.pose_mode == PoseMode::Engine && j.id == ROOT_MOTION_BONE)
-                })
+                .position(|j| !(self.options.pose_mode == PoseMode::Engine && j.id == root_bone))
                 .unwrap_or(0);
             tracks_ok.push(Track {
                 joint,
@@ -480,7 +480,7 @@ impl Builder<'_> {
             "evnt_id": anim.evnt_id,
             "evnt_id_hex": format!("0x{:08X}", anim.evnt_id),
             "root_bone_id": anim.root_bone_id,
-            "root_motion_bone": ROOT_MOTION_BONE,
+            "root_motion_bone": root_bone,
             "root_motion": root_motion,
             "decode_mode": match src.decode_mode {
                 DecodeMode::Engine => "engine",
@@ -726,7 +726,10 @@ impl Builder<'_> {
         let ex = json!({
             "model_source": model.model_source,
             "skin_source": model.skin_source,
-            "skinning": "engine rule (ANIM spec 7): R_b (v - origin_b) + P_b, origin 0 for bone 3 (its inverse bind matrix is the identity); the first 3 weights of the position's CSKR rule, normalised",
+            "skinning": match model.cskr.game() {
+                retro_anim::Game::Mp1 => "engine rule (ANIM spec 7): R_b (v - origin_b) + P_b, origin 0 for bone 3 (its inverse bind matrix is the identity); the first 3 weights of the position's CSKR rule, normalised",
+                retro_anim::Game::Mp2 => "engine rule (CONTAINERS spec 6.1): R_b (v - origin_b) + P_b with every bone's CINF origin; the rule of a corner through its surface's matrix bank and PNMTXIDX slot; one weight binds fully to its bone, none to the unposed root bone 0, two or three are normalised",
+            },
             "winding": "GX triangles reversed to counter-clockwise",
             "empty_surfaces": mesh.empty_surfaces,
         });
@@ -857,7 +860,7 @@ pub fn export_character(
             // The character's skin subtracts the engine's skin origin (0 for bone 3); the bone
             // mesh is built around the joints' rest positions.
             let rest = if skinned.is_some() {
-                skin_origin(cinf, j.id)
+                skin_origin_for(cinf.game, cinf, j.id)
             } else {
                 j.model.map(|c| c as f32)
             };
@@ -918,7 +921,7 @@ pub fn export_character(
         "skeleton_source": options.skeleton_source,
         "up_axis": axis.label(),
         "source_axes": "Metroid Prime model space: right-handed, Z up, +Y forward",
-        "root_motion_bone": ROOT_MOTION_BONE,
+        "root_motion_bone": cinf.game.root_bone(),
         "bone_ids": joints.iter().map(|j| j.id).collect::<Vec<_>>(),
         "mesh": mesh_kind,
         "model_source": model.and_then(|m| m.model_source),

@@ -64,9 +64,16 @@ pub fn joints(cinf: &Cinf) -> Result<Vec<Joint>, ExportError> {
         .enumerate()
         .map(|(i, (id, _))| (*id, i))
         .collect();
+    // MP2 builds its linear joint array in id order: a parent that is not a smaller id is no
+    // parent there (spec §9.3), as `retro_anim::pose::Rig` poses it.
+    let linear = cinf.game == retro_anim::Game::Mp2;
     let parents: Vec<Option<usize>> = names
         .iter()
-        .map(|(id, _)| cinf.parent_of(*id).and_then(|p| index.get(&p).copied()))
+        .map(|(id, _)| {
+            cinf.parent_of(*id)
+                .filter(|p| !linear || p < id)
+                .and_then(|p| index.get(&p).copied())
+        })
         .collect();
     // Walk each chain once: reaching a bone already on the current walk is a loop. Finished
     // bones are not walked again, so this is linear even for long chains.
@@ -102,7 +109,15 @@ pub fn joints(cinf: &Cinf) -> Result<Vec<Joint>, ExportError> {
             }
         }
     }
-    let rest: Vec<Vec3> = names.iter().map(|(id, _)| cinf.rest_offset(*id)).collect();
+    let rest: Vec<Vec3> = names
+        .iter()
+        .enumerate()
+        .map(|(i, (id, _))| match parents[i] {
+            Some(_) => cinf.rest_offset(*id),
+            // No parent joint (or, in MP2, a parent the linear array ignores): the origin.
+            None => cinf.bone(*id).map_or([0.0; 3], |b| b.origin),
+        })
+        .collect();
     let mut model: Vec<Option<[f64; 3]>> = vec![None; names.len()];
     for i in 0..names.len() {
         // Walk up to the first resolved ancestor, then fill back down (the tree has no loops).

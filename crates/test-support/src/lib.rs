@@ -6,6 +6,7 @@
 pub mod character_pak;
 pub mod clients;
 pub mod disc;
+pub mod gltf_skin;
 pub mod golden;
 pub mod validator;
 
