@@ -11,7 +11,10 @@
 //! as the game stores them.
 
 use crate::{Disc, DiscError, DiscFile};
+use retro_anim::check::Finding;
+use retro_anim::file::{AnyFile, VerifyOptions};
 use retro_anim::pak::Pak;
+use retro_anim::stats::AnimStats;
 use retro_anim::Game;
 use retro_anim_gltf::characters::{
     error_chain, extract_characters, list_characters, BoxError, CharacterExportOptions,
@@ -122,6 +125,24 @@ pub fn disc_summary(disc: &Disc, image: &str) -> String {
     )
 }
 
+/// The disc's summary, then every file: offset, size and path, PAKs marked with `*`.
+pub fn disc_listing(disc: &Disc, image: &str) -> String {
+    use std::fmt::Write as _;
+    let mut s = disc_summary(disc, image);
+    let _ = writeln!(s, "  pak       offset        bytes  path");
+    for f in disc.files() {
+        let _ = writeln!(
+            s,
+            "  {:>3}  0x{:08X} {:>12}  {}",
+            if f.is_pak() { "*" } else { "" },
+            f.offset,
+            f.size,
+            f.path
+        );
+    }
+    s
+}
+
 /// The disc as JSON: header fields and every file (path, offset, size; PAKs marked).
 pub fn disc_json(disc: &Disc) -> String {
     let files: Vec<_> = disc
@@ -140,6 +161,77 @@ pub fn disc_json(disc: &Disc) -> String {
     let mut s = serde_json::to_string_pretty(&v).unwrap_or_default();
     s.push('\n');
     s
+}
+
+/// What `info` says about a disc: its summary line, then one summary per PAK
+/// (`IMAGE:PATH: PAK, ...`); the PAKs that could not be read are in `errors`.
+#[derive(Debug, Default)]
+pub struct DiscInfo {
+    /// The text for stdout.
+    pub text: String,
+    /// One message per PAK that could not be read (`IMAGE:PATH: why`).
+    pub errors: Vec<String>,
+}
+
+/// The `info` of a disc (see [`DiscInfo`]).
+pub fn disc_info(disc: &Disc, image: &str, forced: Option<Game>) -> DiscInfo {
+    let mut out = DiscInfo {
+        text: disc_summary(disc, image),
+        ..DiscInfo::default()
+    };
+    for_each_pak(disc, image, forced, |file, p| match p {
+        Ok(p) => {
+            let len = p.bytes.len();
+            out.text
+                .push_str(&AnyFile::Pak(p.pak).summary(&p.label, len).text);
+        }
+        Err(e) => out
+            .errors
+            .push(format!("{}: {}", label(image, file), error_chain(&e))),
+    });
+    out
+}
+
+/// The findings of `verify` for every PAK of the disc (the archive, then every resource in
+/// it, as for a PAK file), each with its label; a PAK that could not be read gives its error.
+pub fn disc_verify(
+    disc: &Disc,
+    image: &str,
+    forced: Option<Game>,
+    options: &VerifyOptions<'_>,
+) -> Vec<(String, Result<Vec<Finding>, String>)> {
+    let mut out = Vec::new();
+    for_each_pak(disc, image, forced, |file, p| {
+        out.push(match p {
+            Ok(p) => {
+                let findings = AnyFile::Pak(p.pak).verify(&p.bytes, options);
+                (p.label, Ok(findings))
+            }
+            Err(e) => (label(image, file), Err(error_chain(&e))),
+        })
+    });
+    out
+}
+
+/// Adds every ANIM of every PAK of the disc to `stats`; returns one message per ANIM (or
+/// PAK) that could not be read.
+pub fn disc_stats(
+    disc: &Disc,
+    image: &str,
+    forced: Option<Game>,
+    stats: &mut AnimStats,
+    progress: &(dyn Fn() + Sync),
+) -> Vec<String> {
+    let mut failures = Vec::new();
+    for_each_pak(disc, image, forced, |file, p| match p {
+        Ok(p) => {
+            for f in stats.add_pak(&p.pak, progress) {
+                failures.push(format!("{}: ANIM 0x{:08X}: {}", p.label, f.id, f.error));
+            }
+        }
+        Err(e) => failures.push(format!("{}: {}", label(image, file), error_chain(&e))),
+    });
+    failures
 }
 
 /// What happens during [`extract_disc`], for a progress display.

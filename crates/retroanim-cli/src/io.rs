@@ -1,6 +1,7 @@
 //! The CLI's file handling, in one place: reading inputs, writing outputs safely (a temporary
 //! name beside the target, then a rename; never over an input unless `--force`), printing to
-//! stdout through a closed pipe, progress bars, and loading a file as its format and game.
+//! stdout through a closed pipe, progress bars, loading a file as its format and game, and
+//! GameCube disc images (a PAK named inside one).
 
 use anyhow::{bail, Context, Result};
 use retro_anim::detect::{detect, Format, Hints};
@@ -208,4 +209,41 @@ pub fn chain(e: &(dyn std::error::Error + 'static)) -> String {
         cur = c.source();
     }
     s
+}
+
+/// Whether `path` is a GameCube disc image (by its content: a container magic or a disc
+/// header), not a game file.
+pub fn is_disc(path: &Path) -> bool {
+    retro_anim_disc::is_disc_image(path)
+}
+
+/// Opens a disc image; errors name the file.
+pub fn open_disc(path: &Path) -> Result<retro_anim_disc::Disc> {
+    retro_anim_disc::Disc::open(path).with_context(|| path.display().to_string())
+}
+
+/// An archive given on the command line: a PAK file, or `DISC PAK` (the PAK's name or path
+/// inside a disc image). Returns how messages name it (`DISC:PATH` for one from a disc) and
+/// the archive.
+pub fn load_pak_in(
+    path: &Path,
+    member: Option<&str>,
+    game: Option<Game>,
+) -> Result<(String, retro_anim::pak::Pak)> {
+    let Some(name) = member else {
+        if is_disc(path) {
+            bail!(
+                "{}: this is a disc image; name the PAK inside it (e.g. `{} Metroid1.pak`)",
+                path.display(),
+                path.display()
+            );
+        }
+        return Ok((path.display().to_string(), load_pak(path, game)?));
+    };
+    let disc = open_disc(path)?;
+    let image = path.display().to_string();
+    let file = disc.find(name).with_context(|| image.clone())?;
+    let p = retro_anim_disc::paks::load_pak(&disc, &image, file, game)
+        .with_context(|| retro_anim_disc::paks::label(&image, file))?;
+    Ok((p.label, p.pak))
 }

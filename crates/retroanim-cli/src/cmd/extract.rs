@@ -4,24 +4,32 @@
 //! The work is [`retro_anim_gltf::characters`]; this reads the archives, writes the files and
 //! prints. Each character's entry in `index.json` says which mesh it got in `"mesh"`:
 //! `"model"`, `"bones"`, or `"none"` when no GLB was written.
+//!
+//! PAKs of either game (each read with its own game; resources are looked up across all of
+//! them), or one GameCube disc image: then every PAK on the disc is extracted on its own into
+//! `OUTPUT/<PAK path without .pak>/` (what `extract` of that PAK alone writes), with a top
+//! `OUTPUT/index.json` listing the disc and its PAKs ([`retro_anim_disc::paks::extract_disc`]).
 
 use crate::cli::GameFlag;
-use crate::io::{emit, load_pak, progress, write_atomic};
-use anyhow::{Context, Result};
+use crate::exit::status;
+use crate::io::{emit, is_disc, load_pak, open_disc, progress, write_atomic};
+use anyhow::{bail, Context, Result};
 use retro_anim::pose::PoseMode;
 use retro_anim::sample::Interpolation;
+use retro_anim_disc::paks::Progress;
 use retro_anim_gltf::characters::{
     extract_characters, list_characters, CharacterExportOptions, Failure, ResourceSet,
 };
 use retro_anim_gltf::characters_preview::{gif_file_name, preview_characters};
 use retro_anim_gltf::preview::{PreviewOptions, View};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Arguments of `retroanim extract`.
 #[derive(clap::Args, Debug)]
 pub struct ExtractArgs {
-    /// Game archives (.pak); resources are looked up across all of them.
+    /// Game archives (.pak; resources are looked up across all of them), or one GameCube disc
+    /// image (ISO/GCM, RVZ, WBFS, CISO, ...): every PAK on it, one folder each.
     #[arg(required = true)]
     pub paks: Vec<PathBuf>,
     /// Output directory (created if missing).
@@ -39,6 +47,15 @@ pub struct ExtractArgs {
 
 /// Runs `retroanim extract`.
 pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
+    if let Some(d) = args.paks.iter().find(|p| is_disc(p)) {
+        if args.paks.len() > 1 {
+            bail!(
+                "{}: a disc image is extracted on its own; give it alone (or only PAKs)",
+                d.display()
+            );
+        }
+        return disc(d, args);
+    }
     let (paks, unreadable): (Vec<_>, Vec<_>) = args
         .paks
         .iter()
@@ -107,4 +124,55 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// `extract` of a disc image: every PAK into its folder, the top index, the messages.
+fn disc(path: &Path, args: &ExtractArgs) -> Result<ExitCode> {
+    let d = open_disc(path)?;
+    let image = path.display().to_string();
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("{}: cannot create", args.output.display()))?;
+    let pb = progress(0, args.quiet, "characters");
+    let report = retro_anim_disc::paks::extract_disc(
+        &d,
+        &image,
+        args.game.game(),
+        &CharacterExportOptions::default(),
+        &|p| match p {
+            Progress::Pak {
+                index,
+                total,
+                path,
+                characters,
+            } => {
+                pb.set_message(format!("{path} ({}/{total})", index + 1));
+                pb.set_length(characters as u64);
+                pb.set_position(0);
+            }
+            Progress::Character => pb.inc(1),
+        },
+        &|rel, bytes| {
+            let out = args.output.join(rel);
+            if let Some(dir) = out.parent() {
+                std::fs::create_dir_all(dir)?;
+            }
+            Ok(write_atomic(&out, bytes)?)
+        },
+    );
+    pb.finish_and_clear();
+    report.write_messages(&mut std::io::stderr().lock())?;
+    let problems = report.problems();
+    emit(&format!(
+        "{image}: extracted {} characters and {} animations from {} PAKs to {}{}\n",
+        report.characters(),
+        report.anims(),
+        report.paks.len(),
+        args.output.display(),
+        if problems == 0 {
+            String::new()
+        } else {
+            format!("; {problems} problems")
+        }
+    ))?;
+    Ok(status(problems))
 }

@@ -1,8 +1,9 @@
-//! `retroanim info`: one readable summary per file.
+//! `retroanim info`: one readable summary per file; for a disc image, the disc's line and
+//! one line per PAK on it.
 
 use crate::cli::InputFlags;
 use crate::exit::status;
-use crate::io::{emit, load};
+use crate::io::{emit, is_disc, load, open_disc};
 use anyhow::Result;
 use retro_anim::DecodeMode;
 use std::path::PathBuf;
@@ -26,6 +27,10 @@ pub struct InfoArgs {
 pub fn run(args: &InfoArgs) -> Result<ExitCode> {
     let mut failed = 0;
     for path in &args.files {
+        if is_disc(path) {
+            failed += disc(path, args)?;
+            continue;
+        }
         let text = load(path, args.input.format(), args.input.game.game()).and_then(|l| {
             if args.json {
                 Ok((l.file.to_json(DecodeMode::Engine)?, true))
@@ -46,4 +51,27 @@ pub fn run(args: &InfoArgs) -> Result<ExitCode> {
         }
     }
     Ok(status(failed))
+}
+
+/// `info` of a disc image: the disc's JSON (`--json`) or its summary and its PAKs'; returns the
+/// number of failures.
+fn disc(path: &std::path::Path, args: &InfoArgs) -> Result<usize> {
+    let d = match open_disc(path) {
+        Ok(d) => d,
+        Err(e) => {
+            eprintln!("retroanim: {e:#}");
+            return Ok(1);
+        }
+    };
+    let image = path.display().to_string();
+    if args.json {
+        emit(&retro_anim_disc::paks::disc_json(&d))?;
+        return Ok(0);
+    }
+    let info = retro_anim_disc::paks::disc_info(&d, &image, args.input.game.game());
+    emit(&info.text)?;
+    for e in &info.errors {
+        eprintln!("retroanim: {e}");
+    }
+    Ok(info.errors.len())
 }

@@ -1,8 +1,12 @@
-//! `retroanim pak list|extract|replace`.
+//! `retroanim pak list|extract|replace`. `list` and `extract` also read a PAK inside a
+//! GameCube disc image: `retroanim pak list game.iso Metroid1.pak` (the PAK's file name, or its
+//! path on the disc); `retroanim pak list game.iso` lists the disc's files.
 
 use crate::cli::{ForceFlag, GameFlag};
 use crate::exit::status;
-use crate::io::{check_not_input, emit, load_pak, progress, read, write_atomic};
+use crate::io::{
+    check_not_input, emit, is_disc, load_pak, load_pak_in, open_disc, progress, read, write_atomic,
+};
 use anyhow::{Context, Result};
 use retro_anim::pak::{parse_id, Compression, ExtractOptions, FourCC};
 use std::path::PathBuf;
@@ -25,10 +29,13 @@ pub enum CompressionArg {
 /// `retroanim pak ...`.
 #[derive(clap::Subcommand, Debug)]
 pub enum PakCommand {
-    /// List every resource: type, id, compression, sizes, names.
+    /// List every resource: type, id, compression, sizes, names (of a disc image without a
+    /// PAK name: the disc's files).
     List {
-        /// The archive.
+        /// The archive, or a disc image (ISO/GCM, RVZ, WBFS, CISO, ...).
         pak: PathBuf,
+        /// With a disc image: the PAK inside it (file name or path on the disc).
+        member: Option<String>,
         /// Print the listing as JSON (header, names, resources with SHA-256 of their data).
         #[arg(long)]
         json: bool,
@@ -37,8 +44,10 @@ pub enum PakCommand {
     },
     /// Write every resource (inflated) to DIR as ID.TYPE, with a listing.json.
     Extract {
-        /// The archive.
+        /// The archive, or a disc image (ISO/GCM, RVZ, WBFS, CISO, ...).
         pak: PathBuf,
+        /// With a disc image: the PAK inside it (file name or path on the disc).
+        member: Option<String>,
         /// Output directory (created if missing).
         #[arg(short, long)]
         output: PathBuf,
@@ -75,23 +84,39 @@ pub enum PakCommand {
 /// Runs a `pak` subcommand.
 pub fn run(cmd: &PakCommand) -> Result<ExitCode> {
     match cmd {
-        PakCommand::List { pak, json, game } => {
-            let archive = load_pak(pak, game.game())?;
+        PakCommand::List {
+            pak,
+            member,
+            json,
+            game,
+        } => {
+            if member.is_none() && is_disc(pak) {
+                let disc = open_disc(pak)?;
+                let image = pak.display().to_string();
+                emit(&if *json {
+                    retro_anim_disc::paks::disc_json(&disc)
+                } else {
+                    retro_anim_disc::paks::disc_listing(&disc, &image)
+                })?;
+                return Ok(ExitCode::SUCCESS);
+            }
+            let (label, archive) = load_pak_in(pak, member.as_deref(), game.game())?;
             emit(&if *json {
                 archive.to_listing_json()?
             } else {
-                archive.listing_text(&pak.display().to_string())
+                archive.listing_text(&label)
             })?;
             Ok(ExitCode::SUCCESS)
         }
         PakCommand::Extract {
             pak,
+            member,
             output,
             types,
             quiet,
             game,
         } => {
-            let archive = load_pak(pak, game.game())?;
+            let (label, archive) = load_pak_in(pak, member.as_deref(), game.game())?;
             std::fs::create_dir_all(output)
                 .with_context(|| format!("{}: cannot create", output.display()))?;
             let opts = ExtractOptions {
@@ -112,8 +137,7 @@ pub fn run(cmd: &PakCommand) -> Result<ExitCode> {
             pb.finish_and_clear();
             for f in &report.failures {
                 eprintln!(
-                    "retroanim: {}: resource {} 0x{:08X}: {}",
-                    pak.display(),
+                    "retroanim: {label}: resource {} 0x{:08X}: {}",
                     f.kind.as_str(),
                     f.id,
                     crate::io::chain(f.error.as_ref())
@@ -123,8 +147,7 @@ pub fn run(cmd: &PakCommand) -> Result<ExitCode> {
             write_atomic(&output.join("listing.json"), listing.as_bytes())?;
             let failed = report.failures.len();
             emit(&format!(
-                "{}: extracted {} resources to {}{}\n",
-                pak.display(),
+                "{label}: extracted {} resources to {}{}\n",
                 report.files.len(),
                 output.display(),
                 if failed > 0 {

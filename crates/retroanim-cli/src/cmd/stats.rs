@@ -1,8 +1,9 @@
-//! `retroanim stats`: statistics over every ANIM in archives or loose files.
+//! `retroanim stats`: statistics over every ANIM in archives, disc images (every PAK on them)
+//! or loose files.
 
 use crate::cli::GameFlag;
 use crate::exit::status;
-use crate::io::{emit, progress, read};
+use crate::io::{emit, is_disc, open_disc, progress, read};
 use anyhow::Result;
 use retro_anim::detect::{detect_game, Format};
 use retro_anim::pak::Pak;
@@ -31,6 +32,30 @@ pub fn run(args: &StatsArgs) -> Result<ExitCode> {
     let mut st = AnimStats::default();
     let mut failed = 0;
     for path in &args.files {
+        if is_disc(path) {
+            match open_disc(path) {
+                Ok(d) => {
+                    let pb = progress(0, args.quiet, "reading");
+                    let image = path.display().to_string();
+                    let problems = retro_anim_disc::paks::disc_stats(
+                        &d,
+                        &image,
+                        args.game.game(),
+                        &mut st,
+                        &|| pb.inc(1),
+                    );
+                    pb.finish_and_clear();
+                    for m in &problems {
+                        eprintln!("retroanim: {m}");
+                    }
+                }
+                Err(e) => {
+                    failed += 1;
+                    eprintln!("retroanim: {e:#}");
+                }
+            }
+            continue;
+        }
         let bytes = match read(path) {
             Ok(b) => b,
             Err(e) => {
