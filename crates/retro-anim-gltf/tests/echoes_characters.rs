@@ -203,3 +203,78 @@ fn the_warden_glb_skins_to_the_vector_positions() {
     assert!(used.len() as u64 <= vector["vertex_count"].as_u64().unwrap());
     eprintln!("Warden walk: worst skinned difference {worst:e}");
 }
+
+#[test]
+fn every_echoes_clip_skins_like_the_engine_in_both_modes() {
+    use retro_anim::cinf::Cinf;
+    use retro_anim::cskr::{bone_transforms, Cskr};
+    use retro_anim::pose::pose;
+    use retro_anim::sample::{key_times, Interpolation};
+    use retro_anim::{Anim, DecodeMode};
+    let set = echoes_set();
+    let list = list_characters(&set);
+    let dir = out_dir("echoes-clips-glb");
+    let mut checked = 0;
+    for mode in [PoseMode::Engine, PoseMode::Baked] {
+        for c in &list.characters {
+            let lower = c.name.to_ascii_lowercase();
+            let cinf =
+                Cinf::parse(&vector_bytes(SET, &format!("{lower}.cinf")), Game::Mp2).unwrap();
+            let cmdl =
+                Cmdl::parse(&vector_bytes(SET, &format!("{lower}.cmdl")), Game::Mp2).unwrap();
+            let cskr =
+                Cskr::parse(&vector_bytes(SET, &format!("{lower}.cskr")), Game::Mp2).unwrap();
+            let opts = CharacterExportOptions {
+                pose_mode: mode,
+                ..CharacterExportOptions::default()
+            };
+            let e = export_character_glb(&set, c, &opts);
+            let path = dir.join(format!("{}_{mode:?}.glb", c.name));
+            std::fs::write(&path, e.glb.unwrap()).unwrap();
+            let surfaces: Vec<_> = cmdl
+                .mesh()
+                .unwrap()
+                .surfaces
+                .into_iter()
+                .filter(|s| !s.triangles.is_empty())
+                .collect();
+            for clip in &c.clips {
+                let bytes = set
+                    .get(retro_anim_gltf::characters::kind::ANIM, clip.anim)
+                    .unwrap();
+                let anim = Anim::parse(&bytes, Game::Mp2)
+                    .unwrap()
+                    .decode(DecodeMode::Engine)
+                    .unwrap();
+                let times = key_times(&anim);
+                let skinned = skin_glb(&path, &clip.name, &times);
+                for (ti, &t) in times.iter().enumerate() {
+                    let engine = cskr.skin_positions(
+                        &cmdl.positions,
+                        &cinf,
+                        &bone_transforms(&pose(&anim, &cinf, t, mode, Interpolation::Engine)),
+                    );
+                    for (prim, surface) in skinned.iter().zip(&surfaces) {
+                        for (v, sv) in prim.iter().zip(&surface.vertices) {
+                            let p = &v.posed[ti];
+                            let got = [p[0], -p[2], p[1]];
+                            let want = engine[sv.position_index as usize];
+                            for k in 0..3 {
+                                let d = (got[k] - f64::from(want[k])).abs();
+                                assert!(
+                                    d <= TOLERANCE,
+                                    "{} {} {mode:?} t={t}: {got:?} vs {want:?}",
+                                    c.name,
+                                    clip.name
+                                );
+                            }
+                        }
+                    }
+                }
+                checked += 1;
+            }
+        }
+    }
+    // Warden: Walk, Turn; Mote: Float, Idle_1; in two modes.
+    assert_eq!(checked, 8);
+}

@@ -1,0 +1,204 @@
+//! An Echoes character extracted by `retroanim extract`, imported by Blender headless (the
+//! modder's client): the depsgraph-evaluated mesh at keyed times equals the engine's MP2
+//! skinning of the same pose (1e-4), and in the engine's own mode (bone 0 not posed) the
+//! vectors' `warden_walk.skin.json`.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+use retro_anim::cinf::Cinf;
+use retro_anim::cmdl::Cmdl;
+use retro_anim::cskr::{bone_transforms, Cskr};
+use retro_anim::pose::{pose, PoseMode};
+use retro_anim::sample::Interpolation;
+use retro_anim::{Anim, DecodeMode, Game};
+use serde_json::Value;
+use std::collections::BTreeSet;
+use std::process::Command;
+use test_support::{out_dir, repo, run_in, vector, vector_bytes};
+
+const SET: &str = "vectors-echoes-character";
+/// Blender's f32 armature deformation after its own bind-pose reconstruction.
+const BLENDER_TOLERANCE: f64 = 1e-4;
+
+fn xyz(v: &Value) -> [f64; 3] {
+    [0, 1, 2].map(|i| v[i].as_f64().unwrap())
+}
+
+fn max_diff(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (0..3).map(|i| (a[i] - b[i]).abs()).fold(0.0, f64::max)
+}
+
+/// How the file was exported: baked root motion, or the engine's pose (root not posed), as its
+/// animation extras say.
+fn mode_of(extras: &Value) -> PoseMode {
+    let baked = extras["pose_mode"] == "baked" || extras["in_place"] == Value::Bool(false);
+    if baked {
+        PoseMode::Baked
+    } else {
+        PoseMode::Engine
+    }
+}
+
+#[test]
+fn blender_skins_an_extracted_echoes_character_like_the_engine() {
+    let dir = out_dir("echoes-blender");
+    let out = run_in(
+        env!("CARGO_BIN_EXE_retroanim"),
+        None,
+        &[
+            "extract",
+            vector(SET, "characters.pak").to_str().unwrap(),
+            "-o",
+            dir.to_str().unwrap(),
+            "-q",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let glb = dir.join("Warden.glb");
+    let g = gltf::Gltf::open(&glb).unwrap();
+    let modes: Vec<(String, PoseMode)> = g
+        .animations()
+        .map(|a| {
+            let extras: Value = serde_json::from_str(a.extras().as_ref().unwrap().get()).unwrap();
+            (a.name().unwrap().to_string(), mode_of(&extras))
+        })
+        .collect();
+    let names: Vec<&str> = modes.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["Walk", "Turn"]);
+
+    let Some(blender) = test_support::clients::blender("Blender Echoes skinning check") else {
+        return;
+    };
+    let vector_json: Value =
+        serde_json::from_slice(&vector_bytes(SET, "warden_walk.skin.json")).unwrap();
+    let times: Vec<f32> = vector_json["times"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_f64().unwrap() as f32)
+        .collect();
+    let out = Command::new(&blender)
+        .args([
+            "-b",
+            "--factory-startup",
+            "--python-exit-code",
+            "1",
+            "--python",
+        ])
+        .arg(repo().join("tests/blender/check_skinned.py"))
+        .args(["--", "--heuristic", "TEMPERANCE,BLENDER"])
+        .arg(&glb)
+        .args(times.iter().map(|t| t.to_string()))
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run `{blender}`: {e}"));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "Blender failed (exit {:?}):\n{stdout}\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let results: Vec<Value> = stdout
+        .lines()
+        .filter_map(|l| l.strip_prefix("RETROANIM_SKIN "))
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(
+        results.len(),
+        2 * 2,
+        "2 animations × 2 bone heuristics: {stdout}"
+    );
+
+    let cinf = Cinf::parse(&vector_bytes(SET, "warden.cinf"), Game::Mp2).unwrap();
+    let cmdl = Cmdl::parse(&vector_bytes(SET, "warden.cmdl"), Game::Mp2).unwrap();
+    let cskr = Cskr::parse(&vector_bytes(SET, "warden.cskr"), Game::Mp2).unwrap();
+    let used: BTreeSet<u32> = cmdl
+        .mesh()
+        .unwrap()
+        .surfaces
+        .iter()
+        .filter(|s| !s.triangles.is_empty())
+        .flat_map(|s| s.vertices.iter().map(|v| v.position_index))
+        .collect();
+    let mut worst = 0.0f64;
+    let mut compared = 0usize;
+    let mut vector_compared = 0usize;
+    // Only the file's first animation: when Blender switches actions, a bone the next action
+    // does not key (the Turn's untranslated channels) keeps the pose the previous one left,
+    // which is Blender's action switching, not the file; glTF resets it, as the Rust
+    // skinning of every clip checks (retro-anim-gltf tests/echoes_characters.rs).
+    for r in results.iter().filter(|r| r["animation"] == names[0]) {
+        let name = r["animation"].as_str().unwrap();
+        let mode = modes.iter().find(|(n, _)| n == name).unwrap().1;
+        let file = match name {
+            "Walk" => "warden_walk.anim",
+            _ => "warden_turn.anim",
+        };
+        let anim = Anim::parse(&vector_bytes(SET, file), Game::Mp2)
+            .unwrap()
+            .decode(DecodeMode::Engine)
+            .unwrap();
+        let label = format!("{name} {}", r["heuristic"]);
+        // Blender keeps its own vertex order: each vertex is the CMDL positions at its bind
+        // coordinates.
+        let candidates: Vec<Vec<u32>> = r["rest"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| {
+                let v = xyz(v);
+                used.iter()
+                    .copied()
+                    .filter(|&p| max_diff(v, cmdl.positions[p as usize].map(f64::from)) < 1e-5)
+                    .collect()
+            })
+            .collect();
+        let seen: BTreeSet<u32> = candidates.iter().flatten().copied().collect();
+        assert!(
+            candidates.iter().all(|c| !c.is_empty()),
+            "{label}: a vertex is no CMDL position"
+        );
+        assert_eq!(seen, used, "{label}: every used position is in Blender");
+        let posed = r["posed"].as_array().unwrap();
+        assert_eq!(posed.len(), times.len());
+        for (ti, &t) in times.iter().enumerate() {
+            let bones = bone_transforms(&pose(&anim, &cinf, t, mode, Interpolation::Engine));
+            let engine = cskr.skin_positions(&cmdl.positions, &cinf, &bones);
+            let want_vector =
+                (name == "Walk" && mode == PoseMode::Engine).then(|| &vector_json["vertices"][ti]);
+            for (k, cand) in candidates.iter().enumerate() {
+                let got = xyz(&posed[ti][k]);
+                let e = cand
+                    .iter()
+                    .map(|&p| max_diff(got, engine[p as usize].map(f64::from)))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    e < BLENDER_TOLERANCE,
+                    "{label} t={t} vertex {k} (positions {cand:?}): Blender {got:?} vs engine {:?}",
+                    engine[cand[0] as usize]
+                );
+                worst = worst.max(e);
+                compared += 1;
+                if let Some(v) = want_vector {
+                    let e = cand
+                        .iter()
+                        .map(|&p| max_diff(got, xyz(&v[p as usize])))
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(
+                        e < BLENDER_TOLERANCE,
+                        "{label} t={t} vertex {k}: vs skin.json"
+                    );
+                    vector_compared += 1;
+                }
+            }
+        }
+    }
+    assert!(compared >= 2 * 4 * 28, "{compared} vertices compared");
+    eprintln!(
+        "Blender {}: {compared} skinned Warden vertices within {BLENDER_TOLERANCE} of the engine ({vector_compared} also against skin.json); largest difference {worst:.3e}",
+        results[0]["blender"]
+    );
+}
