@@ -142,7 +142,21 @@ pub fn detect_game(bytes: &[u8], format: Format) -> Game {
         fits(bytes, format, Game::Mp2),
     ) {
         (false, true) => Game::Mp2,
+        // Neither reads cleanly (a skeleton that breaks a rule): the one whose layout parses,
+        // so that the rule is reported instead of a misread layout.
+        (false, false) if parses(bytes, format, Game::Mp2) && !parses(bytes, format, Game::Mp1) => {
+            Game::Mp2
+        }
         _ => Game::Mp1,
+    }
+}
+
+/// Whether `bytes` parse as `format` of `game`, rules aside (only skeletons differ from
+/// [`fits`]: a CINF that parses but breaks a rule).
+fn parses(bytes: &[u8], format: Format, game: Game) -> bool {
+    match format {
+        Format::Cinf => Cinf::parse(bytes, game).is_ok(),
+        _ => fits(bytes, format, game),
     }
 }
 

@@ -239,3 +239,25 @@ fn extract_gives_the_expected_index_with_event_sets_and_valid_glbs() {
     assert_eq!(names, ["Walk_loop", "Walk_sfx", "Walk_hit", "Walk_fx"]);
     validator::assert_valid(&[dir.join("Warden.glb"), dir.join("Mote.glb")], &[]);
 }
+
+#[test]
+fn skeletons_that_break_an_mp2_rule_are_still_read_as_mp2() {
+    // The character set's CINFs store 0xFFFFFFFF as the root's parent (not the sentinel 97):
+    // they parse only as MP2, so they are read as MP2 and the broken rule is reported.
+    for name in ["warden.cinf", "mote.cinf"] {
+        let p = path(CHARS, name);
+        let dump: Value = serde_json::from_str(&ok(&run(&["dump", &p]))).unwrap();
+        assert_eq!(dump["game"], "mp2", "{name}");
+        assert_eq!(dump["bones"][0]["parent_id"], 0xFFFF_FFFFu32);
+        let v = run(&["verify", &p]);
+        assert_eq!(v.status.code(), Some(1));
+        assert!(String::from_utf8_lossy(&v.stdout).contains("[parent-missing] at 0x8"));
+    }
+    let out = run(&[
+        "verify",
+        "--skeleton",
+        &path(CHARS, "warden.cinf"),
+        &path(CHARS, "warden_walk.anim"),
+    ]);
+    assert!(ok(&out).ends_with("warden_walk.anim: ok\n"));
+}

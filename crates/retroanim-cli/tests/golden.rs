@@ -6,7 +6,12 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use test_support::{golden, repo, run_in};
 
-const SETS: [&str; 2] = ["vectors", "vectors-character"];
+const SETS: [&str; 4] = [
+    "vectors",
+    "vectors-character",
+    "vectors-echoes",
+    "vectors-echoes-character",
+];
 
 /// The commands run on one file, by extension.
 fn commands(dir: &Path, file: &str) -> Vec<Vec<String>> {
