@@ -21,6 +21,7 @@
 //! ```
 
 mod fst;
+mod guard;
 pub mod paks;
 
 use nod::read::{DiscOptions, DiscReader};
@@ -41,6 +42,8 @@ const FST_OFFSET_FIELD: u64 = 0x424;
 const GCN_MAGIC: [u8; 4] = [0xC2, 0x33, 0x9F, 0x3D];
 /// The Wii disc magic at offset 0x18.
 const WII_MAGIC: [u8; 4] = [0x5D, 0x1C, 0x9E, 0xA3];
+/// How many bytes of a container's header [`guard`] checks.
+const HEAD: u64 = 0x200;
 /// The largest file system table read: the console loads it into its 24 MiB of main memory,
 /// so a larger one is damage, not a disc.
 pub const MAX_FST_SIZE: u64 = 16 << 20;
@@ -196,6 +199,18 @@ impl Disc {
 
     /// Opens the image at `path` with `options`.
     pub fn open_with(path: &Path, options: &OpenOptions) -> Result<Disc, DiscError> {
+        let open_err = |source: std::io::Error| DiscError::Open {
+            path: path.to_path_buf(),
+            source: nod::Error::Io(format!("Failed to open {}", path.display()), source),
+        };
+        let mut file = std::fs::File::open(path).map_err(open_err)?;
+        let len = file.metadata().map_err(open_err)?.len();
+        let mut head = Vec::new();
+        file.by_ref()
+            .take(HEAD)
+            .read_to_end(&mut head)
+            .map_err(open_err)?;
+        guard::check(&head, len)?;
         let reader =
             DiscReader::new(path, &nod_options(options)).map_err(|source| DiscError::Open {
                 path: path.to_path_buf(),
@@ -206,6 +221,7 @@ impl Disc {
 
     /// Opens an image held in memory (any format `open` reads).
     pub fn from_bytes(bytes: Vec<u8>) -> Result<Disc, DiscError> {
+        guard::check(&bytes[..bytes.len().min(HEAD as usize)], bytes.len() as u64)?;
         let reader = DiscReader::new_from_cloneable_read(
             std::io::Cursor::new(bytes),
             &nod_options(&OpenOptions::default()),

@@ -199,3 +199,19 @@ fn damaged_images_are_errors_with_the_offset() {
     let cut = iso[..0x2500].to_vec();
     assert!(open_err(cut).contains("FST offset at disc byte 0x424"));
 }
+
+#[test]
+fn fuzz_findings_are_clean_errors() {
+    // A GCZ header whose block count and block size ask nod for gigabytes (fuzz target
+    // disc_image).
+    let bytes = std::fs::read(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/fuzz-regressions/gcz_huge_block_count.bin"),
+    )
+    .unwrap();
+    let e = open_err(bytes);
+    assert!(
+        e.starts_with("GCZ block size at disc byte 0x18: 1158807469 is more than"),
+        "{e}"
+    );
+}

@@ -1,0 +1,201 @@
+//! Checks of a container header before nod reads it: nod sizes tables and buffers by header
+//! fields (GCZ block counts, CISO and WIA/RVZ block sizes, WBFS shifts, TGC section sizes, WIA/RVZ
+//! table sizes) and allocates them before it reads, so a damaged header would make it allocate
+//! gigabytes for a file of a few bytes. Each field is checked against the file's length (what
+//! the bytes can hold) or the largest value a real disc image uses.
+//!
+//! Not covered: the sizes inside an RVZ/WIA image's compressed group table, which nod
+//! decompresses itself; a damaged group there can still make nod allocate up to 2 GiB (a
+//! zeroed allocation the system does not back until it is written) before its read fails.
+
+use crate::DiscError;
+
+/// The largest block (chunk) size accepted: Dolphin writes RVZ chunks of 32 KiB to 2 MiB and
+/// WIA chunks of 2 MiB multiples, CISO and GCZ blocks of 32 KiB to 2 MiB.
+pub const MAX_BLOCK_SIZE: u64 = 16 << 20;
+/// Sectors of a dual-layer Wii disc, the largest image there is.
+const MAX_SECTORS: u64 = 8_511_160_320 / 0x8000;
+
+fn be32(h: &[u8], at: usize) -> u64 {
+    h.get(at..at + 4).map_or(0, |b| {
+        u64::from(u32::from_be_bytes([b[0], b[1], b[2], b[3]]))
+    })
+}
+
+fn le32(h: &[u8], at: usize) -> u64 {
+    h.get(at..at + 4).map_or(0, |b| {
+        u64::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    })
+}
+
+fn be64(h: &[u8], at: usize) -> u64 {
+    h.get(at..at + 8).map_or(0, |b| {
+        u64::from_be_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]])
+    })
+}
+
+fn bad(field: &'static str, offset: u64, reason: String) -> DiscError {
+    DiscError::BadField {
+        field,
+        offset,
+        reason,
+    }
+}
+
+fn at_most(
+    field: &'static str,
+    offset: u64,
+    value: u64,
+    max: u64,
+    why: &str,
+) -> Result<(), DiscError> {
+    if value > max {
+        return Err(bad(
+            field,
+            offset,
+            format!("{value} is more than {why} ({max})"),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks the header `head` (the file's first bytes, at least 0x100 when the file has them) of
+/// a container of `len` bytes.
+pub(crate) fn check(head: &[u8], len: u64) -> Result<(), DiscError> {
+    let file = "the file's size";
+    match head.get(..4) {
+        // GCZ (little-endian): block size at 0x18, block count at 0x1C, then per block a u64
+        // pointer and a u32 hash.
+        Some([0x01, 0xC0, 0x0B, 0xB1]) => {
+            at_most(
+                "GCZ block size",
+                0x18,
+                le32(head, 0x18),
+                MAX_BLOCK_SIZE,
+                "any GCZ uses",
+            )?;
+            let count = le32(head, 0x1C);
+            at_most("GCZ block count", 0x1C, 32 + count * 12, len, file)
+        }
+        // CISO (little-endian): block size at 4.
+        Some(b"CISO") => {
+            let size = le32(head, 4);
+            if size == 0 {
+                return Err(bad("CISO block size", 4, "0".into()));
+            }
+            at_most("CISO block size", 4, size, MAX_BLOCK_SIZE, "any CISO uses")
+        }
+        // WBFS: sector size 1 << head[8], block size 1 << head[9].
+        Some(b"WBFS") => {
+            let (s, b) = (
+                head.get(8).copied().unwrap_or(0),
+                head.get(9).copied().unwrap_or(0),
+            );
+            if !(9..=24).contains(&s) {
+                return Err(bad("WBFS sector size shift", 8, format!("{s} (9 to 24)")));
+            }
+            if !(15..=24).contains(&b) {
+                return Err(bad("WBFS block size shift", 9, format!("{b} (15 to 24)")));
+            }
+            // nod compares the sector count with the (possibly split) file's size itself.
+            Ok(())
+        }
+        // TGC: the DOL and FST sizes nod reads whole.
+        Some([0xAE, 0x0F, 0x38, 0xA2]) => {
+            at_most("TGC FST size", 0x14, be32(head, 0x14), len, file)?;
+            at_most("TGC DOL size", 0x20, be32(head, 0x20), len, file)
+        }
+        // WIA / RVZ: the file header (0x48 bytes), then the disc struct.
+        Some(b"WIA\x01") | Some(b"RVZ\x01") => {
+            let disc_size = be32(head, 0x0C);
+            at_most("WIA/RVZ disc struct size", 0x0C, disc_size, len, file)?;
+            let d = 0x48;
+            let chunk = be32(head, d + 0x0C);
+            at_most(
+                "WIA/RVZ chunk size",
+                d as u64 + 0x0C,
+                chunk,
+                MAX_BLOCK_SIZE,
+                "any image uses",
+            )?;
+            let partitions = be32(head, d + 0x90);
+            at_most(
+                "WIA/RVZ partition count",
+                d as u64 + 0x90,
+                partitions * 0x30,
+                len,
+                file,
+            )?;
+            at_most(
+                "WIA/RVZ raw data count",
+                d as u64 + 0xB4,
+                be32(head, d + 0xB4),
+                MAX_SECTORS,
+                "sectors on the largest disc",
+            )?;
+            at_most(
+                "WIA/RVZ raw data size",
+                d as u64 + 0xC0,
+                be32(head, d + 0xC0),
+                len,
+                file,
+            )?;
+            at_most(
+                "WIA/RVZ group count",
+                d as u64 + 0xC4,
+                be32(head, d + 0xC4),
+                MAX_SECTORS,
+                "sectors on the largest disc",
+            )?;
+            at_most(
+                "WIA/RVZ group size",
+                d as u64 + 0xD0,
+                be32(head, d + 0xD0),
+                len,
+                file,
+            )?;
+            // Offsets must lie in the file (nod reads there first).
+            for (field, at) in [
+                ("WIA/RVZ partition offset", d + 0x98),
+                ("WIA/RVZ raw data offset", d + 0xB8),
+                ("WIA/RVZ group offset", d + 0xC8),
+            ] {
+                at_most(field, at as u64, be64(head, at), len, file)?;
+            }
+            Ok(())
+        }
+        _ => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn absurd_header_fields_are_refused_with_their_offset() {
+        let mut gcz = vec![0u8; 0x40];
+        gcz[..4].copy_from_slice(&[0x01, 0xC0, 0x0B, 0xB1]);
+        gcz[0x18..0x1C].copy_from_slice(&0x8000u32.to_le_bytes());
+        gcz[0x1C..0x20].copy_from_slice(&0x7FFF_FFFFu32.to_le_bytes());
+        let e = check(&gcz, 0x40).unwrap_err().to_string();
+        assert!(e.starts_with("GCZ block count at disc byte 0x1C"), "{e}");
+        let mut ciso = vec![0u8; 0x40];
+        ciso[..4].copy_from_slice(b"CISO");
+        ciso[4..8].copy_from_slice(&0x4000_0000u32.to_le_bytes());
+        assert!(check(&ciso, 0x40).is_err());
+        ciso[4..8].copy_from_slice(&0x20_0000u32.to_le_bytes());
+        assert!(check(&ciso, 0x40).is_ok());
+        let mut wbfs = vec![0u8; 0x40];
+        wbfs[..4].copy_from_slice(b"WBFS");
+        wbfs[8] = 40;
+        wbfs[9] = 21;
+        assert!(check(&wbfs, 0x40).is_err());
+        let mut rvz = vec![0u8; 0x200];
+        rvz[..4].copy_from_slice(b"RVZ\x01");
+        rvz[0x48 + 0x0C..0x48 + 0x10].copy_from_slice(&0x4000_0000u32.to_be_bytes());
+        let e = check(&rvz, 0x200).unwrap_err().to_string();
+        assert!(e.starts_with("WIA/RVZ chunk size at disc byte 0x54"), "{e}");
+        assert!(check(b"\x00\x00\x00\x00", 4).is_ok());
+    }
+}
