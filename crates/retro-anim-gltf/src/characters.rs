@@ -1,7 +1,8 @@
-//! Characters of game archives as glTF: resources looked up across several PAKs, every
-//! character of every ANCS with its animations named after the ANCS, and one GLB per
-//! character (skeleton, the character's CMDL skinned by its CSKR or the bone mesh, its
-//! animations, their EVNT events in the extras).
+//! Characters of game archives as glTF: resources looked up across several PAKs (each read
+//! with its archive's game, so MP1 and MP2 archives mix), every character of every ANCS with
+//! its animations named after the ANCS, and one GLB per character (skeleton, the character's
+//! CMDL skinned by its CSKR or the bone mesh, its animations, their events in the extras: MP1's
+//! EVNT resources, MP2's event sets embedded in the ANCS).
 //!
 //! This is what `retroanim extract` and `retroanim view` share: [`list_characters`] finds the
 //! characters, [`export_character_glb`] builds one GLB, [`extract_characters`] builds them all
