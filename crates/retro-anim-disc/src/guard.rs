@@ -59,30 +59,70 @@ fn at_most(
     Ok(())
 }
 
-/// Checks the header `head` (the file's first bytes, at least 0x100 when the file has them) of
-/// a container of `len` bytes.
-pub(crate) fn check(head: &[u8], len: u64) -> Result<(), DiscError> {
+fn le64(h: &[u8], at: usize) -> u64 {
+    h.get(at..at + 8).map_or(0, |b| {
+        u64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]])
+    })
+}
+
+/// A block size must be a whole number of 32 KiB sectors (nod divides by it).
+fn sectors(field: &'static str, offset: u64, size: u64) -> Result<(), DiscError> {
+    if size == 0 || size % 0x8000 != 0 {
+        return Err(bad(
+            field,
+            offset,
+            format!("{size} is not a multiple of 32 KiB"),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks the header `head` (the file's first bytes, at least 0x200 when the file has them) of
+/// a container of `len` bytes; `read(offset, len)` reads more of the file where a table must
+/// be looked at (only for lengths the file holds).
+pub(crate) fn check(
+    head: &[u8],
+    len: u64,
+    read: &mut dyn FnMut(u64, u64) -> Result<Vec<u8>, DiscError>,
+) -> Result<(), DiscError> {
     let file = "the file's size";
     match head.get(..4) {
         // GCZ (little-endian): block size at 0x18, block count at 0x1C, then per block a u64
         // pointer and a u32 hash.
         Some([0x01, 0xC0, 0x0B, 0xB1]) => {
-            at_most(
-                "GCZ block size",
-                0x18,
-                le32(head, 0x18),
-                MAX_BLOCK_SIZE,
-                "any GCZ uses",
-            )?;
+            let size = le32(head, 0x18);
+            sectors("GCZ block size", 0x18, size)?;
+            at_most("GCZ block size", 0x18, size, MAX_BLOCK_SIZE, "any GCZ uses")?;
             let count = le32(head, 0x1C);
-            at_most("GCZ block count", 0x1C, 32 + count * 12, len, file)
+            at_most("GCZ block count", 0x1C, 32 + count * 12, len, file)?;
+            // Each block's size is the next pointer minus its own (the last: the compressed
+            // size at 0x08), with bit 63 marking a stored block: they must not decrease.
+            let map = read(32, count * 8)?;
+            let mut prev = 0u64;
+            let end = le64(head, 0x08);
+            for (i, p) in map
+                .chunks_exact(8)
+                .map(|b| le64(b, 0) & !(1 << 63))
+                .chain([end & !(1 << 63)])
+                .enumerate()
+            {
+                if p < prev {
+                    return Err(bad(
+                        "GCZ block pointer",
+                        32 + i as u64 * 8,
+                        format!(
+                            "block {i} starts at 0x{p:X}, before the block before it (0x{prev:X})"
+                        ),
+                    ));
+                }
+                prev = p;
+            }
+            Ok(())
         }
         // CISO (little-endian): block size at 4.
         Some(b"CISO") => {
             let size = le32(head, 4);
-            if size == 0 {
-                return Err(bad("CISO block size", 4, "0".into()));
-            }
+            sectors("CISO block size", 4, size)?;
             at_most("CISO block size", 4, size, MAX_BLOCK_SIZE, "any CISO uses")
         }
         // WBFS: sector size 1 << head[8], block size 1 << head[9].
@@ -172,30 +212,50 @@ pub(crate) fn check(head: &[u8], len: u64) -> Result<(), DiscError> {
 mod tests {
     use super::*;
 
+    fn no_read(_: u64, _: u64) -> Result<Vec<u8>, DiscError> {
+        Ok(Vec::new())
+    }
+
     #[test]
     fn absurd_header_fields_are_refused_with_their_offset() {
         let mut gcz = vec![0u8; 0x40];
         gcz[..4].copy_from_slice(&[0x01, 0xC0, 0x0B, 0xB1]);
         gcz[0x18..0x1C].copy_from_slice(&0x8000u32.to_le_bytes());
         gcz[0x1C..0x20].copy_from_slice(&0x7FFF_FFFFu32.to_le_bytes());
-        let e = check(&gcz, 0x40).unwrap_err().to_string();
+        let e = check(&gcz, 0x40, &mut no_read).unwrap_err().to_string();
         assert!(e.starts_with("GCZ block count at disc byte 0x1C"), "{e}");
         let mut ciso = vec![0u8; 0x40];
         ciso[..4].copy_from_slice(b"CISO");
         ciso[4..8].copy_from_slice(&0x4000_0000u32.to_le_bytes());
-        assert!(check(&ciso, 0x40).is_err());
+        assert!(check(&ciso, 0x40, &mut no_read).is_err());
         ciso[4..8].copy_from_slice(&0x20_0000u32.to_le_bytes());
-        assert!(check(&ciso, 0x40).is_ok());
+        assert!(check(&ciso, 0x40, &mut no_read).is_ok());
         let mut wbfs = vec![0u8; 0x40];
         wbfs[..4].copy_from_slice(b"WBFS");
         wbfs[8] = 40;
         wbfs[9] = 21;
-        assert!(check(&wbfs, 0x40).is_err());
+        assert!(check(&wbfs, 0x40, &mut no_read).is_err());
         let mut rvz = vec![0u8; 0x200];
         rvz[..4].copy_from_slice(b"RVZ\x01");
         rvz[0x48 + 0x0C..0x48 + 0x10].copy_from_slice(&0x4000_0000u32.to_be_bytes());
-        let e = check(&rvz, 0x200).unwrap_err().to_string();
+        let e = check(&rvz, 0x200, &mut no_read).unwrap_err().to_string();
         assert!(e.starts_with("WIA/RVZ chunk size at disc byte 0x54"), "{e}");
-        assert!(check(b"\x00\x00\x00\x00", 4).is_ok());
+        assert!(check(b"\x00\x00\x00\x00", 4, &mut no_read).is_ok());
+        // GCZ block pointers that go backwards (nod subtracts them).
+        let mut gcz = vec![0u8; 0x30];
+        gcz[..4].copy_from_slice(&[0x01, 0xC0, 0x0B, 0xB1]);
+        gcz[0x18..0x1C].copy_from_slice(&0x8000u32.to_le_bytes());
+        gcz[0x1C..0x20].copy_from_slice(&1u32.to_le_bytes());
+        gcz[0x20..0x28].copy_from_slice(&0x100u64.to_le_bytes());
+        let tail = gcz[0x20..0x28].to_vec();
+        let e = check(&gcz, 0x100, &mut |_, _| Ok(tail.clone()))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("GCZ block pointer at disc byte 0x28: block 1 starts at 0x0"),
+            "{e}"
+        );
+        gcz[0x08..0x10].copy_from_slice(&0x200u64.to_le_bytes());
+        assert!(check(&gcz, 0x100, &mut |_, _| Ok(tail.clone())).is_ok());
     }
 }

@@ -210,7 +210,15 @@ impl Disc {
             .take(HEAD)
             .read_to_end(&mut head)
             .map_err(open_err)?;
-        guard::check(&head, len)?;
+        guard::check(&head, len, &mut |offset, n| {
+            file.seek(SeekFrom::Start(offset)).map_err(open_err)?;
+            let mut v = Vec::new();
+            file.by_ref()
+                .take(n)
+                .read_to_end(&mut v)
+                .map_err(open_err)?;
+            Ok(v)
+        })?;
         let reader =
             DiscReader::new(path, &nod_options(options)).map_err(|source| DiscError::Open {
                 path: path.to_path_buf(),
@@ -221,7 +229,19 @@ impl Disc {
 
     /// Opens an image held in memory (any format `open` reads).
     pub fn from_bytes(bytes: Vec<u8>) -> Result<Disc, DiscError> {
-        guard::check(&bytes[..bytes.len().min(HEAD as usize)], bytes.len() as u64)?;
+        guard::check(
+            &bytes[..bytes.len().min(HEAD as usize)],
+            bytes.len() as u64,
+            &mut |offset, n| {
+                let start = usize::try_from(offset)
+                    .unwrap_or(usize::MAX)
+                    .min(bytes.len());
+                let end = usize::try_from(offset.saturating_add(n))
+                    .unwrap_or(usize::MAX)
+                    .min(bytes.len());
+                Ok(bytes[start..end].to_vec())
+            },
+        )?;
         let reader = DiscReader::new_from_cloneable_read(
             std::io::Cursor::new(bytes),
             &nod_options(&OpenOptions::default()),

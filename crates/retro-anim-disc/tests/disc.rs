@@ -211,7 +211,18 @@ fn fuzz_findings_are_clean_errors() {
     .unwrap();
     let e = open_err(bytes);
     assert!(
-        e.starts_with("GCZ block size at disc byte 0x18: 1158807469 is more than"),
+        e.starts_with("GCZ block size at disc byte 0x18: 1158807469 is not a multiple of 32 KiB"),
+        "{e}"
+    );
+    // A GCZ block size of 0, which nod divides by.
+    let bytes = std::fs::read(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/fuzz-regressions/gcz_zero_block_size.bin"),
+    )
+    .unwrap();
+    let e = open_err(bytes);
+    assert!(
+        e.starts_with("GCZ block size at disc byte 0x18: 0 is not a multiple of 32 KiB"),
         "{e}"
     );
 }
