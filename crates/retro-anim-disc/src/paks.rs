@@ -20,6 +20,8 @@ use retro_anim_gltf::characters::{
     error_chain, extract_characters, list_characters, BoxError, CharacterExportOptions,
     ExtractReport, ResourceSet,
 };
+use retro_anim_gltf::characters_preview::{gif_file_name, preview_characters};
+use retro_anim_gltf::preview::PreviewOptions;
 use serde_json::json;
 use std::fmt;
 
@@ -257,6 +259,17 @@ pub enum Progress<'a> {
 /// between folders) and the bytes.
 pub type FileSink<'a> = dyn Fn(&str, &[u8]) -> Result<(), BoxError> + Sync + 'a;
 
+/// How [`extract_disc`] works.
+#[derive(Debug, Clone, Default)]
+pub struct DiscExtractOptions {
+    /// The game to read every PAK with (default: [`Disc::pak_game`]'s choice per PAK).
+    pub game: Option<Game>,
+    /// How each character is exported.
+    pub characters: CharacterExportOptions,
+    /// Also draw each character's first animation as a stick-figure GIF beside its GLB.
+    pub preview: Option<PreviewOptions>,
+}
+
 /// One PAK's part of a [`DiscExtractReport`].
 #[derive(Debug)]
 pub struct PakExtract {
@@ -270,6 +283,8 @@ pub struct PakExtract {
     pub report: Option<ExtractReport>,
     /// Why the PAK could not be read, or its index written.
     pub error: Option<String>,
+    /// The previews written (paths relative to the output folder).
+    pub previews: Vec<String>,
 }
 
 /// What [`extract_disc`] did.
@@ -296,8 +311,7 @@ pub struct DiscExtractReport {
 pub fn extract_disc(
     disc: &Disc,
     image: &str,
-    forced: Option<Game>,
-    options: &CharacterExportOptions,
+    options: &DiscExtractOptions,
     progress: &(dyn Fn(Progress<'_>) + Sync),
     sink: &FileSink<'_>,
 ) -> DiscExtractReport {
@@ -305,13 +319,14 @@ pub fn extract_disc(
     let total = files.len();
     let mut paks = Vec::with_capacity(total);
     for (index, file) in files.into_iter().enumerate() {
-        let loaded = load_pak(disc, image, file, forced);
+        let loaded = load_pak(disc, image, file, options.game);
         let mut entry = PakExtract {
             path: file.path.clone(),
             game: None,
             folder: None,
             report: None,
             error: None,
+            previews: Vec::new(),
         };
         let p = match loaded {
             Ok(p) => p,
@@ -341,13 +356,25 @@ pub fn extract_disc(
             continue;
         }
         let folder = file.stem().to_string();
-        let report = extract_characters(
+        let mut preview_failures = Vec::new();
+        if let Some(opts) = &options.preview {
+            let (written, failures) = preview_characters(&set, &characters, opts, &|c, gif| {
+                sink(&format!("{folder}/{}", gif_file_name(c)), gif)
+            });
+            entry.previews = written
+                .into_iter()
+                .map(|f| format!("{folder}/{f}"))
+                .collect();
+            preview_failures = failures;
+        }
+        let mut report = extract_characters(
             &set,
             characters,
-            options,
+            &options.characters,
             &|| progress(Progress::Character),
             &|c, glb| sink(&format!("{folder}/{}", c.file_name), glb),
         );
+        report.failures.extend(preview_failures);
         if let Err(e) = sink(
             &format!("{folder}/index.json"),
             report.index_json().as_bytes(),
@@ -375,6 +402,7 @@ pub fn extract_disc(
             folder: None,
             report: None,
             error: Some(error_chain(e.as_ref())),
+            previews: Vec::new(),
         });
         return report;
     }

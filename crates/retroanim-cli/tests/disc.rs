@@ -365,3 +365,35 @@ fn a_bad_resource_or_pak_on_a_disc_is_reported_and_the_rest_extracts() {
     assert_eq!(r.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&r.stderr).contains("a disc image is extracted on its own"));
 }
+
+#[test]
+fn extract_previews_go_beside_each_paks_glbs() {
+    let dir = out_dir("disc-preview");
+    let disc = write_disc(&dir, "test.iso", "RTST01", &disc_paks(), None);
+    let out = dir.join("out");
+    let stdout = ok(&run(&[
+        "extract",
+        s(&disc),
+        "-o",
+        s(&out),
+        "-q",
+        "--preview",
+    ]));
+    let previews: Vec<&str> = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("previews: "))
+        .unwrap()
+        .split(", ")
+        .collect();
+    assert_eq!(previews.len(), 4, "{stdout}");
+    for name in [
+        "Prime1/Humanoid.gif",
+        "Prime1/Drone.gif",
+        "Echoes/Warden.gif",
+        "Echoes/Mote.gif",
+    ] {
+        let p = out.join(name);
+        assert!(previews.contains(&p.to_str().unwrap()), "{name}: {stdout}");
+        assert_eq!(&std::fs::read(&p).unwrap()[..6], b"GIF89a");
+    }
+}

@@ -16,7 +16,7 @@ use crate::io::{emit, is_disc, load_pak, open_disc, progress, write_atomic};
 use anyhow::{bail, Context, Result};
 use retro_anim::pose::PoseMode;
 use retro_anim::sample::Interpolation;
-use retro_anim_disc::paks::Progress;
+use retro_anim_disc::paks::{DiscExtractOptions, Progress};
 use retro_anim_gltf::characters::{
     extract_characters, list_characters, CharacterExportOptions, Failure, ResourceSet,
 };
@@ -66,14 +66,7 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
         .with_context(|| format!("{}: cannot create", args.output.display()))?;
     let characters = list_characters(&set);
     let (previews, preview_failures) = if args.preview {
-        let opts = PreviewOptions {
-            view: View::Front,
-            width: 240,
-            height: 240,
-            pose_mode: PoseMode::Engine,
-            interpolation: Interpolation::Engine,
-        };
-        preview_characters(&set, &characters, &opts, &|c, gif| {
+        preview_characters(&set, &characters, &preview_options(), &|c, gif| {
             Ok(write_atomic(&args.output.join(gif_file_name(c)), gif)?)
         })
     } else {
@@ -126,6 +119,17 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
     })
 }
 
+/// How `--preview` draws: front view, 240 × 240, as the engine poses.
+fn preview_options() -> PreviewOptions {
+    PreviewOptions {
+        view: View::Front,
+        width: 240,
+        height: 240,
+        pose_mode: PoseMode::Engine,
+        interpolation: Interpolation::Engine,
+    }
+}
+
 /// `extract` of a disc image: every PAK into its folder, the top index, the messages.
 fn disc(path: &Path, args: &ExtractArgs) -> Result<ExitCode> {
     let d = open_disc(path)?;
@@ -133,11 +137,15 @@ fn disc(path: &Path, args: &ExtractArgs) -> Result<ExitCode> {
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("{}: cannot create", args.output.display()))?;
     let pb = progress(0, args.quiet, "characters");
+    let options = DiscExtractOptions {
+        game: args.game.game(),
+        preview: args.preview.then(preview_options),
+        ..DiscExtractOptions::default()
+    };
     let report = retro_anim_disc::paks::extract_disc(
         &d,
         &image,
-        args.game.game(),
-        &CharacterExportOptions::default(),
+        &options,
         &|p| match p {
             Progress::Pak {
                 index,
@@ -174,5 +182,14 @@ fn disc(path: &Path, args: &ExtractArgs) -> Result<ExitCode> {
             format!("; {problems} problems")
         }
     ))?;
+    let previews: Vec<String> = report
+        .paks
+        .iter()
+        .flat_map(|p| &p.previews)
+        .map(|f| args.output.join(f).display().to_string())
+        .collect();
+    if !previews.is_empty() {
+        emit(&format!("previews: {}\n", previews.join(", ")))?;
+    }
     Ok(status(problems))
 }
