@@ -4,9 +4,11 @@
 //! gigabytes for a file of a few bytes. Each field is checked against the file's length (what
 //! the bytes can hold) or the largest value a real disc image uses.
 //!
-//! Not covered: the sizes inside an RVZ/WIA image's compressed group table, which nod
-//! decompresses itself; a damaged group there can still make nod allocate up to 2 GiB (a
-//! zeroed allocation the system does not back until it is written) before its read fails.
+//! WIA/RVZ images are also read through [`Guarded`], which refuses a group whose zstd frame
+//! declares more output than a chunk holds (nod allocates the declared size first). Not
+//! covered: a group's stored size in the compressed group table, which nod decompresses
+//! itself; a damaged one can still make nod allocate up to 2 GiB (zeroed, so not backed by
+//! memory until written) before its read past the end of the file fails.
 
 use crate::DiscError;
 
@@ -257,5 +259,109 @@ mod tests {
         );
         gcz[0x08..0x10].copy_from_slice(&0x200u64.to_le_bytes());
         assert!(check(&gcz, 0x100, &mut |_, _| Ok(tail.clone())).is_ok());
+    }
+}
+
+/// The largest output a zstd frame in an RVZ group may declare: a chunk ([`MAX_BLOCK_SIZE`] at
+/// most) and its hash exceptions (a few KiB per 2 MiB).
+const MAX_FRAME_CONTENT: u64 = 2 * MAX_BLOCK_SIZE;
+
+/// The content size a zstd frame header at the start of `buf` declares, if it has one.
+fn zstd_content_size(buf: &[u8]) -> Option<u64> {
+    if buf.get(..4)? != [0x28, 0xB5, 0x2F, 0xFD] {
+        return None;
+    }
+    let d = *buf.get(4)?;
+    let single = d & 0x20 != 0;
+    let dict = [0, 1, 2, 4][usize::from(d & 3)];
+    let at = 5 + usize::from(!single) + dict;
+    let field = match d >> 6 {
+        0 if single => 1,
+        0 => return None,
+        1 => 2,
+        2 => 4,
+        _ => 8,
+    };
+    let b = buf.get(at..at + field)?;
+    let mut v = 0u64;
+    for (i, &x) in b.iter().enumerate() {
+        v |= u64::from(x) << (8 * i);
+    }
+    Some(if field == 2 { v + 256 } else { v })
+}
+
+/// A WIA/RVZ image's bytes as nod reads them, refusing a group whose zstd frame declares more
+/// output than a chunk can hold: nod allocates the declared size before it decompresses.
+#[derive(Clone)]
+pub(crate) struct Guarded<S>(pub S);
+
+impl<S: nod::read::DiscStream + Clone> nod::read::DiscStream for Guarded<S> {
+    fn read_exact_at(&mut self, buf: &mut [u8], offset: u64) -> std::io::Result<()> {
+        self.0.read_exact_at(buf, offset)?;
+        match zstd_content_size(buf) {
+            Some(n) if n > MAX_FRAME_CONTENT => Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!(
+                    "the zstd frame at byte 0x{offset:X} declares {n} bytes, more than a chunk holds ({MAX_FRAME_CONTENT})"
+                ),
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    fn stream_len(&mut self) -> std::io::Result<u64> {
+        self.0.stream_len()
+    }
+}
+
+/// A file nod reads through [`Guarded`] (one handle shared by nod's clones).
+#[derive(Clone)]
+pub(crate) struct SharedFile(pub std::sync::Arc<std::sync::Mutex<std::fs::File>>);
+
+impl nod::read::DiscStream for SharedFile {
+    fn read_exact_at(&mut self, buf: &mut [u8], offset: u64) -> std::io::Result<()> {
+        use std::io::{Read, Seek, SeekFrom};
+        let mut f = self.0.lock().unwrap_or_else(|p| p.into_inner());
+        f.seek(SeekFrom::Start(offset))?;
+        f.read_exact(buf)
+    }
+
+    fn stream_len(&mut self) -> std::io::Result<u64> {
+        let f = self.0.lock().unwrap_or_else(|p| p.into_inner());
+        Ok(f.metadata()?.len())
+    }
+}
+
+/// Whether the image is WIA or RVZ (the formats whose groups [`Guarded`] checks).
+pub(crate) fn is_wia(head: &[u8]) -> bool {
+    matches!(head.get(..4), Some(b"WIA\x01") | Some(b"RVZ\x01"))
+}
+
+#[cfg(test)]
+mod zstd_tests {
+    use super::*;
+
+    #[test]
+    fn frame_content_sizes_are_read_from_the_header() {
+        // Single segment, 1-byte size.
+        assert_eq!(
+            zstd_content_size(&[0x28, 0xB5, 0x2F, 0xFD, 0x20, 42]),
+            Some(42)
+        );
+        // 2-byte size (+256), window byte present.
+        assert_eq!(
+            zstd_content_size(&[0x28, 0xB5, 0x2F, 0xFD, 0x40, 0x00, 0x00, 0x01]),
+            Some(256 + 256)
+        );
+        // 8-byte size: the absurd claim the guard refuses.
+        let mut f = vec![0x28, 0xB5, 0x2F, 0xFD, 0xE0];
+        f.extend_from_slice(&(1u64 << 40).to_le_bytes());
+        assert_eq!(zstd_content_size(&f), Some(1 << 40));
+        assert_eq!(zstd_content_size(b"not zstd"), None);
+        // No size field: none declared.
+        assert_eq!(
+            zstd_content_size(&[0x28, 0xB5, 0x2F, 0xFD, 0x00, 0x00]),
+            None
+        );
     }
 }

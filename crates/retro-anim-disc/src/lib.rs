@@ -219,11 +219,20 @@ impl Disc {
                 .map_err(open_err)?;
             Ok(v)
         })?;
-        let reader =
-            DiscReader::new(path, &nod_options(options)).map_err(|source| DiscError::Open {
-                path: path.to_path_buf(),
-                source,
-            })?;
+        let nod_err = |source| DiscError::Open {
+            path: path.to_path_buf(),
+            source,
+        };
+        // WIA/RVZ through the guard (one file, never split); anything else as nod opens it
+        // (split ISO and WBFS parts included).
+        let reader = if guard::is_wia(&head) {
+            let stream = guard::Guarded(guard::SharedFile(std::sync::Arc::new(
+                std::sync::Mutex::new(file),
+            )));
+            DiscReader::new_stream(Box::new(stream), &nod_options(options)).map_err(nod_err)?
+        } else {
+            DiscReader::new(path, &nod_options(options)).map_err(nod_err)?
+        };
         Disc::from_reader(reader)
     }
 
@@ -242,8 +251,9 @@ impl Disc {
                 Ok(bytes[start..end].to_vec())
             },
         )?;
-        let reader = DiscReader::new_from_cloneable_read(
-            std::io::Cursor::new(bytes),
+        let bytes: std::sync::Arc<[u8]> = bytes.into();
+        let reader = DiscReader::new_stream(
+            Box::new(guard::Guarded(bytes)),
             &nod_options(&OpenOptions::default()),
         )
         .map_err(|source| DiscError::Open {

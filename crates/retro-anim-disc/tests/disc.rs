@@ -226,3 +226,40 @@ fn fuzz_findings_are_clean_errors() {
         "{e}"
     );
 }
+
+#[test]
+fn an_rvz_group_declaring_a_huge_zstd_output_is_refused() {
+    // nod allocates what a group's zstd frame declares before it decompresses: every frame of
+    // the image whose size field is wide enough is made to declare 2^31 bytes, one at a time.
+    let rvz = convert(&mixed_iso(), Image::Rvz);
+    let frames: Vec<usize> = rvz
+        .windows(4)
+        .enumerate()
+        .filter(|(_, w)| *w == [0x28, 0xB5, 0x2F, 0xFD])
+        .map(|(i, _)| i)
+        .collect();
+    let mut refused = 0;
+    for &at in &frames {
+        let d = rvz[at + 4];
+        let single = d & 0x20 != 0;
+        let field_at = at + 5 + usize::from(!single) + [0, 1, 2, 4][usize::from(d & 3)];
+        if d >> 6 != 2 {
+            continue; // only 4-byte size fields (chunk-sized groups)
+        }
+        let mut bad = rvz.clone();
+        bad[field_at..field_at + 4].copy_from_slice(&0x8000_0000u32.to_le_bytes());
+        let outcome = Disc::from_bytes(bad).and_then(|disc| {
+            for f in disc.files() {
+                disc.read(f)?;
+            }
+            Ok(())
+        });
+        if let Err(e) = outcome {
+            let chain = retro_anim_gltf::characters::error_chain(&e);
+            if chain.contains("declares 2147483648 bytes, more than a chunk holds") {
+                refused += 1;
+            }
+        }
+    }
+    assert!(refused >= 1, "{} frames, none refused", frames.len());
+}
