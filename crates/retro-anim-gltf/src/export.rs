@@ -11,7 +11,7 @@ use gltf_json as json;
 use json::validation::{Checked, USize64};
 use retro_anim::animation::{Animation, Channel};
 use retro_anim::cinf::Cinf;
-use retro_anim::cskr::skin_origin;
+use retro_anim::cskr::skin_origin_for;
 use retro_anim::evnt::Evnt;
 use retro_anim::math::{Quat, Vec3, IDENTITY};
 use retro_anim::sample::{key_times, locate, sample_channel, Interpolation};
@@ -722,7 +722,10 @@ impl Builder<'_> {
         let ex = json!({
             "model_source": model.model_source,
             "skin_source": model.skin_source,
-            "skinning": "engine rule (ANIM spec 7): R_b (v - origin_b) + P_b, origin 0 for bone 3 (its inverse bind matrix is the identity); the first 3 weights of the position's CSKR rule, normalised",
+            "skinning": match model.cskr.game() {
+                retro_anim::Game::Mp1 => "engine rule (ANIM spec 7): R_b (v - origin_b) + P_b, origin 0 for bone 3 (its inverse bind matrix is the identity); the first 3 weights of the position's CSKR rule, normalised",
+                retro_anim::Game::Mp2 => "engine rule (CONTAINERS spec 6.1): R_b (v - origin_b) + P_b with every bone's CINF origin; the rule of a corner through its surface's matrix bank and PNMTXIDX slot; one weight binds fully to its bone, none to the unposed root bone 0, two or three are normalised",
+            },
             "winding": "GX triangles reversed to counter-clockwise",
             "empty_surfaces": mesh.empty_surfaces,
         });
@@ -853,7 +856,7 @@ pub fn export_character(
             // The character's skin subtracts the engine's skin origin (0 for bone 3); the bone
             // mesh is built around the joints' rest positions.
             let rest = if skinned.is_some() {
-                skin_origin(cinf, j.id)
+                skin_origin_for(cinf.game, cinf, j.id)
             } else {
                 j.model.map(|c| c as f32)
             };

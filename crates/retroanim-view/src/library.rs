@@ -254,6 +254,7 @@ impl Library {
                         name: n.clone(),
                         anim: *id,
                         evnt: None,
+                        event_set: None,
                     })
                     .collect(),
                 archive: None,
