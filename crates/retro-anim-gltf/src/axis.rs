@@ -32,6 +32,19 @@ impl UpAxis {
         }
     }
 
+    /// A scale along Retro's axes, along the file's axes (a permutation, no sign).
+    pub fn scale(self, s: Vec3) -> [f32; 3] {
+        match self {
+            UpAxis::Y => [s[0], s[2], s[1]],
+            UpAxis::Z => s,
+        }
+    }
+
+    /// The inverse of [`UpAxis::scale`].
+    pub fn scale_to_model(self, s: [f32; 3]) -> Vec3 {
+        self.scale(s)
+    }
+
     /// The inverse of [`UpAxis::position`]: a file position back in Retro model space.
     pub fn position_to_model(self, p: [f32; 3]) -> Vec3 {
         match self {

@@ -272,6 +272,14 @@ fn sanitize(c: &Channel, name: &str, fixes: &mut Fixes) -> Result<Channel, Expor
             return Err(bad(k, "translation"));
         }
     }
+    if let Some(t) = &c.scales {
+        if let Some(k) = t
+            .iter()
+            .position(|v| v.iter().any(|x| !x.is_finite() || *x == 0.0))
+        {
+            return Err(bad(k, "scale (zero or not finite)"));
+        }
+    }
     let mut out = c.clone();
     for q in &mut out.rotations {
         match normalize(*q) {
@@ -304,6 +312,8 @@ struct Track {
     joint: usize,
     rotations: Vec<Quat>,
     translations: Option<Vec<Vec3>>,
+    /// The engine's local scale of the bone (MP2), one per key.
+    scales: Option<Vec<Vec3>>,
 }
 
 impl Builder<'_> {
@@ -405,8 +415,12 @@ impl Builder<'_> {
                 // The core's sampler reads a missing translation key as zero; so do we.
                 tr.resize(times.len(), [0.0; 3]);
             }
+            if let Some(sc) = &mut t.scales {
+                sc.resize(times.len(), [1.0; 3]);
+            }
             tracks_ok.push(t);
         }
+        let scale_note = self.file_scales(&mut tracks_ok, times.len(), &name);
         // glTF needs at least one channel per animation: a pose with nothing animated keeps the
         // first joint at its (identity) rest rotation.
         let static_pose = tracks_ok.is_empty();
@@ -420,6 +434,7 @@ impl Builder<'_> {
                 joint,
                 rotations: vec![IDENTITY; times.len()],
                 translations: None,
+                scales: None,
             });
         }
         let axis = self.options.up_axis;
@@ -462,6 +477,18 @@ impl Builder<'_> {
                     json::animation::Property::Translation,
                 );
             }
+            if let Some(sc) = &t.scales {
+                let out: Vec<[f32; 3]> = sc.iter().map(|&v| axis.scale(v)).collect();
+                let output = self.bin.floats(&mut self.root, &out, Use::Other, false);
+                push_channel(
+                    &mut samplers,
+                    &mut channels,
+                    input,
+                    output,
+                    node,
+                    json::animation::Property::Scale,
+                );
+            }
         }
         if fixes.zero > 0 {
             self.warnings.push(format!(
@@ -499,6 +526,9 @@ impl Builder<'_> {
             "rotations_renormalized": fixes.renormalized,
             "static_pose": static_pose,
         });
+        if let (Some(note), Some(m)) = (scale_note, ex.as_object_mut()) {
+            m.insert("animated_scale".into(), json!(note));
+        }
         if let (Some(e), Some(m)) = (src.events, ex.as_object_mut()) {
             m.insert("events_source".into(), json!(e.source));
             m.insert("evnt_version".into(), json!(e.evnt.version));
@@ -512,6 +542,53 @@ impl Builder<'_> {
             samplers,
         });
         Ok(())
+    }
+
+    /// Turns the engine's MP2 scales into glTF's: in glTF a child inherits its parent's scale,
+    /// while the engine scales only a bone's own matrix and its children's offsets (spec §9.3).
+    /// So each joint's file scale is its own over its parent's, `s_i ⊘ s_p` (joints under a
+    /// scaled parent get a scale channel even without one of their own), which reproduces the
+    /// engine's bones exactly when a scaled parent's scale is uniform. Returns the extras note,
+    /// or `None` when the animation has no scale.
+    fn file_scales(&mut self, tracks: &mut [Track], keys: usize, name: &str) -> Option<String> {
+        if tracks.iter().all(|t| t.scales.is_none()) {
+            return None;
+        }
+        let by_joint: HashMap<usize, Vec<Vec3>> = tracks
+            .iter()
+            .filter_map(|t| t.scales.clone().map(|s| (t.joint, s)))
+            .collect();
+        let mut sheared = Vec::new();
+        for t in tracks.iter_mut() {
+            let parent = self.joints[t.joint].parent.and_then(|p| by_joint.get(&p));
+            let Some(ps) = parent else { continue };
+            let own = t.scales.take().unwrap_or_else(|| vec![[1.0; 3]; keys]);
+            let non_uniform = ps
+                .iter()
+                .any(|s| (s[0] - s[1]).abs() > 1e-6 || (s[1] - s[2]).abs() > 1e-6);
+            if non_uniform
+                && t.rotations
+                    .iter()
+                    .any(|q| q[1..].iter().any(|c| c.abs() > 1e-6))
+            {
+                sheared.push(self.joints[t.joint].id);
+            }
+            t.scales = Some(
+                own.iter()
+                    .zip(ps)
+                    .map(|(s, p)| [s[0] / p[0], s[1] / p[1], s[2] / p[2]])
+                    .collect(),
+            );
+        }
+        if !sheared.is_empty() {
+            self.warnings.push(format!(
+                "{name}: bones {sheared:?} rotate under a parent with non-uniform scale; glTF's inherited scale shears them, so the bones below them differ from the engine's"
+            ));
+        }
+        Some(
+            "each joint's scale is its own over its parent's (the engine does not inherit scale)"
+                .into(),
+        )
     }
 
     /// One channel's local values at `times`: the stored keys, or the engine's blend at every
@@ -530,6 +607,10 @@ impl Builder<'_> {
                 rotations: c.rotations.iter().take(times.len()).copied().collect(),
                 translations: c
                     .translations
+                    .as_ref()
+                    .map(|t| t.iter().take(times.len()).copied().collect()),
+                scales: c
+                    .scales
                     .as_ref()
                     .map(|t| t.iter().take(times.len()).copied().collect()),
             },
@@ -563,6 +644,12 @@ impl Builder<'_> {
                         samples
                             .iter()
                             .map(|s| s.translation.unwrap_or([0.0; 3]))
+                            .collect()
+                    }),
+                    scales: c.scales.as_ref().map(|_| {
+                        samples
+                            .iter()
+                            .map(|s| s.scale.unwrap_or([1.0; 3]))
                             .collect()
                     }),
                 }

@@ -347,7 +347,11 @@ const MAX_NODE_FRAMES: usize = 20_000_000;
 /// Scale factors this close to 1 are float noise (Blender's rest scales are 0.99999994).
 const UNIT_SCALE_TOLERANCE: f32 = 1e-5;
 
-fn read_tracks(anim: &gltf::Animation<'_>, buffers: &[Vec<u8>]) -> Result<Tracks, ImportError> {
+fn read_tracks(
+    anim: &gltf::Animation<'_>,
+    buffers: &[Vec<u8>],
+    game: retro_anim::Game,
+) -> Result<Tracks, ImportError> {
     let mut rot = HashMap::new();
     let mut tra = HashMap::new();
     let mut scale = HashMap::new();
@@ -425,10 +429,12 @@ fn read_tracks(anim: &gltf::Animation<'_>, buffers: &[Vec<u8>]) -> Result<Tracks
                     .flatten()
                     .any(|c| (c - 1.0).abs() > UNIT_SCALE_TOLERANCE);
                 if scaled {
-                    notes.push(format!(
-                        "{what}: scale keys dropped (MP1 bones do not scale); the positions \
-                         they give the joints below are kept"
-                    ));
+                    if game == retro_anim::Game::Mp1 {
+                        notes.push(format!(
+                            "{what}: scale keys dropped (MP1 bones do not scale); the positions \
+                             they give the joints below are kept"
+                        ));
+                    }
                     scale.insert(node.index(), t);
                 }
             }
@@ -716,7 +722,7 @@ pub fn import(
             scale: scale_tracks,
             mut notes,
         } = contained("reading the animation samplers", || {
-            read_tracks(anim, &buffers)
+            read_tracks(anim, &buffers, cinf.game)
         })?;
         let end = rot_tracks
             .values()
@@ -724,8 +730,10 @@ pub fn import(
             .chain(tra_tracks.values().flat_map(|t| t.times.last().copied()))
             .chain(scale_tracks.values().flat_map(|t| t.times.last().copied()))
             .fold(0.0f32, f32::max);
-        // Scaling moves the joints below: only the general path (world positions) keeps that.
-        let direct = direct_rest && scale_tracks.is_empty();
+        // MP1 bones do not scale, so there scaling the joints below is kept through world
+        // positions (the general path); MP2 bones scale, as our exporter writes them.
+        let mp2 = cinf.game == retro_anim::Game::Mp2;
+        let direct = direct_rest && (mp2 || scale_tracks.is_empty());
         // Our exporter records the exact key interval; otherwise the frame rate decides.
         let from_extras = anim
             .extras()
@@ -775,6 +783,41 @@ pub fn import(
 
         let mut rotations: HashMap<u32, Vec<Quat>> = HashMap::new();
         let mut translations: HashMap<u32, Vec<Vec3>> = HashMap::new();
+        let mut scales: HashMap<u32, Vec<Vec3>> = HashMap::new();
+        if direct && mp2 {
+            // glTF children inherit their parent's scale; the engine's do not: a joint's engine
+            // scale is its file scale times its parent's engine scale (the export's inverse).
+            for &id in &order {
+                let own: Option<Vec<Vec3>> =
+                    mapped.get(&id).and_then(|n| scale_tracks.get(n)).map(|t| {
+                        times
+                            .iter()
+                            .map(|&x| axis.scale_to_model(t.sample_vec(x)))
+                            .collect()
+                    });
+                let parent = cinf.parent_of(id).and_then(|p| scales.get(&p));
+                let engine = match (own, parent) {
+                    (Some(o), Some(p)) => Some(
+                        o.iter()
+                            .zip(p)
+                            .map(|(a, b)| [a[0] * b[0], a[1] * b[1], a[2] * b[2]])
+                            .collect(),
+                    ),
+                    (Some(o), None) => Some(o),
+                    (None, Some(p)) => Some(p.clone()),
+                    (None, None) => None,
+                };
+                if let Some(e) = engine {
+                    scales.insert(id, e);
+                }
+            }
+            // A scale that stays 1 is no scale channel.
+            scales.retain(|_, v| {
+                v.iter()
+                    .flatten()
+                    .any(|c| (c - 1.0).abs() > UNIT_SCALE_TOLERANCE)
+            });
+        }
         if direct {
             notes.push("joints follow the engine's rest convention: keys read directly".into());
             for &id in &order {
@@ -903,7 +946,11 @@ pub fn import(
         let animated: Vec<u32> = order
             .iter()
             .copied()
-            .filter(|id| rotations.contains_key(id) || translations.contains_key(id))
+            .filter(|id| {
+                rotations.contains_key(id)
+                    || translations.contains_key(id)
+                    || scales.contains_key(id)
+            })
             .collect();
         let channels: Vec<Channel> = animated
             .into_iter()
@@ -915,10 +962,8 @@ pub fn import(
                         .unwrap_or_else(|| vec![[1.0, 0.0, 0.0, 0.0]; frames.len()]),
                 ),
                 translations: translations.remove(&id),
-                rotation_ints: None,
-                translation_ints: None,
-                scales: None,
-                scale_ints: None,
+                scales: scales.remove(&id),
+                ..Channel::default()
             })
             .collect();
         if channels.is_empty() {
@@ -933,7 +978,7 @@ pub fn import(
                 format_version: 2,
                 duration: last as f32 * interval,
                 interval,
-                root_bone_id: 3,
+                root_bone_id: cinf.game.root_bone(),
                 evnt_id: extras["evnt_id"]
                     .as_u64()
                     .and_then(|v| u32::try_from(v).ok())
@@ -941,7 +986,7 @@ pub fn import(
                 looping: Some(extras["looping"].as_bool().unwrap_or(false)),
                 frames,
                 channels,
-                game: retro_anim::Game::Mp1,
+                game: cinf.game,
             },
             unmapped_joints: unmapped_joints.clone(),
             unmapped_bones: unmapped_bones.clone(),

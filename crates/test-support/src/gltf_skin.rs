@@ -97,6 +97,101 @@ pub struct SkinnedVertex {
     pub posed: Vec<[f64; 3]>,
 }
 
+/// The world matrix of every node of a glTF document at time `t` of `anim` (LINEAR sampling,
+/// glTF's inherited TRS).
+fn node_worlds(
+    nodes: &[gltf::Node<'_>],
+    parent: &[Option<usize>],
+    anim: &gltf::Animation<'_>,
+    bin: &[u8],
+    t: f32,
+) -> Vec<M4> {
+    let get = |_: gltf::Buffer<'_>| Some(bin);
+    let mut local: Vec<([f64; 3], [f64; 4], [f64; 3])> = nodes
+        .iter()
+        .map(|n| {
+            let (t, r, s) = n.transform().decomposed();
+            (t.map(f64::from), r.map(f64::from), s.map(f64::from))
+        })
+        .collect();
+    for ch in anim.channels() {
+        let r = ch.reader(get);
+        let inputs: Vec<f32> = r.read_inputs().expect("inputs").collect();
+        let node = ch.target().node().index();
+        match r.read_outputs().expect("outputs") {
+            gltf::animation::util::ReadOutputs::Translations(o) => {
+                let o: Vec<[f32; 3]> = o.collect();
+                local[node].0 = sample(&inputs, &o, t);
+            }
+            gltf::animation::util::ReadOutputs::Rotations(o) => {
+                let o: Vec<[f32; 4]> = o.into_f32().collect();
+                local[node].1 = sample(&inputs, &o, t);
+            }
+            gltf::animation::util::ReadOutputs::Scales(o) => {
+                let o: Vec<[f32; 3]> = o.collect();
+                local[node].2 = sample(&inputs, &o, t);
+            }
+            gltf::animation::util::ReadOutputs::MorphTargetWeights(_) => {
+                panic!("no morph targets expected")
+            }
+        }
+    }
+    (0..nodes.len())
+        .map(|start| {
+            let mut i = start;
+            let mut m = trs(local[i].0, local[i].1, local[i].2);
+            while let Some(p) = parent[i] {
+                m = mul(&trs(local[p].0, local[p].1, local[p].2), &m);
+                i = p;
+            }
+            m
+        })
+        .collect()
+}
+
+fn parents(nodes: &[gltf::Node<'_>]) -> Vec<Option<usize>> {
+    let mut parent: Vec<Option<usize>> = vec![None; nodes.len()];
+    for n in nodes {
+        for c in n.children() {
+            parent[c.index()] = Some(n.index());
+        }
+    }
+    parent
+}
+
+/// Every skin joint's world position (the file's axes) for the animation named `animation` at
+/// each of `times`: per time, `(joint node name, position)` in the skin's joint order.
+pub fn joint_positions(
+    path: &Path,
+    animation: &str,
+    times: &[f32],
+) -> Vec<Vec<(String, [f64; 3])>> {
+    let g = gltf::Gltf::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let bin = g.blob.clone().expect("a GLB with a BIN chunk");
+    let nodes: Vec<gltf::Node<'_>> = g.nodes().collect();
+    let parent = parents(&nodes);
+    let anim = g
+        .animations()
+        .find(|a| a.name() == Some(animation))
+        .unwrap_or_else(|| panic!("no animation {animation}"));
+    let skin = g.skins().next().expect("a skin");
+    times
+        .iter()
+        .map(|&t| {
+            let w = node_worlds(&nodes, &parent, &anim, &bin, t);
+            skin.joints()
+                .map(|j| {
+                    let m = &w[j.index()];
+                    (
+                        j.name().unwrap_or("").to_string(),
+                        [m[3][0], m[3][1], m[3][2]],
+                    )
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// Skins every vertex of the GLB's skinned mesh with glTF's rule for the animation named
 /// `animation` at `times`: one list per primitive, in file order.
 pub fn skin_glb(path: &Path, animation: &str, times: &[f32]) -> Vec<Vec<SkinnedVertex>> {
@@ -104,12 +199,7 @@ pub fn skin_glb(path: &Path, animation: &str, times: &[f32]) -> Vec<Vec<SkinnedV
     let bin = g.blob.clone().expect("a GLB with a BIN chunk");
     let get = |_: gltf::Buffer<'_>| Some(&bin[..]);
     let nodes: Vec<gltf::Node<'_>> = g.nodes().collect();
-    let mut parent: Vec<Option<usize>> = vec![None; nodes.len()];
-    for n in &nodes {
-        for c in n.children() {
-            parent[c.index()] = Some(n.index());
-        }
-    }
+    let parent = parents(&nodes);
     let anim = g
         .animations()
         .find(|a| a.name() == Some(animation))
@@ -129,47 +219,11 @@ pub fn skin_glb(path: &Path, animation: &str, times: &[f32]) -> Vec<Vec<SkinnedV
     let joint_mats: Vec<Vec<M4>> = times
         .iter()
         .map(|&t| {
-            let mut local: Vec<([f64; 3], [f64; 4], [f64; 3])> = nodes
-                .iter()
-                .map(|n| {
-                    let (t, r, s) = n.transform().decomposed();
-                    (t.map(f64::from), r.map(f64::from), s.map(f64::from))
-                })
-                .collect();
-            for ch in anim.channels() {
-                let r = ch.reader(get);
-                let inputs: Vec<f32> = r.read_inputs().expect("inputs").collect();
-                let node = ch.target().node().index();
-                match r.read_outputs().expect("outputs") {
-                    gltf::animation::util::ReadOutputs::Translations(o) => {
-                        let o: Vec<[f32; 3]> = o.collect();
-                        local[node].0 = sample(&inputs, &o, t);
-                    }
-                    gltf::animation::util::ReadOutputs::Rotations(o) => {
-                        let o: Vec<[f32; 4]> = o.into_f32().collect();
-                        local[node].1 = sample(&inputs, &o, t);
-                    }
-                    gltf::animation::util::ReadOutputs::Scales(o) => {
-                        let o: Vec<[f32; 3]> = o.collect();
-                        local[node].2 = sample(&inputs, &o, t);
-                    }
-                    gltf::animation::util::ReadOutputs::MorphTargetWeights(_) => {
-                        panic!("no morph targets expected")
-                    }
-                }
-            }
-            let world = |mut i: usize| {
-                let mut m = trs(local[i].0, local[i].1, local[i].2);
-                while let Some(p) = parent[i] {
-                    m = mul(&trs(local[p].0, local[p].1, local[p].2), &m);
-                    i = p;
-                }
-                m
-            };
+            let w = node_worlds(&nodes, &parent, &anim, &bin, t);
             joints
                 .iter()
                 .zip(&ibms)
-                .map(|(&j, ibm)| mul(&world(j), ibm))
+                .map(|(&j, ibm)| mul(&w[j], ibm))
                 .collect()
         })
         .collect();

@@ -103,10 +103,12 @@ pub(super) fn anim(name: &str, len: usize, anim: &Anim) -> (String, bool) {
     let mut s = String::new();
     let mut complete = true;
     let decoded = anim.decode(DecodeMode::Engine);
+    let mp2 = anim.game() == crate::Game::Mp2;
     let _ = writeln!(
         s,
-        "{}: ANIM version {}, {} bytes",
+        "{}: {}ANIM version {}, {} bytes",
         name,
+        if mp2 { "MP2 " } else { "" },
         anim.version(),
         len
     );
@@ -120,20 +122,37 @@ pub(super) fn anim(name: &str, len: usize, anim: &Anim) -> (String, bool) {
                 a.interval.seconds,
                 fps(a.interval.seconds)
             );
+            let tracks = if mp2 {
+                format!(
+                    "{} rotated, {} translated, {} scaled",
+                    a.rotated_channel_count(),
+                    a.translated_channel_count(),
+                    a.scaled_channel_count()
+                )
+            } else {
+                format!("{} translated", a.translated_channel_count())
+            };
             let _ = writeln!(
                 s,
-                "  {} channels ({} translated), bone map of {} entries, 32-bit floats ({} bits per key)",
+                "  {} channels ({tracks}), bone map of {} entries, 32-bit floats ({} bits per key)",
                 a.translation_map.len(),
-                a.translated_channel_count(),
                 a.bone_map.len(),
                 a.bits_per_frame()
             );
-            let _ = writeln!(
-                s,
-                "  EVNT {}, root bone {}",
-                evnt_id(a.evnt_id),
-                a.root_bone_id
-            );
+            if mp2 {
+                let _ = writeln!(
+                    s,
+                    "  root bone {} (events live in the ANCS)",
+                    a.root_bone_id
+                );
+            } else {
+                let _ = writeln!(
+                    s,
+                    "  EVNT {}, root bone {}",
+                    evnt_id(a.evnt_id),
+                    a.root_bone_id
+                );
+            }
         }
         Anim::V2(a) => {
             let frames = a.keyed_frames();
@@ -160,14 +179,25 @@ pub(super) fn anim(name: &str, len: usize, anim: &Anim) -> (String, bool) {
                 a.rotation_divisor,
                 a.translation_multiplier
             );
-            let _ = writeln!(
-                s,
-                "  scratch size {} (engine needs {}), EVNT {}, root bone {}",
-                a.scratch_size,
-                a.scratch_need(),
-                evnt_id(a.evnt_id),
-                a.root_bone_id
-            );
+            if mp2 {
+                let _ = writeln!(
+                    s,
+                    "  scaleMult {}, scratch size {} (engine needs {}), root bone {} (events live in the ANCS)",
+                    a.scale_multiplier,
+                    a.scratch_size,
+                    a.scratch_need(),
+                    a.root_bone_id
+                );
+            } else {
+                let _ = writeln!(
+                    s,
+                    "  scratch size {} (engine needs {}), EVNT {}, root bone {}",
+                    a.scratch_size,
+                    a.scratch_need(),
+                    evnt_id(a.evnt_id),
+                    a.root_bone_id
+                );
+            }
         }
     }
     match decoded {
@@ -176,14 +206,25 @@ pub(super) fn anim(name: &str, len: usize, anim: &Anim) -> (String, bool) {
                 .channels
                 .iter()
                 .map(|c| {
-                    if c.translations.is_some() {
-                        format!("{}+T", c.bone_id)
-                    } else {
-                        c.bone_id.to_string()
+                    let mut b = c.bone_id.to_string();
+                    if mp2 && c.rotation_ints.is_none() && d.format_version == 2 {
+                        b.push_str("-R");
                     }
+                    if c.translations.is_some() {
+                        b.push_str("+T");
+                    }
+                    if c.scales.is_some() {
+                        b.push_str("+S");
+                    }
+                    b
                 })
                 .collect();
-            let _ = writeln!(s, "  bones (+T = translated): {}", bones.join(" "));
+            let legend = if mp2 {
+                "+T = translated, +S = scaled, -R = no rotation"
+            } else {
+                "+T = translated"
+            };
+            let _ = writeln!(s, "  bones ({legend}): {}", bones.join(" "));
             if d.format_version == 2 {
                 let _ = writeln!(s, "  keyed frames: {}", ranges(&d.frames));
             }

@@ -1,0 +1,126 @@
+//! Metroid Prime 2 scale channels through glTF: exported as glTF `scale` (each joint's own scale
+//! over its parent's, since glTF inherits scale and the engine does not), placed where the
+//! engine's animated-scale pose puts the joints, and read back into the engine's scales.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+use retro_anim::pose::{PoseMode, PoseOptions, Rig};
+use retro_anim::sample::key_times;
+use retro_anim::{Anim, Animation, Cinf, DecodeMode, Game};
+use retro_anim_gltf::import::{import, ImportOptions};
+use retro_anim_gltf::{export, AnimationSource, ExportOptions, UpAxis};
+use test_support::{gltf_skin::joint_positions, out_dir, validator, vector_bytes};
+
+const SET: &str = "vectors-echoes";
+
+fn load(name: &str) -> (Animation, Cinf) {
+    let anim = Anim::parse(&vector_bytes(SET, &format!("{name}.anim")), Game::Mp2)
+        .unwrap()
+        .decode(DecodeMode::Engine)
+        .unwrap();
+    let cinf = Cinf::parse(&vector_bytes(SET, &format!("{name}.cinf")), Game::Mp2).unwrap();
+    (anim, cinf)
+}
+
+fn glb(anim: &Animation, cinf: &Cinf, test: &str) -> (std::path::PathBuf, Vec<u8>) {
+    let src = AnimationSource {
+        name: "clip".into(),
+        source: "clip.anim".into(),
+        animation: anim,
+        decode_mode: DecodeMode::Engine,
+        events: None,
+    };
+    let doc = export(cinf, &[src], &ExportOptions::default()).unwrap();
+    let bytes = doc.to_glb().unwrap();
+    let path = out_dir(test).join("clip.glb");
+    std::fs::write(&path, &bytes).unwrap();
+    (path, bytes)
+}
+
+#[test]
+fn uniformly_scaled_joints_sit_where_the_engine_puts_them() {
+    let (mut anim, cinf) = load("v2_scale");
+    // glTF's inherited scale equals the engine's rule exactly when scales are uniform.
+    for c in &mut anim.channels {
+        if let Some(s) = &mut c.scales {
+            for v in s.iter_mut() {
+                *v = [v[0]; 3];
+            }
+        }
+    }
+    assert!(anim.channels.iter().filter(|c| c.scales.is_some()).count() >= 3);
+    let (path, _) = glb(&anim, &cinf, "mp2-scale-uniform");
+    validator::assert_valid(std::slice::from_ref(&path), &[]);
+    let times = key_times(&anim);
+    let rig = Rig::new(&cinf);
+    let opts = PoseOptions {
+        mode: PoseMode::Baked,
+        ..PoseOptions::default()
+    };
+    let file = joint_positions(&path, "clip", &times);
+    let mut checked = 0;
+    for (&t, joints) in times.iter().zip(&file) {
+        let pose = rig.pose(&anim, t, &opts);
+        for (b, (_, p)) in pose.iter().zip(joints) {
+            let p = UpAxis::Y.position_to_model([p[0] as f32, p[1] as f32, p[2] as f32]);
+            for k in 0..3 {
+                let d = (p[k] - b.model_translation_scaled[k]).abs();
+                assert!(
+                    d < 1e-5,
+                    "t={t} bone {}: {p:?} vs {:?}",
+                    b.id,
+                    b.model_translation_scaled
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, times.len() * cinf.build_order.len());
+}
+
+#[test]
+fn scale_channels_come_back_as_the_engine_scales() {
+    let (anim, cinf) = load("v2_scale");
+    let (path, bytes) = glb(&anim, &cinf, "mp2-scale-roundtrip");
+    validator::assert_valid(std::slice::from_ref(&path), &[]);
+    let back = import(
+        &bytes,
+        &|_| Err("no buffers".into()),
+        &cinf,
+        None,
+        false,
+        &ImportOptions::default(),
+    )
+    .unwrap()
+    .remove(0);
+    assert_eq!(back.animation.game, Game::Mp2);
+    assert_eq!(back.animation.root_bone_id, 0);
+    let mut compared = 0;
+    for c in anim.channels.iter().filter(|c| c.scales.is_some()) {
+        let got = back
+            .animation
+            .channel(c.bone_id)
+            .expect("the bone is animated");
+        let (Some(want), Some(have)) = (&c.scales, &got.scales) else {
+            panic!("bone {} lost its scale", c.bone_id);
+        };
+        // The import resamples at every frame; the stored keys are at the keyed frames.
+        for (k, &f) in anim.frames.iter().enumerate() {
+            for j in 0..3 {
+                let d = (have[f as usize][j] - want[k][j]).abs();
+                assert!(
+                    d < 1e-5 * want[k][j].abs().max(1.0),
+                    "bone {} key {k}: {have:?}",
+                    c.bone_id
+                );
+            }
+            compared += 1;
+        }
+    }
+    assert!(compared > 0);
+    // Bones without scale stay without it.
+    for c in anim.channels.iter().filter(|c| c.scales.is_none()) {
+        if let Some(g) = back.animation.channel(c.bone_id) {
+            assert!(g.scales.is_none(), "bone {} gained a scale", c.bone_id);
+        }
+    }
+}
