@@ -2,7 +2,7 @@
 //! swizzles (`convert_swizzle_location` / `convert_swizzle_rotation` in glTF-Blender-IO), so that
 //! Blender's importer, which applies the inverse, gives back the original Z-up numbers.
 
-use retro_anim::math::{Quat, Vec3};
+use retro_anim::{Quat, Vec3};
 
 /// Which way is up in the written file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -37,9 +37,9 @@ use retro_anim::cinf::Cinf;
 use retro_anim::cmdl::{Attribute, Cmdl, UvSource};
 use retro_anim::cskr::{Cskr, ENGINE_WEIGHTS, WEIGHT_SUM_TOLERANCE};
 use retro_anim::json::fmt_f32;
-use retro_anim::math::Vec3;
 use retro_anim::verify::Severity;
 use retro_anim::Game;
+use retro_anim::Vec3;
 use std::collections::HashMap;
 
 /// A character's own model, exported in place of the bone-shaped mesh.

@@ -13,9 +13,9 @@ use retro_anim::animation::{Animation, Channel};
 use retro_anim::cinf::Cinf;
 use retro_anim::cskr::skin_origin_for;
 use retro_anim::evnt::Evnt;
-use retro_anim::math::{Quat, Vec3, IDENTITY};
 use retro_anim::sample::{key_times, locate, sample_channel, Interpolation};
 use retro_anim::DecodeMode;
+use retro_anim::{Quat, Vec3, IDENTITY};
 use serde_json::{json, Value};
 use std::collections::{HashMap, HashSet};
 

@@ -4,8 +4,8 @@
 
 use crate::ExportError;
 use retro_anim::cinf::Cinf;
-use retro_anim::math::Vec3;
 use retro_anim::pose::bone_order;
+use retro_anim::Vec3;
 use std::collections::{HashMap, HashSet};
 
 /// One joint of the exported skeleton.

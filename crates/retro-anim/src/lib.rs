@@ -26,8 +26,18 @@
 pub mod ancs;
 pub mod anim;
 pub mod animation;
+// The bit and byte cursors and the engine's float routines are internals; the `internals`
+// feature opens them for the fuzz targets, benchmarks and property tests.
+#[cfg(feature = "internals")]
 pub mod bits;
+#[cfg(not(feature = "internals"))]
+#[allow(dead_code, unreachable_pub)]
+mod bits;
+#[cfg(feature = "internals")]
 pub mod bytes;
+#[cfg(not(feature = "internals"))]
+#[allow(dead_code, unreachable_pub)]
+mod bytes;
 pub mod check;
 pub mod cinf;
 pub mod cmdl;
@@ -47,7 +57,11 @@ pub mod evnt;
 pub mod file;
 pub mod game;
 pub mod json;
+#[cfg(feature = "internals")]
 pub mod math;
+#[cfg(not(feature = "internals"))]
+#[allow(dead_code, unreachable_pub)]
+mod math;
 pub mod pak;
 pub mod pose;
 pub mod stats;
