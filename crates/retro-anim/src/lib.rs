@@ -23,6 +23,8 @@
 pub mod ancs;
 pub mod anim;
 pub mod animation;
+mod anim_header;
+pub mod batch;
 pub mod bits;
 pub mod bytes;
 pub mod check;
