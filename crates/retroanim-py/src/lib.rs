@@ -1,25 +1,37 @@
-//! test
-use numpy::{IntoPyArray, PyArray3};
+//! `import retroanim`: the Python package over [`retro_anim`] and [`retro_anim_gltf`].
+//!
+//! Each Python function is a thin front end like a CLI command: arguments in, one library call
+//! (without the GIL, panics caught), the result out as Python objects and numpy arrays.
+
+mod anim;
+mod args;
+mod errors;
+mod files;
+mod ops;
+mod pak;
+
 use pyo3::prelude::*;
 
-pyo3::create_exception!(retroanim, FormatError, pyo3::exceptions::PyValueError, "bad file");
-
-#[pyclass(frozen, module = "retroanim")]
-struct Foo {
-    #[pyo3(get)]
-    x: u32,
-}
-
-#[pyfunction]
-fn arr(py: Python<'_>, n: usize) -> Bound<'_, PyArray3<f32>> {
-    let v = py.detach(|| vec![1.0f32; n * 4]);
-    numpy::ndarray::Array3::from_shape_vec((n, 1, 4), v).unwrap().into_pyarray(py)
-}
-
+/// Metroid Prime animations from Python: read, decode (numpy), pose, encode, verify and convert
+/// ANIM, CINF, EVNT, CSKR, CMDL, ANCS and PAK files of Metroid Prime 1 and 2.
 #[pymodule]
 fn retroanim(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<Foo>()?;
-    m.add_function(wrap_pyfunction!(arr, m)?)?;
-    m.add("FormatError", m.py().get_type::<FormatError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    m.add_class::<anim::PyAnim>()?;
+    m.add_class::<anim::PyAnimation>()?;
+    m.add_class::<files::PyCinf>()?;
+    m.add_class::<files::PyBone>()?;
+    m.add_class::<files::PyEvnt>()?;
+    m.add_class::<files::PyEvent>()?;
+    m.add_class::<files::PyCskr>()?;
+    m.add_class::<files::PyCmdl>()?;
+    m.add_class::<files::PyAncs>()?;
+    m.add_class::<files::PyCharacter>()?;
+    m.add_class::<files::PyCharacterAnimation>()?;
+    m.add_class::<files::PyFinding>()?;
+    m.add_class::<pak::PyPak>()?;
+    m.add_class::<pak::PyResource>()?;
+    ops::register(m)?;
     Ok(())
 }

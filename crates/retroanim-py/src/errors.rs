@@ -1,0 +1,178 @@
+//! Errors across the boundary: `retro_anim::Error` becomes `retroanim.FormatError` (a
+//! `ValueError`) carrying the field and offset, bad arguments become `ValueError`, and a panic
+//! anywhere in a call becomes `retroanim.InternalError` instead of unwinding into Python.
+
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use retro_anim::Error;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+pyo3::create_exception!(
+    retroanim,
+    FormatError,
+    PyValueError,
+    "The bytes are not a well-formed file of the expected format.\n\n\
+     Attributes: ``field`` (the field being read, e.g. ``\"resource count\"``), ``offset`` (its\n\
+     byte offset in the file, or None), ``bit_offset`` (for a version 2 bitstream: the bit,\n\
+     counted from the stream's first bit), ``kind`` (``\"eof\"``, ``\"count\"``, ``\"version\"``,\n\
+     ``\"value\"``, ``\"bitstream\"``, ``\"inconsistent\"``, ``\"json\"``) and ``found_format``\n\
+     (the format the bytes do read as, when they are another format)."
+);
+
+pyo3::create_exception!(
+    retroanim,
+    InternalError,
+    PyRuntimeError,
+    "A bug in retroanim: the native code failed where it never should (please report it with\n\
+     the input)."
+);
+
+/// Where an error points: field, byte offset, bit offset and a short kind.
+struct Location {
+    field: Option<&'static str>,
+    offset: Option<usize>,
+    bit_offset: Option<u64>,
+    kind: &'static str,
+    found_format: Option<&'static str>,
+}
+
+fn locate(e: &Error) -> Location {
+    let at = |kind, field, offset| Location {
+        field: Some(field),
+        offset: Some(offset),
+        bit_offset: None,
+        kind,
+        found_format: None,
+    };
+    match e {
+        Error::UnexpectedEof { field, offset, .. } => at("eof", field, *offset),
+        Error::CountTooLarge { field, offset, .. } => at("count", field, *offset),
+        Error::UnknownVersion { offset, .. } => at("version", "version", *offset),
+        Error::BadValue { field, offset, .. } => at("value", field, *offset),
+        Error::Inconsistent { field, offset, .. } => at("inconsistent", field, *offset),
+        Error::BitstreamOverrun {
+            bit_offset,
+            stream_offset,
+            ..
+        } => Location {
+            field: Some("bitstream"),
+            // The byte holding the bit (the stream is big-endian 32-bit words, so this is the
+            // word's byte range, not the exact byte).
+            offset: usize::try_from(bit_offset / 8)
+                .ok()
+                .and_then(|b| stream_offset.checked_add(b)),
+            bit_offset: Some(*bit_offset),
+            kind: "bitstream",
+            found_format: None,
+        },
+        Error::WrongFormat { found, source, .. } => Location {
+            found_format: Some(found.name()),
+            ..locate(source)
+        },
+        Error::Json { .. } => Location {
+            field: Some("JSON"),
+            offset: None,
+            bit_offset: None,
+            kind: "json",
+            found_format: None,
+        },
+        _ => Location {
+            field: None,
+            offset: None,
+            bit_offset: None,
+            kind: "other",
+            found_format: None,
+        },
+    }
+}
+
+/// The Python exception for a library error: `ValueError` for a caller's mistake
+/// (`InvalidInput`), `FormatError` with the location for everything about the bytes.
+pub fn to_py(e: Error) -> PyErr {
+    to_py_in(e, "")
+}
+
+/// [`to_py`] with `prefix` before the message (the resource an error is about).
+pub fn to_py_in(e: Error, prefix: &str) -> PyErr {
+    if let Error::InvalidInput(_) = e {
+        return PyValueError::new_err(format!("{prefix}{e}"));
+    }
+    let loc = locate(&e);
+    let message = format!("{prefix}{}", chain(&e));
+    Python::attach(|py| {
+        let err = FormatError::new_err(message);
+        let value = err.value(py);
+        let set = || -> PyResult<()> {
+            value.setattr("field", loc.field)?;
+            value.setattr("offset", loc.offset)?;
+            value.setattr("bit_offset", loc.bit_offset)?;
+            value.setattr("kind", loc.kind)?;
+            value.setattr("found_format", loc.found_format)?;
+            Ok(())
+        };
+        match set() {
+            Ok(()) => err,
+            Err(e) => e,
+        }
+    })
+}
+
+/// An error and its causes on one line, `outer: inner`.
+pub fn chain(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut s = e.to_string();
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        let next = c.to_string();
+        // WrongFormat already quotes its source in its own message.
+        if !s.contains(&next) {
+            s.push_str(": ");
+            s.push_str(&next);
+        }
+        cur = c.source();
+    }
+    s
+}
+
+/// `ValueError` with the error's text (glTF export and import errors, bad arguments).
+pub fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// Runs `f` without the GIL (other Python threads go on meanwhile), turning a panic into
+/// `InternalError`.
+pub fn guarded<T, F>(py: Python<'_>, f: F) -> PyResult<T>
+where
+    T: Send,
+    F: FnOnce() -> T + Send,
+{
+    py.detach(|| catch_unwind(AssertUnwindSafe(f)))
+        .map_err(|payload| {
+            let what = payload
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            InternalError::new_err(format!("retroanim internal error: {what}"))
+        })
+}
+
+/// [`guarded`] for a call that returns a library result.
+pub fn run<T, F>(py: Python<'_>, f: F) -> PyResult<T>
+where
+    T: Send,
+    F: FnOnce() -> retro_anim::Result<T> + Send,
+{
+    guarded(py, f)?.map_err(to_py)
+}
+
+/// Class attributes so that `FormatError("x").offset` is None, and the module's exceptions.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    let t = py.get_type::<FormatError>();
+    for name in ["field", "offset", "bit_offset", "kind", "found_format"] {
+        t.setattr(name, py.None())?;
+    }
+    m.add("FormatError", t)?;
+    m.add("InternalError", py.get_type::<InternalError>())?;
+    Ok(())
+}
