@@ -30,6 +30,7 @@ pub mod bytes;
 pub mod check;
 pub mod cinf;
 pub mod cmdl;
+mod compat;
 pub mod cskr;
 pub mod detect;
 pub mod encode;

@@ -326,6 +326,7 @@ fn pose(
 struct Budget {
     version: u32,
     options: EncodeOptions,
+    min_bits: u8,
 }
 
 impl Budget {
@@ -337,6 +338,7 @@ impl Budget {
         max_position_error: Option<f64>,
         keep_all_frames: bool,
         baseline: bool,
+        min_bits: u8,
         has_skeleton: bool,
     ) -> PyResult<Budget> {
         if version != 0 && version != 2 {
@@ -358,6 +360,7 @@ impl Budget {
                 baseline,
                 max_position_error,
             },
+            min_bits,
         })
     }
 
@@ -374,7 +377,7 @@ impl Budget {
                 e.anim.game().title()
             )));
         }
-        Ok(e)
+        e.with_min_bits(self.min_bits)
     }
 }
 
@@ -410,7 +413,9 @@ enum EncodeInput<'py> {
 /// re-encoded from its engine decode), or ``retroanim dump``'s JSON (text or dict). The budgets
 /// bound the error at every original frame (degrees; model units); ``max_position_error``
 /// bounds model-space joint positions and needs ``skeleton``. ``version=0`` writes the plain
-/// float layout. Returns ``(bytes, report)`` where ``report`` is a dict: ``bytes``,
+/// float layout. ``min_bits=1`` widens 0-bit (constant) components to 1 bit, for tools that
+/// cannot read 0-bit fields (retro-data-structures 0.38.0); the keys decode the same. Returns
+/// ``(bytes, report)`` where ``report`` is a dict: ``bytes``,
 /// ``frames_kept``, ``frames_total``, ``bits_per_key``, ``rotation_divisor``,
 /// ``translation_multiplier``, ``max_rotation_error_deg``, ``mean_rotation_error_deg``,
 /// ``max_translation_error``, ``mean_translation_error``, ``max_model_position_error`` and
@@ -419,7 +424,7 @@ enum EncodeInput<'py> {
 #[pyo3(signature = (
     animation, *, skeleton = None, version = 2, max_rotation_error = 0.05,
     max_translation_error = 0.0005, max_position_error = None, keep_all_frames = false,
-    baseline = false
+    baseline = false, min_bits = 0
 ))]
 #[allow(clippy::too_many_arguments)]
 fn encode<'py>(
@@ -432,6 +437,7 @@ fn encode<'py>(
     max_position_error: Option<f64>,
     keep_all_frames: bool,
     baseline: bool,
+    min_bits: u8,
 ) -> PyResult<(Bound<'py, PyBytes>, Bound<'py, PyDict>)> {
     let budget = Budget::new(
         version,
@@ -440,6 +446,7 @@ fn encode<'py>(
         max_position_error,
         keep_all_frames,
         baseline,
+        min_bits,
         skeleton.is_some(),
     )?;
     let a = match animation {
@@ -651,13 +658,15 @@ fn read_gltf(
 
 /// Imports one glTF animation (from Blender or any tool) as a game-ready ANIM, as ``retroanim
 /// import-gltf`` does: :func:`read_gltf`, then :func:`encode` with these budgets on the
-/// skeleton. ``looping`` sets the loop flag, ``evnt`` the EVNT id to reference. Returns the ANIM
+/// skeleton (``min_bits`` as there). ``looping`` sets the loop flag, ``evnt`` the EVNT id to
+/// reference. Returns the ANIM
 /// bytes (use :func:`read_gltf` and :func:`encode` for the error report).
 #[pyfunction]
 #[pyo3(signature = (
     data, skeleton, *, animation = None, fps = None, map = None, keep_z_up = false,
     buffers = None, looping = false, evnt = None, version = 2, max_rotation_error = 0.05,
-    max_translation_error = 0.0005, max_position_error = None, keep_all_frames = false
+    max_translation_error = 0.0005, max_position_error = None, keep_all_frames = false,
+    min_bits = 0
 ))]
 #[allow(clippy::too_many_arguments)]
 fn import_gltf<'py>(
@@ -676,6 +685,7 @@ fn import_gltf<'py>(
     max_translation_error: f64,
     max_position_error: Option<f64>,
     keep_all_frames: bool,
+    min_bits: u8,
 ) -> PyResult<Bound<'py, PyBytes>> {
     let budget = Budget::new(
         version,
@@ -684,6 +694,7 @@ fn import_gltf<'py>(
         max_position_error,
         keep_all_frames,
         false,
+        min_bits,
         true,
     )?;
     let options = import_options(fps, map, keep_z_up);
