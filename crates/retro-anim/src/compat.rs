@@ -82,9 +82,10 @@ impl Encoded {
         let anim = Anim::V2(wide);
         let bytes = anim.write();
         report.bytes = bytes.len();
-        report
-            .notes
-            .push(format!("components widened to at least {min} bits"));
+        report.notes.push(format!(
+            "components widened to at least {min} bit{}",
+            if min == 1 { "" } else { "s" }
+        ));
         Ok(Encoded {
             anim,
             bytes,

@@ -22,8 +22,8 @@
 
 pub mod ancs;
 pub mod anim;
-pub mod animation;
 mod anim_header;
+pub mod animation;
 pub mod batch;
 pub mod bits;
 pub mod bytes;

@@ -126,9 +126,7 @@ impl PyAnim {
     fn decode(&self, py: Python<'_>, mode: &str) -> PyResult<PyAnimation> {
         let mode = args::decode_mode(mode)?;
         let flat = run(py, || {
-            self.inner
-                .decode(mode)
-                .map(|a| Flat::new(&a, Some(mode)))
+            self.inner.decode(mode).map(|a| Flat::new(&a, Some(mode)))
         })?;
         flat.into_py(py)
     }
@@ -508,21 +506,24 @@ impl PyAnimation {
         let k = numpy::PyUntypedArrayMethods::shape(&rotations)[1];
         let frames = match frames {
             Some(f) => array::<u32>(py, f, "frames", &[Some(k)])?,
-            None => PyArray1::from_vec(py, (0..k as u32).collect()).to_dyn().clone(),
+            None => PyArray1::from_vec(py, (0..k as u32).collect())
+                .to_dyn()
+                .clone(),
         };
         let last = to_vec(&frames)?.last().copied().unwrap_or(0);
-        let track = |t: Option<&Bound<'_, PyAny>>, what| -> PyResult<(Py<PyArrayDyn<f32>>, Vec<bool>)> {
-            let a = match t {
-                Some(t) => array::<f32>(py, t, what, &[Some(c), Some(k), Some(3)])?,
-                None => Array3::from_elem((c, k, 3), f32::NAN)
-                    .into_pyarray(py)
-                    .to_dyn()
-                    .clone(),
+        let track =
+            |t: Option<&Bound<'_, PyAny>>, what| -> PyResult<(Py<PyArrayDyn<f32>>, Vec<bool>)> {
+                let a = match t {
+                    Some(t) => array::<f32>(py, t, what, &[Some(c), Some(k), Some(3)])?,
+                    None => Array3::from_elem((c, k, 3), f32::NAN)
+                        .into_pyarray(py)
+                        .to_dyn()
+                        .clone(),
+                };
+                let v = to_vec(&a)?;
+                let has = (0..c).map(|i| present(&v, i, k * 3)).collect();
+                Ok((a.unbind(), has))
             };
-            let v = to_vec(&a)?;
-            let has = (0..c).map(|i| present(&v, i, k * 3)).collect();
-            Ok((a.unbind(), has))
-        };
         let (translations, has_t) = track(translations, "translations")?;
         let (scales, has_s) = track(scales, "scales")?;
         Ok(PyAnimation {
@@ -558,11 +559,15 @@ impl PyAnimation {
         let text: String = if doc.cast::<PyString>().is_ok() {
             doc.extract()?
         } else if doc.cast::<PyDict>().is_ok() {
-            py.import("json")?.call_method1("dumps", (doc,))?.extract()?
+            py.import("json")?
+                .call_method1("dumps", (doc,))?
+                .extract()?
         } else {
             return Err(value_error("from_json takes the JSON text or a dict of it"));
         };
-        let flat = run(py, || Animation::from_json(&text).map(|a| Flat::new(&a, None)))?;
+        let flat = run(py, || {
+            Animation::from_json(&text).map(|a| Flat::new(&a, None))
+        })?;
         flat.into_py(py)
     }
 
@@ -578,7 +583,11 @@ impl PyAnimation {
 
     /// :meth:`to_json` parsed into Python objects.
     #[pyo3(signature = (with_ints = None))]
-    fn to_dict<'py>(&self, py: Python<'py>, with_ints: Option<bool>) -> PyResult<Bound<'py, PyAny>> {
+    fn to_dict<'py>(
+        &self,
+        py: Python<'py>,
+        with_ints: Option<bool>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         json_loads(py, &self.to_json(py, with_ints)?)
     }
 

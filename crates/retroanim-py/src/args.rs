@@ -105,7 +105,11 @@ pub fn array<'py, T: Element>(
         .cast_into::<PyArrayDyn<T>>()
         .map_err(|e| value_error(format!("{what}: {e}")))?;
     let got = a.shape().to_vec();
-    let fits = got.len() == shape.len() && got.iter().zip(shape).all(|(g, s)| s.is_none_or(|s| s == *g));
+    let fits = got.len() == shape.len()
+        && got
+            .iter()
+            .zip(shape)
+            .all(|(g, s)| s.is_none_or(|s| s == *g));
     if !fits {
         let want: Vec<String> = shape
             .iter()

@@ -163,101 +163,108 @@ impl PyBone {
     }
 }
 
-file_class!(PyCinf, "Cinf", retro_anim::Cinf, Format::Cinf, retro_anim::Cinf::parse, {
-    /// ``"mp1"`` or ``"mp2"``.
-    #[getter]
-    fn game(&self) -> &'static str {
-        self.inner.game.name()
-    }
-
-    /// The bones in file order.
-    #[getter]
-    fn bones(&self) -> Vec<PyBone> {
-        self.inner
-            .bones
-            .iter()
-            .map(|b| PyBone {
-                id: b.id,
-                parent_id: b.parent_id,
-                origin: (b.origin[0], b.origin[1], b.origin[2]),
-                name: self.inner.name_of(b.id),
-                linked_ids: b.linked_ids.clone(),
-            })
-            .collect()
-    }
-
-    /// The bone ids in file order.
-    #[getter]
-    fn bone_ids(&self) -> Vec<u32> {
-        self.inner.bones.iter().map(|b| b.id).collect()
-    }
-
-    /// ``float32`` (bones, 3): the rest positions, in file order.
-    #[getter]
-    fn origins<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let flat: Vec<f32> = self.inner.bones.iter().flat_map(|b| b.origin).collect();
-        let a = Array2::from_shape_vec((self.inner.bones.len(), 3), flat)
-            .map_err(crate::errors::value_error)?;
-        Ok(a.into_pyarray(py))
-    }
-
-    /// The name table: bone name → bone id.
-    #[getter]
-    fn names<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for n in &self.inner.names {
-            d.set_item(n.name_str(), n.bone_id)?;
+file_class!(
+    PyCinf,
+    "Cinf",
+    retro_anim::Cinf,
+    Format::Cinf,
+    retro_anim::Cinf::parse,
+    {
+        /// ``"mp1"`` or ``"mp2"``.
+        #[getter]
+        fn game(&self) -> &'static str {
+            self.inner.game.name()
         }
-        Ok(d)
-    }
 
-    /// The build order the engine poses MP1 bones in.
-    #[getter]
-    fn build_order(&self) -> Vec<u32> {
-        self.inner.build_order.clone()
-    }
+        /// The bones in file order.
+        #[getter]
+        fn bones(&self) -> Vec<PyBone> {
+            self.inner
+                .bones
+                .iter()
+                .map(|b| PyBone {
+                    id: b.id,
+                    parent_id: b.parent_id,
+                    origin: (b.origin[0], b.origin[1], b.origin[2]),
+                    name: self.inner.name_of(b.id),
+                    linked_ids: b.linked_ids.clone(),
+                })
+                .collect()
+        }
 
-    /// The order :func:`pose` lists bones in (MP1: the build order, then any other bone; MP2:
-    /// joints 0..N−1).
-    #[getter]
-    fn pose_order(&self) -> Vec<u32> {
-        retro_anim::pose::bone_order(&self.inner)
-    }
+        /// The bone ids in file order.
+        #[getter]
+        fn bone_ids(&self) -> Vec<u32> {
+            self.inner.bones.iter().map(|b| b.id).collect()
+        }
 
-    /// The name of bone ``id``, if the name table has one.
-    fn name_of(&self, id: u32) -> Option<String> {
-        self.inner.name_of(id)
-    }
+        /// ``float32`` (bones, 3): the rest positions, in file order.
+        #[getter]
+        fn origins<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+            let flat: Vec<f32> = self.inner.bones.iter().flat_map(|b| b.origin).collect();
+            let a = Array2::from_shape_vec((self.inner.bones.len(), 3), flat)
+                .map_err(crate::errors::value_error)?;
+            Ok(a.into_pyarray(py))
+        }
 
-    /// The parent of bone ``id`` (None for the root or an unknown bone).
-    fn parent_of(&self, id: u32) -> Option<u32> {
-        self.inner.parent_of(id)
-    }
+        /// The name table: bone name → bone id.
+        #[getter]
+        fn names<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+            let d = PyDict::new(py);
+            for n in &self.inner.names {
+                d.set_item(n.name_str(), n.bone_id)?;
+            }
+            Ok(d)
+        }
 
-    /// The rest offset of bone ``id`` from its parent (its origin for the root).
-    fn rest_offset(&self, id: u32) -> (f32, f32, f32) {
-        let v = self.inner.rest_offset(id);
-        (v[0], v[1], v[2])
-    }
+        /// The build order the engine poses MP1 bones in.
+        #[getter]
+        fn build_order(&self) -> Vec<u32> {
+            self.inner.build_order.clone()
+        }
 
-    /// The skeleton's broken engine rules (as ``retroanim verify`` reports them).
-    fn validate(&self) -> Vec<PyFinding> {
-        PyFinding::list(self.inner.validate())
-    }
+        /// The order :func:`pose` lists bones in (MP1: the build order, then any other bone; MP2:
+        /// joints 0..N−1).
+        #[getter]
+        fn pose_order(&self) -> Vec<u32> {
+            retro_anim::pose::bone_order(&self.inner)
+        }
 
-    fn __len__(&self) -> usize {
-        self.inner.bones.len()
-    }
+        /// The name of bone ``id``, if the name table has one.
+        fn name_of(&self, id: u32) -> Option<String> {
+            self.inner.name_of(id)
+        }
 
-    fn __repr__(&self) -> String {
-        format!(
-            "<retroanim.Cinf {} with {} bones, {} names>",
-            self.inner.game.name(),
-            self.inner.bones.len(),
-            self.inner.names.len()
-        )
+        /// The parent of bone ``id`` (None for the root or an unknown bone).
+        fn parent_of(&self, id: u32) -> Option<u32> {
+            self.inner.parent_of(id)
+        }
+
+        /// The rest offset of bone ``id`` from its parent (its origin for the root).
+        fn rest_offset(&self, id: u32) -> (f32, f32, f32) {
+            let v = self.inner.rest_offset(id);
+            (v[0], v[1], v[2])
+        }
+
+        /// The skeleton's broken engine rules (as ``retroanim verify`` reports them).
+        fn validate(&self) -> Vec<PyFinding> {
+            PyFinding::list(self.inner.validate())
+        }
+
+        fn __len__(&self) -> usize {
+            self.inner.bones.len()
+        }
+
+        fn __repr__(&self) -> String {
+            format!(
+                "<retroanim.Cinf {} with {} bones, {} names>",
+                self.inner.game.name(),
+                self.inner.bones.len(),
+                self.inner.names.len()
+            )
+        }
     }
-});
+);
 
 /// An EVNT event file (MP1): the bool, int32, particle and sound events of an animation.
 #[pyclass(frozen, eq, module = "retroanim", name = "Evnt")]

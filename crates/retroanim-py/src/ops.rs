@@ -20,8 +20,7 @@ use retro_anim::pose::{pose_document, PoseDocument, PoseOptions, PoseRequest, Ri
 use retro_anim::{Animation, DecodeMode};
 use retro_anim_gltf::import::{import, ImportOptions, ImportedAnimation};
 use retro_anim_gltf::{
-    export_character, AnimationSource, CharacterModel, EventSource, ExportOptions, Sampling,
-    UpAxis,
+    export_character, AnimationSource, CharacterModel, EventSource, ExportOptions, Sampling, UpAxis,
 };
 use std::collections::HashMap;
 
@@ -55,10 +54,7 @@ fn parse<'py>(
 #[pyfunction]
 fn detect_format(py: Python<'_>, data: PyBackedBytes) -> PyResult<(String, &'static str)> {
     let found = guarded(py, || detect(&data, &Hints::default()))?;
-    Ok((
-        found.format.name().to_ascii_lowercase(),
-        found.game.name(),
-    ))
+    Ok((found.format.name().to_ascii_lowercase(), found.game.name()))
 }
 
 fn parse_any(
@@ -309,7 +305,9 @@ fn pose(
     let scaled = posed && doc.animated_scale;
     let model = |v: Vec<f32>, n, on: bool| on.then(|| arr3(py, v, (t, b, n))).transpose();
     Ok(PyPose {
-        times: Array1::from_vec(doc.times.clone()).into_pyarray(py).unbind(),
+        times: Array1::from_vec(doc.times.clone())
+            .into_pyarray(py)
+            .unbind(),
         bone_ids: Array1::from_vec(flat.bone_ids).into_pyarray(py).unbind(),
         rotations: arr3(py, flat.rot, (t, b, 4))?,
         translations: arr3(py, flat.tr, (t, b, 3))?,
@@ -478,7 +476,12 @@ enum Anims<'py> {
 fn warn(py: Python<'_>, messages: &[String]) -> PyResult<()> {
     let category = py.get_type::<PyUserWarning>();
     for m in messages {
-        PyErr::warn(py, &category, &std::ffi::CString::new(m.replace('\0', " "))?, 1)?;
+        PyErr::warn(
+            py,
+            &category,
+            &std::ffi::CString::new(m.replace('\0', " "))?,
+            1,
+        )?;
     }
     Ok(())
 }
@@ -531,12 +534,21 @@ fn export_gltf<'py>(
         .map(|a| a.model(py, decode))
         .collect::<PyResult<_>>()?;
     let names: Vec<String> = (0..anims.len())
-        .map(|i| names.get(i).cloned().unwrap_or_else(|| format!("animation_{i}")))
+        .map(|i| {
+            names
+                .get(i)
+                .cloned()
+                .unwrap_or_else(|| format!("animation_{i}"))
+        })
         .collect();
     let character = match (&model, &skin) {
         (Some(m), Some(k)) => Some((&m.inner, &k.inner)),
         (None, None) => None,
-        _ => return Err(value_error("model and skin go together (a CMDL and its CSKR)")),
+        _ => {
+            return Err(value_error(
+                "model and skin go together (a CMDL and its CSKR)",
+            ))
+        }
     };
     let options = ExportOptions {
         up_axis: if keep_z_up { UpAxis::Z } else { UpAxis::Y },
@@ -549,8 +561,10 @@ fn export_gltf<'py>(
         bone_mesh,
         skeleton_source: None,
     };
-    let evnts: Vec<Option<&retro_anim::evnt::Evnt>> =
-        events.iter().map(|e| e.as_ref().map(|e| &e.inner)).collect();
+    let evnts: Vec<Option<&retro_anim::evnt::Evnt>> = events
+        .iter()
+        .map(|e| e.as_ref().map(|e| &e.inner))
+        .collect();
     let cinf = &skeleton.inner;
     let (glb, warnings) = guarded(py, || {
         let sources: Vec<AnimationSource<'_>> = decoded
@@ -562,10 +576,11 @@ fn export_gltf<'py>(
                 source: name.clone(),
                 animation,
                 decode_mode: decode,
-                events: evnts.get(i).copied().flatten().map(|evnt| EventSource {
-                    evnt,
-                    source: name,
-                }),
+                events: evnts
+                    .get(i)
+                    .copied()
+                    .flatten()
+                    .map(|evnt| EventSource { evnt, source: name }),
             })
             .collect();
         let model = character.map(|(cmdl, cskr)| CharacterModel {
@@ -659,8 +674,8 @@ fn read_gltf(
 /// Imports one glTF animation (from Blender or any tool) as a game-ready ANIM, as ``retroanim
 /// import-gltf`` does: :func:`read_gltf`, then :func:`encode` with these budgets on the
 /// skeleton (``min_bits`` as there). ``looping`` sets the loop flag, ``evnt`` the EVNT id to
-/// reference. Returns the ANIM
-/// bytes (use :func:`read_gltf` and :func:`encode` for the error report).
+/// reference. Returns the ANIM bytes (use :func:`read_gltf` and :func:`encode` for the error
+/// report).
 #[pyfunction]
 #[pyo3(signature = (
     data, skeleton, *, animation = None, fps = None, map = None, keep_z_up = false,

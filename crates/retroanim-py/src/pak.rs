@@ -160,7 +160,13 @@ impl PyPak {
         self.inner
             .names()
             .iter()
-            .map(|n| (n.name_str().into_owned(), n.kind.as_str().into_owned(), n.id))
+            .map(|n| {
+                (
+                    n.name_str().into_owned(),
+                    n.kind.as_str().into_owned(),
+                    n.id,
+                )
+            })
             .collect()
     }
 

@@ -1,0 +1,374 @@
+"""The package as a script uses it, and against the CLI: every text the CLI prints for a file
+(`dump`, `info`, `pak list --json`, `pose`, `verify -w`, `encode --json`) is what the package
+returns; encode round trips stay within their budgets; archives are built, edited and decoded;
+bad arguments and unsupported requests raise clear errors."""
+
+import concurrent.futures
+import json
+import struct
+
+import numpy as np
+import pytest
+
+import retroanim as ra
+from conftest import ANIM_SETS, CHARACTER_SETS, DATA, anim_cases, read
+from test_rds_interop import curves
+
+ALL_FILES = sorted(
+    p
+    for s, _ in ANIM_SETS + CHARACTER_SETS
+    for p in (DATA / s).iterdir()
+    if p.suffix[1:] in ("anim", "cinf", "cmdl", "cskr", "ancs", "pak") and not p.name.startswith("bad_")
+)
+
+
+def game_of(path):
+    return "mp2" if "echoes" in path.parent.name else "mp1"
+
+
+@pytest.mark.parametrize("path", ALL_FILES, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_dump_and_info_are_the_clis_text(path, cli):
+    data, game, fmt = path.read_bytes(), game_of(path), path.suffix[1:]
+    # The format is given as the CLI takes it from the extension.
+    assert ra.dump(data, format=fmt, game=game) == cli("dump", "--game", game, path).stdout
+    text = cli("info", "--game", game, path).stdout
+    assert ra.summary(data, name=str(path), format=fmt, game=game) == text
+    if path.suffix == ".anim":
+        precise = cli("dump", "--decode", "precise", "--game", game, path).stdout
+        assert ra.Anim.from_bytes(data, game=game).to_json("precise") == precise
+    if path.suffix == ".pak":
+        listing = cli("pak", "list", "--json", "--game", game, path).stdout
+        assert ra.Pak.from_bytes(data, game=game).to_json() == listing
+    lines = cli("verify", "-w", "--game", game, path, check=False).stdout.splitlines()
+    findings = ra.verify(data, format=fmt, game=game)
+    ours = [f"{path}: {f}" for f in findings]
+    errors = any(f.is_error for f in findings)
+    assert lines == ours + ([] if errors else [f"{path}: ok"])
+
+
+def test_pose_json_is_the_clis(cli):
+    anim, cinf = DATA / "vectors" / "v2_mf_smooth.anim", DATA / "vectors" / "v2_mf_smooth.cinf"
+    times = [0.0, 0.1, 0.25, 0.5, 0.9]
+    for mode in ("engine", "baked"):
+        out = cli("pose", anim, "--skeleton", cinf, "--mode", mode, *[f"--time={t}" for t in times])
+        want = json.loads(out.stdout)
+        p = ra.pose(
+            ra.Anim.from_bytes(anim.read_bytes()),
+            ra.Cinf.from_bytes(cinf.read_bytes()),
+            times,
+            mode=mode,
+        )
+        got = json.loads(p.to_json())
+        assert want.pop("cinf") == cinf.name and got.pop("cinf") is None
+        assert got == want
+
+
+def quat_angle_deg(a, b):
+    """Angle between rotations (sign-blind), in double: 4·atan2(|a − b|, |a + b|) of the unit
+    quaternions, which stays accurate for nearly equal keys where acos of a dot would not."""
+    a = np.asarray(a, np.float64)
+    b = np.asarray(b, np.float64)
+    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
+    b = b / np.linalg.norm(b, axis=-1, keepdims=True)
+    b = np.where((a * b).sum(-1, keepdims=True) < 0, -b, b)
+    return np.degrees(4 * np.arctan2(np.linalg.norm(a - b, axis=-1), np.linalg.norm(a + b, axis=-1)))
+
+
+def measured_errors(original, data):
+    """Largest rotation (degrees) and translation error of the encoded file, sampled as the
+    engine samples it at every original key's time, against the original keys."""
+    encoded = ra.Anim.from_bytes(data)
+    times = (original.frames * np.float32(original.interval)).astype(np.float32)
+    p = ra.pose(encoded, None, times)
+    col = {b: j for j, b in enumerate(p.bone_ids.tolist())}
+    rot = tr = 0.0
+    for c, bone in enumerate(original.bone_ids.tolist()):
+        j = col[bone]
+        rot = max(rot, quat_angle_deg(original.rotations[c], p.rotations[:, j]).max())
+        if original.has_translation[c]:
+            d = np.linalg.norm(original.translations[c].astype(np.float64) - p.translations[:, j], axis=-1)
+            tr = max(tr, d.max())
+    return rot, tr
+
+
+ENCODABLE = [c for c in anim_cases("vectors") if c["name"] != "v2_rds_gaps"]
+
+
+def encodable():
+    """Every MP1 vector at the CLI's default budget; smooth curves also at tighter ones."""
+    out = [pytest.param(c["name"], (0.05, 0.0005), id=c["name"]) for c in ENCODABLE]
+    for budget in [(0.05, 0.0005), (0.03, 0.0003), (0.1, 0.001)]:
+        out.append(pytest.param("curves", budget, id=f"curves-{budget[0]}"))
+    return out
+
+
+@pytest.mark.parametrize("name,budget", encodable())
+def test_encode_round_trips_within_budget(name, budget):
+    if name == "curves":
+        anim = curves(16, 50, seed=11)
+        original = anim
+    else:
+        anim = ra.Anim.from_bytes(read("vectors", f"{name}.anim"))
+        original = anim.decode()
+    rot_budget, tr_budget = budget
+    data, report = ra.encode(anim, max_rotation_error=rot_budget, max_translation_error=tr_budget)
+    assert report["bytes"] == len(data)
+    assert report["max_rotation_error_deg"] <= rot_budget
+    assert report["max_translation_error"] <= tr_budget
+    assert report["frames_total"] == original.key_count
+    rot, tr = measured_errors(original, data)
+    # Measured here in double from the float32 samples: within the budget up to float32 rounding.
+    assert rot <= rot_budget + 1e-4
+    assert tr <= tr_budget + 1e-6
+    assert abs(rot - report["max_rotation_error_deg"]) < 1e-3
+    widened, _ = ra.encode(anim, max_rotation_error=rot_budget, max_translation_error=tr_budget, min_bits=1)
+    narrow = ra.Anim.from_bytes(data).decode().to_json()
+    assert ra.Anim.from_bytes(widened).decode().to_json() == narrow
+
+
+def test_encode_from_curves_dicts_and_text_agree(cli, tmp_path):
+    a = curves(10, 40, seed=7)
+    data, report = ra.encode(a)
+    rot, tr = measured_errors(a, data)
+    assert rot <= 0.05 + 1e-4 and tr <= 0.0005 + 1e-6
+    back = ra.Anim.from_bytes(data)
+    assert back.looping is True and back.evnt == 0x1234 and back.bone_ids == list(range(3, 13))
+    assert back.decode().has_translation.tolist() == [c % 2 == 0 for c in range(10)]
+    # The dump-form dict and text give the same file; so does the CLI's encode of that text.
+    text = a.to_json()
+    assert ra.encode(json.loads(text))[0] == data
+    assert ra.encode(text)[0] == data
+    src = tmp_path / "curves.json"
+    src.write_text(text)
+    out = tmp_path / "curves.anim"
+    r = cli("encode", src, "-o", out, "--json")
+    assert out.read_bytes() == data
+    cli_report = json.loads(r.stdout)
+    assert cli_report.pop("output") == str(out)
+    assert cli_report == report
+
+
+def test_encode_version0_keeps_the_floats():
+    a = curves(5, 12, seed=3)
+    data, report = ra.encode(a, version=0)
+    back = ra.Anim.from_bytes(data)
+    assert back.version == 0
+    d = back.decode()
+    # The encoder stores the prepared (unit, hemisphere-continuous) keys.
+    assert (quat_angle_deg(a.rotations, d.rotations) < 1e-4).all()
+    assert report["max_rotation_error_deg"] < 1e-4
+
+
+def test_encode_bounds_model_space_positions():
+    anim = ra.Anim.from_bytes(read("vectors", "v2_mf_smooth.anim"))
+    cinf = ra.Cinf.from_bytes(read("vectors", "v2_mf_smooth.cinf"))
+    data, report = ra.encode(anim, skeleton=cinf, max_position_error=0.001)
+    assert report["max_model_position_error"] <= 0.001
+    original = anim.decode()
+    times = (original.frames * np.float32(original.interval)).astype(np.float32)
+    for mode in ("engine", "baked"):
+        want = ra.pose(original, cinf, times, mode=mode).model_translations
+        got = ra.pose(ra.Anim.from_bytes(data), cinf, times, mode=mode).model_translations
+        assert np.linalg.norm(want.astype(np.float64) - got, axis=-1).max() <= 0.001 + 1e-6
+    with pytest.raises(ValueError, match="skeleton"):
+        ra.encode(anim, max_position_error=0.001)
+
+
+def test_encode_rejects_what_it_cannot_do():
+    mp2 = ra.Anim.from_bytes(read("vectors-echoes", "v2_scale.anim"))
+    with pytest.raises(ValueError, match="not implemented") as info:
+        ra.encode(mp2)
+    assert not isinstance(info.value, ra.FormatError)
+    gaps = ra.Anim.from_bytes(read("vectors", "v2_rds_gaps.anim"))
+    with pytest.raises(ValueError, match="budget"):
+        ra.encode(gaps)
+    with pytest.raises(ValueError, match="version"):
+        ra.encode(gaps, version=1)
+    with pytest.raises(ra.FormatError) as info:
+        ra.encode('{"duration": 1.0')
+    assert info.value.kind == "json"
+
+
+def test_animation_arrays_are_the_data():
+    anim = ra.Anim.from_bytes(read("vectors", "v2_spec_example.anim"))
+    d = anim.decode()
+    assert d.decode_mode == "engine" and d.to_json() == anim.to_json()
+    assert d.to_dict() == json.loads(anim.to_json())
+    # Changing an array in place changes what the animation is.
+    d.translations[0, 1] = [1.0, 2.0, 3.0]
+    assert d.to_dict()["bones"][0]["translation"][1] == [1.0, 2.0, 3.0]
+    built = ra.Animation(
+        [3, 4],
+        d.rotations,
+        d.translations,
+        interval=d.interval,
+        frames=d.frames,
+        duration=d.duration,
+        looping=True,
+    )
+    assert built.to_json() == d.to_json(with_ints=False)
+    assert built.has_translation.tolist() == [True, False]
+    assert built.rotation_ints is None and built.decode_mode is None
+    assert ra.Animation.from_json(d.to_json()).to_json() == d.to_json(with_ints=False)
+    assert d.frame_times().tolist() == [np.float32(i * np.float32(d.interval)) for i in range(4)]
+    with pytest.raises(ValueError, match="shape"):
+        ra.Animation([3], d.rotations, interval=0.1)
+    with pytest.raises(ValueError, match="shape"):
+        ra.Animation([3, 4], d.rotations, np.zeros((2, 2, 3)), interval=0.1)
+    with pytest.raises(ValueError, match="game"):
+        ra.Animation([3, 4], d.rotations, interval=0.1, game="mp3")
+
+
+def test_mp2_decode_has_scale_and_rotationless_channels():
+    d = ra.Anim.from_bytes(read("vectors-echoes", "v2_rotless.anim")).decode()
+    assert d.game == "mp2" and d.evnt is None
+    assert d.has_rotation.tolist() == [True, True, False, True, False, False]
+    assert (d.rotations[2] == [1, 0, 0, 0]).all()
+    assert d.has_scale.tolist() == [False, True, False, False, True, False]
+    assert np.isnan(d.scales[0]).all() and not np.isnan(d.scales[1]).any()
+
+
+def test_archives_build_edit_and_decode():
+    walk = read("vectors", "v2_mf_smooth.anim")
+    cinf = read("vectors", "v2_mf_smooth.cinf")
+    pak = ra.Pak.build(
+        [("ANIM", 1, walk, "zlib"), ("CINF", 2, cinf), ("ANIM", 3, walk[:60], "zlib")],
+        names=[("walk", "ANIM", 1)],
+    )
+    assert len(pak) == 3 and 2 in pak and 4 not in pak
+    assert [r.compressed for r in pak] == [True, False, True]
+    assert pak[0].data == walk and pak[-1].data == walk[:60]
+    with pytest.raises(IndexError):
+        pak[3]
+    assert pak.find(2).type == "CINF" and pak.find(2, "ANIM") is None
+    assert pak.find_name("WALK").id == 1 and pak[0].name == "walk"
+    assert isinstance(pak.find(2).parse(), ra.Cinf)
+    with pytest.raises(ra.FormatError, match="ANIM 0x00000003"):
+        pak.decode_anims()
+    anims = pak.decode_anims(errors="skip")
+    assert list(anims) == [1]
+    assert anims[1].to_json() == ra.Anim.from_bytes(walk).to_json()
+    # Replacing makes a new archive; the old one is unchanged.
+    spec = read("vectors", "v2_spec_example.anim")
+    new = pak.replace(3, spec)
+    assert new.find(3).data == spec and pak.find(3).data == walk[:60]
+    assert set(new.decode_anims()) == {1, 3}
+    with pytest.raises(ra.FormatError):
+        pak.replace(1, cinf)  # not an ANIM
+    with pytest.raises(ValueError, match="no resource"):
+        pak.replace(99, spec)
+    again = ra.Pak.from_bytes(new.to_bytes())
+    assert again == new and again.to_bytes() == new.to_bytes()
+    with pytest.raises(ValueError, match="four characters"):
+        ra.Pak.build([("AN", 1, walk)])
+    with pytest.raises(ValueError, match="MP2|LZO|zlib"):
+        ra.Pak.build([("ANIM", 1, walk, "lzo")])
+
+
+def test_gltf_export_and_import_match_the_cli(cli, tmp_path):
+    anim_path, cinf_path = DATA / "vectors" / "v2_mf_smooth.anim", DATA / "vectors" / "v2_mf_smooth.cinf"
+    anim = ra.Anim.from_bytes(anim_path.read_bytes())
+    cinf = ra.Cinf.from_bytes(cinf_path.read_bytes())
+    # Baked: bone 3's root motion is a channel too, so the whole animation comes back.
+    glb = ra.export_gltf([anim], cinf, names=["smooth"], mode="baked")
+    assert glb[:4] == b"glTF" and struct.unpack_from("<I", glb, 8)[0] == len(glb)
+    found = ra.read_gltf(glb, cinf)
+    assert [n for n, _ in found] == ["smooth"]
+    rot, tr = measured_errors(found[0][1], ra.encode(found[0][1])[0])
+    assert rot <= 0.05 + 1e-4
+    ours = ra.import_gltf(glb, cinf)
+    src = tmp_path / "smooth.glb"
+    src.write_bytes(glb)
+    out = tmp_path / "smooth.anim"
+    cli("import-gltf", src, "--skeleton", cinf_path, "-o", out)
+    assert out.read_bytes() == ours
+    # The imported animation is the original within the budget.
+    rot, tr = measured_errors(anim.decode(), ours)
+    assert rot <= 0.06 and tr <= 0.001
+    # The CLI's export of the same animation reads back to the same file.
+    cli_glb = tmp_path / "cli.glb"
+    cli("export-gltf", anim_path, "--skeleton", cinf_path, "--mode", "baked", "-o", cli_glb)
+    assert ra.import_gltf(cli_glb.read_bytes(), cinf) == ours
+    with pytest.raises(ValueError, match="model and skin"):
+        ra.export_gltf(anim, cinf, model=ra.Cmdl.from_bytes(read("vectors-character", "humanoid.cmdl")))
+    with pytest.raises(ValueError):
+        ra.read_gltf(b"not a glTF file", cinf)
+
+
+def test_skinned_character_export():
+    s = "vectors-character"
+    glb = ra.export_gltf(
+        [ra.Anim.from_bytes(read(s, "humanoid_walk.anim")), ra.Anim.from_bytes(read(s, "humanoid_wave.anim"))],
+        ra.Cinf.from_bytes(read(s, "humanoid.cinf")),
+        names=["walk", "wave"],
+        model=ra.Cmdl.from_bytes(read(s, "humanoid.cmdl")),
+        skin=ra.Cskr.from_bytes(read(s, "humanoid.cskr")),
+    )
+    n = struct.unpack_from("<I", glb, 12)[0]
+    doc = json.loads(glb[20 : 20 + n])
+    assert [a["name"] for a in doc["animations"]] == ["walk", "wave"]
+    assert doc["meshes"] and doc["skins"][0]["joints"]
+
+
+def test_arguments_and_errors():
+    data = read("vectors", "v2_spec_example.anim")
+    with pytest.raises(ValueError, match="game"):
+        ra.Anim.from_bytes(data, game="mp3")
+    with pytest.raises(ValueError, match="decode mode"):
+        ra.Anim.from_bytes(data).decode("fast")
+    with pytest.raises(ValueError, match="format"):
+        ra.dump(data, format="txtr")
+    assert ra.detect_format(data) == ("anim", "mp1")
+    assert ra.detect_format(read("vectors-echoes", "v2_scale.anim")) == ("anim", "mp2")
+    assert ra.detect_format(read("vectors-character", "characters.pak")) == ("pak", "mp1")
+    assert isinstance(ra.parse(read("vectors-character", "characters.ancs")), ra.Ancs)
+    # bytearray works where bytes do.
+    assert ra.Anim.from_bytes(bytearray(data)).to_bytes() == data
+    with pytest.raises(TypeError):
+        ra.Anim.from_bytes("not bytes")
+    findings = ra.verify(read("vectors", "bad_v0_truncated.anim"))
+    assert [(f.severity, f.rule, f.offset) for f in findings] == [("error", "parse", 0x8C)]
+    assert issubclass(ra.FormatError, ValueError) and issubclass(ra.InternalError, RuntimeError)
+
+
+def test_events_and_characters():
+    s = "vectors-character"
+    ancs = ra.Ancs.from_bytes(read(s, "characters.ancs"))
+    humanoid = ancs.characters[0]
+    assert humanoid.name == "Humanoid"
+    assert [a.name for a in humanoid.animations] == ["Walk", "Wave", "WalkWave"]
+    assert "Humanoid" in repr(humanoid)
+    pak = ra.Pak.from_bytes(read(s, "characters.pak"))
+    evnts = [r for r in pak if r.type == "EVNT"]
+    for r in evnts:
+        e = r.parse()
+        assert isinstance(e, ra.Evnt)
+        assert len(e.events) == len(e)
+        times = [ev.time for ev in e.events]
+        assert times == sorted(times)
+        assert e.to_bytes() == r.data[: len(e.to_bytes())]
+
+
+def test_threads_share_the_work():
+    # Calls release the GIL; several threads decoding archives at once get the same results.
+    pak = ra.Pak.from_bytes(read("vectors-character", "characters.pak"))
+    want = {i: a.to_json() for i, a in pak.decode_anims().items()}
+    with concurrent.futures.ThreadPoolExecutor(4) as pool:
+        results = list(pool.map(lambda _: pak.decode_anims(), range(8)))
+    for r in results:
+        assert {i: a.to_json() for i, a in r.items()} == want
+
+
+def test_reprs_and_help_say_what_objects_are():
+    anim = ra.Anim.from_bytes(read("vectors", "v2_spec_example.anim"))
+    cinf = ra.Cinf.from_bytes(read("vectors", "v2_spec_example.cinf"))
+    pak = ra.Pak.from_bytes(read("vectors-character", "characters.pak"))
+    assert repr(anim).startswith("<retroanim.Anim mp1 version 2, 2 channels")
+    assert "2 channels × 3 keys" in repr(anim.decode())
+    assert repr(cinf) == "<retroanim.Cinf mp1 with 3 bones, 3 names>"
+    assert repr(pak).startswith("<retroanim.Pak mp1 with")
+    assert repr(pak[0]).startswith("<retroanim.Resource ")
+    assert "model space" in repr(ra.pose(anim, cinf, 0.0))
+    for obj in (ra.Anim, ra.Animation, ra.Pak, ra.pose, ra.encode, ra.export_gltf, ra.FormatError):
+        assert obj.__doc__ and len(obj.__doc__) > 40, obj
+    assert ra.__version__
