@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs what the glTF tests run besides cargo: Debian's Blender (the modder's client, with
 # the NumPy its glTF add-on imports) and the Khronos glTF validator and three.js from npm (pinned by
-# tests/gltf-validator/ and tests/threejs/ package-lock.json). Idempotent: quick when everything is there.
+# tests/gltf-validator/ and tests/threejs/ package-lock.json); and the Python package's virtualenv
+# (target/py-venv: maturin, pytest, numpy, retro-data-structures from PyPI, pinned by
+# crates/retroanim-py/tests/requirements.txt). Idempotent: quick when everything is there.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -36,3 +38,13 @@ for spec in tests/gltf-validator:gltf-validator tests/threejs:three crates/retro
         (cd "$dir" && npm ci --no-audit --no-fund)
     fi
 done
+
+# The Python package's build and test tools, in a virtualenv of the machine's CPython (pip
+# leaves pinned packages that are already there alone).
+venv=target/py-venv
+if [[ ! -x "$venv/bin/python" ]]; then
+    echo "== python: creating $venv"
+    python3 -m venv "$venv"
+fi
+echo "== pip: crates/retroanim-py/tests/requirements.txt"
+"$venv/bin/pip" install --quiet --disable-pip-version-check -r crates/retroanim-py/tests/requirements.txt

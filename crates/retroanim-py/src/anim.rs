@@ -392,16 +392,13 @@ fn present(buf: &[f32], c: usize, row: usize) -> bool {
 }
 
 impl PyAnimation {
-    fn check<T: Element>(
+    fn check<T: Element + Copy>(
         &self,
         py: Python<'_>,
         a: &Py<PyArrayDyn<T>>,
         what: &str,
         shape: &[usize],
-    ) -> PyResult<Vec<T>>
-    where
-        T: Copy,
-    {
+    ) -> PyResult<Vec<T>> {
         let a = a.bind(py);
         let got = numpy::PyUntypedArrayMethods::shape(a).to_vec();
         if got != shape {

@@ -15,6 +15,7 @@ use pyo3::prelude::*;
 /// Metroid Prime animations from Python: read, decode (numpy), pose, encode, verify and convert
 /// ANIM, CINF, EVNT, CSKR, CMDL, ANCS and PAK files of Metroid Prime 1 and 2.
 #[pymodule]
+#[pyo3(name = "retroanim")]
 fn retroanim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;

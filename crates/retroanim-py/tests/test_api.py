@@ -372,3 +372,25 @@ def test_reprs_and_help_say_what_objects_are():
     for obj in (ra.Anim, ra.Animation, ra.Pak, ra.pose, ra.encode, ra.export_gltf, ra.FormatError):
         assert obj.__doc__ and len(obj.__doc__) > 40, obj
     assert ra.__version__
+
+
+def test_the_stubs_describe_the_module():
+    import ast
+    import types
+
+    from conftest import ROOT
+
+    tree = ast.parse((ROOT / "crates" / "retroanim-py" / "retroanim.pyi").read_text())
+    defs = {n.name: n for n in tree.body if isinstance(n, (ast.ClassDef, ast.FunctionDef))}
+    public = {
+        n for n in dir(ra) if not n.startswith("_") and not isinstance(getattr(ra, n), types.ModuleType)
+    }
+    assert set(defs) == public
+    for name, node in defs.items():
+        if not isinstance(node, ast.ClassDef) or issubclass(getattr(ra, name), Exception):
+            continue
+        stubbed = {f.name for f in node.body if isinstance(f, ast.FunctionDef)}
+        dunders = ("__len__", "__iter__", "__getitem__", "__contains__", "__bytes__")
+        real = {m for m in vars(getattr(ra, name)) if not m.startswith("_") or m in dunders}
+        stubbed.discard("__init__")
+        assert stubbed == real, name
