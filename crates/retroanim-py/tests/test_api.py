@@ -394,3 +394,15 @@ def test_the_stubs_describe_the_module():
         real = {m for m in vars(getattr(ra, name)) if not m.startswith("_") or m in dunders}
         stubbed.discard("__init__")
         assert stubbed == real, name
+
+
+def test_the_readme_example_runs(capsys):
+    from conftest import ROOT
+
+    text = (ROOT / "README.md").read_text()
+    section = text[text.index("## Python") :]
+    code = section[section.index("```python") + len("```python") : section.index("```\n", section.index("```python") + 9)]
+    pak = DATA / "vectors-character" / "characters.pak"
+    exec(compile(code.replace('"Metroid1.pak"', repr(str(pak))), "README.md", "exec"), {})
+    out = capsys.readouterr().out.split("\n")
+    assert out[:2] == ["(4, 6, 4)", "(6, 8, 3)"]
