@@ -124,8 +124,9 @@ class Animation:
     def translations(self) -> F32:
         """(channels, keys, 3): NaN rows where ``has_translation`` is False."""
     @property
-    def scales(self) -> F32:
-        """(channels, keys, 3): MP2; NaN rows where ``has_scale`` is False."""
+    def scales(self) -> Optional[F32]:
+        """(channels, keys, 3): MP2; NaN rows where ``has_scale`` is False; None when no
+        channel has scales (every MP1 file)."""
     @property
     def has_rotation(self) -> Bool: ...
     @property

@@ -14,6 +14,7 @@ is written once to target/bench/anims2000.pak and reused.
 
 import argparse
 import json
+import resource
 import statistics
 import subprocess
 import sys
@@ -57,13 +58,28 @@ def build_archive(path):
     print(f"built {path} in {time.perf_counter() - started:.1f} s", file=sys.stderr)
 
 
+def cpu_seconds():
+    """CPU time of this process (every thread) and of its finished children."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def timed(f, runs):
+    """Wall-clock median, best and worst over `runs`, and the mean CPU seconds per run (which
+    another load on the machine changes far less than the wall clock)."""
     times = []
+    cpu = cpu_seconds()
     for _ in range(runs):
         start = time.perf_counter()
         f()
         times.append(time.perf_counter() - start)
-    return {"median_s": statistics.median(times), "best_s": min(times), "worst_s": max(times)}
+    return {
+        "median_s": round(statistics.median(times), 4),
+        "best_s": round(min(times), 4),
+        "worst_s": round(max(times), 4),
+        "cpu_s_per_run": round((cpu_seconds() - cpu) / runs, 4),
+    }
 
 
 def main():
@@ -93,21 +109,33 @@ def main():
         "python Pak.decode_anims (parallel, numpy)": timed(python_batch, args.runs),
         "python loop: Anim.from_bytes(r.data).decode()": timed(python_loop, args.runs),
     }
+    subprocess.run(
+        ["cargo", "build", "--quiet", "--release", "-p", "retro-anim", "--example", "decode_pak"],
+        cwd=ROOT, check=True,
+    )
+    cpu = cpu_seconds()
     rust = subprocess.run(
-        ["cargo", "run", "--quiet", "--release", "-p", "retro-anim", "--example", "decode_pak", "--",
-         str(ARCHIVE), str(args.runs)],
-        cwd=ROOT, check=True, capture_output=True, text=True,
+        [str(ROOT / "target" / "release" / "examples" / "decode_pak"), str(ARCHIVE), str(args.runs)],
+        check=True, capture_output=True, text=True,
     )
     r = json.loads(rust.stdout)
     assert r["anims"] == COUNT and r["channel_keys"] == keys
-    results["rust batch::decode_anims (parallel)"] = {k: r[k] for k in ("median_s", "best_s", "worst_s")}
+    results["rust batch::decode_anims (parallel)"] = {
+        **{k: round(r[k], 4) for k in ("median_s", "best_s", "worst_s")},
+        "cpu_s_per_run": round((cpu_seconds() - cpu) / args.runs, 4),
+    }
     results["cli retroanim stats -q (whole process)"] = timed(
         lambda: subprocess.run([args.cli, "stats", "-q", str(ARCHIVE)], check=True,
                                capture_output=True),
         args.runs,
     )
-    ratio = results["python Pak.decode_anims (parallel, numpy)"]["median_s"] / r["median_s"]
-    results["python / rust"] = round(ratio, 3)
+    py = results["python Pak.decode_anims (parallel, numpy)"]
+    rs = results["rust batch::decode_anims (parallel)"]
+    results["python / rust"] = {
+        "wall": round(py["median_s"] / rs["median_s"], 3),
+        "cpu": round(py["cpu_s_per_run"] / rs["cpu_s_per_run"], 3),
+    }
+    results["load average (1 min) at the end"] = round(__import__("os").getloadavg()[0], 2)
     print(json.dumps(results, indent=1))
 
 

@@ -183,7 +183,7 @@ pub struct Flat {
     bone_ids: Vec<u32>,
     rotations: Vec<f32>,
     translations: Vec<f32>,
-    scales: Vec<f32>,
+    scales: Option<Vec<f32>>,
     has_rotation: Vec<bool>,
     has_translation: Vec<bool>,
     has_scale: Vec<bool>,
@@ -203,8 +203,8 @@ fn rows<T: Copy, const N: usize>(out: &mut Vec<T>, track: Option<&[[T; N]]>, k: 
 
 impl Flat {
     /// The model's keys, channel-major: rotations (C, K, 4) w-first, translations and scales
-    /// (C, K, 3) with NaN rows where a channel has none, and the engine's integers if the model
-    /// carries them.
+    /// (C, K, 3) with NaN rows where a channel has none (no scale array at all when no channel
+    /// has scales, as in every MP1 file), and the engine's integers if the model carries them.
     pub fn new(a: &Animation, decode_mode: Option<DecodeMode>) -> Flat {
         let (c, k) = (a.channels.len(), a.key_count());
         let mut f = Flat {
@@ -222,7 +222,7 @@ impl Flat {
             bone_ids: a.channels.iter().map(|ch| ch.bone_id).collect(),
             rotations: Vec::with_capacity(c * k * 4),
             translations: Vec::with_capacity(c * k * 3),
-            scales: Vec::with_capacity(c * k * 3),
+            scales: None,
             has_rotation: Vec::with_capacity(c),
             has_translation: Vec::with_capacity(c),
             has_scale: Vec::with_capacity(c),
@@ -231,13 +231,18 @@ impl Flat {
             scale_ints: None,
         };
         let ints = a.channels.iter().any(|ch| ch.rotation_ints.is_some());
-        let mut ri = Vec::with_capacity(if ints { c * k * 4 } else { 0 });
-        let mut ti = Vec::with_capacity(if ints { c * k * 3 } else { 0 });
-        let mut si = Vec::with_capacity(if ints { c * k * 3 } else { 0 });
+        let scaled = a.channels.iter().any(|ch| ch.scales.is_some());
+        let size = |on: bool, n: usize| if on { c * k * n } else { 0 };
+        let mut ri = Vec::with_capacity(size(ints, 4));
+        let mut ti = Vec::with_capacity(size(ints, 3));
+        let mut si = Vec::with_capacity(size(ints && scaled, 3));
+        let mut sc = Vec::with_capacity(size(scaled, 3));
         for ch in &a.channels {
             rows(&mut f.rotations, Some(&ch.rotations), k, f32::NAN);
             rows(&mut f.translations, ch.translations.as_deref(), k, f32::NAN);
-            rows(&mut f.scales, ch.scales.as_deref(), k, f32::NAN);
+            if scaled {
+                rows(&mut sc, ch.scales.as_deref(), k, f32::NAN);
+            }
             // Version 0 stores no integers: every channel has its rotation track there.
             f.has_rotation
                 .push(!ints || ch.rotation_ints.is_some() || a.format_version == 0);
@@ -246,13 +251,18 @@ impl Flat {
             if ints {
                 rows(&mut ri, ch.rotation_ints.as_deref(), k, 0);
                 rows(&mut ti, ch.translation_ints.as_deref(), k, 0);
-                rows(&mut si, ch.scale_ints.as_deref(), k, 0);
+                if scaled {
+                    rows(&mut si, ch.scale_ints.as_deref(), k, 0);
+                }
             }
+        }
+        if scaled {
+            f.scales = Some(sc);
         }
         if ints {
             f.rotation_ints = Some(ri);
             f.translation_ints = Some(ti);
-            f.scale_ints = Some(si);
+            f.scale_ints = scaled.then_some(si);
         }
         f
     }
@@ -273,7 +283,7 @@ impl Flat {
             bone_ids: dyn1(py, self.bone_ids),
             rotations: dyn3(py, self.rotations, (c, k, 4))?,
             translations: dyn3(py, self.translations, (c, k, 3))?,
-            scales: dyn3(py, self.scales, (c, k, 3))?,
+            scales: self.scales.map(|v| dyn3(py, v, (c, k, 3))).transpose()?,
             has_rotation: dyn1(py, self.has_rotation),
             has_translation: dyn1(py, self.has_translation),
             has_scale: dyn1(py, self.has_scale),
@@ -313,8 +323,9 @@ fn dyn3<T: Element>(
 /// * ``translations``: ``float32`` (channels, keys, 3); a channel without translation keys has
 ///   **NaN rows** and ``has_translation[c] == False`` (the engine keeps the bone's rest
 ///   offset there);
-/// * ``scales``: ``float32`` (channels, keys, 3), MP2 only, NaN rows and ``has_scale[c] ==
-///   False`` where a channel has none (every channel of an MP1 file);
+/// * ``scales``: ``float32`` (channels, keys, 3) or None: MP2 scales, NaN rows and
+///   ``has_scale[c] == False`` where a channel has none; None when no channel has scales (every
+///   MP1 file);
 /// * ``frames``: ``uint32`` (keys,), the frame index of each key (its time is
 ///   ``frames * interval``);
 /// * ``bone_ids``: ``uint32`` (channels,);
@@ -349,9 +360,10 @@ pub struct PyAnimation {
     /// ``has_translation`` is False.
     #[pyo3(get)]
     translations: Py<PyArrayDyn<f32>>,
-    /// ``float32`` (channels, keys, 3): MP2 scales; NaN rows where ``has_scale`` is False.
+    /// ``float32`` (channels, keys, 3) or None: MP2 scales; NaN rows where ``has_scale`` is
+    /// False; None when no channel has scales.
     #[pyo3(get)]
-    scales: Py<PyArrayDyn<f32>>,
+    scales: Option<Py<PyArrayDyn<f32>>>,
     /// ``bool`` (channels,): False for an MP2 version 2 channel without a rotation track (its
     /// rotations are the identity).
     #[pyo3(get)]
@@ -416,7 +428,11 @@ impl PyAnimation {
         let (c, k) = (bone_ids.len(), frames.len());
         let rot = self.check(py, &self.rotations, "rotations", &[c, k, 4])?;
         let tr = self.check(py, &self.translations, "translations", &[c, k, 3])?;
-        let sc = self.check(py, &self.scales, "scales", &[c, k, 3])?;
+        let sc = self
+            .scales
+            .as_ref()
+            .map(|a| self.check(py, a, "scales", &[c, k, 3]))
+            .transpose()?;
         let has_r = self.check(py, &self.has_rotation, "has_rotation", &[c])?;
         let has_t = self.check(py, &self.has_translation, "has_translation", &[c])?;
         let has_s = self.check(py, &self.has_scale, "has_scale", &[c])?;
@@ -433,7 +449,7 @@ impl PyAnimation {
                 bone_id: bone_ids[i],
                 rotations: keys_of(&rot, i, k),
                 translations: has_t[i].then(|| keys_of(&tr, i, k)),
-                scales: has_s[i].then(|| keys_of(&sc, i, k)),
+                scales: sc.as_ref().filter(|_| has_s[i]).map(|v| keys_of(v, i, k)),
                 rotation_ints: ri.as_ref().filter(|_| has_r[i]).map(|v| keys_of(v, i, k)),
                 translation_ints: ti.as_ref().filter(|_| has_t[i]).map(|v| keys_of(v, i, k)),
                 scale_ints: si.as_ref().filter(|_| has_s[i]).map(|v| keys_of(v, i, k)),
@@ -522,7 +538,13 @@ impl PyAnimation {
                 Ok((a.unbind(), has))
             };
         let (translations, has_t) = track(translations, "translations")?;
-        let (scales, has_s) = track(scales, "scales")?;
+        let (scales, has_s) = match scales {
+            Some(s) => {
+                let (a, has) = track(Some(s), "scales")?;
+                (Some(a), has)
+            }
+            None => (None, vec![false; c]),
+        };
         Ok(PyAnimation {
             game,
             version,

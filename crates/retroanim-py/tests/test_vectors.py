@@ -58,7 +58,9 @@ def test_decode_is_exact(set_name, game, case, mode):
             assert (d.translations[c].view(np.uint32) == bits(b["translation"], (k, 3))).all()
         if b.get("scale") is None:
             assert not d.has_scale[c]
-            assert np.isnan(d.scales[c]).all()
+            # MP1 files (no channel has scales) have no scale array at all.
+            assert (d.scales is None) == (game == "mp1" or not d.has_scale.any())
+            assert d.scales is None or np.isnan(d.scales[c]).all()
         else:
             assert (d.scales[c].view(np.uint32) == bits(b["scale"], (k, 3))).all()
         if "rotation_ints" in b:
