@@ -26,7 +26,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         anims = decoded.len();
         keys = 0;
         for (r, a) in &decoded {
-            let a = a.as_ref().map_err(|e| format!("ANIM 0x{:08X}: {e}", r.id))?;
+            let a = a
+                .as_ref()
+                .map_err(|e| format!("ANIM 0x{:08X}: {e}", r.id))?;
             keys += a.channels.len() * a.key_count();
         }
     }

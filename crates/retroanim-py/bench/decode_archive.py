@@ -14,6 +14,7 @@ is written once to target/bench/anims2000.pak and reused.
 
 import argparse
 import json
+import os
 import resource
 import statistics
 import subprocess
@@ -65,21 +66,23 @@ def cpu_seconds():
     return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 
-def timed(f, runs):
-    """Wall-clock median, best and worst over `runs`, and the mean CPU seconds per run (which
-    another load on the machine changes far less than the wall clock)."""
-    times = []
-    cpu = cpu_seconds()
-    for _ in range(runs):
-        start = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - start)
+def summarise(times, cpus):
     return {
         "median_s": round(statistics.median(times), 4),
         "best_s": round(min(times), 4),
         "worst_s": round(max(times), 4),
-        "cpu_s_per_run": round((cpu_seconds() - cpu) / runs, 4),
+        "cpu_s_per_run": round(statistics.median(cpus), 4),
     }
+
+
+def measure(f):
+    """One run of `f`: wall seconds (or the seconds `f` returns, timed by itself) and CPU
+    seconds (this process's threads and its children's)."""
+    cpu = cpu_seconds()
+    start = time.perf_counter()
+    inner = f()
+    wall = time.perf_counter() - start
+    return (inner if isinstance(inner, float) else wall), cpu_seconds() - cpu
 
 
 def main():
@@ -101,41 +104,55 @@ def main():
         out = [ra.Anim.from_bytes(r.data, game=pak.game).decode() for r in pak if r.type == "ANIM"]
         assert len(out) == COUNT
 
-    anims = python_batch()
+    anims = python_batch()  # warm-up: imports, first allocations
     keys = sum(a.channel_count * a.key_count for a in anims.values())
-    results = {
-        "archive": {"path": str(ARCHIVE.relative_to(ROOT)), "bytes": len(data), "anims": COUNT,
-                    "channel_keys": keys},
-        "python Pak.decode_anims (parallel, numpy)": timed(python_batch, args.runs),
-        "python loop: Anim.from_bytes(r.data).decode()": timed(python_loop, args.runs),
-    }
+    del anims
     subprocess.run(
         ["cargo", "build", "--quiet", "--release", "-p", "retro-anim", "--example", "decode_pak"],
         cwd=ROOT, check=True,
     )
-    cpu = cpu_seconds()
-    rust = subprocess.run(
-        [str(ROOT / "target" / "release" / "examples" / "decode_pak"), str(ARCHIVE), str(args.runs)],
-        check=True, capture_output=True, text=True,
-    )
-    r = json.loads(rust.stdout)
-    assert r["anims"] == COUNT and r["channel_keys"] == keys
-    results["rust batch::decode_anims (parallel)"] = {
-        **{k: round(r[k], 4) for k in ("median_s", "best_s", "worst_s")},
-        "cpu_s_per_run": round((cpu_seconds() - cpu) / args.runs, 4),
+    example = ROOT / "target" / "release" / "examples" / "decode_pak"
+
+    def rust():
+        # Two runs, the better one: the first pays the new process's first allocations, which
+        # the Python side (warmed up above) does not.
+        out = subprocess.run([str(example), str(ARCHIVE), "2"], check=True, capture_output=True, text=True)
+        r = json.loads(out.stdout)
+        assert r["anims"] == COUNT and r["channel_keys"] == keys
+        return r["best_s"]  # its own timing: without the process start and the file read
+
+    def stats():
+        subprocess.run([args.cli, "stats", "-q", str(ARCHIVE)], check=True, capture_output=True)
+
+    names = {
+        "python Pak.decode_anims (parallel, numpy)": python_batch,
+        "python loop: Anim.from_bytes(r.data).decode()": python_loop,
+        "rust batch::decode_anims (parallel)": rust,
+        "cli retroanim stats -q (whole process)": stats,
     }
-    results["cli retroanim stats -q (whole process)"] = timed(
-        lambda: subprocess.run([args.cli, "stats", "-q", str(ARCHIVE)], check=True,
-                               capture_output=True),
-        args.runs,
-    )
+    runs = {n: ([], []) for n in names}
+    # Rounds interleave the four, so that a change in the machine's other load hits all alike.
+    for _ in range(args.runs):
+        for n, f in names.items():
+            wall, cpu = measure(f)
+            runs[n][0].append(wall)
+            runs[n][1].append(cpu / 2 if f is rust else cpu)
+    results = {
+        "archive": {"path": str(ARCHIVE.relative_to(ROOT)), "bytes": len(data), "anims": COUNT,
+                    "channel_keys": keys},
+        "runs": args.runs,
+        "cpus": os.cpu_count(),
+        **{n: summarise(*runs[n]) for n in names},
+        "note": "rust: the better of two runs in one process; its cpu_s is half the process's "
+        "(so it includes half its start and of reading the archive)",
+    }
     py = results["python Pak.decode_anims (parallel, numpy)"]
     rs = results["rust batch::decode_anims (parallel)"]
     results["python / rust"] = {
         "wall": round(py["median_s"] / rs["median_s"], 3),
         "cpu": round(py["cpu_s_per_run"] / rs["cpu_s_per_run"], 3),
     }
-    results["load average (1 min) at the end"] = round(__import__("os").getloadavg()[0], 2)
+    results["load average (1 min) at the end"] = round(os.getloadavg()[0], 2)
     print(json.dumps(results, indent=1))
 
 
