@@ -407,8 +407,8 @@ enum EncodeInput<'py> {
 }
 
 /// Encodes an animation into a game-ready ANIM, as ``retroanim encode`` / ``recompress`` do.
-/// ``animation`` is an :class:`Animation` (your curves, or decoded keys), an :class:`Anim` (
-/// re-encoded from its engine decode), or ``retroanim dump``'s JSON (text or dict). The budgets
+/// ``animation`` is an :class:`Animation` (your curves, or decoded keys), an :class:`Anim`
+/// (re-encoded from its engine decode), or ``retroanim dump``'s JSON (text or dict). The budgets
 /// bound the error at every original frame (degrees; model units); ``max_position_error``
 /// bounds model-space joint positions and needs ``skeleton``. ``version=0`` writes the plain
 /// float layout. ``min_bits=1`` widens 0-bit (constant) components to 1 bit, for tools that
