@@ -137,4 +137,69 @@ mod tests {
         assert_eq!(again.bytes, wide.bytes);
         assert!(v.with_min_bits(17).is_err());
     }
+
+    /// Rotations about one axis (the other components constant, so 0 bits wide), a
+    /// translation on bone 3 that moves along x only.
+    fn one_axis_motion(seed: u64, bones: usize, keys: usize) -> crate::Animation {
+        let mut x = seed | 1;
+        let mut rnd = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f32 / (1u64 << 53) as f32
+        };
+        let channels = (0..bones)
+            .map(|b| {
+                let speed = rnd() * 0.5;
+                let axis = (rnd() * 3.0) as usize % 3;
+                crate::Channel {
+                    bone_id: 3 + b as u32,
+                    rotations: (0..keys)
+                        .map(|k| {
+                            let h = speed * k as f32 * 0.5;
+                            let mut q = [h.cos(), 0.0, 0.0, 0.0];
+                            q[1 + axis] = h.sin();
+                            q
+                        })
+                        .collect(),
+                    translations: (b == 0)
+                        .then(|| (0..keys).map(|k| [0.01 * k as f32, 0.0, 0.25]).collect()),
+                    ..crate::Channel::default()
+                }
+            })
+            .collect();
+        crate::Animation {
+            duration: (keys - 1) as f32 / 30.0,
+            interval: 1.0 / 30.0,
+            frames: (0..keys as u32).collect(),
+            channels,
+            ..crate::Animation::default()
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 24, ..Default::default() })]
+
+        #[test]
+        fn widening_never_changes_a_decoded_key(
+            seed in proptest::prelude::any::<u64>(),
+            bones in 1usize..5,
+            keys in 2usize..10,
+            min in 1u8..5,
+        ) {
+            let input = one_axis_motion(seed, bones, keys);
+            let narrow = encode_v2(&input, &EncodeOptions::default(), None).unwrap();
+            // The constant components were written 0 bits wide.
+            proptest::prop_assert!(widths(&narrow.anim).contains(&0));
+            let wide = narrow.clone().with_min_bits(min).unwrap();
+            proptest::prop_assert!(widths(&wide.anim).iter().all(|&b| b >= min));
+            for mode in [DecodeMode::Engine, DecodeMode::Precise] {
+                proptest::prop_assert_eq!(
+                    narrow.anim.decode(mode).unwrap(),
+                    wide.anim.decode(mode).unwrap()
+                );
+            }
+            proptest::prop_assert_eq!(Anim::parse(&wide.bytes, Game::Mp1).unwrap(), wide.anim);
+        }
+    }
 }
