@@ -349,6 +349,42 @@ def test_events_and_characters():
         assert e.to_bytes() == r.data[: len(e.to_bytes())]
 
 
+def test_long_calls_release_the_gil():
+    # While another thread decodes an archive, this one keeps running: had the call held the
+    # GIL, this loop would stall for the whole call.
+    import threading
+    import time
+
+    walk = read("vectors", "v2_mf_smooth.anim")
+
+    def run(count):
+        pak = ra.Pak.build([("ANIM", i, walk) for i in range(count)])
+        done = threading.Event()
+        span = {}
+
+        def work():
+            start = time.perf_counter()
+            pak.decode_anims()
+            span["s"] = time.perf_counter() - start
+            done.set()
+
+        worker = threading.Thread(target=work)
+        stamps = [time.perf_counter()]
+        worker.start()
+        while not done.is_set():
+            stamps.append(time.perf_counter())
+        worker.join()
+        return span["s"], np.diff(stamps).max()
+
+    count = 500
+    span, gap = run(count)
+    while span < 0.1 and count < 50_000:  # long enough to tell, in a release build too
+        count *= 4
+        span, gap = run(count)
+    assert span >= 0.1
+    assert gap < 0.5 * span
+
+
 def test_threads_share_the_work():
     # Calls release the GIL; several threads decoding archives at once get the same results.
     pak = ra.Pak.from_bytes(read("vectors-character", "characters.pak"))
