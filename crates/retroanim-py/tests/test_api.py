@@ -91,7 +91,7 @@ def measured_errors(original, data):
     return rot, tr
 
 
-ENCODABLE = [c for c in anim_cases("vectors") if c["name"] != "v2_rds_gaps"]
+ENCODABLE = anim_cases("vectors")
 
 
 def encodable():
@@ -179,11 +179,12 @@ def test_encode_rejects_what_it_cannot_do():
     with pytest.raises(ValueError, match="not implemented") as info:
         ra.encode(mp2)
     assert not isinstance(info.value, ra.FormatError)
-    gaps = ra.Anim.from_bytes(read("vectors", "v2_rds_gaps.anim"))
+    smooth = ra.Anim.from_bytes(read("vectors", "v2_mf_smooth.anim"))
+    # Below what the format can store for this clip: refused, with the floor named.
     with pytest.raises(ValueError, match="budget"):
-        ra.encode(gaps)
+        ra.encode(smooth, max_rotation_error=0.001)
     with pytest.raises(ValueError, match="version"):
-        ra.encode(gaps, version=1)
+        ra.encode(smooth, version=1)
     with pytest.raises(ra.FormatError) as info:
         ra.encode('{"duration": 1.0')
     assert info.value.kind == "json"

@@ -187,8 +187,6 @@ def our_anims():
     widened (rds cannot parse 0-bit fields)."""
     out = []
     for c in anim_cases("vectors"):
-        if c["name"].startswith("v2_rds_gaps"):  # its translation range cannot meet the budget
-            continue
         anim = ra.Anim.from_bytes(read("vectors", c["files"]["input"]))
         data, report = ra.encode(anim, min_bits=1)
         assert report["max_rotation_error_deg"] <= 0.05

@@ -23,7 +23,6 @@ use crate::error::{Error, Result};
 use crate::json;
 use crate::math::Vec3;
 use crate::Game;
-use core::fmt::Write;
 use std::collections::HashMap;
 
 mod check;
@@ -160,25 +159,7 @@ fn in_section(e: Error, what: &str) -> Error {
             offset,
             reason: format!("{what}: the count is {count}, but the rest of the section holds at most {max}"),
         },
-        Error::BadValue {
-            field,
-            offset,
-            reason,
-        } => Error::BadValue {
-            field,
-            offset,
-            reason: format!("{what}: {reason}"),
-        },
-        Error::Inconsistent {
-            field,
-            offset,
-            reason,
-        } => Error::Inconsistent {
-            field,
-            offset,
-            reason: format!("{what}: {reason}"),
-        },
-        other => other,
+        other => other.within(what),
     }
 }
 

@@ -2,7 +2,8 @@
 //!
 //! Objects put one member per line, indented one space per level; arrays whose first element
 //! is an object do the same; every other array (numbers, strings, rows of numbers) goes on one
-//! line without spaces. Floats are spelled as Python's `repr` of the value (f32 through its
+//! line without spaces; [`Lines`] puts an array one element per line whatever its elements are,
+//! and [`Inline`] puts a value on one line with Python's separators. Floats are spelled as Python's `repr` of the value (f32 through its
 //! exact widening), non-finite ones as `NaN` / `Infinity` the way Python's `json` does.
 
 use super::float::{push_f32, push_f64, push_string};
@@ -25,14 +26,23 @@ pub fn to_writer<W: std::io::Write, T: Serialize + ?Sized>(
     w.write_all(to_string(value).as_bytes())
 }
 
+/// The rendering of `value` alone, without [`to_string`]'s trailing newline: a value to embed
+/// in other text (`[1,2,3]`, `"name"`, `0.5`).
+pub fn fragment<T: Serialize + ?Sized>(value: &T) -> String {
+    let mut out = String::new();
+    push(&mut out, value);
+    out
+}
+
 /// Appends the rendering of `value` (no trailing newline) at nesting depth 0.
-pub fn push<T: Serialize + ?Sized>(out: &mut String, value: &T) {
+fn push<T: Serialize + ?Sized>(out: &mut String, value: &T) {
     // The renderer itself never fails; a `Serialize` impl that reports an error leaves what it
     // wrote so far, which cannot happen with the crate's derived models.
     let _ = value.serialize(&mut Renderer {
         out,
         depth: 0,
         inline: false,
+        lines: false,
     });
 }
 
@@ -59,6 +69,8 @@ struct Renderer<'o> {
     depth: usize,
     /// Inside an [`Inline`] value: everything on one line, `", "` and `": "` between items.
     inline: bool,
+    /// The value is wrapped in [`Lines`]: an array puts each element on its own line.
+    lines: bool,
 }
 
 /// Renders the wrapped value on one line, with Python's default separators (`{"a": 1, "b": 2}`),
@@ -71,6 +83,30 @@ const INLINE: &str = "$retro_anim::json::Inline";
 impl<T: Serialize> Serialize for Inline<T> {
     fn serialize<S: ser::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_newtype_struct(INLINE, &self.0)
+    }
+}
+
+/// Renders the wrapped array one element per line even when its elements are not objects
+/// (rows of numbers, one triangle per line), for documents laid out that way.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lines<T>(pub T);
+
+const LINES: &str = "$retro_anim::json::Lines";
+
+/// An object whose member names are known only at run time, in the given order (for example
+/// one member per vertex attribute of a surface).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Object<K, V>(pub Vec<(K, V)>);
+
+impl<K: Serialize, V: Serialize> Serialize for Object<K, V> {
+    fn serialize<S: ser::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.0.iter().map(|(k, v)| (k, v)))
+    }
+}
+
+impl<T: Serialize> Serialize for Lines<T> {
+    fn serialize<S: ser::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_newtype_struct(LINES, &self.0)
     }
 }
 
@@ -90,6 +126,7 @@ impl Renderer<'_> {
             out: self.out,
             depth: self.depth + 1,
             inline: self.inline,
+            lines: false,
         }
     }
 
@@ -183,15 +220,18 @@ impl<'a, 'o> ser::Serializer for &'a mut Renderer<'o> {
         self.serialize_str(variant)
     }
     fn serialize_newtype_struct<T: Serialize + ?Sized>(self, name: &'static str, value: &T) -> R {
-        if name == INLINE {
-            let mut r = Renderer {
-                out: self.out,
-                depth: self.depth,
-                inline: true,
-            };
-            return value.serialize(&mut r);
-        }
-        value.serialize(self)
+        let (inline, lines) = match name {
+            INLINE => (true, false),
+            LINES => (self.inline, true),
+            _ => return value.serialize(self),
+        };
+        let mut r = Renderer {
+            out: self.out,
+            depth: self.depth,
+            inline,
+            lines,
+        };
+        value.serialize(&mut r)
     }
     fn serialize_newtype_variant<T: Serialize + ?Sized>(
         self,
@@ -207,9 +247,11 @@ impl<'a, 'o> ser::Serializer for &'a mut Renderer<'o> {
     }
     fn serialize_seq(self, _len: Option<usize>) -> Result<Seq<'a, 'o>, RenderError> {
         self.out.push('[');
+        let lines = self.lines.then_some(true);
         Ok(Seq {
             r: self,
-            lines: None,
+            first: true,
+            lines,
         })
     }
     fn serialize_tuple(self, len: usize) -> Result<Seq<'a, 'o>, RenderError> {
@@ -253,10 +295,11 @@ impl<'a, 'o> ser::Serializer for &'a mut Renderer<'o> {
 }
 
 /// An array being rendered. Its layout is decided by its first element: one element per line
-/// when that is an object, else everything on one line.
+/// when that is an object, else everything on one line (unless [`Lines`] decided already).
 pub struct Seq<'a, 'o> {
     r: &'a mut Renderer<'o>,
-    /// `None` before the first element.
+    first: bool,
+    /// One element per line; `None` until the first element decides.
     lines: Option<bool>,
 }
 
@@ -265,17 +308,13 @@ impl ser::SerializeSeq for Seq<'_, '_> {
     type Error = RenderError;
 
     fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> R {
-        let lines = match self.lines {
-            Some(lines) => {
-                self.r.comma();
-                lines
-            }
-            None => {
-                let lines = matches!(value.serialize(Probe), Err(Shape::Object));
-                self.lines = Some(lines);
-                lines
-            }
-        };
+        if !self.first {
+            self.r.comma();
+        }
+        self.first = false;
+        let lines = *self
+            .lines
+            .get_or_insert_with(|| matches!(value.serialize(Probe), Err(Shape::Object)));
         if lines {
             let depth = self.r.depth + 1;
             self.r.newline(depth);
@@ -284,7 +323,7 @@ impl ser::SerializeSeq for Seq<'_, '_> {
     }
 
     fn end(self) -> R {
-        if self.lines == Some(true) {
+        if self.lines == Some(true) && !self.first {
             let depth = self.r.depth;
             self.r.newline(depth);
         }
@@ -712,6 +751,36 @@ mod tests {
             to_string(&s),
             "{\n \"bytes\": {\"min\": 1, \"max\": null, \"mean\": 2.5},\n \"sizes\": [1, 2]\n}\n"
         );
+    }
+
+    #[test]
+    fn lines_and_run_time_objects() {
+        #[derive(Serialize)]
+        struct Tris {
+            positions: Lines<Vec<[[f32; 2]; 2]>>,
+            none: Lines<Vec<u32>>,
+            inline: Inline<Lines<Vec<u32>>>,
+            named: Object<&'static str, u32>,
+            no_members: Object<&'static str, u32>,
+        }
+        let t = Tris {
+            positions: Lines(vec![[[0.5, 1.0], [2.0, 3.0]], [[4.0, 5.0], [6.0, 7.0]]]),
+            none: Lines(vec![]),
+            inline: Inline(Lines(vec![1, 2])),
+            named: Object(vec![("b", 1), ("a", 2)]),
+            no_members: Object(vec![]),
+        };
+        assert_eq!(
+            to_string(&t),
+            "{\n \"positions\": [\n  [[0.5,1.0],[2.0,3.0]],\n  [[4.0,5.0],[6.0,7.0]]\n ],\n \"none\": [],\n \"inline\": [1, 2],\n \"named\": {\n  \"b\": 1,\n  \"a\": 2\n },\n \"no_members\": {}\n}\n"
+        );
+    }
+
+    #[test]
+    fn fragments_have_no_newline() {
+        assert_eq!(fragment(&[1u32, 2, 3]), "[1,2,3]");
+        assert_eq!(fragment("a\u{e9}"), "\"a\\u00e9\"");
+        assert_eq!(fragment(&0.1f32), "0.10000000149011612");
     }
 
     #[test]

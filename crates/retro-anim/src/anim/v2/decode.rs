@@ -96,6 +96,10 @@ impl AnimV2 {
     /// Reads the bitstream into the engine's 16-bit wrapping accumulators (spec §4.6): per
     /// channel and key, rotation `[X, Y, Z, wsign]`, translation and scale `[X, Y, Z]`.
     pub fn accumulate(&self) -> Result<Vec<ChannelInts>> {
+        self.check_decodable()?;
+        if self.stream_is_complete() {
+            return Ok(self.accumulate_complete());
+        }
         let deltas = self.deltas()?;
         Ok(self
             .channels
@@ -128,6 +132,69 @@ impl AnimV2 {
             .collect())
     }
 
+    /// Whether the bitstream holds every field of every key, so reads need no checks.
+    fn stream_is_complete(&self) -> bool {
+        self.bits_per_key()
+            .saturating_mul(u64::from(self.key_count()))
+            <= 32 * self.bitstream.len() as u64
+    }
+
+    /// [`AnimV2::accumulate`] in one pass over a complete stream (the decoder's hot path).
+    fn accumulate_complete(&self) -> Vec<ChannelInts> {
+        let k = self.key_count() as usize;
+        let init = |b: &KeyBlock| b.components.map(|x| x.initial);
+        let start = |b: &Option<KeyBlock>| {
+            b.as_ref().map(|b| {
+                let mut v = Vec::with_capacity(k + 1);
+                v.push(init(b));
+                v
+            })
+        };
+        let mut out: Vec<ChannelInts> = self
+            .channels
+            .iter()
+            .map(|c| ChannelInts {
+                rotation: c.rotation.as_ref().map(|b| {
+                    let mut v = Vec::with_capacity(k + 1);
+                    let [x, y, z] = init(b);
+                    v.push([x, y, z, 0]);
+                    v
+                }),
+                translation: start(&c.translation),
+                scale: start(&c.scale),
+            })
+            .collect();
+        let mut bits = FastBits::new(&self.bitstream);
+        let add = |a: i16, d: i32| i32::from(a).wrapping_add(d) as i16;
+        let step = |bits: &mut FastBits<'_>, b: &KeyBlock, last: [i16; 3]| {
+            let mut v = last;
+            for (a, comp) in v.iter_mut().zip(&b.components) {
+                *a = add(*a, bits.signed(comp.bits));
+            }
+            v
+        };
+        for _ in 0..k {
+            for (c, o) in self.channels.iter().zip(out.iter_mut()) {
+                if let (Some(b), Some(rv)) = (&c.rotation, o.rotation.as_mut()) {
+                    let s = bits.read(1) as i16;
+                    let last = rv.last().map_or([0; 3], |r| [r[0], r[1], r[2]]);
+                    let [x, y, z] = step(&mut bits, b, last);
+                    rv.push([x, y, z, s]);
+                }
+                for (b, v) in [
+                    (&c.translation, &mut o.translation),
+                    (&c.scale, &mut o.scale),
+                ] {
+                    if let (Some(b), Some(v)) = (b, v.as_mut()) {
+                        let last = v.last().copied().unwrap_or([0; 3]);
+                        v.push(step(&mut bits, b, last));
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// Decodes every key to floats in the given mode.
     pub fn decode(&self, mode: DecodeMode) -> Result<Animation> {
         let frames = self.keyed_frames();
@@ -145,23 +212,25 @@ impl AnimV2 {
         }
         let ints = self.accumulate()?;
         let kq = core::f32::consts::FRAC_PI_2 / (self.rotation_divisor as f32);
-        let sin: fn(f32) -> f32 = match mode {
-            DecodeMode::Engine => fast_sin_r,
-            DecodeMode::Precise => f32::sin,
+        let rotations: Vec<Option<Vec<[f32; 4]>>> = match mode {
+            // The hot loop, with FastSinR's fused multiply-adds on the hardware when it has them.
+            DecodeMode::Engine => crate::math::run_fma(EngineRotations { k: kq, ints: &ints }),
+            DecodeMode::Precise => ints
+                .iter()
+                .map(|c| {
+                    c.rotation
+                        .as_deref()
+                        .map(|r| dequantise_all(kq, f32::sin, r))
+                })
+                .collect(),
         };
         let scaled = |v: &[[i16; 3]], mult: f32| -> Vec<[f32; 3]> {
             v.iter().map(|t| t.map(|x| f32::from(x) * mult)).collect()
         };
         let mut channels = Vec::with_capacity(self.channels.len());
-        for (c, ints) in self.channels.iter().zip(ints) {
-            let rotations = match &ints.rotation {
-                Some(rv) => rv
-                    .iter()
-                    .map(|&[x, y, z, s]| dequantise_rotation(kq, sin, x, y, z, s != 0))
-                    .collect(),
-                // An MP2 channel without rotation uses the identity (§9.1).
-                None => vec![IDENTITY; frames.len()],
-            };
+        for ((c, ints), rotations) in self.channels.iter().zip(ints).zip(rotations) {
+            // An MP2 channel without rotation uses the identity (§9.1).
+            let rotations = rotations.unwrap_or_else(|| vec![IDENTITY; frames.len()]);
             channels.push(Channel {
                 bone_id: c.bone_id,
                 rotations,
@@ -192,11 +261,87 @@ impl AnimV2 {
     }
 }
 
+/// The bit reader of the hot path once the stream is known to hold every field: a 64-bit
+/// buffer refilled a word at a time (spec §4.5 bit order), widths at most 32.
+struct FastBits<'a> {
+    words: &'a [u32],
+    next: usize,
+    buf: u64,
+    have: u32,
+}
+
+impl<'a> FastBits<'a> {
+    fn new(words: &'a [u32]) -> Self {
+        FastBits {
+            words,
+            next: 0,
+            buf: 0,
+            have: 0,
+        }
+    }
+
+    #[inline(always)]
+    fn read(&mut self, n: u32) -> u32 {
+        if self.have < n {
+            let w = self.words.get(self.next).copied().unwrap_or(0);
+            self.buf |= u64::from(w) << self.have;
+            self.have += 32;
+            self.next += 1;
+        }
+        let v = self.buf & ((1u64 << n) - 1);
+        self.buf >>= n;
+        self.have -= n;
+        v as u32
+    }
+
+    #[inline(always)]
+    fn signed(&mut self, n: u8) -> i32 {
+        let n = u32::from(n);
+        if n == 0 {
+            return 0;
+        }
+        let v = u64::from(self.read(n));
+        ((v << (64 - n)) as i64 >> (64 - n)) as i32
+    }
+}
+
+/// The engine decode of every channel's rotation keys, as one FMA kernel.
+struct EngineRotations<'a> {
+    k: f32,
+    ints: &'a [ChannelInts],
+}
+
+impl crate::math::FmaKernel for EngineRotations<'_> {
+    type Output = Vec<Option<Vec<[f32; 4]>>>;
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        let mut out = Vec::with_capacity(self.ints.len());
+        for c in self.ints {
+            out.push(
+                c.rotation
+                    .as_deref()
+                    .map(|r| dequantise_all(self.k, fast_sin_r, r)),
+            );
+        }
+        out
+    }
+}
+
+/// Every rotation key of a channel (the decoder's hot loop; inlined into the FMA path).
+#[inline(always)]
+fn dequantise_all(k: f32, sin: impl Fn(f32) -> f32 + Copy, rv: &[[i16; 4]]) -> Vec<[f32; 4]> {
+    let mut out = Vec::with_capacity(rv.len());
+    for &[x, y, z, s] in rv {
+        out.push(dequantise_rotation(k, sin, x, y, z, s != 0));
+    }
+    out
+}
+
 /// One rotation key from its integers (spec §4.6), in the engine's float order.
-#[inline]
+#[inline(always)]
 pub fn dequantise_rotation(
     k: f32,
-    sin: fn(f32) -> f32,
+    sin: impl Fn(f32) -> f32,
     x: i16,
     y: i16,
     z: i16,
