@@ -25,7 +25,9 @@
 
 pub mod ancs;
 pub mod anim;
+mod anim_header;
 pub mod animation;
+pub mod batch;
 // The bit and byte cursors and the engine's float routines are internals; the `internals`
 // feature opens them for the fuzz targets, benchmarks and property tests.
 #[cfg(feature = "internals")]
@@ -41,6 +43,7 @@ mod bytes;
 pub mod check;
 pub mod cinf;
 pub mod cmdl;
+mod compat;
 pub mod cskr;
 pub mod detect;
 /// Encoders: float curves → game-safe version 2 and version 0 files (spec §4, §6, §14). The
