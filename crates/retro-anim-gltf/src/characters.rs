@@ -417,6 +417,10 @@ pub struct Character {
     pub clips: Vec<Clip>,
     /// The label of the archive whose ANCS lists it (none for loose files).
     pub archive: Option<String>,
+    /// Whether the engine applies the clips' scale channels (MP2's ANCS flag; `true` for loose
+    /// files, where nothing says otherwise). When `false` the export leaves them out, with a
+    /// warning, so the GLB moves as the game shows the character.
+    pub animated_scale: bool,
 }
 
 impl Character {
@@ -467,6 +471,7 @@ impl Character {
             animations: c.animations.clone(),
             clips,
             archive: None,
+            animated_scale: c.animated_scale.unwrap_or(true),
         }
     }
 }
@@ -847,6 +852,7 @@ pub fn export_character_glb(
                 up_axis: options.up_axis,
                 sampling: options.sampling,
                 in_place: options.in_place,
+                keep_scale: c.animated_scale,
                 skeleton_source: Some(set.source_name(kind::CINF, c.skeleton)),
                 ..ExportOptions::default()
             };

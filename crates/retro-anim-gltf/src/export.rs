@@ -45,6 +45,9 @@ pub struct ExportOptions {
     /// `retroanim pose` shows it. Default `false`: the channel is exported like any other and
     /// the character moves through the scene as it does in the game.
     pub in_place: bool,
+    /// Export MP2 scale channels (default `true`). `false` leaves them out, as the engine does
+    /// for a character whose ANCS turns animated scale off.
+    pub keep_scale: bool,
     /// Add the bone-shaped mesh (skinned to the joints) when there is no character model; a
     /// model given to [`export_character`] replaces it.
     pub bone_mesh: bool,
@@ -58,6 +61,7 @@ impl Default for ExportOptions {
             up_axis: UpAxis::Y,
             sampling: Sampling::Keys,
             in_place: false,
+            keep_scale: true,
             bone_mesh: true,
             skeleton_source: None,
         }
@@ -419,6 +423,14 @@ impl Builder<'_> {
                 sc.resize(times.len(), [1.0; 3]);
             }
             tracks_ok.push(t);
+        }
+        if !self.options.keep_scale && tracks_ok.iter().any(|t| t.scales.is_some()) {
+            for t in &mut tracks_ok {
+                t.scales = None;
+            }
+            self.warnings.push(format!(
+                "{name}: scale channels left out (the character's animated scale is off, so the engine ignores them)"
+            ));
         }
         let scale_note = self.file_scales(&mut tracks_ok, times.len(), &name);
         // glTF needs at least one channel per animation: a pose with nothing animated keeps the

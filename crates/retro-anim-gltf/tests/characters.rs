@@ -147,6 +147,7 @@ fn loose_files_make_a_character_named_by_their_files() {
             event_set: None,
         }],
         archive: None,
+        animated_scale: true,
     };
     let e = export_character_glb(&set, &c, &CharacterExportOptions::default());
     assert_eq!(e.mesh, MeshKind::Model);
@@ -178,6 +179,7 @@ fn loose_with_events(evnt: Option<(u32, Option<Vec<u8>>)>) -> (ResourceSet, Char
             event_set: None,
         }],
         archive: None,
+        animated_scale: true,
     };
     (set, c)
 }

@@ -558,6 +558,7 @@ fn export_gltf<'py>(
             Sampling::Keys
         },
         in_place,
+        keep_scale: true,
         bone_mesh,
         skeleton_source: None,
     };

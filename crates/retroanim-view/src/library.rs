@@ -258,6 +258,7 @@ impl Library {
                     })
                     .collect(),
                 archive: None,
+                animated_scale: true,
             });
         }
         self.generation += 1;

@@ -18,6 +18,9 @@ pub struct CharacterIndex {
     pub cinf: u32,
     /// Overlay model and skin ids (None when T ≤ 3).
     pub overlay: Option<(u32, u32)>,
+    /// MP2's animated-scale flag (None in MP1 and when T ≤ 7): whether the engine applies the
+    /// ANIMs' scale channels to this character (spec §9.3).
+    pub animated_scale: Option<bool>,
     /// Every AnimName in file order, resolved.
     pub animations: Vec<IndexedAnimation>,
 }
@@ -74,6 +77,7 @@ impl Ancs {
                 cskr: c.cskr,
                 cinf: c.cinf,
                 overlay: c.overlay,
+                animated_scale: c.animated_scale.map(|b| b != 0),
                 animations: c
                     .animation_names
                     .iter()

@@ -159,6 +159,7 @@ pub fn run(args: &ExportArgs) -> Result<ExitCode> {
             Sampling::Keys
         },
         in_place: args.in_place,
+        keep_scale: true,
         bone_mesh: !args.no_mesh,
         skeleton_source: Some(file_name(&args.skeleton)),
     };
