@@ -1,6 +1,8 @@
 //! The fuzzing input that kept `import-gltf --all` busy for over a minute in the encoder: three
 //! unnormalised keys of 180° rotations about different axes, the last 312 s after the first,
-//! resampled to 9,360 frames. Import and encode must finish with a result or a clean error.
+//! resampled to 9,360 frames. Import and encode must finish, with a file within the default
+//! budget. The encoder's work is bounded per key (its floor scan included), so this takes
+//! seconds.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
 use retro_anim::cinf::Cinf;
@@ -37,29 +39,21 @@ fn half_turn_keys_far_apart_encode_or_fail_cleanly() {
     for im in &imported {
         let a = &im.animation;
         assert!(a.frames.len() > 9000, "{} frames", a.frames.len());
+        // The default budget, as a user's first `import-gltf` uses it: it encodes (the keys
+        // are all at exactly 180°, where the engine's w clamped to 0 reaches them).
         let opts = EncodeOptions::default();
-        match encode_v2(a, &opts, Some(&cinf)) {
-            Ok(e) => {
-                assert!(e.report.max_rotation_error_deg <= opts.max_rotation_error_deg);
-                assert!(e.report.max_translation_error <= opts.max_translation_error);
-                let anim = Anim::parse(&e.bytes, retro_anim::Game::Mp1).unwrap();
-                assert_eq!(anim.write(), e.bytes);
-                let errors: Vec<_> = verify(&anim, &e.bytes)
-                    .into_iter()
-                    .filter(|f| f.severity == Severity::Error)
-                    .collect();
-                assert!(errors.is_empty(), "{errors:#?}");
-            }
-            Err(err) => {
-                // Refused only below the format's floor, which the message states.
-                let fl = floor(a).unwrap();
-                assert!(
-                    fl.rotation_deg > opts.max_rotation_error_deg
-                        || fl.translation > opts.max_translation_error,
-                    "{err} (floor {fl})"
-                );
-                assert!(err.to_string().contains("floor"), "{err}");
-            }
-        }
+        let e = match encode_v2(a, &opts, Some(&cinf)) {
+            Ok(e) => e,
+            Err(err) => panic!("{err} (floor {})", floor(a).unwrap()),
+        };
+        assert!(e.report.max_rotation_error_deg <= opts.max_rotation_error_deg);
+        assert!(e.report.max_translation_error <= opts.max_translation_error);
+        let anim = Anim::parse(&e.bytes, retro_anim::Game::Mp1).unwrap();
+        assert_eq!(anim.write(), e.bytes);
+        let errors: Vec<_> = verify(&anim, &e.bytes)
+            .into_iter()
+            .filter(|f| f.severity == Severity::Error)
+            .collect();
+        assert!(errors.is_empty(), "{errors:#?}");
     }
 }

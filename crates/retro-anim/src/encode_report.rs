@@ -17,6 +17,12 @@ struct ReportJson<'a> {
     mean_rotation_error_deg: f64,
     max_translation_error: f64,
     mean_translation_error: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    scale_multiplier: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    max_scale_error: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mean_scale_error: Option<f64>,
     max_model_position_error: Option<f64>,
     notes: crate::json::Inline<&'a [String]>,
 }
@@ -31,7 +37,10 @@ impl EncodeReport {
             self.bytes, self.frames_kept, self.frames_total, self.bits_per_key
         );
         if let (Some(d), Some(m)) = (self.rotation_divisor, self.translation_multiplier) {
-            let _ = writeln!(s, "  rotDiv {d}, transMult {m}");
+            let _ = match self.scale_multiplier {
+                Some(sm) => writeln!(s, "  rotDiv {d}, transMult {m}, scaleMult {sm}"),
+                None => writeln!(s, "  rotDiv {d}, transMult {m}"),
+            };
         }
         let _ = writeln!(
             s,
@@ -43,6 +52,9 @@ impl EncodeReport {
             "  translation error: max {:.7}, mean {:.7}",
             self.max_translation_error, self.mean_translation_error
         );
+        if let (Some(max), Some(mean)) = (self.max_scale_error, self.mean_scale_error) {
+            let _ = writeln!(s, "  scale error: max {max:.7}, mean {mean:.7}");
+        }
         if let Some(m) = self.max_model_position_error {
             let _ = writeln!(s, "  model-space joint position error: max {m:.7}");
         }
@@ -66,6 +78,9 @@ impl EncodeReport {
             mean_rotation_error_deg: self.mean_rotation_error_deg,
             max_translation_error: self.max_translation_error,
             mean_translation_error: self.mean_translation_error,
+            scale_multiplier: self.scale_multiplier,
+            max_scale_error: self.max_scale_error,
+            mean_scale_error: self.mean_scale_error,
             max_model_position_error: self.max_model_position_error,
             notes: crate::json::Inline(&self.notes),
         })

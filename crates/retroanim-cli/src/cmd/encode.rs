@@ -21,6 +21,10 @@ pub struct BudgetFlags {
     /// Largest translation error at any original frame, in model units.
     #[arg(long, default_value_t = 0.0005)]
     pub max_translation_error: f64,
+    /// Largest scale error at any original frame (Metroid Prime 2 scale channels; the distance
+    /// between the three scale factors).
+    #[arg(long, default_value_t = 0.0005)]
+    pub max_scale_error: f64,
     /// Largest model-space joint position error, in model units (needs a skeleton): the
     /// per-channel budgets are tightened until every joint stays within it.
     #[arg(long, requires = "skeleton")]
@@ -39,6 +43,7 @@ impl BudgetFlags {
         EncodeOptions {
             max_rotation_error_deg: self.max_rotation_error,
             max_translation_error: self.max_translation_error,
+            max_scale_error: self.max_scale_error,
             keep_all_frames: self.keep_all_frames,
             baseline,
             max_position_error: self.max_position_error,
@@ -159,7 +164,12 @@ pub fn encode(args: &EncodeArgs) -> Result<ExitCode> {
     }
     let text = String::from_utf8(bytes)
         .with_context(|| format!("{}: not UTF-8 text", args.input.display()))?;
-    let anim = Animation::from_json(&text).with_context(|| format!("{}", args.input.display()))?;
+    let mut anim =
+        Animation::from_json(&text).with_context(|| format!("{}", args.input.display()))?;
+    // `--game` picks the layout to write; without it the JSON's own "game" does.
+    if let Some(game) = args.flags.game.game() {
+        anim.game = game;
+    }
     if anim.channels.is_empty() {
         bail!("{}: no bones to encode", args.input.display());
     }

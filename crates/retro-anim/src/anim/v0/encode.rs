@@ -1,4 +1,4 @@
-//! The version 0 encoder: float keys stored as they are (spec §3.1).
+//! The version 0 encoder: float keys stored as they are (spec §3.1; MP2 §9.2).
 
 use crate::anim::v0::AnimV0;
 use crate::anim::v2::encode::{finish, prepare::prepare, Encoded};
@@ -6,12 +6,15 @@ use crate::anim::{Anim, CharAnimTime};
 use crate::animation::Animation;
 use crate::cinf::Cinf;
 use crate::error::{Error, Result};
-use crate::pose::ROOT_MOTION_BONE;
+use crate::game::Game;
 use crate::sample::{sample, Interpolation};
 
-/// Encodes a version 0 file (spec §3.1): a 100-entry bone map, the translation map indexed by
-/// channel, channel-major keys, EVNT 0 for none. Keys must sit on every frame 0..K; other
-/// inputs are resampled at every frame slot with the engine's interpolation.
+/// Encodes a version 0 file of the input's game. MP1 (spec §3.1): a 100-entry bone map, the
+/// translation map indexed by channel, channel-major keys, EVNT 0 for none. MP2 (§9.2): the
+/// canonical maps both engine readers agree on (bone i → channel i, every channel rotated,
+/// translation and scale tracks counting up in channel order, 0xFF for none), frame-major
+/// scale keys, no EVNT id. Keys must sit on every frame 0..K; other inputs are resampled at
+/// every frame slot with the engine's interpolation.
 pub fn encode_v0(input: &Animation, skeleton: Option<&Cinf>) -> Result<Encoded> {
     let mut notes = Vec::new();
     let mut a = prepare(input, &mut notes)?;
@@ -37,6 +40,14 @@ pub fn encode_v0(input: &Animation, skeleton: Option<&Cinf>) -> Result<Encoded> 
                         .collect(),
                 );
             }
+            if c.scales.is_some() {
+                c.scales = Some(
+                    samples
+                        .iter()
+                        .map(|s| s[ci].scale.unwrap_or([1.0; 3]))
+                        .collect(),
+                );
+            }
         }
         a.frames = frames;
         notes.push(format!(
@@ -46,36 +57,48 @@ pub fn encode_v0(input: &Animation, skeleton: Option<&Cinf>) -> Result<Encoded> 
     let k = a.frames.len();
     let mut bone_map = vec![0xFFu8; 100];
     let mut translation_map = Vec::with_capacity(a.channels.len());
+    let mut scale_map = Vec::with_capacity(a.channels.len());
     let mut rotation_keys = Vec::with_capacity(a.channels.len() * k);
     let mut translation_keys = Vec::new();
-    let mut t_index = 0u8;
+    let mut scaled: Vec<&[crate::math::Vec3]> = Vec::new();
     for (ci, c) in a.channels.iter().enumerate() {
         bone_map[c.bone_id as usize] = ci as u8;
         rotation_keys.extend_from_slice(&c.rotations);
         match &c.translations {
             Some(t) => {
-                translation_map.push(t_index);
-                t_index += 1;
+                translation_map.push(translation_keys.len().div_ceil(k.max(1)) as u8);
                 translation_keys.extend_from_slice(t);
             }
             None => translation_map.push(0xFF),
         }
+        match &c.scales {
+            Some(t) => {
+                scale_map.push(scaled.len() as u8);
+                scaled.push(t);
+            }
+            None => scale_map.push(0xFF),
+        }
     }
-    let evnt_id = if a.evnt_id == 0xFFFF_FFFF {
+    let mp2 = a.game == Game::Mp2;
+    // MP2 scale keys are frame-major: key f of track s at f·S + s.
+    let scale_keys = (0..k)
+        .flat_map(|f| scaled.iter().map(move |t| t[f]))
+        .collect();
+    let evnt_id = if mp2 || a.evnt_id == 0xFFFF_FFFF {
         0
     } else {
         a.evnt_id
     };
     let v0 = AnimV0 {
-        scale_map: None,
-        game: crate::Game::Mp1,
-        rotation_map: None,
-        scale_keys: Vec::new(),
+        game: a.game,
+        rotation_map: mp2.then(|| (0..a.channels.len() as u8).collect()),
+        scale_map: mp2.then_some(scale_map),
+        scale_keys: if mp2 { scale_keys } else { Vec::new() },
         // Keys cover 0..K−1; the engine blends the last key back to key 0 after that.
         duration: CharAnimTime::from_seconds((k - 1) as f32 * a.interval),
         interval: CharAnimTime::from_seconds(a.interval),
         key_count: k as u32,
-        root_bone_id: ROOT_MOTION_BONE,
+        root_bone_id: a.game.root_bone(),
         bone_map,
         translation_map,
         rotation_keys,

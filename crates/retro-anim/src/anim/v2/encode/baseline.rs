@@ -31,26 +31,31 @@ pub(crate) fn encode_baseline(a: &Animation, looping: bool, evnt_id: u32) -> Res
         .iter()
         .map(|c| ChannelInts {
             bone_id: c.bone_id,
-            rot: c
-                .rotations
-                .iter()
-                .map(|r| QRot {
-                    v: [1, 2, 3]
-                        .map(|j| (f64::from(r[j]).clamp(-1.0, 1.0).asin() * scale).trunc() as i32),
-                    neg: r[0] < 0.0,
-                })
-                .collect(),
+            rot: Some(
+                c.rotations
+                    .iter()
+                    .map(|r| QRot {
+                        v: [1, 2, 3].map(|j| {
+                            (f64::from(r[j]).clamp(-1.0, 1.0).asin() * scale).trunc() as i32
+                        }),
+                        neg: r[0] < 0.0,
+                    })
+                    .collect(),
+            ),
             trans: c.translations.as_ref().map(|t| {
                 t.iter()
                     .map(|v| v.map(|x| (f64::from(x) / f64::from(mult)).trunc() as i32))
                     .collect()
             }),
+            scale: None,
         })
         .collect();
     build_v2(
         &a.frames,
         &channels,
         Header {
+            game: crate::Game::Mp1,
+            scale_mult: 0.0,
             interval: a.interval,
             rot_div,
             mult,

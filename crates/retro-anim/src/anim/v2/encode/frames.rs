@@ -4,8 +4,9 @@
 use super::build::duration_for;
 use super::measure::{rotation_error_deg, translation_error, Walker};
 use super::prepare::dot;
-use crate::animation::Animation;
-use crate::math::{lerp_engine, slerp_engine};
+use super::Budget;
+use crate::animation::{Animation, Channel};
+use crate::math::{lerp_engine, slerp_engine, Vec3};
 
 /// Smallest quaternion dot product accepted across a gap, so that moving the keys a little
 /// (quantisation) cannot put them in opposite hemispheres.
@@ -18,27 +19,36 @@ pub(crate) fn blend_t(f: u32, p: u32, n: u32, interval: f32) -> f32 {
     ((ts / interval - p as f32) / (n - p) as f32).min(1.0)
 }
 
+/// A channel's vector tracks (translation, scale) with their budgets.
+pub(crate) fn vectors(c: &Channel, b: Budget) -> [(Option<&[Vec3]>, f64); 2] {
+    [
+        (c.translations.as_deref(), b.trans),
+        (c.scales.as_deref(), b.scale),
+    ]
+}
+
 /// Whether the engine's blend of keys `i` and `j` reproduces every key between them.
-fn segment_ok(a: &Animation, i: usize, j: usize, br: f64, bt: f64) -> bool {
+fn segment_ok(a: &Animation, i: usize, j: usize, b: Budget) -> bool {
     let (p, n) = (a.frames[i], a.frames[j]);
     a.channels.iter().all(|c| {
         let (ra, rb) = (c.rotations[i], c.rotations[j]);
         if j > i + 1 && dot(ra, rb) < GAP_DOT {
             return false;
         }
+        let vecs = vectors(c, b);
         (i + 1..j).all(|f| {
             let t = blend_t(a.frames[f], p, n, a.interval);
-            rotation_error_deg(slerp_engine(ra, rb, t), c.rotations[f]) <= br
-                && c.translations
-                    .as_ref()
-                    .is_none_or(|o| translation_error(lerp_engine(o[i], o[j], t), o[f]) <= bt)
+            rotation_error_deg(slerp_engine(ra, rb, t), c.rotations[f]) <= b.rot
+                && vecs.iter().all(|&(o, bv)| {
+                    o.is_none_or(|o| translation_error(lerp_engine(o[i], o[j], t), o[f]) <= bv)
+                })
         })
     })
 }
 
 /// Greedy selection: from each stored key, jump as far as interpolation allows. The reach is
 /// found by doubling, then bisection, so the work is about keys × channels × log(gap).
-pub(crate) fn select_frames(a: &Animation, br: f64, bt: f64) -> Vec<usize> {
+pub(crate) fn select_frames(a: &Animation, b: Budget) -> Vec<usize> {
     let k = a.frames.len();
     let mut kept = vec![0usize];
     let mut i = 0;
@@ -50,7 +60,7 @@ pub(crate) fn select_frames(a: &Animation, br: f64, bt: f64) -> Vec<usize> {
             if j <= good {
                 break;
             }
-            if segment_ok(a, i, j, br, bt) {
+            if segment_ok(a, i, j, b) {
                 good = j;
                 step *= 2;
             } else {
@@ -60,7 +70,7 @@ pub(crate) fn select_frames(a: &Animation, br: f64, bt: f64) -> Vec<usize> {
         }
         while bad - good > 1 {
             let mid = good + (bad - good) / 2;
-            if segment_ok(a, i, mid, br, bt) {
+            if segment_ok(a, i, mid, b) {
                 good = mid;
             } else {
                 bad = mid;
@@ -73,8 +83,8 @@ pub(crate) fn select_frames(a: &Animation, br: f64, bt: f64) -> Vec<usize> {
 }
 
 /// Per channel and stored segment, the largest error of the blend of the exact keys:
-/// `(rotation°, translation)`, indexed by the segment's first stored key.
-pub(crate) fn segment_errors(a: &Animation, kept: &[usize]) -> Vec<Vec<(f64, f64)>> {
+/// `[rotation°, translation, scale]`, indexed by the segment's first stored key.
+pub(crate) fn segment_errors(a: &Animation, kept: &[usize]) -> Vec<Vec<[f64; 3]>> {
     a.channels
         .iter()
         .map(|c| {
@@ -82,15 +92,18 @@ pub(crate) fn segment_errors(a: &Animation, kept: &[usize]) -> Vec<Vec<(f64, f64
                 .map(|w| {
                     let (i, j) = (w[0], w[1]);
                     let (p, n) = (a.frames[i], a.frames[j]);
-                    let mut e = (0.0f64, 0.0f64);
+                    let mut e = [0.0f64; 3];
                     for f in i + 1..j {
                         let t = blend_t(a.frames[f], p, n, a.interval);
-                        e.0 = e.0.max(rotation_error_deg(
+                        e[0] = e[0].max(rotation_error_deg(
                             slerp_engine(c.rotations[i], c.rotations[j], t),
                             c.rotations[f],
                         ));
-                        if let Some(o) = &c.translations {
-                            e.1 = e.1.max(translation_error(lerp_engine(o[i], o[j], t), o[f]));
+                        for (slot, o) in [(1, &c.translations), (2, &c.scales)] {
+                            if let Some(o) = o {
+                                e[slot] = e[slot]
+                                    .max(translation_error(lerp_engine(o[i], o[j], t), o[f]));
+                            }
                         }
                     }
                     e

@@ -103,6 +103,36 @@ pub(crate) struct Measured {
     pub(crate) worst_rotation: (u32, u32),
     /// (bone, frame) of the largest translation error.
     pub(crate) worst_translation: (u32, u32),
+    /// (bone, frame) of the largest scale error.
+    pub(crate) worst_scale: (u32, u32),
+}
+
+/// A running largest and mean error, with where the largest is.
+#[derive(Default)]
+struct Tally {
+    max: f64,
+    sum: f64,
+    n: usize,
+    at: (u32, u32),
+}
+
+impl Tally {
+    fn add(&mut self, e: f64, at: (u32, u32)) {
+        if e > self.max {
+            self.max = e;
+            self.at = at;
+        }
+        self.sum += e;
+        self.n += 1;
+    }
+
+    fn mean(&self) -> f64 {
+        if self.n > 0 {
+            self.sum / self.n as f64
+        } else {
+            0.0
+        }
+    }
 }
 
 /// Measures an encoded file against the original keys, as the engine decodes and samples it.
@@ -137,9 +167,7 @@ pub(crate) fn measure_detail(
         };
         lookup.push(i);
     }
-    let (mut max_r, mut sum_r, mut n_r) = (0.0f64, 0.0, 0usize);
-    let (mut max_t, mut sum_t, mut n_t) = (0.0f64, 0.0, 0usize);
-    let (mut worst_r, mut worst_t) = ((0, 0), (0, 0));
+    let (mut rot, mut trans, mut scale) = (Tally::default(), Tally::default(), Tally::default());
     let mut max_m: Option<f64> = skeleton.map(|_| 0.0);
     let mut walker = Walker::new(&dec.frames, dec.duration, dec.interval);
     let v2 = dec.format_version == 2;
@@ -157,21 +185,17 @@ pub(crate) fn measure_detail(
                 kp,
                 Interpolation::Engine,
             );
-            let e = rotation_error_deg(s.rotation, c.rotations[fi]);
-            if e > max_r {
-                max_r = e;
-                worst_r = (c.bone_id, f);
-            }
-            sum_r += e;
-            n_r += 1;
+            let at = (c.bone_id, f);
+            rot.add(rotation_error_deg(s.rotation, c.rotations[fi]), at);
             if let Some(t) = &c.translations {
-                let e = translation_error(s.translation.unwrap_or([0.0; 3]), t[fi]);
-                if e > max_t {
-                    max_t = e;
-                    worst_t = (c.bone_id, f);
-                }
-                sum_t += e;
-                n_t += 1;
+                trans.add(
+                    translation_error(s.translation.unwrap_or([0.0; 3]), t[fi]),
+                    at,
+                );
+            }
+            if let Some(t) = &c.scales {
+                // Without a scale block the engine's scale is 1.
+                scale.add(translation_error(s.scale.unwrap_or([1.0; 3]), t[fi]), at);
             }
         }
         if let (Some(cinf), Some(m)) = (skeleton, max_m.as_mut()) {
@@ -186,20 +210,24 @@ pub(crate) fn measure_detail(
         }
     }
     let bytes = encoded.write().len();
-    let (bits_per_key, rd, tm) = match encoded {
+    let has_scale = original.channels.iter().any(|c| c.scales.is_some());
+    let (bits_per_key, rd, tm, sm) = match encoded {
         Anim::V2(v) => (
             v.bits_per_key(),
             Some(v.rotation_divisor),
             Some(v.translation_multiplier),
+            (v.game == crate::Game::Mp2 && has_scale).then_some(v.scale_multiplier),
         ),
-        Anim::V0(v) => (v.bits_per_frame(), None, None),
+        Anim::V0(v) => (v.bits_per_frame(), None, None, None),
     };
     Ok(Measured {
         report: EncodeReport {
-            max_rotation_error_deg: max_r,
-            mean_rotation_error_deg: if n_r > 0 { sum_r / n_r as f64 } else { 0.0 },
-            max_translation_error: max_t,
-            mean_translation_error: if n_t > 0 { sum_t / n_t as f64 } else { 0.0 },
+            max_rotation_error_deg: rot.max,
+            mean_rotation_error_deg: rot.mean(),
+            max_translation_error: trans.max,
+            mean_translation_error: trans.mean(),
+            max_scale_error: has_scale.then_some(scale.max),
+            mean_scale_error: has_scale.then(|| scale.mean()),
             max_model_position_error: max_m,
             bytes,
             bits_per_key,
@@ -207,10 +235,12 @@ pub(crate) fn measure_detail(
             frames_total: original.frames.len(),
             rotation_divisor: rd,
             translation_multiplier: tm,
+            scale_multiplier: sm,
             notes: Vec::new(),
         },
-        worst_rotation: worst_r,
-        worst_translation: worst_t,
+        worst_rotation: rot.at,
+        worst_translation: trans.at,
+        worst_scale: scale.at,
     })
 }
 
@@ -234,13 +264,11 @@ fn pose_at_key(
             .channels
             .iter()
             .map(|c| Channel {
-                scale_ints: None,
-                scales: None,
                 bone_id: c.bone_id,
                 rotations: vec![c.rotations[key]],
                 translations: c.translations.as_ref().map(|t| vec![t[key]]),
-                rotation_ints: None,
-                translation_ints: None,
+                scales: c.scales.as_ref().map(|t| vec![t[key]]),
+                ..Channel::default()
             })
             .collect(),
     };

@@ -11,8 +11,10 @@
 //!
 //! The stages live in their own modules: input cleanup (`prepare`), integers and tubes
 //! (`quantise`), frame selection (`frames`), the search (`search`), file assembly (`build`),
-//! measurement (`measure`) and metaforce's rules (`baseline`). Channels are lists of
-//! components, so a third per-channel block (MP2 scale, spec §9.1) is one more list.
+//! measurement (`measure`) and metaforce's rules (`baseline`). The input's game decides the
+//! layout: MP1 (bone 3 the root, an EVNT id) or MP2 (spec §9.1: channel i describes bone i,
+//! bone 0 the root, scale channels as `s16 × scaleMult`, no rotation block where every stored key
+//! is the identity).
 
 mod baseline;
 mod build;
@@ -28,6 +30,7 @@ use crate::anim::Anim;
 use crate::animation::Animation;
 use crate::cinf::Cinf;
 use crate::error::{Error, Result};
+use crate::game::Game;
 use build::{build_v2, Header};
 use measure::measure_detail;
 use prepare::prepare;
@@ -39,6 +42,9 @@ pub struct EncodeOptions {
     pub max_rotation_error_deg: f64,
     /// Largest translation error allowed at any original frame, in model units.
     pub max_translation_error: f64,
+    /// Largest scale error allowed at any original frame (MP2 scale channels; Euclidean over
+    /// the three factors).
+    pub max_scale_error: f64,
     /// Keep every frame instead of dropping the ones interpolation reproduces.
     pub keep_all_frames: bool,
     /// Reproduce metaforce's encoder (spec §14.1) instead, for comparisons.
@@ -53,6 +59,7 @@ impl Default for EncodeOptions {
         EncodeOptions {
             max_rotation_error_deg: 0.05,
             max_translation_error: 0.0005,
+            max_scale_error: 0.0005,
             keep_all_frames: false,
             baseline: false,
             max_position_error: None,
@@ -71,6 +78,10 @@ pub struct EncodeReport {
     pub max_translation_error: f64,
     /// Mean translation error.
     pub mean_translation_error: f64,
+    /// Largest scale error (Euclidean over the three factors), when a channel has scale (MP2).
+    pub max_scale_error: Option<f64>,
+    /// Mean scale error, when a channel has scale.
+    pub mean_scale_error: Option<f64>,
     /// Largest model-space joint position error, when a skeleton was given (posed both in
     /// engine mode and with bone 3 applied).
     pub max_model_position_error: Option<f64>,
@@ -86,6 +97,8 @@ pub struct EncodeReport {
     pub rotation_divisor: Option<u32>,
     /// The translation multiplier chosen (version 2).
     pub translation_multiplier: Option<f32>,
+    /// The scale multiplier chosen (MP2 version 2).
+    pub scale_multiplier: Option<f32>,
     /// Notes about changes the encoder had to make (added bone 3, resampling, ...).
     pub notes: Vec<String>,
 }
@@ -102,9 +115,10 @@ pub struct Encoded {
 }
 
 /// The smallest errors version 2 can reach on a clip with this encoder: every frame stored,
-/// each key's integers the closest the engine's decode allows, at the rotation divisor whose
-/// worst key is best and the finest translation multiplier that keeps the 16-bit accumulators
-/// in range. Any budget at or above both values is met.
+/// each key's integers the closest the engine's decode allows (near 180°, as close as the
+/// clip's worst key), at the rotation divisor whose worst key is best and the finest
+/// translation and scale multipliers that keep the 16-bit accumulators in range. Any budget at
+/// or above these values is met.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Floor {
     /// Largest rotation error of the finest encoding, in degrees.
@@ -123,6 +137,14 @@ pub struct Floor {
     pub translation_frame: u32,
     /// The translation multiplier of the finest encoding (set by the largest |value|).
     pub translation_multiplier: f32,
+    /// Largest scale error of the finest encoding (0 without scale channels).
+    pub scale: f64,
+    /// The bone whose key sets it.
+    pub scale_bone: u32,
+    /// The frame of that key.
+    pub scale_frame: u32,
+    /// The scale multiplier of the finest encoding, when a channel has scale (MP2).
+    pub scale_multiplier: Option<f32>,
 }
 
 impl core::fmt::Display for Floor {
@@ -138,14 +160,62 @@ impl core::fmt::Display for Floor {
             self.translation_bone,
             self.translation_frame,
             self.translation_multiplier
-        )
+        )?;
+        if let Some(m) = self.scale_multiplier {
+            write!(
+                f,
+                ", scale {:.3e} (bone {}, frame {}, at scaleMult {m:e})",
+                self.scale, self.scale_bone, self.scale_frame
+            )?;
+        }
+        Ok(())
     }
 }
 
-/// The header settings the input asks for, with the engine's "no EVNT" spelled 0.
+/// The three per-channel budgets.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Budget {
+    /// Degrees.
+    pub(crate) rot: f64,
+    /// Model units.
+    pub(crate) trans: f64,
+    /// Scale factor.
+    pub(crate) scale: f64,
+}
+
+impl Budget {
+    fn of(opts: &EncodeOptions) -> Budget {
+        Budget {
+            rot: opts.max_rotation_error_deg,
+            trans: opts.max_translation_error,
+            scale: opts.max_scale_error,
+        }
+    }
+
+    fn admits(&self, r: &EncodeReport) -> bool {
+        r.max_rotation_error_deg <= self.rot
+            && r.max_translation_error <= self.trans
+            && r.max_scale_error.is_none_or(|e| e <= self.scale)
+    }
+
+    fn at_least(&self, fl: &Floor) -> bool {
+        self.rot >= fl.rotation_deg && self.trans >= fl.translation && self.scale >= fl.scale
+    }
+}
+
+/// The header settings the input asks for, with the engine's "no EVNT" spelled 0 (MP2 files
+/// have no EVNT id: their events live in the ANCS).
 fn header_flags(input: &Animation, notes: &mut Vec<String>) -> (bool, u32) {
     let looping = input.looping.unwrap_or(false);
-    let evnt = if input.evnt_id == 0xFFFF_FFFF {
+    let evnt = if input.game == Game::Mp2 {
+        if input.evnt_id != 0 && input.evnt_id != 0xFFFF_FFFF {
+            notes.push(format!(
+                "EVNT id {:#010X} not written: MP2 files carry none (events live in the ANCS)",
+                input.evnt_id
+            ));
+        }
+        0
+    } else if input.evnt_id == 0xFFFF_FFFF {
         notes.push("EVNT id 0xFFFFFFFF written as 0 (the engine's \"none\")".into());
         0
     } else {
@@ -167,9 +237,11 @@ fn realise(
         &frames,
         &c.channels,
         Header {
+            game: a.game,
             interval: a.interval,
             rot_div: c.rot_div,
             mult: c.mult,
+            scale_mult: c.scale_mult,
             looping,
             evnt_id,
             min_bits: 0,
@@ -208,6 +280,10 @@ fn floor_of(a: &Animation) -> Result<(Floor, search::Candidate)> {
             translation_bone: m.worst_translation.0,
             translation_frame: m.worst_translation.1,
             translation_multiplier: c.mult,
+            scale: m.report.max_scale_error.unwrap_or(0.0),
+            scale_bone: m.worst_scale.0,
+            scale_frame: m.worst_scale.1,
+            scale_multiplier: m.report.scale_multiplier,
         },
         c,
     ))
@@ -237,6 +313,7 @@ pub fn encode_v2(
     for attempt in 0..12 {
         scaled.max_rotation_error_deg = scaled.max_rotation_error_deg.max(fl.rotation_deg);
         scaled.max_translation_error = scaled.max_translation_error.max(fl.translation);
+        scaled.max_scale_error = scaled.max_scale_error.max(fl.scale);
         let e = encode_v2_within(input, &scaled, Some(cinf))?;
         let measured = e.report.max_model_position_error.unwrap_or(f64::INFINITY);
         if measured <= limit {
@@ -250,13 +327,15 @@ pub fn encode_v2(
             return Ok(e);
         }
         let at_floor = scaled.max_rotation_error_deg <= fl.rotation_deg
-            && scaled.max_translation_error <= fl.translation;
+            && scaled.max_translation_error <= fl.translation
+            && scaled.max_scale_error <= fl.scale;
         if at_floor {
             break;
         }
         let factor = (0.9 * limit / measured).clamp(0.1, 0.7);
         scaled.max_rotation_error_deg *= factor;
         scaled.max_translation_error *= factor;
+        scaled.max_scale_error *= factor;
     }
     Err(Error::InvalidInput(format!(
         "cannot keep every joint within {limit} model units (channel budgets down to {:.5}° / {}; the format's floor for this clip: {fl})",
@@ -274,34 +353,44 @@ fn encode_v2_within(
     let a = prepare(input, &mut notes)?;
     let (looping, evnt) = header_flags(input, &mut notes);
     if opts.baseline {
+        if a.game != Game::Mp1 {
+            return Err(Error::InvalidInput(
+                "metaforce's encoder (the baseline) writes Metroid Prime files only".into(),
+            ));
+        }
         let anim = Anim::V2(baseline::encode_baseline(&a, looping, evnt)?);
         return finish(&a, anim, notes, skeleton);
     }
-    let (br, bt) = (opts.max_rotation_error_deg, opts.max_translation_error);
-    if !(br >= 0.0 && bt >= 0.0) {
+    let b = Budget::of(opts);
+    if !(b.rot >= 0.0 && b.trans >= 0.0 && b.scale >= 0.0) {
         return Err(Error::InvalidInput(
             "error budgets must not be negative".into(),
         ));
     }
-    let within = |r: &EncodeReport| r.max_rotation_error_deg <= br && r.max_translation_error <= bt;
-    if let Some(c) = search::search(&a, br, bt, opts.keep_all_frames) {
+    if let Some(c) = search::search(&a, b, opts.keep_all_frames) {
         let (mut e, _) = realise(&a, &c, looping, evnt, skeleton)?;
-        if within(&e.report) {
+        if b.admits(&e.report) {
             e.report.notes = notes;
             return Ok(e);
         }
     }
     // Nothing smaller fits: the finest encoding does whenever the budget is at or above it.
     let (fl, c) = floor_of(&a)?;
-    if br >= fl.rotation_deg && bt >= fl.translation {
+    if b.at_least(&fl) {
         let (mut e, _) = realise(&a, &c, looping, evnt, skeleton)?;
-        if within(&e.report) {
+        if b.admits(&e.report) {
             e.report.notes = notes;
             return Ok(e);
         }
     }
+    let scale = if fl.scale_multiplier.is_some() {
+        format!(", {} scale", b.scale)
+    } else {
+        String::new()
+    };
     Err(Error::InvalidInput(format!(
-        "cannot meet the error budget ({br}°, {bt} units): it is below the format's floor for this clip: {fl}"
+        "cannot meet the error budget ({}°, {} units{scale}): it is below the format's floor for this clip: {fl}",
+        b.rot, b.trans
     )))
 }
 

@@ -1,10 +1,11 @@
 //! The encoders' input, cleaned up: unit quaternions, continuous hemispheres, key 0 with w ≥ 0,
-//! bone 3 present with a translation (spec §6, §14.2).
+//! the game's root bone present with a translation (MP1 bone 3, MP2 bone 0), and in MP2 one
+//! channel per bone id in order (spec §6, §9.1, §14.2).
 
 use crate::animation::{Animation, Channel};
 use crate::error::{Error, Result};
-use crate::math::Quat;
-use crate::pose::ROOT_MOTION_BONE;
+use crate::game::Game;
+use crate::math::{Quat, IDENTITY};
 
 /// The last frame a version 2 bitmap may key: beyond this the bitmap alone (4 bits per 32 frames)
 /// outgrows anything a clip needs (about 38 hours at 30 fps).
@@ -56,7 +57,10 @@ pub(crate) fn prepare(input: &Animation, notes: &mut Vec<String>) -> Result<Anim
             if let Some(&r) = c.rotations.first() {
                 c.rotations.push(r);
             }
-            if let Some(t) = c.translations.as_mut() {
+            for t in [c.translations.as_mut(), c.scales.as_mut()]
+                .into_iter()
+                .flatten()
+            {
                 if let Some(&v) = t.first() {
                     t.push(v);
                 }
@@ -78,12 +82,17 @@ pub(crate) fn prepare(input: &Animation, notes: &mut Vec<String>) -> Result<Anim
                 c.bone_id
             )));
         }
-        if c.rotations.len() != k || c.translations.as_ref().is_some_and(|t| t.len() != k) {
-            return Err(Error::InvalidInput(format!(
-                "bone {} has {} rotation keys for {k} frames",
-                c.bone_id,
-                c.rotations.len()
-            )));
+        for (what, n) in [
+            ("rotation", Some(c.rotations.len())),
+            ("translation", c.translations.as_ref().map(Vec::len)),
+            ("scale", c.scales.as_ref().map(Vec::len)),
+        ] {
+            if let Some(n) = n.filter(|&n| n != k) {
+                return Err(Error::InvalidInput(format!(
+                    "bone {} has {n} {what} keys for {k} frames",
+                    c.bone_id
+                )));
+            }
         }
         let mut prev: Option<Quat> = None;
         for (i, q) in c.rotations.iter_mut().enumerate() {
@@ -118,42 +127,90 @@ pub(crate) fn prepare(input: &Animation, notes: &mut Vec<String>) -> Result<Anim
             *q = u;
             prev = Some(u);
         }
-        if let Some(t) = &c.translations {
-            if t.iter().flatten().any(|v| !v.is_finite()) {
+        for (what, t) in [("translation", &c.translations), ("scale", &c.scales)] {
+            if t.iter().flatten().flatten().any(|v| !v.is_finite()) {
                 return Err(Error::InvalidInput(format!(
-                    "bone {}: translation is not finite",
+                    "bone {}: {what} is not finite",
                     c.bone_id
                 )));
             }
         }
         c.rotation_ints = None;
         c.translation_ints = None;
+        c.scale_ints = None;
     }
-    match a
-        .channels
-        .iter_mut()
-        .find(|c| c.bone_id == ROOT_MOTION_BONE)
-    {
+    let root = a.game.root_bone();
+    match a.game {
+        Game::Mp1 => {
+            if a.channels.iter_mut().any(|c| c.scales.take().is_some()) {
+                notes.push("scale keys dropped: Metroid Prime ANIM files have no scale".into());
+            }
+        }
+        Game::Mp2 => {
+            for c in &mut a.channels {
+                // A scale of exactly 1 everywhere is what the engine uses without a block.
+                if c.scales
+                    .as_ref()
+                    .is_some_and(|s| s.iter().all(|v| *v == [1.0; 3]))
+                {
+                    c.scales = None;
+                }
+            }
+        }
+    }
+    match a.channels.iter_mut().find(|c| c.bone_id == root) {
         Some(c) if c.translations.is_none() => {
             c.translations = Some(vec![[0.0; 3]; k]);
-            notes.push(
-                "bone 3 had no translation; added a zero one (the engine reads it for root motion)"
-                    .into(),
-            );
+            notes.push(format!(
+                "bone {root} had no translation; added a zero one (the engine reads it for root motion)"
+            ));
         }
         Some(_) => {}
         None => {
             a.channels.push(Channel {
-                scale_ints: None,
-                scales: None,
-                bone_id: ROOT_MOTION_BONE,
-                rotations: vec![[1.0, 0.0, 0.0, 0.0]; k],
+                bone_id: root,
+                rotations: vec![IDENTITY; k],
                 translations: Some(vec![[0.0; 3]; k]),
-                rotation_ints: None,
-                translation_ints: None,
+                ..Channel::default()
             });
-            notes.push("added a still bone 3 channel (the engine reads it for root motion)".into());
+            notes.push(format!(
+                "added a still bone {root} channel (the engine reads it for root motion)"
+            ));
         }
     }
+    if a.game == Game::Mp2 {
+        order_by_bone(&mut a, notes);
+    }
     Ok(a)
+}
+
+/// MP2: channel i describes bone i (spec §9.1), so channels are sorted by id and every missing
+/// id below the largest gets an empty channel (the identity, no translation, no scale).
+fn order_by_bone(a: &mut Animation, notes: &mut Vec<String>) {
+    let k = a.frames.len();
+    a.channels.sort_by_key(|c| c.bone_id);
+    let max = a.channels.last().map_or(0, |c| c.bone_id);
+    let mut missing = Vec::new();
+    let mut out = Vec::with_capacity(max as usize + 1);
+    let mut given = std::mem::take(&mut a.channels).into_iter().peekable();
+    for id in 0..=max {
+        match given.next_if(|c| c.bone_id == id) {
+            Some(c) => out.push(c),
+            None => {
+                missing.push(id.to_string());
+                out.push(Channel {
+                    bone_id: id,
+                    rotations: vec![IDENTITY; k],
+                    ..Channel::default()
+                });
+            }
+        }
+    }
+    a.channels = out;
+    if !missing.is_empty() {
+        notes.push(format!(
+            "empty channels for bones {} (in MP2, channel i describes bone i)",
+            missing.join(", ")
+        ));
+    }
 }

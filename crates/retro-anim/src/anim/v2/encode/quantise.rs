@@ -60,45 +60,42 @@ fn nearest(c: f32, k: f32) -> i32 {
     bv
 }
 
+/// Rings of the near-180° search: its work per key is bounded by (2·R + 1)² pairs.
+const HALF_TURN_RINGS: i32 = 40;
+
 /// The integers whose engine decode is closest to `q` (spec §14.3: round, then search the
-/// neighbours jointly, since w depends on all three). Near 180° (small w) the w rebuilt from
-/// x, y, z is ill-conditioned: the two smaller components are searched more widely and the
-/// largest one is solved for the target length, so the work per key stays bounded. With `prev`
-/// (the previous stored key's decode), candidates whose decode lies in the other hemisphere are
-/// avoided: keys exactly 90° apart (dot 0) would otherwise blend the long way round.
-#[inline(always)]
+/// neighbours jointly, since w depends on all three). With `prev` (the previous stored key's
+/// decode), candidates whose decode lies in the other hemisphere are avoided: keys exactly 90°
+/// apart (dot 0) would otherwise blend the long way round.
 ///
 /// `prev` also carries the engine's blend factor at this key's frame: where float rounding
 /// leaves it just below 1, the engine shows a blend of the previous key and this one (and, for
 /// keys slightly longer than 1, the previous key itself), so that is what is scored.
-pub(crate) fn quantise_rotation(q: Quat, k: f32, prev: Option<(Quat, f32)>) -> (QRot, Quat) {
+///
+/// Near 180° (small w) the w rebuilt from x, y, z is ill-conditioned, and the search there stops
+/// as soon as a candidate is within `target_deg` (the best one otherwise, within a bounded
+/// number of rings; see [`half_turn`]).
+#[inline(always)]
+pub(crate) fn quantise_rotation(
+    q: Quat,
+    k: f32,
+    prev: Option<(Quat, f32)>,
+    next: Option<Quat>,
+    target_deg: f64,
+) -> (QRot, Quat) {
     let blend = prev.filter(|&(_, t)| t < f32::from_bits(0x3F7F_FF58));
     let prev = prev.map(|(p, _)| p);
     let neg = q[0] < 0.0;
     let w = q[0].abs();
     let centre: [i32; 3] = core::array::from_fn(|j| nearest(q[j + 1], k));
-    let q64 = q.map(f64::from);
-    // (keeps the hemisphere, cosine of the half-angle error), then the choice.
-    let mut best = (false, f64::NEG_INFINITY);
-    let mut choice = QRot { v: centre, neg };
-    let mut decoded = decode_rotation(k, centre, neg);
-    // `s` holds FastSinR of the three integers, so candidates share the sine evaluations.
-    let mut consider = |v: [i32; 3], s: [f32; 3], sign: bool| {
-        // The engine's w (spec §4.6).
-        let ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
-        let w32 = sqrt_f((1.0 - ss).max(0.0));
-        let d = [if sign { -w32 } else { w32 }, s[0], s[1], s[2]];
-        let keeps = prev.is_none_or(|p| dot(p, d) >= 0.0);
-        let shown = blend.map_or(d, |(p, t)| crate::math::slerp_engine(p, d, t));
-        let d64 = shown.map(f64::from);
-        let n = d64.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let c = (d64[0] * q64[0] + d64[1] * q64[1] + d64[2] * q64[2] + d64[3] * q64[3]).abs() / n;
-        if (keeps, c) > best {
-            best = (keeps, c);
-            choice = QRot { v, neg: sign };
-            decoded = d;
-        }
-        best
+    let mut s = Scorer {
+        q64: unit64(q),
+        next: next.map(unit64),
+        prev,
+        blend,
+        best: (false, f64::NEG_INFINITY),
+        choice: QRot { v: centre, neg },
+        decoded: decode_rotation(k, centre, neg),
     };
     let sin = |v: i32| fast_sin_r(k * v as f32);
     if w > 0.3 {
@@ -113,16 +110,136 @@ pub(crate) fn quantise_rotation(q: Quat, k: f32, prev: Option<(Quat, f32)>) -> (
                         centre[2] + dz as i32 - 1,
                     ];
                     if v.iter().all(|c| c.abs() <= ROT_MAX) {
-                        consider(v, [x, y, z], neg);
+                        s.consider(v, [x, y, z], neg);
                     }
                 }
             }
         }
-        return (choice, decoded);
+        return (s.choice, s.decoded);
     }
-    // Near 180° the length of (x, y, z) must match 1 − w² closely: the two smaller components
-    // are searched in a square that grows until the key is close enough, and the largest one
-    // is solved for the target length.
+    half_turn(&mut s, q, k, centre, target_deg);
+    (s.choice, s.decoded)
+}
+
+/// A unit quaternion as f64.
+fn unit64(q: Quat) -> [f64; 4] {
+    let q = q.map(f64::from);
+    let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if n > 0.0 {
+        q.map(|x| x / n)
+    } else {
+        q
+    }
+}
+
+/// Squared distance between unit `d̂` and the nearer of `±q̂` (both f64, `q̂` unit): the
+/// rotation angle between them is `4·asin(√dist / 2)`, and unlike a dot product this keeps its
+/// precision for tiny errors.
+#[inline(always)]
+fn dist2(d: [f64; 4], q: &[f64; 4]) -> f64 {
+    let n = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if n == 0.0 {
+        return 4.0;
+    }
+    let dot: f64 = d.iter().zip(q).map(|(a, b)| a * b).sum();
+    let s = if dot < 0.0 { -1.0 } else { 1.0 };
+    d.iter()
+        .zip(q)
+        .map(|(a, b)| {
+            let e = a / n - s * b;
+            e * e
+        })
+        .sum()
+}
+
+/// The squared distance [`dist2`] of a rotation error of `deg` degrees.
+fn dist2_of_deg(deg: f64) -> f64 {
+    let h = (deg.clamp(0.0, 180.0).to_radians() / 4.0).sin();
+    4.0 * h * h
+}
+
+/// The candidates of one key and the best so far.
+struct Scorer {
+    q64: [f64; 4],
+    /// The next original key, when the engine shows it blended just short of 1 with this one:
+    /// a decode longer than 1 (w clamped to 0) can then have a dot product of 1 with the next
+    /// stored key, and the engine shows this key there instead.
+    next: Option<[f64; 4]>,
+    prev: Option<Quat>,
+    blend: Option<(Quat, f32)>,
+    /// (keeps the hemisphere, −squared distance).
+    best: (bool, f64),
+    choice: QRot,
+    decoded: Quat,
+}
+
+impl Scorer {
+    /// Scores integers `v` whose FastSinR values are `s` with w's sign `sign`.
+    #[inline(always)]
+    fn consider(&mut self, v: [i32; 3], s: [f32; 3], sign: bool) {
+        // The engine's w (spec §4.6): clamped to 0 when x² + y² + z² ≥ 1, which is the closest
+        // the lattice gets to keys at exactly 180°.
+        let ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+        let w32 = sqrt_f((1.0 - ss).max(0.0));
+        let d = [if sign { -w32 } else { w32 }, s[0], s[1], s[2]];
+        let keeps = self.prev.is_none_or(|p| dot(p, d) >= 0.0);
+        // The decode itself (what later frames blend from), and what this frame shows.
+        let mut e = dist2(d.map(f64::from), &self.q64);
+        if let Some((p, t)) = self.blend {
+            let shown = crate::math::slerp_engine(p, d, t);
+            e = e.max(dist2(shown.map(f64::from), &self.q64));
+        }
+        if let Some(n) = self.next.filter(|_| ss > 1.0) {
+            e = e.max(dist2(d.map(f64::from), &n));
+        }
+        if (keeps, -e) > self.best {
+            self.best = (keeps, -e);
+            self.choice = QRot { v, neg: sign };
+            self.decoded = d;
+        }
+    }
+}
+
+/// Where FastSinR peaks (1.0000002): it rises (up to f32 rounding) from 0 to here.
+const SIN_PEAK_ARG: f32 = f32::from_bits(0x3FC8_F8DF);
+
+/// The smallest integer `c ≥ 0` whose FastSinR value reaches `x` at step `k` (the one where
+/// FastSinR peaks when none does), by bisection on the rising part around the arcsine estimate.
+#[inline(always)]
+fn rising_sin(x: f64, k: f32) -> i32 {
+    let top = (f64::from(SIN_PEAK_ARG) / f64::from(k)).min(f64::from(ROT_MAX)) as i32;
+    let f = |c: i32| f64::from(fast_sin_r(k * c as f32));
+    let est = ((x.min(1.0).asin() / f64::from(k)) as i32).clamp(0, top);
+    let (mut lo, mut hi) = ((est - 64).max(0), (est + 64).min(top));
+    if f(lo) >= x {
+        lo = 0;
+    }
+    if f(hi) < x {
+        hi = top;
+    }
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if f(mid) >= x {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    lo
+}
+
+/// The search near 180°: the two smaller components run over square rings of growing radius
+/// around their nearest integers, and the largest one is solved for the length that gives the
+/// key's w. Moving the two smaller components moves the decode away from the key by at least
+/// their own distance (`|d̂ − q̂|² ≥ (d̂₁ − q₁)² + (d̂₂ − q₂)²`), so a pair that cannot beat the
+/// best so far is skipped, and the search ends at the first ring where none can, at
+/// `target_deg`, or after [`HALF_TURN_RINGS`] rings.
+#[inline(always)]
+fn half_turn(s: &mut Scorer, q: Quat, k: f32, centre: [i32; 3], target_deg: f64) {
+    let neg = q[0] < 0.0;
+    let w = q[0].abs();
+    let sin = |v: i32| fast_sin_r(k * v as f32);
+    // Close to w = 0 the sign bit is free: both are tried (the hemisphere rule picks).
     let signs: &[bool] = if w < 0.05 { &[neg, !neg] } else { &[neg] };
     let big = (0..3)
         .max_by(|&a, &b| q[a + 1].abs().total_cmp(&q[b + 1].abs()))
@@ -130,46 +247,90 @@ pub(crate) fn quantise_rotation(q: Quat, k: f32, prev: Option<(Quat, f32)>) -> (
     let (o1, o2) = ((big + 1) % 3, (big + 2) % 3);
     let target_ss = 1.0 - f64::from(w) * f64::from(w);
     let sb = if q[big + 1] < 0.0 { -1.0 } else { 1.0 };
-    // Good enough: within 0.01° or one step of this divisor (2k of rotation angle), whichever
-    // is larger; a coarse divisor cannot do better, however far the search goes.
-    let enough = (0.01f64.to_radians().max(2.0 * f64::from(k)) / 2.0).cos();
-    let mut done = 0i32;
-    let mut reached = (false, f64::NEG_INFINITY);
-    for r in [2i32, 4, 8, 12] {
-        for a in (centre[o1] - r).max(-ROT_MAX)..=(centre[o1] + r).min(ROT_MAX) {
+    let kd = f64::from(k);
+    let good = -dist2_of_deg(target_deg);
+    let (t1, t2) = (s.q64[o1 + 1], s.q64[o2 + 1]);
+    // Where a component ends up after the decode is normalised: between s·(1 − 2k) (a decode
+    // slightly longer than 1, w clamped to 0) and s.
+    let gap = |x: f32, t: f64| -> f64 {
+        let x = f64::from(x);
+        let (lo, hi) = if x >= 0.0 {
+            (x * (1.0 - 2.0 * kd), x * (1.0 + 1e-6))
+        } else {
+            (x * (1.0 + 1e-6), x * (1.0 - 2.0 * kd))
+        };
+        (lo - t).max(t - hi).max(0.0)
+    };
+    let lo = |c: i32, r: i32| (c - r).max(-ROT_MAX);
+    let hi = |c: i32, r: i32| (c + r).min(ROT_MAX);
+    for r in 0..=HALF_TURN_RINGS {
+        if s.best.0 && s.best.1 >= good {
+            return;
+        }
+        if r > 8 && !s.best.0 {
+            // Nothing keeps the hemisphere close by; farther candidates would not either.
+            return;
+        }
+        let mut ring_best = f64::NEG_INFINITY;
+        for a in lo(centre[o1], r)..=hi(centre[o1], r) {
             let xa = sin(a);
-            for b in (centre[o2] - r).max(-ROT_MAX)..=(centre[o2] + r).min(ROT_MAX) {
-                // Only the ring not searched at the previous radius.
-                if (a - centre[o1]).abs() <= done && (b - centre[o2]).abs() <= done {
-                    continue;
+            let edge = (a - centre[o1]).abs() == r;
+            let mut visit = |b: i32, s: &mut Scorer| {
+                if b.abs() > ROT_MAX {
+                    return;
                 }
                 let xb = sin(b);
+                let sq = |x: f64| x * x;
+                let near = sq(gap(xa, t1)) + sq(gap(xb, t2));
+                let far = sq(gap(xa, -t1)) + sq(gap(xb, -t2));
+                let bound = -near.min(far);
+                ring_best = ring_best.max(bound);
+                if s.best.0 && bound <= s.best.1 {
+                    return;
+                }
                 let (fa, fb) = (f64::from(xa), f64::from(xb));
-                let rest = (target_ss - fa * fa - fb * fb).max(0.0).sqrt().min(1.0);
-                let est = nearest((sb * rest) as f32, k);
-                let near = (centre[big] - 1)..=(centre[big] + 1);
-                let solved = (est - 2)..=(est + 2);
-                for c in solved.chain(near.filter(|c| (c - est).abs() > 2)) {
-                    if c.abs() > ROT_MAX {
+                let left = 1.0 - fa * fa - fb * fb;
+                // The integers around the length that gives the key's w, and (for keys near
+                // w = 0) the first ones long enough for the engine to clamp w to 0.
+                let c = rising_sin(((left - 1.0 + target_ss).max(0.0)).sqrt(), k);
+                let c0 = (w < 0.01).then(|| rising_sin(left.max(0.0).sqrt(), k));
+                let mut cs = [c - 1, c, c + 1, c0.unwrap_or(c), c0.map_or(c, |c| c + 1)];
+                cs.sort_unstable();
+                let mut last = None;
+                for cc in cs {
+                    if last == Some(cc) {
                         continue;
                     }
-                    let xc = sin(c);
+                    last = Some(cc);
+                    let cc = (sb * f64::from(cc)) as i32;
+                    if cc.abs() > ROT_MAX {
+                        continue;
+                    }
+                    let xc = sin(cc);
                     let mut v = [0; 3];
                     let mut s3 = [0.0; 3];
-                    (v[big], v[o1], v[o2]) = (c, a, b);
+                    (v[big], v[o1], v[o2]) = (cc, a, b);
                     (s3[big], s3[o1], s3[o2]) = (xc, xa, xb);
                     for &sign in signs {
-                        reached = consider(v, s3, sign);
+                        s.consider(v, s3, sign);
                     }
                 }
+            };
+            // On the ring: every b on its first and last rows, the two ends on the others.
+            if edge {
+                for b in lo(centre[o2], r)..=hi(centre[o2], r) {
+                    visit(b, s);
+                }
+            } else {
+                visit(centre[o2] - r, s);
+                visit(centre[o2] + r, s);
             }
         }
-        done = r;
-        if reached.1 >= enough || w > 0.1 {
-            break;
+        // Farther rings lie farther from the key's two smaller components.
+        if r > 0 && s.best.0 && ring_best <= s.best.1 {
+            return;
         }
     }
-    (choice, decoded)
 }
 
 /// How far (in LSBs, the same for x, y and z) the integers of a key may move while its error
@@ -362,15 +523,15 @@ mod tests {
         for i in 0..50 {
             let a = f64::from(i) * 0.031;
             let q = [0.0, a.cos() as f32, a.sin() as f32, 0.0];
-            let (_, d) = quantise_rotation(q, k, None);
+            let (_, d) = quantise_rotation(q, k, None, None, 0.0);
             let e = super::super::measure::rotation_error_deg(d, q);
             assert!(e < 0.01, "{i}: {e}");
             // Just after a key in the same hemisphere, a blend factor of 0.99998 must still
             // show this key, not the previous one (keys longer than 1 have dot ≥ 1 with it).
-            let (_, d2) = quantise_rotation(q, k, Some((d, 0.999_98)));
+            let (_, d2) = quantise_rotation(q, k, Some((d, 0.999_98)), None, 0.0);
             let b = f64::from(i) * 0.031 + 0.02;
             let next = [0.0, b.cos() as f32, b.sin() as f32, 0.0];
-            let (_, dn) = quantise_rotation(next, k, Some((d2, 0.999_98)));
+            let (_, dn) = quantise_rotation(next, k, Some((d2, 0.999_98)), None, 0.0);
             let shown = crate::math::slerp_engine(d2, dn, 0.999_98);
             let e = super::super::measure::rotation_error_deg(shown, next);
             assert!(e < 0.05, "{i}: {e}");

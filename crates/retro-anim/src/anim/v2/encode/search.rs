@@ -12,9 +12,12 @@ use super::quantise::{
     decode_rotation, decode_translation, quantise_rotation, quantise_translation, rot_step,
     rotation_tube, solve_path, translation_tube, QRot, ROT_MAX,
 };
-use crate::animation::Animation;
-use crate::math::{lerp_engine, run_fma, slerp_engine, with_fma, FmaKernel, Quat};
+use super::Budget;
+use crate::animation::{Animation, Channel};
+use crate::game::Game;
+use crate::math::{lerp_engine, run_fma, slerp_engine, with_fma, FmaKernel, Quat, Vec3};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Rounds of tube shrinking before a candidate is given up.
 const REPAIR_ROUNDS: usize = 16;
@@ -39,12 +42,15 @@ pub(crate) fn max_rot_div(a: &Animation) -> u32 {
     limit.clamp(64.0, f64::from(1u32 << 22)) as u32
 }
 
-/// The finest translation multiplier that keeps every integer within s16.
-pub(crate) fn min_trans_mult(a: &Animation) -> f32 {
-    let maxabs = a
-        .channels
-        .iter()
-        .filter_map(|c| c.translations.as_ref())
+/// The finest multiplier that keeps every integer of the vector tracks `pick` selects (the
+/// translations or the scales) within s16; `None` when no channel has one.
+pub(crate) fn min_mult(
+    a: &Animation,
+    pick: impl Fn(&Channel) -> Option<&Vec<Vec3>>,
+) -> Option<f32> {
+    let mut tracks = a.channels.iter().filter_map(pick).peekable();
+    tracks.peek()?;
+    let maxabs = tracks
         .flat_map(|t| t.iter().flatten().map(|v| f64::from(v.abs())))
         .fold(0.0f64, f64::max);
     let m = (maxabs / 32767.0) as f32;
@@ -54,18 +60,34 @@ pub(crate) fn min_trans_mult(a: &Animation) -> f32 {
     } else {
         m
     };
-    if m > 0.0 && m.is_finite() {
+    Some(if m > 0.0 && m.is_finite() {
         m
     } else {
         f32::MIN_POSITIVE.max(1e-30)
-    }
+    })
 }
+
+/// The translation multiplier's lower bound (any value when there is no translation).
+pub(crate) fn min_trans_mult(a: &Animation) -> f32 {
+    min_mult(a, |c| c.translations.as_ref()).unwrap_or(f32::MIN_POSITIVE)
+}
+
+/// The scale multiplier's lower bound; without scale tracks the header holds 1/4096, the value
+/// of every known file.
+pub(crate) fn min_scale_mult(a: &Animation) -> Option<f32> {
+    min_mult(a, |c| c.scales.as_ref())
+}
+
+/// The header's scale multiplier when no channel has scale.
+pub(crate) const NO_SCALE_MULT: f32 = 1.0 / 4096.0;
 
 /// Every key of one channel quantised at one divisor (best integers, no freedom).
 pub(crate) struct ChanRot {
     pub(crate) best: Vec<QRot>,
     pub(crate) dec: Vec<Quat>,
     pub(crate) err: Vec<f64>,
+    /// The key above the limit that stopped the channel, if one did.
+    pub(crate) failed_at: Option<usize>,
 }
 
 /// All channels at one divisor.
@@ -77,19 +99,14 @@ pub(crate) struct RotQuant {
     pub(crate) worst: (f64, usize, usize),
 }
 
-/// Quantises every key at `rot_div`, each key's search knowing the previous key's decode.
-pub(crate) fn quantise_all(a: &Animation, rot_div: u32) -> RotQuant {
-    quantise_within(a, rot_div, f64::INFINITY).unwrap_or_else(|| unreachable_quant(rot_div))
-}
-
-/// An empty result (never produced: an infinite limit never stops the quantiser).
-fn unreachable_quant(rot_div: u32) -> RotQuant {
-    RotQuant {
-        rot_div,
-        k: rot_step(rot_div),
-        channels: Vec::new(),
-        worst: (f64::INFINITY, 0, 0),
-    }
+/// How far the quantiser searches keys near 180° (see `quantise_rotation`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Target {
+    /// Stop at the first candidate within this many degrees.
+    Fixed(f64),
+    /// Stop at the first candidate no worse than the channel's worst key so far: the largest
+    /// error is all the floor needs.
+    RunningMax,
 }
 
 /// One channel's keys at one divisor, as an FMA kernel (the encoder's hottest loop).
@@ -99,46 +116,95 @@ struct QuantiseChannel<'a> {
     ts: &'a [f32],
     k: f32,
     limit: f64,
+    target: Target,
+    /// Set when another channel has given up.
+    stop: &'a AtomicBool,
 }
 
 impl FmaKernel for QuantiseChannel<'_> {
-    type Output = Option<ChanRot>;
+    /// The keys up to the first one above the limit (all of them when none is).
+    type Output = ChanRot;
     #[inline(always)]
-    fn run(self) -> Option<ChanRot> {
+    fn run(self) -> ChanRot {
         let n = self.rotations.len();
-        let mut best = Vec::with_capacity(n);
-        let mut dec: Vec<Quat> = Vec::with_capacity(n);
-        let mut err = Vec::with_capacity(n);
-        for (&q, &t) in self.rotations.iter().zip(self.ts) {
-            let (b, d) = quantise_rotation(q, self.k, dec.last().map(|&p| (p, t)));
+        let mut out = ChanRot {
+            best: Vec::with_capacity(n),
+            dec: Vec::with_capacity(n),
+            err: Vec::with_capacity(n),
+            failed_at: None,
+        };
+        let mut worst = 0.0f64;
+        for (i, (&q, &t)) in self.rotations.iter().zip(self.ts).enumerate() {
+            if i % 256 == 255 && self.stop.load(Ordering::Relaxed) {
+                break;
+            }
+            let target = match self.target {
+                Target::Fixed(d) => d,
+                Target::RunningMax => worst,
+            };
+            // The next frame shown blended just short of 1 with this key (spec §4.3 rounding).
+            let next = self
+                .ts
+                .get(i + 1)
+                .filter(|&&t| t < f32::from_bits(0x3F7F_FF58))
+                .map(|_| self.rotations[i + 1]);
+            let prev = out.dec.last().map(|&p| (p, t));
+            let (b, d) = quantise_rotation(q, self.k, prev, next, target);
             let e = rotation_error_deg(d, q);
             if e > self.limit {
-                return None;
+                self.stop.store(true, Ordering::Relaxed);
+                out.failed_at = Some(i);
+                break;
             }
-            best.push(b);
-            dec.push(d);
-            err.push(e);
+            worst = worst.max(e);
+            out.best.push(b);
+            out.dec.push(d);
+            out.err.push(e);
         }
-        Some(ChanRot { best, dec, err })
+        out
     }
 }
 
-/// [`quantise_all`], giving up (`None`) as soon as one key's error exceeds `limit`.
-pub(crate) fn quantise_within(a: &Animation, rot_div: u32, limit: f64) -> Option<RotQuant> {
+/// Every key at `rot_div` with no limit (see [`quantise_within`]).
+pub(crate) fn quantise_all(a: &Animation, rot_div: u32, target: Target) -> RotQuant {
+    quantise_channels(a, rot_div, f64::INFINITY, target)
+}
+
+/// Every key at `rot_div` (channels in parallel, each key's search knowing the previous key's
+/// decode), or `None` as soon as one key's error exceeds `limit`.
+pub(crate) fn quantise_within(
+    a: &Animation,
+    rot_div: u32,
+    limit: f64,
+    target: Target,
+) -> Option<RotQuant> {
+    let q = quantise_channels(a, rot_div, limit, target);
+    let k = a.frames.len();
+    q.channels.iter().all(|c| c.err.len() == k).then_some(q)
+}
+
+/// The quantisation itself; a channel stops early at a key above `limit` (or when another one
+/// has), leaving it shorter than the clip.
+fn quantise_channels(a: &Animation, rot_div: u32, limit: f64, target: Target) -> RotQuant {
     let k = rot_step(rot_div);
-    let mut worst = (0.0f64, 0, 0);
-    let mut channels: Vec<ChanRot> = Vec::with_capacity(a.channels.len());
     let all: Vec<usize> = (0..a.frames.len()).collect();
     let ts: Vec<f32> = sample_plan(a, &all).iter().map(|p| p.1).collect();
-    for c in &a.channels {
-        let ch = run_fma(QuantiseChannel {
-            rotations: &c.rotations,
-            ts: &ts,
-            k,
-            limit,
-        })?;
-        channels.push(ch);
-    }
+    let stop = AtomicBool::new(false);
+    let channels: Vec<ChanRot> = a
+        .channels
+        .par_iter()
+        .map(|c| {
+            run_fma(QuantiseChannel {
+                rotations: &c.rotations,
+                ts: &ts,
+                k,
+                limit,
+                target,
+                stop: &stop,
+            })
+        })
+        .collect();
+    let mut worst = (0.0f64, 0, 0);
     for (ci, c) in channels.iter().enumerate() {
         for (i, &e) in c.err.iter().enumerate() {
             if e > worst.0 {
@@ -146,25 +212,30 @@ pub(crate) fn quantise_within(a: &Animation, rot_div: u32, limit: f64) -> Option
             }
         }
     }
-    Some(RotQuant {
+    RotQuant {
         rot_div,
         k,
         channels,
         worst,
-    })
+    }
 }
 
 /// The per-key error allowance at the stored keys: what the blend of the exact keys leaves of
-/// the budget in the segments on either side.
-fn allowances(seg: &[(f64, f64)], m: usize, budget: f64, rotation: bool) -> Vec<f64> {
+/// the budget in the segments on either side (`slot` 0 rotation, 1 translation, 2 scale).
+fn allowances(seg: &[[f64; 3]], m: usize, budget: f64, slot: usize) -> Vec<f64> {
     (0..m)
         .map(|i| {
-            let pick = |s: &(f64, f64)| if rotation { s.0 } else { s.1 };
-            let before = if i > 0 { pick(&seg[i - 1]) } else { 0.0 };
-            let after = seg.get(i).map_or(0.0, pick);
+            let before = if i > 0 { seg[i - 1][slot] } else { 0.0 };
+            let after = seg.get(i).map_or(0.0, |s| s[slot]);
             (budget - before.max(after)).max(0.0)
         })
         .collect()
+}
+
+/// The key-search target near 180° while searching a budget: well inside it, so that
+/// interpolation keeps most of the budget.
+pub(crate) fn search_target(budget: f64) -> Target {
+    Target::Fixed(0.25 * budget)
 }
 
 /// The smallest-width rotation integers of one channel at the stored keys `kept`, such that
@@ -177,7 +248,7 @@ pub(crate) fn solve_rotation(
     k: f32,
     kept: &[usize],
     plan: &[(usize, f32)],
-    seg: &[(f64, f64)],
+    seg: &[[f64; 3]],
     budget: f64,
 ) -> Option<(Vec<QRot>, u64)> {
     let c = &a.channels[ci];
@@ -188,7 +259,7 @@ pub(crate) fn solve_rotation(
     if kept.iter().any(|&i| q.err[i] > budget) {
         return None;
     }
-    let allow = allowances(seg, m, budget, true);
+    let allow = allowances(seg, m, budget, 0);
     let mut h: Vec<i32> = (0..m)
         .map(|i| {
             let key = kept[i];
@@ -200,6 +271,9 @@ pub(crate) fn solve_rotation(
     let mut vals: [Vec<i32>; 3] = Default::default();
     let mut keys: Vec<QRot> = Vec::with_capacity(m);
     let mut dec: Vec<Quat> = Vec::with_capacity(m);
+    let Target::Fixed(target) = search_target(budget) else {
+        return None;
+    };
     for _ in 0..REPAIR_ROUNDS {
         let mut bits = 1u64;
         for (j, out) in vals.iter_mut().enumerate() {
@@ -232,7 +306,8 @@ pub(crate) fn solve_rotation(
             if pinned[i].is_none() {
                 let (seg_of, t) = plan[kept[i]];
                 let t = if seg_of + 1 == i { t } else { 1.0 };
-                let (p, d) = quantise_rotation(c.rotations[kept[i]], k, Some((dec[i - 1], t)));
+                let (p, d) =
+                    quantise_rotation(c.rotations[kept[i]], k, Some((dec[i - 1], t)), None, target);
                 pinned[i] = Some(p);
                 keys[i] = p;
                 dec[i] = d;
@@ -273,17 +348,18 @@ pub(crate) fn solve_rotation(
     None
 }
 
-/// The smallest-width translation integers of one channel at the stored keys.
-pub(crate) fn solve_translation(
-    a: &Animation,
-    ci: usize,
+/// The smallest-width integers of one vector track (translation or scale, `slot` 1 or 2) at
+/// the stored keys, at multiplier `mult`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn solve_vector(
+    t: &[Vec3],
+    slot: usize,
     mult: f32,
     kept: &[usize],
     plan: &[(usize, f32)],
-    seg: &[(f64, f64)],
+    seg: &[[f64; 3]],
     budget: f64,
 ) -> Option<(Vec<[i32; 3]>, u64)> {
-    let t = a.channels[ci].translations.as_ref()?;
     let m = kept.len();
     if m < 2 {
         return None;
@@ -299,7 +375,7 @@ pub(crate) fn solve_translation(
     {
         return None;
     }
-    let allow = allowances(seg, m, budget, false);
+    let allow = allowances(seg, m, budget, slot);
     let mut scale = vec![0.95f64; m];
     let (mut lo, mut hi, mut pref) = (vec![0; m], vec![0; m], vec![0; m]);
     let mut vals: [Vec<i32>; 3] = Default::default();
@@ -352,14 +428,12 @@ pub(crate) fn solve_translation(
     None
 }
 
-/// One channel's translation integers at the stored keys, if it has translation.
-type TransKeys = Option<Vec<[i32; 3]>>;
-
 /// One complete encoding: stored keys and every channel's integers.
 pub(crate) struct Candidate {
     pub(crate) kept: Vec<usize>,
     pub(crate) rot_div: u32,
     pub(crate) mult: f32,
+    pub(crate) scale_mult: f32,
     pub(crate) channels: Vec<ChannelInts>,
     pub(crate) bytes: u64,
 }
@@ -382,8 +456,8 @@ fn rot_div_grid(budget_deg: f64, r_max: u32) -> Vec<u32> {
     out
 }
 
-/// Translation multipliers worth trying: from the one whose rounding uses the whole budget down
-/// by factors of 1.25, never below what keeps s16.
+/// Multipliers worth trying: from the one whose rounding uses the whole budget down by factors
+/// of 1.25, never below what keeps s16.
 fn mult_grid(budget: f64, m_min: f32) -> Vec<f32> {
     let hi = 2.0 * budget / 3f64.sqrt();
     let mut out = Vec::new();
@@ -398,13 +472,13 @@ fn mult_grid(budget: f64, m_min: f32) -> Vec<f32> {
 
 /// Key sets to try: every frame, and the greedy selections at several shares of the budget
 /// given to interpolation.
-fn key_sets(a: &Animation, br: f64, bt: f64, keep_all: bool) -> Vec<Vec<usize>> {
+fn key_sets(a: &Animation, b: Budget, keep_all: bool) -> Vec<Vec<usize>> {
     let all: Vec<usize> = (0..a.frames.len()).collect();
     if keep_all || a.frames.len() <= 2 {
         return vec![all];
     }
-    // (rotation share, translation share): translations often share one coarse multiplier
-    // (set by the root's range), which leaves them less room for interpolation.
+    // (rotation share, vector share): translations often share one coarse multiplier (set by
+    // the root's range), which leaves them less room for interpolation.
     let shares = [
         (0.3, 0.3),
         (0.5, 0.5),
@@ -415,7 +489,18 @@ fn key_sets(a: &Animation, br: f64, bt: f64, keep_all: bool) -> Vec<Vec<usize>> 
     ];
     let mut sets: Vec<Vec<usize>> = shares
         .par_iter()
-        .map(|&(sr, st)| with_fma(|| select_frames(a, br * sr, bt * st)))
+        .map(|&(sr, sv)| {
+            with_fma(|| {
+                select_frames(
+                    a,
+                    Budget {
+                        rot: b.rot * sr,
+                        trans: b.trans * sv,
+                        scale: b.scale * sv,
+                    },
+                )
+            })
+        })
         .collect();
     sets.push(all);
     sets.sort();
@@ -423,121 +508,184 @@ fn key_sets(a: &Animation, br: f64, bt: f64, keep_all: bool) -> Vec<Vec<usize>> 
     sets
 }
 
-/// The smallest candidate within the budget, if the search finds one.
-pub(crate) fn search(a: &Animation, br: f64, bt: f64, keep_all: bool) -> Option<Candidate> {
-    let r_max = max_rot_div(a);
-    let m_min = min_trans_mult(a);
-    let sets = key_sets(a, br, bt, keep_all);
-    let grid = rot_div_grid(br, r_max);
-    // Quantised lazily (the first key set to need a divisor computes it) and given up at the
-    // first key above the budget.
-    let quants: Vec<std::sync::OnceLock<Option<RotQuant>>> =
-        grid.iter().map(|_| std::sync::OnceLock::new()).collect();
-    let mults = mult_grid(bt, m_min);
-    let nch = a.channels.len();
-    let desc: u64 = a
+/// One key set's rotation keys for every channel at one divisor, and their bits.
+type RotKeys = (u64, Vec<Vec<QRot>>);
+/// Per channel, the integers of one kind of vector track (`None` where it has none).
+type VecKeys = Vec<Option<Vec<[i32; 3]>>>;
+/// Per key set: the segment errors of the exact keys and the sample plan.
+type SetPlan = (Vec<Vec<[f64; 3]>>, Vec<(usize, f32)>);
+
+/// Every channel's rotation at `rq` for the stored keys `kept`, if all fit the budget.
+fn solve_rotations(
+    a: &Animation,
+    rq: &RotQuant,
+    kept: &[usize],
+    plan: &[(usize, f32)],
+    seg: &[Vec<[f64; 3]>],
+    budget: f64,
+) -> Option<RotKeys> {
+    let mut bits = 0u64;
+    let mut keys = Vec::with_capacity(a.channels.len());
+    for (ci, (cq, cs)) in rq.channels.iter().zip(seg).enumerate() {
+        let (kk, b) = solve_rotation(a, ci, cq, rq.k, kept, plan, cs, budget)?;
+        bits += b;
+        keys.push(kk);
+    }
+    Some((bits, keys))
+}
+
+/// One key set's integers for the vector tracks of one kind (`slot` 1 translation, 2 scale)
+/// at the multiplier with the fewest bits: (multiplier, keys per channel).
+fn solve_vectors(
+    a: &Animation,
+    slot: usize,
+    budget: f64,
+    m_min: Option<f32>,
+    kept: &[usize],
+    plan: &[(usize, f32)],
+    seg: &[Vec<[f64; 3]>],
+) -> Option<(f32, VecKeys)> {
+    let Some(m_min) = m_min else {
+        return Some((NO_SCALE_MULT, vec![None; a.channels.len()]));
+    };
+    fn track(c: &Channel, slot: usize) -> Option<&[Vec3]> {
+        match slot {
+            1 => c.translations.as_deref(),
+            _ => c.scales.as_deref(),
+        }
+    }
+    let mut best: Option<(u64, f32, VecKeys)> = None;
+    let mut worse = 0;
+    for mult in mult_grid(budget, m_min) {
+        let mut bits = 0u64;
+        let mut keys = Vec::with_capacity(a.channels.len());
+        let mut ok = true;
+        for (c, cs) in a.channels.iter().zip(seg) {
+            let Some(t) = track(c, slot) else {
+                keys.push(None);
+                continue;
+            };
+            match solve_vector(t, slot, mult, kept, plan, cs, budget) {
+                Some((kk, b)) => {
+                    bits += b;
+                    keys.push(Some(kk));
+                }
+                None => {
+                    ok = false;
+                    break;
+                }
+            }
+        }
+        if !ok {
+            continue;
+        }
+        if best.as_ref().is_none_or(|b| bits < b.0) {
+            best = Some((bits, mult, keys));
+            worse = 0;
+        } else {
+            worse += 1;
+            if worse >= 4 {
+                break;
+            }
+        }
+    }
+    best.map(|(_, m, k)| (m, k))
+}
+
+/// Assembles a candidate from its parts, with its exact size.
+#[allow(clippy::too_many_arguments)]
+fn assemble(
+    a: &Animation,
+    game: Game,
+    kept: &[usize],
+    rot_div: u32,
+    rot: Vec<Vec<QRot>>,
+    (mult, trans): (f32, VecKeys),
+    (scale_mult, scale): (f32, VecKeys),
+) -> Candidate {
+    let mut channels: Vec<ChannelInts> = a
         .channels
         .iter()
-        .map(|c| 17 + if c.translations.is_some() { 9 } else { 0 })
-        .sum();
+        .zip(rot.into_iter().zip(trans.into_iter().zip(scale)))
+        .map(|(c, (rot, (trans, scale)))| ChannelInts {
+            bone_id: c.bone_id,
+            rot: Some(rot),
+            trans,
+            scale,
+        })
+        .collect();
+    ChannelInts::drop_identity_rotations(&mut channels, game);
+    let last = kept.last().map_or(0, |&i| a.frames[i]);
+    let bytes = file_bytes(game, last, &channels);
+    Candidate {
+        kept: kept.to_vec(),
+        rot_div,
+        mult,
+        scale_mult,
+        channels,
+        bytes,
+    }
+}
+
+/// The smallest candidate within the budget, if the search finds one.
+pub(crate) fn search(a: &Animation, b: Budget, keep_all: bool) -> Option<Candidate> {
+    let r_max = max_rot_div(a);
+    let sets = key_sets(a, b, keep_all);
+    let grid = rot_div_grid(b.rot, r_max);
+    let prepared: Vec<SetPlan> = sets
+        .par_iter()
+        .map(|kept| with_fma(|| (segment_errors(a, kept), sample_plan(a, kept))))
+        .collect();
+    // Rotation: per key set, the divisor with the fewest bits. Divisors are quantised once for
+    // every set, coarsest first (channels in parallel), and given up at the first key above
+    // the budget; a set stops looking after three divisors that do not beat its best.
+    let mut best_r: Vec<Option<(u64, u32, RotKeys)>> =
+        std::iter::repeat_with(|| None).take(sets.len()).collect();
+    let mut worse = vec![0usize; sets.len()];
+    for &r in &grid {
+        if worse.iter().all(|&w| w >= 3) {
+            break;
+        }
+        let Some(rq) = quantise_within(a, r, b.rot, search_target(b.rot)) else {
+            continue;
+        };
+        let found: Vec<Option<RotKeys>> = sets
+            .par_iter()
+            .zip(&prepared)
+            .zip(&worse)
+            .map(|((kept, (seg, plan)), &w)| {
+                (w < 3)
+                    .then(|| with_fma(|| solve_rotations(a, &rq, kept, plan, seg, b.rot)))
+                    .flatten()
+            })
+            .collect();
+        for ((slot, w), f) in best_r.iter_mut().zip(worse.iter_mut()).zip(found) {
+            let Some((bits, keys)) = f else {
+                if slot.is_some() {
+                    *w += 1;
+                }
+                continue;
+            };
+            if slot.as_ref().is_none_or(|s| bits < s.0) {
+                *slot = Some((bits, r, (bits, keys)));
+                *w = 0;
+            } else {
+                *w += 1;
+            }
+        }
+    }
+    let m_min = Some(min_trans_mult(a));
+    let s_min = min_scale_mult(a);
     let results: Vec<Option<Candidate>> = sets
         .par_iter()
-        .map(|kept| {
+        .zip(&prepared)
+        .zip(best_r)
+        .map(|((kept, (seg, plan)), rot)| {
+            let (_, rot_div, (_, rkeys)) = rot?;
             with_fma(|| {
-                let seg = segment_errors(a, kept);
-                let plan = sample_plan(a, kept);
-                // Rotation: the divisor with the fewest bits.
-                let mut best_r: Option<(u64, usize, Vec<Vec<QRot>>)> = None;
-                let mut worse = 0;
-                for (qi, (&r, cell)) in grid.iter().zip(&quants).enumerate() {
-                    let Some(rq) = cell.get_or_init(|| quantise_within(a, r, br)) else {
-                        continue;
-                    };
-                    let mut bits = 0u64;
-                    let mut keys = Vec::with_capacity(nch);
-                    let mut ok = true;
-                    for (ci, (cq, cs)) in rq.channels.iter().zip(&seg).enumerate() {
-                        match solve_rotation(a, ci, cq, rq.k, kept, &plan, cs, br) {
-                            Some((kk, b)) => {
-                                bits += b;
-                                keys.push(kk);
-                            }
-                            None => {
-                                ok = false;
-                                break;
-                            }
-                        }
-                    }
-                    if !ok {
-                        continue;
-                    }
-                    if best_r.as_ref().is_none_or(|b| bits < b.0) {
-                        best_r = Some((bits, qi, keys));
-                        worse = 0;
-                    } else {
-                        worse += 1;
-                        if worse >= 3 {
-                            break;
-                        }
-                    }
-                }
-                let (rbits, qi, rkeys) = best_r?;
-                // Translation: the multiplier with the fewest bits.
-                let mut best_t: Option<(u64, f32, Vec<TransKeys>)> = None;
-                let mut worse = 0;
-                for &mult in &mults {
-                    let mut bits = 0u64;
-                    let mut keys = Vec::with_capacity(nch);
-                    let mut ok = true;
-                    for (ci, cs) in seg.iter().enumerate() {
-                        if a.channels[ci].translations.is_none() {
-                            keys.push(None);
-                            continue;
-                        }
-                        match solve_translation(a, ci, mult, kept, &plan, cs, bt) {
-                            Some((kk, b)) => {
-                                bits += b;
-                                keys.push(Some(kk));
-                            }
-                            None => {
-                                ok = false;
-                                break;
-                            }
-                        }
-                    }
-                    if !ok {
-                        continue;
-                    }
-                    if best_t.as_ref().is_none_or(|b| bits < b.0) {
-                        best_t = Some((bits, mult, keys));
-                        worse = 0;
-                    } else {
-                        worse += 1;
-                        if worse >= 4 {
-                            break;
-                        }
-                    }
-                }
-                let (tbits, mult, tkeys) = best_t?;
-                let last = a.frames[*kept.last()?];
-                let bytes = file_bytes(last, (kept.len() - 1) as u64, desc, rbits + tbits);
-                let channels = a
-                    .channels
-                    .iter()
-                    .zip(rkeys.into_iter().zip(tkeys))
-                    .map(|(c, (rot, trans))| ChannelInts {
-                        bone_id: c.bone_id,
-                        rot,
-                        trans,
-                    })
-                    .collect();
-                Some(Candidate {
-                    kept: kept.clone(),
-                    rot_div: grid[qi],
-                    mult,
-                    channels,
-                    bytes,
-                })
+                let trans = solve_vectors(a, 1, b.trans, m_min, kept, plan, seg)?;
+                let scale = solve_vectors(a, 2, b.scale, s_min, kept, plan, seg)?;
+                Some(assemble(a, a.game, kept, rot_div, rkeys, trans, scale))
             })
         })
         .collect();
@@ -547,51 +695,95 @@ pub(crate) fn search(a: &Animation, br: f64, bt: f64, keep_all: bool) -> Option<
         .min_by_key(|c| (c.bytes, c.kept.len()))
 }
 
-/// The divisors the floor scan tries: down from the largest.
-fn floor_grid(r_max: u32) -> Vec<u32> {
-    // Fine steps near the top, where the errors are smallest, then coarser ones.
-    let mut out = Vec::new();
-    let mut r = f64::from(r_max);
-    while r >= 64.0 {
-        out.push(r as u32);
-        r *= if out.len() < 16 { 0.995 } else { 0.88 };
-    }
-    out.dedup();
-    out
-}
+/// How much finer than the best so far a divisor's floor must be to be worth a full pass.
+const FLOOR_GAIN: f64 = 0.97;
+/// Divisors the floor scan tries, spread over the top [`FLOOR_SPAN`] of the range.
+const FLOOR_TRIES: u32 = 256;
+/// The share of the divisor range below the largest that the floor scan covers.
+const FLOOR_SPAN: f64 = 0.15;
+/// Full passes over the keys the floor scan may make after the first.
+const FLOOR_PASSES: usize = 8;
 
-/// The finest encoding the search knows for the data: every frame, the best integers of every
-/// key at the divisor whose worst key is best, and the finest multiplier that keeps s16.
+/// The finest encoding the search knows for the data: every frame, each key's best integers
+/// at the divisor whose worst key is best (of those tried near the largest), and the finest
+/// multipliers that keep s16. Near 180° a key's error jumps with the divisor (the lattice of
+/// x² + y² + z² must land on the key's w), so many divisors are tried; the work stays bounded:
+/// each divisor is first tried on the keys that have set or broken a floor before (alone,
+/// their predecessors' decodes at the best divisor standing in), and only one that passes gets
+/// a full pass, given up at the first key that cannot beat the best floor so far. At most
+/// [`FLOOR_PASSES`] such passes are made.
 pub(crate) fn floor_candidate(a: &Animation) -> Candidate {
     let r_max = max_rot_div(a);
+    let all: Vec<usize> = (0..a.frames.len()).collect();
+    let mut best = quantise_all(a, r_max, Target::RunningMax);
+    let mut hard: Vec<(usize, usize)> = vec![(best.worst.1, best.worst.2)];
+    let lowest = (f64::from(r_max) * (1.0 - FLOOR_SPAN)).max(64.0) as u32;
+    let stride = ((r_max - lowest.min(r_max)) / FLOOR_TRIES).max(1);
+    let mut passes = 0;
+    for i in 1..=FLOOR_TRIES {
+        let Some(r) = r_max.checked_sub(i * stride).filter(|&r| r >= lowest) else {
+            break;
+        };
+        if best.worst.0 <= 1e-9 || passes >= FLOOR_PASSES || best.channels.is_empty() {
+            break;
+        }
+        let limit = best.worst.0 * FLOOR_GAIN;
+        let k = rot_step(r);
+        let b = &best;
+        let beaten = hard.iter().any(|&(ci, key)| {
+            let q = a.channels[ci].rotations[key];
+            let prev = key.checked_sub(1).map(|p| (b.channels[ci].dec[p], 1.0f32));
+            let (_, d) = with_fma(|| quantise_rotation(q, k, prev, None, limit));
+            rotation_error_deg(d, q) > limit
+        });
+        if beaten {
+            continue;
+        }
+        passes += 1;
+        let q = quantise_channels(a, r, limit, Target::RunningMax);
+        match q
+            .channels
+            .iter()
+            .enumerate()
+            .find_map(|(ci, c)| c.failed_at.map(|k| (ci, k)))
+        {
+            Some(at) => hard.push(at),
+            None if q.channels.iter().all(|c| c.err.len() == all.len()) => {
+                hard.push((q.worst.1, q.worst.2));
+                best = q;
+            }
+            None => {}
+        }
+        hard.sort_unstable();
+        hard.dedup();
+    }
+    let rq = best;
     let m_min = min_trans_mult(a);
-    let grid = floor_grid(r_max);
-    let best = grid.par_iter().map(|&r| quantise_all(a, r)).min_by(|x, y| {
-        x.worst
-            .0
-            .total_cmp(&y.worst.0)
-            .then(y.rot_div.cmp(&x.rot_div))
-    });
-    let rq = best.unwrap_or_else(|| quantise_all(a, r_max));
-    let kept: Vec<usize> = (0..a.frames.len()).collect();
-    let channels = a
+    let s_min = min_scale_mult(a);
+    let ints = |t: &Option<Vec<Vec3>>, m: f32| {
+        t.as_ref()
+            .map(|t| t.iter().map(|&v| quantise_translation(v, m)).collect())
+    };
+    let mut channels: Vec<ChannelInts> = a
         .channels
         .iter()
         .zip(rq.channels)
         .map(|(c, q)| ChannelInts {
             bone_id: c.bone_id,
-            rot: q.best,
-            trans: c
-                .translations
-                .as_ref()
-                .map(|t| t.iter().map(|&v| quantise_translation(v, m_min)).collect()),
+            rot: Some(q.best),
+            trans: ints(&c.translations, m_min),
+            scale: s_min.and_then(|m| ints(&c.scales, m)),
         })
         .collect();
+    ChannelInts::drop_identity_rotations(&mut channels, a.game);
+    let last = a.frames.last().copied().unwrap_or(0);
+    let bytes = file_bytes(a.game, last, &channels);
     Candidate {
-        kept,
+        kept: all,
         rot_div: rq.rot_div,
         mult: m_min,
+        scale_mult: s_min.unwrap_or(NO_SCALE_MULT),
         channels,
-        bytes: 0,
+        bytes,
     }
 }
