@@ -142,7 +142,12 @@ pub(crate) fn prepare(input: &Animation, notes: &mut Vec<String>) -> Result<Anim
     let root = a.game.root_bone();
     match a.game {
         Game::Mp1 => {
-            if a.channels.iter_mut().any(|c| c.scales.take().is_some()) {
+            let dropped = a
+                .channels
+                .iter_mut()
+                .filter_map(|c| c.scales.take())
+                .count();
+            if dropped > 0 {
                 notes.push("scale keys dropped: Metroid Prime ANIM files have no scale".into());
             }
         }

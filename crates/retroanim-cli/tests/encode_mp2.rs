@@ -1,0 +1,158 @@
+//! `retroanim recompress --game mp2` and `retroanim encode` of Metroid Prime 2 animations, run
+//! the way a user does on the Echoes vectors: the outputs are MP2 files (version 2 and 0) that
+//! `retroanim verify --game mp2` accepts, within the budgets the JSON report states.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+use retro_anim::{Anim, DecodeMode, Game};
+use std::path::{Path, PathBuf};
+use std::process::Output;
+use test_support::{manifest_cases, out_dir, run_in, vector};
+
+const SET: &str = "vectors-echoes";
+
+fn run(args: &[&str]) -> Output {
+    run_in(env!("CARGO_BIN_EXE_retroanim"), None, args)
+}
+
+fn ok(out: &Output, what: &str) -> String {
+    assert!(
+        out.status.success(),
+        "{what}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout.clone()).unwrap()
+}
+
+/// The well-formed ANIM inputs of the MP2 vectors.
+fn inputs() -> Vec<(String, PathBuf)> {
+    manifest_cases(SET)
+        .iter()
+        .filter(|c| !matches!(c["kind"].as_str(), Some("malformed") | Some("cinf")))
+        .map(|c| {
+            (
+                c["name"].as_str().unwrap().to_string(),
+                vector(SET, c["files"]["input"].as_str().unwrap()),
+            )
+        })
+        .collect()
+}
+
+fn path(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn recompress_game_mp2_writes_mp2_files_within_budget() {
+    let dir = out_dir("recompress-mp2");
+    let inputs = inputs();
+    assert!(inputs.len() >= 8);
+    for (name, input) in &inputs {
+        for version in ["2", "0"] {
+            let out = dir.join(format!("{name}.v{version}.anim"));
+            let report = ok(
+                &run(&[
+                    "recompress",
+                    path(input),
+                    "-o",
+                    path(&out),
+                    "--game",
+                    "mp2",
+                    "--version",
+                    version,
+                    "--json",
+                ]),
+                name,
+            );
+            let r: serde_json::Value = serde_json::from_str(&report).unwrap();
+            assert!(
+                r["max_rotation_error_deg"].as_f64().unwrap() <= 0.05,
+                "{name}: {r}"
+            );
+            assert!(
+                r["max_translation_error"].as_f64().unwrap() <= 0.0005,
+                "{name}: {r}"
+            );
+            if let Some(s) = r["max_scale_error"].as_f64() {
+                assert!(s <= 0.0005, "{name}: {r}");
+            }
+            // An MP2 file: the MP2 reader takes it (the game detected from the content, too),
+            // and `verify` finds no errors.
+            let bytes = std::fs::read(&out).unwrap();
+            let anim = Anim::parse(&bytes, Game::Mp2).unwrap();
+            assert_eq!(anim.game(), Game::Mp2);
+            assert_eq!(anim.version().to_string(), version);
+            assert_eq!(anim.write(), bytes, "{name}: rewrite");
+            ok(&run(&["verify", path(&out), "--game", "mp2"]), name);
+            if version == "2" {
+                ok(&run(&["verify", path(&out)]), name);
+            }
+            // Scale survives: every scaled bone of the input is scaled in the output.
+            let want = Anim::parse(&std::fs::read(input).unwrap(), Game::Mp2)
+                .unwrap()
+                .decode(DecodeMode::Engine)
+                .unwrap();
+            let got = anim.decode(DecodeMode::Engine).unwrap();
+            for c in want.channels.iter().filter(|c| {
+                c.scales
+                    .as_ref()
+                    .is_some_and(|s| s.iter().any(|v| *v != [1.0; 3]))
+            }) {
+                let g = got.channel(c.bone_id).unwrap();
+                assert!(g.scales.is_some(), "{name} v{version}: bone {}", c.bone_id);
+            }
+        }
+    }
+}
+
+#[test]
+fn encode_of_an_mp2_dump_writes_mp2_and_the_scale_budget_is_a_flag() {
+    let dir = out_dir("encode-mp2");
+    let input = vector(SET, "v2_scale.anim");
+    let json = dir.join("scale.json");
+    let text = ok(&run(&["dump", path(&input), "--game", "mp2"]), "dump");
+    std::fs::write(&json, text).unwrap();
+    let out = dir.join("scale.anim");
+    let report = ok(
+        &run(&[
+            "encode",
+            path(&json),
+            "-o",
+            path(&out),
+            "--max-scale-error",
+            "0.01",
+        ]),
+        "encode",
+    );
+    assert!(
+        report.contains("scaleMult") && report.contains("scale error"),
+        "{report}"
+    );
+    let bytes = std::fs::read(&out).unwrap();
+    assert_eq!(Anim::parse(&bytes, Game::Mp2).unwrap().game(), Game::Mp2);
+    ok(&run(&["verify", path(&out), "--game", "mp2"]), "verify");
+    // A scale budget far below what 16 bits can hold for this clip is refused, naming the
+    // floor, and nothing is written.
+    let never = dir.join("never.anim");
+    let r = run(&[
+        "encode",
+        path(&json),
+        "-o",
+        path(&never),
+        "--max-scale-error",
+        "1e-9",
+        "--keep-all-frames",
+    ]);
+    assert_eq!(r.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("floor") && err.contains("scale"), "{err}");
+    assert!(!never.exists());
+    // `--game mp1` on the same JSON writes Metroid Prime's layout instead (no scale).
+    let mp1 = dir.join("mp1.anim");
+    ok(
+        &run(&["encode", path(&json), "-o", path(&mp1), "--game", "mp1"]),
+        "encode mp1",
+    );
+    let a = Anim::parse(&std::fs::read(&mp1).unwrap(), Game::Mp1).unwrap();
+    assert_eq!(a.game(), Game::Mp1);
+    ok(&run(&["verify", path(&mp1), "--game", "mp1"]), "verify mp1");
+}
