@@ -328,14 +328,9 @@ struct Budget {
 }
 
 impl Budget {
-    #[allow(clippy::too_many_arguments)]
     fn new(
         version: u32,
-        max_rotation_error: f64,
-        max_translation_error: f64,
-        max_position_error: Option<f64>,
-        keep_all_frames: bool,
-        baseline: bool,
+        options: EncodeOptions,
         min_bits: u8,
         has_skeleton: bool,
     ) -> PyResult<Budget> {
@@ -344,20 +339,14 @@ impl Budget {
                 "version {version}: the encoder writes versions 0 and 2"
             )));
         }
-        if max_position_error.is_some() && !has_skeleton {
+        if options.max_position_error.is_some() && !has_skeleton {
             return Err(value_error(
                 "max_position_error needs the skeleton (the joints it bounds)",
             ));
         }
         Ok(Budget {
             version,
-            options: EncodeOptions {
-                max_rotation_error_deg: max_rotation_error,
-                max_translation_error,
-                keep_all_frames,
-                baseline,
-                max_position_error,
-            },
+            options,
             min_bits,
         })
     }
@@ -367,14 +356,6 @@ impl Budget {
             0 => encode_v0(a, skeleton)?,
             _ => encode_v2(a, &self.options, skeleton)?,
         };
-        // The encoder writes MP1 layouts only so far; an MP2 input must not come back as MP1.
-        if e.anim.game() != a.game {
-            return Err(retro_anim::Error::InvalidInput(format!(
-                "encoding {} ANIMs is not implemented yet (the encoder writes {} files)",
-                a.game.title(),
-                e.anim.game().title()
-            )));
-        }
         e.with_min_bits(self.min_bits)
     }
 }
@@ -409,7 +390,8 @@ enum EncodeInput<'py> {
 /// Encodes an animation into a game-ready ANIM, as ``retroanim encode`` / ``recompress`` do.
 /// ``animation`` is an :class:`Animation` (your curves, or decoded keys), an :class:`Anim`
 /// (re-encoded from its engine decode), or ``retroanim dump``'s JSON (text or dict). The budgets
-/// bound the error at every original frame (degrees; model units); ``max_position_error``
+/// bound the error at every original frame (degrees; model units; MP2 scale factors);
+/// the animation's game picks the layout written; ``max_position_error``
 /// bounds model-space joint positions and needs ``skeleton``. ``version=0`` writes the plain
 /// float layout. ``min_bits=1`` widens 0-bit (constant) components to 1 bit, for tools that
 /// cannot read 0-bit fields (retro-data-structures 0.38.0); the keys decode the same. Returns
@@ -421,8 +403,8 @@ enum EncodeInput<'py> {
 #[pyfunction]
 #[pyo3(signature = (
     animation, *, skeleton = None, version = 2, max_rotation_error = 0.05,
-    max_translation_error = 0.0005, max_position_error = None, keep_all_frames = false,
-    baseline = false, min_bits = 0
+    max_translation_error = 0.0005, max_scale_error = 0.0005, max_position_error = None,
+    keep_all_frames = false, baseline = false, min_bits = 0
 ))]
 #[allow(clippy::too_many_arguments)]
 fn encode<'py>(
@@ -432,21 +414,21 @@ fn encode<'py>(
     version: u32,
     max_rotation_error: f64,
     max_translation_error: f64,
+    max_scale_error: f64,
     max_position_error: Option<f64>,
     keep_all_frames: bool,
     baseline: bool,
     min_bits: u8,
 ) -> PyResult<(Bound<'py, PyBytes>, Bound<'py, PyDict>)> {
-    let budget = Budget::new(
-        version,
-        max_rotation_error,
+    let options = EncodeOptions {
+        max_rotation_error_deg: max_rotation_error,
         max_translation_error,
-        max_position_error,
+        max_scale_error,
         keep_all_frames,
         baseline,
-        min_bits,
-        skeleton.is_some(),
-    )?;
+        max_position_error,
+    };
+    let budget = Budget::new(version, options, min_bits, skeleton.is_some())?;
     let a = match animation {
         EncodeInput::Anim(a) => a.model(py, DecodeMode::Engine)?,
         EncodeInput::Text(t) => {
@@ -681,8 +663,8 @@ fn read_gltf(
 #[pyo3(signature = (
     data, skeleton, *, animation = None, fps = None, map = None, keep_z_up = false,
     buffers = None, looping = false, evnt = None, version = 2, max_rotation_error = 0.05,
-    max_translation_error = 0.0005, max_position_error = None, keep_all_frames = false,
-    min_bits = 0
+    max_translation_error = 0.0005, max_scale_error = 0.0005, max_position_error = None,
+    keep_all_frames = false, min_bits = 0
 ))]
 #[allow(clippy::too_many_arguments)]
 fn import_gltf<'py>(
@@ -699,20 +681,20 @@ fn import_gltf<'py>(
     version: u32,
     max_rotation_error: f64,
     max_translation_error: f64,
+    max_scale_error: f64,
     max_position_error: Option<f64>,
     keep_all_frames: bool,
     min_bits: u8,
 ) -> PyResult<Bound<'py, PyBytes>> {
-    let budget = Budget::new(
-        version,
-        max_rotation_error,
+    let options = EncodeOptions {
+        max_rotation_error_deg: max_rotation_error,
         max_translation_error,
-        max_position_error,
+        max_scale_error,
         keep_all_frames,
-        false,
-        min_bits,
-        true,
-    )?;
+        max_position_error,
+        ..EncodeOptions::default()
+    };
+    let budget = Budget::new(version, options, min_bits, true)?;
     let options = import_options(fps, map, keep_z_up);
     let cinf = &skeleton.inner;
     let mut found = read(

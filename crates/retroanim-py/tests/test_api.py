@@ -174,11 +174,34 @@ def test_encode_bounds_model_space_positions():
         ra.encode(anim, max_position_error=0.001)
 
 
+@pytest.mark.parametrize("version", [2, 0])
+def test_encode_writes_echoes_files_with_their_scale(cli, tmp_path, version):
+    src = DATA / "vectors-echoes" / "v2_scale.anim"
+    anim = ra.Anim.from_bytes(src.read_bytes())
+    assert anim.game == "mp2"
+    data, report = ra.encode(anim, version=version, max_scale_error=0.0002)
+    back = ra.Anim.from_bytes(data)
+    assert back.game == "mp2" and back.version == version
+    # The CLI's recompress writes the same file.
+    out = tmp_path / "out.anim"
+    cli("recompress", "--game", "mp2", "--version", str(version), "--max-scale-error", "0.0002", src, "-o", out)
+    assert out.read_bytes() == data
+    # Sampled as the engine samples the new file at every original key's time.
+    original = anim.decode()
+    times = (original.frames * np.float32(original.interval)).astype(np.float32)
+    p = ra.pose(back, None, times)
+    col = {b: j for j, b in enumerate(p.bone_ids.tolist())}
+    scaled = 0
+    for c, bone in enumerate(original.bone_ids.tolist()):
+        if original.has_scale[c]:
+            got = p.scales[:, col[bone]].astype(np.float64)
+            assert np.linalg.norm(original.scales[c] - got, axis=-1).max() <= 0.0002 + 1e-6
+            scaled += 1
+    assert scaled > 0
+    assert report["bytes"] == len(data)
+
+
 def test_encode_rejects_what_it_cannot_do():
-    mp2 = ra.Anim.from_bytes(read("vectors-echoes", "v2_scale.anim"))
-    with pytest.raises(ValueError, match="not implemented") as info:
-        ra.encode(mp2)
-    assert not isinstance(info.value, ra.FormatError)
     smooth = ra.Anim.from_bytes(read("vectors", "v2_mf_smooth.anim"))
     # Below what the format can store for this clip: refused, with the floor named.
     with pytest.raises(ValueError, match="budget"):
