@@ -34,6 +34,7 @@ use crate::{
 };
 use rayon::prelude::*;
 use retro_anim::ancs::{Ancs, CharacterIndex, IndexedAnimation};
+use retro_anim::anim::CharAnimTime;
 use retro_anim::cinf::Cinf;
 use retro_anim::cmdl::Cmdl;
 use retro_anim::cskr::Cskr;
@@ -565,11 +566,14 @@ pub fn list_characters(set: &ResourceSet) -> CharacterSet {
     out
 }
 
-/// One EVNT event, for a timeline.
+/// One EVNT event, for a timeline. Its JSON form is the POI object of `dump`'s EVNT form
+/// reduced to `kind`, `name`, `poi_type` and `time` (`{"seconds", "type"}`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct EventMarker {
     /// When it fires, in seconds.
     pub time: f32,
+    /// The time's type word (`CharAnimTime::kind`).
+    pub time_type: u32,
     /// `"bool"`, `"int32"`, `"particle"` or `"sound"`.
     pub kind: &'static str,
     /// The node's name.
@@ -579,10 +583,33 @@ pub struct EventMarker {
     pub poi_type: u16,
 }
 
+impl serde::Serialize for EventMarker {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        #[derive(serde::Serialize)]
+        struct View<'a> {
+            kind: &'a str,
+            name: &'a str,
+            poi_type: u16,
+            time: json::Inline<CharAnimTime>,
+        }
+        View {
+            kind: self.kind,
+            name: &self.name,
+            poi_type: self.poi_type,
+            time: json::Inline(CharAnimTime {
+                seconds: self.time,
+                kind: self.time_type,
+            }),
+        }
+        .serialize(s)
+    }
+}
+
 /// Every event of an EVNT in time order.
 pub fn event_markers(evnt: &Evnt) -> Vec<EventMarker> {
     let mark = |b: &retro_anim::evnt::PoiBase, kind| EventMarker {
         time: b.time.seconds,
+        time_type: b.time.kind,
         kind,
         name: b.name_str(),
         poi_type: b.poi_type,
@@ -980,29 +1007,49 @@ pub fn extract_characters(
     report
 }
 
-/// One exported clip in `index.json`: its GLB animation name, ANIM id, EVNT id (MP1) and its
-/// events in time order (MP1 EVNT or MP2 ANCS event set, as in the GLB's extras).
-fn clip_json(a: &AnimationInfo) -> String {
-    let events: Vec<String> = a
-        .events
-        .iter()
-        .map(|m| {
-            format!(
-                "{{\"time\": {}, \"kind\": {}, \"name\": {}, \"poi_type\": {}}}",
-                json::fmt_f32(m.time),
-                json::string(m.kind),
-                json::string(&m.name),
-                m.poi_type
-            )
-        })
-        .collect();
-    format!(
-        "{{\"name\": {}, \"anim\": {}, \"evnt\": {}, \"events\": [{}]}}",
-        json::string(&a.name),
-        a.id,
-        a.evnt.map_or("null".into(), |id| id.to_string()),
-        events.join(", ")
-    )
+/// `index.json` (serde model, rendered by the core's JSON renderer).
+#[derive(serde::Serialize)]
+struct IndexJson<'a> {
+    characters: json::Lines<Vec<json::Inline<CharacterJson<'a>>>>,
+    anims: json::Lines<Vec<json::Inline<AnimJson>>>,
+    failures: json::Inline<Vec<String>>,
+    warnings: json::Inline<&'a [String]>,
+}
+
+#[derive(serde::Serialize)]
+struct CharacterJson<'a> {
+    name: &'a str,
+    skeleton: u32,
+    model: u32,
+    skin: u32,
+    glb: Option<&'a str>,
+    mesh: &'a str,
+    animations: Vec<AnimationNameJson<'a>>,
+    clips: Vec<ClipJson<'a>>,
+}
+
+#[derive(serde::Serialize)]
+struct AnimationNameJson<'a> {
+    name: Cow<'a, str>,
+    anim_ids: Vec<u32>,
+    kind: Option<&'a str>,
+}
+
+/// One exported clip: its GLB animation name, ANIM id, EVNT id (MP1) and its events in time
+/// order (MP1 EVNT or MP2 ANCS event set, as in the GLB's extras).
+#[derive(serde::Serialize)]
+struct ClipJson<'a> {
+    name: &'a str,
+    anim: u32,
+    evnt: Option<u32>,
+    events: &'a [EventMarker],
+}
+
+#[derive(serde::Serialize)]
+struct AnimJson {
+    id: u32,
+    format_version: u32,
+    duration: f32,
 }
 
 impl ExtractReport {
@@ -1019,64 +1066,57 @@ impl ExtractReport {
     /// animations, and the clips in its GLB with their events), every distinct ANIM, the
     /// failures and the warnings.
     pub fn index_json(&self) -> String {
-        let characters: Vec<String> = self
+        let characters = self
             .characters
             .iter()
             .map(|e| {
                 let c = &e.character;
-                let anims: Vec<String> = c
-                    .animations
-                    .iter()
-                    .map(|a| {
-                        format!(
-                            "{{\"name\": {}, \"anim_ids\": {}, \"kind\": {}}}",
-                            json::string(&String::from_utf8_lossy(&a.name)),
-                            json::fragment(&a.anim_ids()),
-                            a.kind.map_or("null".into(), |k| json::string(k.name()))
-                        )
-                    })
-                    .collect();
-                let clips: Vec<String> = e.animations.iter().map(clip_json).collect();
-                format!(
-                    "{{\"name\": {}, \"skeleton\": {}, \"model\": {}, \"skin\": {}, \"glb\": {}, \"mesh\": {}, \"animations\": [{}], \"clips\": [{}]}}",
-                    json::string(&c.name),
-                    c.skeleton,
-                    c.model,
-                    c.skin,
-                    if e.written {
-                        json::string(&c.file_name)
-                    } else {
-                        "null".into()
-                    },
-                    json::string(e.mesh.name()),
-                    anims.join(", "),
-                    clips.join(", ")
-                )
+                json::Inline(CharacterJson {
+                    name: &c.name,
+                    skeleton: c.skeleton,
+                    model: c.model,
+                    skin: c.skin,
+                    glb: e.written.then_some(c.file_name.as_str()),
+                    mesh: e.mesh.name(),
+                    animations: c
+                        .animations
+                        .iter()
+                        .map(|a| AnimationNameJson {
+                            name: String::from_utf8_lossy(&a.name),
+                            anim_ids: a.anim_ids(),
+                            kind: a.kind.map(|k| k.name()),
+                        })
+                        .collect(),
+                    clips: e
+                        .animations
+                        .iter()
+                        .map(|a| ClipJson {
+                            name: &a.name,
+                            anim: a.id,
+                            evnt: a.evnt,
+                            events: &a.events,
+                        })
+                        .collect(),
+                })
             })
             .collect();
-        let anim_json: Vec<String> = self
+        let anims = self
             .anims()
-            .iter()
-            .map(|(id, (v, d))| {
-                format!(
-                    "{{\"id\": {id}, \"format_version\": {v}, \"duration\": {}}}",
-                    json::fmt_f32(*d)
-                )
+            .into_iter()
+            .map(|(id, (format_version, duration))| {
+                json::Inline(AnimJson {
+                    id,
+                    format_version,
+                    duration,
+                })
             })
             .collect();
-        let failure_json: Vec<String> = self
-            .failures
-            .iter()
-            .map(|f| json::string(&f.to_string()))
-            .collect();
-        let warning_json: Vec<String> = self.warnings.iter().map(|w| json::string(w)).collect();
-        format!(
-            "{{\n \"characters\": [\n  {}\n ],\n \"anims\": [\n  {}\n ],\n \"failures\": [{}],\n \"warnings\": [{}]\n}}\n",
-            characters.join(",\n  "),
-            anim_json.join(",\n  "),
-            failure_json.join(", "),
-            warning_json.join(", ")
-        )
+        json::to_string(&IndexJson {
+            characters: json::Lines(characters),
+            anims: json::Lines(anims),
+            failures: json::Inline(self.failures.iter().map(|f| f.to_string()).collect()),
+            warnings: json::Inline(&self.warnings),
+        })
     }
 
     /// Every warning (`PREFIX: warning: ...`) then every failure (`PREFIX: ...`), one a line.

@@ -175,77 +175,6 @@ pub fn enforce_continuity(keys: &mut [Quat]) {
     }
 }
 
-fn events_json(evnt: &Evnt) -> Vec<Value> {
-    let base = |b: &retro_anim::evnt::PoiBase, kind: &str| {
-        json!({
-            "time": short(b.time.seconds),
-            "kind": kind,
-            "name": b.name_str(),
-            "poi_type": b.poi_type,
-            "index": b.index,
-            "unique": b.unique,
-            "weight": short(b.weight),
-            "character_index": b.character_index,
-            "flags": b.flags,
-        })
-    };
-    let with = |mut v: Value, extra: Value| {
-        if let (Some(m), Value::Object(e)) = (v.as_object_mut(), extra) {
-            m.extend(e);
-        }
-        v
-    };
-    let mut all: Vec<(f32, Value)> = Vec::new();
-    for p in &evnt.bool_pois {
-        all.push((
-            p.base.time.seconds,
-            with(base(&p.base, "bool"), json!({ "value": p.value })),
-        ));
-    }
-    for p in &evnt.int32_pois {
-        all.push((
-            p.base.time.seconds,
-            with(
-                base(&p.base, "int32"),
-                json!({ "value": p.value, "locator": String::from_utf8_lossy(&p.locator) }),
-            ),
-        ));
-    }
-    for p in &evnt.particle_pois {
-        all.push((
-            p.base.time.seconds,
-            with(
-                base(&p.base, "particle"),
-                json!({
-                    "duration_frames": p.duration,
-                    "asset_type": String::from_utf8_lossy(&p.fourcc),
-                    "asset_id": p.id,
-                    "locator": String::from_utf8_lossy(&p.locator),
-                    "scale": short(p.scale),
-                    "parent_mode": p.parent_mode,
-                }),
-            ),
-        ));
-    }
-    if evnt.has_sounds() {
-        for p in &evnt.sound_pois {
-            all.push((
-                p.base.time.seconds,
-                with(
-                    base(&p.base, "sound"),
-                    json!({
-                        "sound_id": p.sound_id,
-                        "falloff": short(p.falloff),
-                        "max_distance": short(p.max_distance),
-                    }),
-                ),
-            ));
-        }
-    }
-    all.sort_by(|a, b| a.0.total_cmp(&b.0));
-    all.into_iter().map(|(_, v)| v).collect()
-}
-
 /// What [`sanitize`] changed.
 #[derive(Default)]
 struct Fixes {
@@ -544,7 +473,10 @@ impl Builder<'_> {
         if let (Some(e), Some(m)) = (src.events, ex.as_object_mut()) {
             m.insert("events_source".into(), json!(e.source));
             m.insert("evnt_version".into(), json!(e.evnt.version));
-            m.insert("events".into(), Value::Array(events_json(e.evnt)));
+            m.insert(
+                "events".into(),
+                retro_anim::json::to_value(&e.evnt.timeline()),
+            );
         }
         self.root.push(json::Animation {
             extensions: None,

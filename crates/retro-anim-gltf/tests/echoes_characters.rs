@@ -115,7 +115,7 @@ fn mp2_event_sets_reach_the_glb_extras() {
                 .map(|v| {
                     (
                         v["name"].as_str().unwrap().to_string(),
-                        v["time"].as_f64().unwrap(),
+                        v["time"]["seconds"].as_f64().unwrap(),
                     )
                 })
                 .collect();

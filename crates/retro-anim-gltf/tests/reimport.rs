@@ -605,7 +605,12 @@ fn events_and_metadata_land_in_the_animation_extras() {
     let ev = ex["events"].as_array().unwrap();
     let names: Vec<&str> = ev.iter().map(|e| e["name"].as_str().unwrap()).collect();
     assert_eq!(names, ["Footstep", "Step", "Loop"], "sorted by time");
-    assert_eq!(ev[0]["time"], 0.25);
+    assert_eq!(ev[0]["time"]["seconds"], 0.25);
+    // The POI members of `dump`'s EVNT form, plus its kind.
+    let dumped: serde_json::Value = serde_json::from_str(&evnt.to_json()).unwrap();
+    let mut want = dumped["int32_pois"][0].clone();
+    want["kind"] = "int32".into();
+    assert_eq!(ev[0], want);
     assert_eq!(ev[0]["kind"], "int32");
     assert_eq!(ev[0]["locator"], "L_foot");
     assert_eq!(ev[1]["sound_id"], 0x1234);

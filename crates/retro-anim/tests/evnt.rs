@@ -199,3 +199,54 @@ proptest! {
         }
     }
 }
+
+/// The timeline is the JSON form's POI objects, each tagged with its kind, in firing order;
+/// the same through the crate's renderer and through serde_json.
+#[test]
+fn the_timeline_is_the_json_forms_pois_in_time_order() {
+    for evnt in built_evnts() {
+        let dumped: serde_json::Value = serde_json::from_str(&evnt.to_json()).unwrap();
+        let mut want: Vec<serde_json::Value> = Vec::new();
+        for (key, kind) in [
+            ("bool_pois", "bool"),
+            ("int32_pois", "int32"),
+            ("particle_pois", "particle"),
+            ("sound_pois", "sound"),
+        ] {
+            for p in dumped[key].as_array().into_iter().flatten() {
+                let mut p = p.clone();
+                p["kind"] = kind.into();
+                want.push(p);
+            }
+        }
+        want.sort_by(|a, b| {
+            let t = |v: &serde_json::Value| v["time"]["seconds"].as_f64().unwrap();
+            t(a).total_cmp(&t(b))
+        });
+        let timeline = evnt.timeline();
+        assert_eq!(timeline.len(), want.len());
+        let rendered: serde_json::Value =
+            serde_json::from_str(&retro_anim::json::fragment(&timeline)).unwrap();
+        assert_eq!(rendered, serde_json::Value::Array(want.clone()));
+        assert_eq!(retro_anim::json::to_value(&timeline), rendered);
+    }
+}
+
+/// JSON cannot hold a NaN time: `to_value` gives null where `dump` writes `NaN`.
+#[test]
+fn a_non_finite_time_is_null_in_the_timeline_value() {
+    let mut evnt = built_evnts()
+        .into_iter()
+        .find(|e| e.bool_pois.first().is_some_and(|p| p.base.name == b"Loop"))
+        .unwrap();
+    evnt.bool_pois[0].base.time.seconds = f32::NAN;
+    assert!(evnt.to_json().contains("NaN"));
+    let v = retro_anim::json::to_value(&evnt.timeline());
+    let nan = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["name"] == "Loop")
+        .unwrap();
+    assert!(nan["time"]["seconds"].is_null());
+}

@@ -139,7 +139,7 @@ fn exports_in_every_mode_and_the_validator_accepts_them() {
     assert_eq!(ex["source"], "v2_mf_smooth.anim");
     assert_eq!(ex["events_source"], "smooth.evnt");
     assert_eq!(ex["events"][0]["name"], "Shoot");
-    assert_eq!(ex["events"][0]["time"], 0.5);
+    assert_eq!(ex["events"][0]["time"]["seconds"], 0.5);
     assert_eq!(ex["looping"], false);
     assert_eq!(ex["fps"], 30.0);
     let j = json_of(&d.join("precise.glb"));

@@ -41,25 +41,28 @@ fn run<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
     child.wait_with_output().unwrap()
 }
 
-#[test]
-fn import_gltf_on_each_regression_input_exits_1_with_one_line() {
-    let d = out_dir("import");
+fn import_regression(name: &str, out: &Path) -> std::process::Output {
     let cinf = repo("samples/v2_mf_smooth.cinf");
+    let input = repo("crates/retro-anim-gltf/tests/regressions").join(name);
+    run(&[
+        "import-gltf".as_ref(),
+        input.as_os_str(),
+        "--skeleton".as_ref(),
+        cinf.as_os_str(),
+        "--all".as_ref(),
+        "-o".as_ref(),
+        out.as_os_str(),
+    ])
+}
+
+#[test]
+fn import_gltf_on_each_malformed_regression_input_exits_1_with_one_line() {
+    let d = out_dir("import");
     for name in [
         "gltf_unknown_target_path.gltf",
         "gltf_primitive_missing_accessor.glb",
-        "gltf_slow_encode_180_keys.glb",
     ] {
-        let input = repo("crates/retro-anim-gltf/tests/regressions").join(name);
-        let out = run(&[
-            "import-gltf".as_ref(),
-            input.as_os_str(),
-            "--skeleton".as_ref(),
-            cinf.as_os_str(),
-            "--all".as_ref(),
-            "-o".as_ref(),
-            d.join(name).as_os_str(),
-        ]);
+        let out = import_regression(name, &d.join(name));
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{name}: {stderr}");
         let lines: Vec<&str> = stderr.lines().collect();
@@ -70,6 +73,40 @@ fn import_gltf_on_each_regression_input_exits_1_with_one_line() {
         );
         assert!(out.stdout.is_empty(), "{name}");
     }
+}
+
+/// The input that once kept the encoder busy for minutes is a valid (if odd) animation: it
+/// encodes, within the bound, to a file that verifies.
+#[test]
+fn import_gltf_of_the_slow_encode_input_gives_a_game_ready_file() {
+    let d = out_dir("import-slow");
+    let out = import_regression("gltf_slow_encode_180_keys.glb", &d);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(
+        stderr
+            .lines()
+            .all(|l| l.starts_with("retroanim: warning: ")),
+        "{stderr}"
+    );
+    let written: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(written.len(), 1, "{written:?}");
+    let bytes = std::fs::read(&written[0]).unwrap();
+    let anim = retro_anim::Anim::parse(&bytes, retro_anim::Game::Mp1).unwrap();
+    assert_eq!(anim.write(), bytes);
+    let decoded = anim.decode(retro_anim::DecodeMode::Engine).unwrap();
+    assert_eq!(decoded.frames.len(), 3);
+    assert_eq!(decoded.frames.last(), Some(&9359));
+    let verify = run(&["verify".as_ref(), written[0].as_os_str()]);
+    assert_eq!(
+        verify.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&verify.stdout)
+    );
 }
 
 #[test]

@@ -404,10 +404,10 @@ function renderTimeline() {
     const b = document.createElement('button');
     b.type = 'button';
     b.className = 'event';
-    b.style.left = `${Math.max(0, Math.min(100, (100 * e.time) / a.duration))}%`;
-    b.title = `${e.name} (${e.kind}, ${POI_TYPES[e.poi_type] ?? 'type ' + e.poi_type}) at ${fmt(e.time, 4)} s`;
+    b.style.left = `${Math.max(0, Math.min(100, (100 * e.time.seconds) / a.duration))}%`;
+    b.title = `${e.name} (${e.kind}, ${POI_TYPES[e.poi_type] ?? 'type ' + e.poi_type}) at ${fmt(e.time.seconds, 4)} s`;
     b.setAttribute('aria-label', b.title);
-    b.addEventListener('click', () => { state.playing = false; pose(e.time); });
+    b.addEventListener('click', () => { state.playing = false; pose(e.time.seconds); });
     events.appendChild(b);
   }
 }

@@ -324,12 +324,7 @@ fn info_json(a: &AnimationInfo) -> Value {
         "looping": a.looping,
         "frames": a.frames,
         "evnt": a.evnt,
-        "events": a.events.iter().map(|e| json!({
-            "time": e.time,
-            "kind": e.kind,
-            "name": e.name,
-            "poi_type": e.poi_type,
-        })).collect::<Vec<_>>(),
+        "events": retro_anim::json::to_value(&a.events),
     })
 }
 

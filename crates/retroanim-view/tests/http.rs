@@ -553,7 +553,7 @@ fn events_of_an_animation_reach_the_list() {
             ("Fire".into(), "int32".into(), 6)
         ]
     );
-    assert_eq!(a["events"][2]["time"], 0.05f32);
+    assert_eq!(a["events"][2]["time"]["seconds"], 0.05f32);
     // The GLB carries them too.
     let g = get(
         &v,

@@ -23,12 +23,14 @@ pub enum DecodeMode {
     Precise,
 }
 
-/// `CCharAnimTime` as stored in version 0 (spec §1.2): seconds and a type word.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// `CCharAnimTime` as stored in version 0 (spec §1.2): seconds and a type word. Its JSON form
+/// is `{"seconds": s, "type": t}`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct CharAnimTime {
     /// Seconds.
     pub seconds: f32,
     /// 0 NonZero, 1 ZeroIncreasing, 2 ZeroSteady, 3 ZeroDecreasing, 4 Infinity.
+    #[serde(rename = "type")]
     pub kind: u32,
 }
 

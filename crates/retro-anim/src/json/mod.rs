@@ -10,4 +10,4 @@ mod float;
 mod render;
 
 pub use float::{fmt_f32, fmt_f64, string};
-pub use render::{fragment, to_string, to_writer, Inline, Lines, Object, RenderError};
+pub use render::{fragment, to_string, to_value, to_writer, Inline, Lines, Object, RenderError};

@@ -36,6 +36,10 @@ pub fn fragment<T: Serialize + ?Sized>(value: &T) -> String {
 
 /// Appends the rendering of `value` (no trailing newline) at nesting depth 0.
 fn push<T: Serialize + ?Sized>(out: &mut String, value: &T) {
+    push_with(out, value, false);
+}
+
+fn push_with<T: Serialize + ?Sized>(out: &mut String, value: &T, strict: bool) {
     // The renderer itself never fails; a `Serialize` impl that reports an error leaves what it
     // wrote so far, which cannot happen with the crate's derived models.
     let _ = value.serialize(&mut Renderer {
@@ -43,7 +47,18 @@ fn push<T: Serialize + ?Sized>(out: &mut String, value: &T) {
         depth: 0,
         inline: false,
         lines: false,
+        strict,
     });
+}
+
+/// `value` as a `serde_json::Value` with the numbers [`to_string`] writes (an f32 is its exact
+/// widening, so it reads back as the same f32), for documents built with serde_json (glTF
+/// extras, the viewer's API). Non-finite floats, which JSON cannot hold, become `null`.
+pub fn to_value<T: Serialize + ?Sized>(value: &T) -> serde_json::Value {
+    let mut out = String::new();
+    push_with(&mut out, value, true);
+    // Strict rendering is always valid JSON.
+    serde_json::from_str(&out).unwrap_or(serde_json::Value::Null)
 }
 
 /// The renderer's error: only custom errors raised by a `Serialize` impl.
@@ -71,6 +86,8 @@ struct Renderer<'o> {
     inline: bool,
     /// The value is wrapped in [`Lines`]: an array puts each element on its own line.
     lines: bool,
+    /// Standard JSON: non-finite floats as `null` ([`to_value`]).
+    strict: bool,
 }
 
 /// Renders the wrapped value on one line, with Python's default separators (`{"a": 1, "b": 2}`),
@@ -127,6 +144,7 @@ impl Renderer<'_> {
             depth: self.depth + 1,
             inline: self.inline,
             lines: false,
+            strict: self.strict,
         }
     }
 
@@ -180,11 +198,19 @@ impl<'a, 'o> ser::Serializer for &'a mut Renderer<'o> {
         Ok(())
     }
     fn serialize_f32(self, v: f32) -> R {
-        push_f32(self.out, v);
+        if self.strict && !v.is_finite() {
+            self.out.push_str("null");
+        } else {
+            push_f32(self.out, v);
+        }
         Ok(())
     }
     fn serialize_f64(self, v: f64) -> R {
-        push_f64(self.out, v);
+        if self.strict && !v.is_finite() {
+            self.out.push_str("null");
+        } else {
+            push_f64(self.out, v);
+        }
         Ok(())
     }
     fn serialize_char(self, v: char) -> R {
@@ -230,6 +256,7 @@ impl<'a, 'o> ser::Serializer for &'a mut Renderer<'o> {
             depth: self.depth,
             inline,
             lines,
+            strict: self.strict,
         };
         value.serialize(&mut r)
     }
