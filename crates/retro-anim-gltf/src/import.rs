@@ -85,6 +85,31 @@ pub struct ImportOptions {
     /// The file's up axis; `None` reads our exporter's `up_axis` extras, else Y (glTF's and
     /// Blender's convention).
     pub up_axis: Option<UpAxis>,
+    /// Which of the file's animations to read.
+    pub pick: Pick,
+}
+
+/// Which animations of a glTF file [`import`] reads.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub enum Pick {
+    /// The file's only animation (an error naming them when it has several).
+    #[default]
+    Only,
+    /// The first animation of this name.
+    Named(String),
+    /// Every animation.
+    All,
+}
+
+impl Pick {
+    /// From a front end's "animation NAME" and "all" choices (a name wins).
+    pub fn from_choice(name: Option<&str>, all: bool) -> Self {
+        match name {
+            Some(n) => Pick::Named(n.to_string()),
+            None if all => Pick::All,
+            None => Pick::Only,
+        }
+    }
 }
 
 /// One imported animation.
@@ -603,13 +628,11 @@ fn trs(node: &gltf::Node<'_>) -> (DVec3, DQuat, DVec3) {
     )
 }
 
-/// Imports one animation, or every animation (`name = None` and `all = true`).
+/// Imports the animations [`ImportOptions::pick`] names.
 pub fn import(
     bytes: &[u8],
     load: &UriLoader<'_>,
     cinf: &Cinf,
-    name: Option<&str>,
-    all: bool,
     opts: &ImportOptions,
 ) -> Result<Vec<ImportedAnimation>, ImportError> {
     let doc = crate::read::parse(bytes)?;
@@ -617,10 +640,14 @@ pub fn import(
     if anims.is_empty() {
         return Err(ImportError::NoAnimation("the file has no animation".into()));
     }
-    let picked: Vec<&gltf::Animation<'_>> = match name {
-        Some(n) => {
+    let picked: Vec<&gltf::Animation<'_>> = match &opts.pick {
+        Pick::Named(n) => {
             // Names need not be unique in glTF: the first one of that name is the one asked for.
-            let found: Vec<_> = anims.iter().filter(|a| anim_name(a) == n).take(1).collect();
+            let found: Vec<_> = anims
+                .iter()
+                .filter(|a| anim_name(a) == *n)
+                .take(1)
+                .collect();
             if found.is_empty() {
                 let names: Vec<String> = anims.iter().map(anim_name).collect();
                 return Err(ImportError::NoAnimation(format!(
@@ -630,9 +657,9 @@ pub fn import(
             }
             found
         }
-        None if all => anims.iter().collect(),
-        None if anims.len() == 1 => anims.iter().collect(),
-        None => {
+        Pick::All => anims.iter().collect(),
+        Pick::Only if anims.len() == 1 => anims.iter().collect(),
+        Pick::Only => {
             let names: Vec<String> = anims.iter().map(anim_name).collect();
             return Err(ImportError::NoAnimation(format!(
                 "the file has {} animations ({}); pick one with --animation NAME or use --all",

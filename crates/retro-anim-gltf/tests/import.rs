@@ -9,7 +9,7 @@ use retro_anim::pose::{pose, PoseMode};
 use retro_anim::sample::Interpolation;
 use retro_anim::verify::{verify, Severity};
 use retro_anim::Anim;
-use retro_anim_gltf::import::{import, ImportError, ImportOptions};
+use retro_anim_gltf::import::{import, ImportError, ImportOptions, Pick};
 use serde_json::{json, Value};
 
 /// Root (3) at the origin, Hip (4) 1 up, Knee (5) 0.5 below the hip, in Retro Z-up axes.
@@ -187,7 +187,7 @@ fn samplers_missing_channels_and_extra_joints() {
         fps: Some(10.0),
         ..Default::default()
     };
-    let got = import(&three_samplers(), &no_files, &cinf, None, false, &opts).unwrap();
+    let got = import(&three_samplers(), &no_files, &cinf, &opts).unwrap();
     assert_eq!(got.len(), 1);
     let im = &got[0];
     assert_eq!(im.name, "Kick");
@@ -281,7 +281,16 @@ fn joints_with_their_own_rest_pose_are_converted_in_model_space() {
         fps: Some(4.0),
         ..Default::default()
     };
-    let im = &import(&bytes, &no_files, &cinf, Some("Bend"), false, &opts).unwrap()[0];
+    let im = &import(
+        &bytes,
+        &no_files,
+        &cinf,
+        &ImportOptions {
+            pick: Pick::Named("Bend".into()),
+            ..opts.clone()
+        },
+    )
+    .unwrap()[0];
     assert_eq!(im.unmapped_bones, vec![(6, "Toe".to_string())]);
     assert!(
         im.notes.iter().any(|n| n.contains("relative to it")),
@@ -330,15 +339,7 @@ fn long_root_motion_fits_sixteen_bits() {
     let anims = json!([{"name": "Walk", "samplers": [{"input": times, "output": walk}],
                         "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}]}]);
     let bytes = d.finish(nodes, json!([0, 1, 2]), anims);
-    let im = &import(
-        &bytes,
-        &no_files,
-        &cinf,
-        None,
-        false,
-        &ImportOptions::default(),
-    )
-    .unwrap()[0];
+    let im = &import(&bytes, &no_files, &cinf, &ImportOptions::default()).unwrap()[0];
     let root = im.animation.channel(3).unwrap();
     // glTF −Z is Retro +Y.
     assert_eq!(
@@ -368,13 +369,13 @@ fn bad_input_gives_clear_errors() {
     let opts = ImportOptions::default();
     // Not glTF at all.
     assert!(matches!(
-        import(b"hello", &no_files, &cinf, None, false, &opts),
+        import(b"hello", &no_files, &cinf, &opts),
         Err(ImportError::Gltf(_))
     ));
     // No animation.
     let d = Doc::new();
     let none = d.finish(json!([{"name": "Root"}]), Value::Null, json!([]));
-    let e = import(&none, &no_files, &cinf, None, false, &opts).unwrap_err();
+    let e = import(&none, &no_files, &cinf, &opts).unwrap_err();
     assert!(matches!(e, ImportError::NoAnimation(_)), "{e}");
     // No joint matches.
     let mut d = Doc::new();
@@ -385,7 +386,7 @@ fn bad_input_gives_clear_errors() {
         json!([0, 1]),
         json!([{"samplers": [{"input": t, "output": q}], "channels": [{"sampler": 0, "target": {"node": 0, "path": "rotation"}}]}]),
     );
-    let e = import(&strangers, &no_files, &cinf, None, false, &opts).unwrap_err();
+    let e = import(&strangers, &no_files, &cinf, &opts).unwrap_err();
     assert!(matches!(e, ImportError::NoMatchingJoints(_)), "{e}");
     assert!(
         e.to_string().contains("Tail") && e.to_string().contains("--map"),
@@ -398,7 +399,7 @@ fn bad_input_gives_clear_errors() {
             .collect(),
         ..Default::default()
     };
-    assert!(import(&strangers, &no_files, &cinf, None, false, &renamed).is_ok());
+    assert!(import(&strangers, &no_files, &cinf, &renamed).is_ok());
     // NaN keys.
     let mut d = Doc::new();
     let t = d.floats(&[0.0, 1.0], "SCALAR");
@@ -408,7 +409,7 @@ fn bad_input_gives_clear_errors() {
         json!([0, 1]),
         json!([{"name": "Bad", "samplers": [{"input": t, "output": q}], "channels": [{"sampler": 0, "target": {"node": 1, "path": "rotation"}}]}]),
     );
-    let e = import(&nan, &no_files, &cinf, None, false, &opts).unwrap_err();
+    let e = import(&nan, &no_files, &cinf, &opts).unwrap_err();
     assert!(matches!(e, ImportError::BadKeys(_)), "{e}");
     assert!(e.to_string().contains("NaN"), "{e}");
     // Several animations need a choice.
@@ -420,19 +421,46 @@ fn bad_input_gives_clear_errors() {
         let s = json!([{"input": t, "output": q}]);
         d.finish(json!([{"name": "Root"}]), json!([0]), json!([{"name": "A", "samplers": s, "channels": ch}, {"name": "B", "samplers": s, "channels": ch}]))
     };
-    let e = import(&two, &no_files, &cinf, None, false, &opts).unwrap_err();
+    let e = import(&two, &no_files, &cinf, &opts).unwrap_err();
     assert!(e.to_string().contains("--animation"), "{e}");
     assert_eq!(
-        import(&two, &no_files, &cinf, None, true, &opts)
-            .unwrap()
-            .len(),
+        import(
+            &two,
+            &no_files,
+            &cinf,
+            &ImportOptions {
+                pick: Pick::All,
+                ..opts.clone()
+            }
+        )
+        .unwrap()
+        .len(),
         2
     );
     assert_eq!(
-        import(&two, &no_files, &cinf, Some("B"), false, &opts).unwrap()[0].name,
+        import(
+            &two,
+            &no_files,
+            &cinf,
+            &ImportOptions {
+                pick: Pick::Named("B".into()),
+                ..opts.clone()
+            }
+        )
+        .unwrap()[0]
+            .name,
         "B"
     );
-    let e = import(&two, &no_files, &cinf, Some("C"), false, &opts).unwrap_err();
+    let e = import(
+        &two,
+        &no_files,
+        &cinf,
+        &ImportOptions {
+            pick: Pick::Named("C".into()),
+            ..opts.clone()
+        },
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("A, B"), "{e}");
 }
 
@@ -478,7 +506,7 @@ fn scale_keys_move_the_joints_below_and_unit_ones_are_silent() {
         fps: Some(2.0),
         ..Default::default()
     };
-    let im = &import(&unit_file, &no_files, &cinf, None, false, &opts).unwrap()[0];
+    let im = &import(&unit_file, &no_files, &cinf, &opts).unwrap()[0];
     assert!(
         im.notes.iter().all(|n| !n.contains("scale")),
         "{:?}",
@@ -502,7 +530,7 @@ fn scale_keys_move_the_joints_below_and_unit_ones_are_silent() {
             {"sampler": 0, "target": {"node": 1, "path": "scale"}}
         ]}]),
     );
-    let im = &import(&grow_file, &no_files, &cinf, None, false, &opts).unwrap()[0];
+    let im = &import(&grow_file, &no_files, &cinf, &opts).unwrap()[0];
     assert!(
         im.notes
             .iter()
@@ -532,7 +560,7 @@ fn scale_keys_move_the_joints_below_and_unit_ones_are_silent() {
             {"sampler": 0, "target": {"node": 1, "path": "scale"}}
         ]}]),
     );
-    let im = &import(&vanish_file, &no_files, &cinf, None, false, &opts).unwrap()[0];
+    let im = &import(&vanish_file, &no_files, &cinf, &opts).unwrap()[0];
     let a = &im.animation;
     assert!(a
         .channels
@@ -584,7 +612,7 @@ fn keys_in_opposite_hemispheres_do_not_spin_between_frames() {
         fps: Some(1.0),
         ..Default::default()
     };
-    let a = &import(&file, &no_files, &cinf, None, false, &opts).unwrap()[0].animation;
+    let a = &import(&file, &no_files, &cinf, &opts).unwrap()[0].animation;
     let hip = a.channel(4).unwrap();
     for w in hip.rotations.windows(2) {
         let dot: f32 = (0..4).map(|k| w[0][k] * w[1][k]).sum();
@@ -630,7 +658,7 @@ fn names_blender_cut_short_still_match() {
         )
     };
     let opts = ImportOptions::default();
-    let im = &import(&file(&cut), &no_files, &cinf, None, false, &opts).unwrap()[0];
+    let im = &import(&file(&cut), &no_files, &cinf, &opts).unwrap()[0];
     assert!(im.unmapped_joints.is_empty(), "{:?}", im.unmapped_joints);
     assert!(im.unmapped_bones.is_empty(), "{:?}", im.unmapped_bones);
     let hip = im.animation.channel(4).unwrap();
@@ -643,7 +671,7 @@ fn names_blender_cut_short_still_match() {
             n.name = format!("{long_hip}_knee").into_bytes();
         }
     }
-    let im = &import(&file(&cut), &no_files, &cinf, None, false, &opts).unwrap()[0];
+    let im = &import(&file(&cut), &no_files, &cinf, &opts).unwrap()[0];
     assert!(
         im.unmapped_joints.contains(&cut),
         "{:?}",
@@ -679,9 +707,10 @@ fn an_animation_name_used_twice_imports_once() {
         &file,
         &no_files,
         &cinf,
-        Some("Wave"),
-        false,
-        &ImportOptions::default(),
+        &ImportOptions {
+            pick: Pick::Named("Wave".into()),
+            ..ImportOptions::default()
+        },
     )
     .unwrap();
     assert_eq!(got.len(), 1);
@@ -692,9 +721,10 @@ fn an_animation_name_used_twice_imports_once() {
         &file,
         &no_files,
         &cinf,
-        None,
-        true,
-        &ImportOptions::default(),
+        &ImportOptions {
+            pick: Pick::All,
+            ..ImportOptions::default()
+        },
     )
     .unwrap();
     assert_eq!(all.len(), 2);
@@ -715,15 +745,7 @@ fn a_late_first_key_is_noted() {
             {"sampler": 0, "target": {"node": 1, "path": "rotation"}}
         ]}]),
     );
-    let im = &import(
-        &file,
-        &no_files,
-        &cinf,
-        None,
-        false,
-        &ImportOptions::default(),
-    )
-    .unwrap()[0];
+    let im = &import(&file, &no_files, &cinf, &ImportOptions::default()).unwrap()[0];
     assert!(
         im.notes.iter().any(|n| n.contains("first key is at")),
         "{:?}",

@@ -86,8 +86,6 @@ fn scale_channels_come_back_as_the_engine_scales() {
         &bytes,
         &|_| Err("no buffers".into()),
         &cinf,
-        None,
-        false,
         &ImportOptions::default(),
     )
     .unwrap()

@@ -5,7 +5,7 @@
 
 use retro_anim::cinf::Cinf;
 use retro_anim::Game;
-use retro_anim_gltf::import::{animation_names, import, ImportError, ImportOptions};
+use retro_anim_gltf::import::{animation_names, import, ImportError, ImportOptions, Pick};
 use std::path::Path;
 
 fn file(dir: &str, name: &str) -> Vec<u8> {
@@ -36,9 +36,10 @@ fn import_all(
         bytes,
         &no_files,
         cinf,
-        None,
-        true,
-        &ImportOptions::default(),
+        &ImportOptions {
+            pick: Pick::All,
+            ..ImportOptions::default()
+        },
     )
 }
 

@@ -13,7 +13,7 @@ use retro_anim_gltf::characters::{
     export_character_glb, kind, list_characters, load_clips, CharacterExportOptions, MeshKind,
     ResourceSet,
 };
-use retro_anim_gltf::import::{folder_loader, import, ImportOptions};
+use retro_anim_gltf::import::{folder_loader, import, ImportOptions, Pick};
 use retro_anim_gltf::{export, AnimationSource, ExportOptions};
 use std::path::{Path, PathBuf};
 
@@ -45,7 +45,16 @@ fn no_files(uri: &str) -> Result<Vec<u8>, String> {
 /// Default import of every animation of `glb`, then the encoder `import-gltf` runs, for the
 /// version of the matching original.
 fn import_and_encode(glb: &[u8], cinf: &Cinf, originals: &[&Animation]) -> Vec<Animation> {
-    let imported = import(glb, &no_files, cinf, None, true, &ImportOptions::default()).unwrap();
+    let imported = import(
+        glb,
+        &no_files,
+        cinf,
+        &ImportOptions {
+            pick: Pick::All,
+            ..ImportOptions::default()
+        },
+    )
+    .unwrap();
     assert_eq!(imported.len(), originals.len());
     imported
         .iter()
@@ -207,15 +216,7 @@ fn a_gltf_named_with_hash_spaces_and_non_ascii_imports_back() {
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(json["buffers"][0]["uri"], "walk%20%231%20%C3%BC.bin");
     let load = folder_loader(&gltf_path);
-    let im = import(
-        text.as_bytes(),
-        &load,
-        &cinf,
-        None,
-        false,
-        &ImportOptions::default(),
-    )
-    .unwrap();
+    let im = import(text.as_bytes(), &load, &cinf, &ImportOptions::default()).unwrap();
     let back = encode_v0(&im[0].animation, Some(&cinf))
         .unwrap()
         .anim
@@ -242,8 +243,6 @@ fn a_gltf_named_with_hash_spaces_and_non_ascii_imports_back() {
             j.to_string().as_bytes(),
             &folder_loader(&inner.join("a.gltf")),
             &cinf,
-            None,
-            false,
             &ImportOptions::default(),
         )
         .unwrap_err();
@@ -261,8 +260,6 @@ fn a_gltf_named_with_hash_spaces_and_non_ascii_imports_back() {
         j.to_string().as_bytes(),
         &no_files,
         &cinf,
-        None,
-        false,
         &ImportOptions::default(),
     )
     .unwrap();

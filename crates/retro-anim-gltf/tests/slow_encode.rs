@@ -9,7 +9,7 @@ use retro_anim::cinf::Cinf;
 use retro_anim::encode::{encode_v2, floor, EncodeOptions};
 use retro_anim::verify::{verify, Severity};
 use retro_anim::Anim;
-use retro_anim_gltf::import::{import, ImportOptions};
+use retro_anim_gltf::import::{import, ImportOptions, Pick};
 use std::path::PathBuf;
 
 fn root() -> PathBuf {
@@ -30,9 +30,10 @@ fn half_turn_keys_far_apart_encode_or_fail_cleanly() {
         &bytes,
         &no_files,
         &cinf,
-        None,
-        true,
-        &ImportOptions::default(),
+        &ImportOptions {
+            pick: Pick::All,
+            ..ImportOptions::default()
+        },
     )
     .unwrap();
     assert!(!imported.is_empty());

@@ -18,7 +18,7 @@ use retro_anim::encode::{encode_v0, encode_v2, EncodeOptions, EncodeReport, Enco
 use retro_anim::file::{AnyFile, VerifyOptions};
 use retro_anim::pose::{pose_document, PoseDocument, PoseOptions, PoseRequest, Rig};
 use retro_anim::{Animation, DecodeMode};
-use retro_anim_gltf::import::{import, ImportOptions, ImportedAnimation};
+use retro_anim_gltf::import::{import, ImportOptions, ImportedAnimation, Pick};
 use retro_anim_gltf::{
     export_character, AnimationSource, CharacterModel, EventSource, ExportOptions, Sampling, UpAxis,
 };
@@ -586,8 +586,6 @@ fn read(
     py: Python<'_>,
     data: &[u8],
     cinf: &Cinf,
-    animation: Option<&str>,
-    all: bool,
     options: &ImportOptions,
     buffers: &HashMap<String, PyBackedBytes>,
 ) -> PyResult<Vec<ImportedAnimation>> {
@@ -597,18 +595,20 @@ fn read(
             .map(|b| b.to_vec())
             .ok_or_else(|| format!("buffer \"{uri}\" is not in buffers="))
     };
-    guarded(py, || import(data, &load, cinf, animation, all, options))?.map_err(value_error)
+    guarded(py, || import(data, &load, cinf, options))?.map_err(value_error)
 }
 
 fn import_options(
     fps: Option<f64>,
     map: Option<HashMap<String, String>>,
     keep_z_up: bool,
+    pick: Pick,
 ) -> ImportOptions {
     ImportOptions {
         fps,
         map: map.unwrap_or_default(),
         up_axis: keep_z_up.then_some(UpAxis::Z),
+        pick,
     }
 }
 
@@ -635,13 +635,11 @@ fn read_gltf(
     keep_z_up: bool,
     buffers: Option<HashMap<String, PyBackedBytes>>,
 ) -> PyResult<Vec<(String, PyAnimation)>> {
-    let options = import_options(fps, map, keep_z_up);
+    let options = import_options(fps, map, keep_z_up, Pick::from_choice(animation, all));
     let found = read(
         py,
         &data,
         &skeleton.inner,
-        animation,
-        all,
         &options,
         &buffers.unwrap_or_default(),
     )?;
@@ -695,17 +693,9 @@ fn import_gltf<'py>(
         ..EncodeOptions::default()
     };
     let budget = Budget::new(version, options, min_bits, true)?;
-    let options = import_options(fps, map, keep_z_up);
+    let options = import_options(fps, map, keep_z_up, Pick::from_choice(animation, false));
     let cinf = &skeleton.inner;
-    let mut found = read(
-        py,
-        &data,
-        cinf,
-        animation,
-        false,
-        &options,
-        &buffers.unwrap_or_default(),
-    )?;
+    let mut found = read(py, &data, cinf, &options, &buffers.unwrap_or_default())?;
     let Some(mut im) = found.pop() else {
         return Err(value_error("the file has no animation"));
     };

@@ -143,8 +143,6 @@ fn animation_from_gltf(args: &EncodeArgs, bytes: &[u8]) -> Result<Animation> {
         bytes,
         &load,
         &cinf,
-        None,
-        false,
         &retro_anim_gltf::import::ImportOptions::default(),
     )
     .with_context(|| format!("{}", args.input.display()))?;

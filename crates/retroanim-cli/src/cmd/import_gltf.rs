@@ -5,7 +5,7 @@ use crate::cli::{ForceFlag, GameFlag};
 use crate::io::{check_not_input, emit, load_cinf, read, write_atomic};
 use anyhow::{Context, Result};
 use retro_anim::pak::parse_id;
-use retro_anim_gltf::import::{import, ImportOptions};
+use retro_anim_gltf::import::{import, ImportOptions, Pick};
 use retro_anim_gltf::names::{unique_file_stems, RenameMap};
 use retro_anim_gltf::UpAxis;
 use std::path::{Path, PathBuf};
@@ -74,16 +74,10 @@ pub fn run(args: &ImportArgs) -> Result<ExitCode> {
         fps: args.fps,
         map: map.0,
         up_axis: args.keep_z_up.then_some(UpAxis::Z),
+        pick: Pick::from_choice(args.animation.as_deref(), args.all),
     };
-    let mut imported = import(
-        &bytes,
-        &load,
-        &cinf,
-        args.animation.as_deref(),
-        args.all,
-        &opts,
-    )
-    .with_context(|| format!("{}", args.input.display()))?;
+    let mut imported =
+        import(&bytes, &load, &cinf, &opts).with_context(|| format!("{}", args.input.display()))?;
     let evnt = match args.evnt.as_deref() {
         Some(s) => Some(parse_id(s).with_context(|| format!("\"{s}\" is not a resource id"))?),
         None => None,
