@@ -211,16 +211,40 @@ mod mp1 {
 
     // Random and damaged inputs
 
-    fn vectors() -> Vec<Vec<u8>> {
-        let mut out = test_support::vector_files_bytes("vectors", ".anim");
-        out.sort();
-        assert!(out.len() >= 17);
+    /// Every ANIM vector of both games, with its game.
+    fn vectors() -> Vec<(Vec<u8>, Game)> {
+        let mut out = Vec::new();
+        for (set, game) in SETS {
+            let mut files = test_support::vector_files_bytes(set, ".anim");
+            files.sort();
+            out.extend(files.into_iter().map(|b| (b, game)));
+        }
+        assert!(out.len() >= 17 + 13, "{}", out.len());
         out
     }
 
-    /// Everything a user can do with bytes: parse, write, decode both ways, verify.
+    /// Damages a vector: `flips` = (byte, bit) pairs.
+    fn mutate(which: usize, flips: &[(usize, u8)]) -> (Vec<u8>, Game) {
+        let all = vectors();
+        let (mut bytes, game) = all[which % all.len()].clone();
+        for &(at, bit) in flips {
+            if !bytes.is_empty() {
+                let i = at % bytes.len();
+                bytes[i] ^= 1 << bit;
+            }
+        }
+        (bytes, game)
+    }
+
+    /// Everything a user can do with bytes: parse (as either game), write, decode both ways,
+    /// verify, sample.
     fn exercise(bytes: &[u8]) {
-        if let Ok(a) = Anim::parse(bytes, retro_anim::Game::Mp1) {
+        exercise_as(bytes, Game::Mp1);
+        exercise_as(bytes, Game::Mp2);
+    }
+
+    fn exercise_as(bytes: &[u8], game: Game) {
+        if let Ok(a) = Anim::parse(bytes, game) {
             assert_eq!(a.write(), bytes, "parse then write must be exact");
             let _ = a.decode(DecodeMode::Precise);
             let _ = verify::verify(&a, bytes);
@@ -244,7 +268,7 @@ mod mp1 {
 
     #[test]
     fn every_truncation_of_every_vector_is_an_error_or_exact() {
-        for v in vectors() {
+        for (v, _) in vectors() {
             for n in 0..v.len() {
                 exercise(&v[..n]);
             }
@@ -264,14 +288,7 @@ mod mp1 {
 
         #[test]
         fn mutated_vectors_never_panic(which in 0usize..64, flips in prop::collection::vec((any::<usize>(), 0u8..8), 1..6), cut in any::<usize>()) {
-            let all = vectors();
-            let mut bytes = all[which % all.len()].clone();
-            for (at, bit) in flips {
-                if !bytes.is_empty() {
-                    let i = at % bytes.len();
-                    bytes[i] ^= 1 << bit;
-                }
-            }
+            let (bytes, _) = mutate(which, &flips);
             exercise(&bytes);
             let cut = cut % (bytes.len() + 1);
             exercise(&bytes[..cut]);
@@ -285,16 +302,13 @@ mod mp1 {
         /// panic (the encoder may refuse them, with an error).
         #[test]
         fn mutated_vectors_pose_and_encode(which in 0usize..64, flips in prop::collection::vec((any::<usize>(), 0u8..8), 1..4)) {
-            let all = vectors();
-            let mut bytes = all[which % all.len()].clone();
-            for (at, bit) in flips {
-                if !bytes.is_empty() {
-                    let i = at % bytes.len();
-                    bytes[i] ^= 1 << bit;
-                }
+            let (bytes, game) = mutate(which, &flips);
+            let cinf = match game {
+                Game::Mp1 => Cinf::parse(&vector_bytes("vectors", "cinf_named.cinf"), game),
+                Game::Mp2 => Cinf::parse(&vector_bytes("vectors-echoes", "v2_scale.cinf"), game),
             }
-            let cinf = Cinf::parse(&vector_bytes("vectors", "cinf_named.cinf"), retro_anim::Game::Mp1).unwrap();
-            if let Ok(d) = Anim::parse(&bytes, retro_anim::Game::Mp1).and_then(|a| a.decode(DecodeMode::Engine)) {
+            .unwrap();
+            if let Ok(d) = Anim::parse(&bytes, game).and_then(|a| a.decode(DecodeMode::Engine)) {
                 for mode in [pose::PoseMode::Engine, pose::PoseMode::Baked] {
                     let _ = pose::pose(&d, &cinf, d.duration * 0.5, mode, sample::Interpolation::Engine);
                 }

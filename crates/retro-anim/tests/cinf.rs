@@ -215,10 +215,15 @@ mod mp1 {
         assert!(err.to_string().contains("0x1C"), "{err}");
     }
 
+    /// Every CINF vector of both games.
     fn vector_cinfs() -> Vec<Vec<u8>> {
-        vector_files(MP1, ".cinf")
+        [MP1, "vectors-echoes"]
             .iter()
-            .map(|n| vector_bytes(MP1, n))
+            .flat_map(|set| {
+                vector_files(set, ".cinf")
+                    .into_iter()
+                    .map(move |n| vector_bytes(set, &n))
+            })
             .collect()
     }
 
@@ -227,9 +232,12 @@ mod mp1 {
 
         #[test]
         fn parsers_never_panic_on_random_bytes(data in proptest::collection::vec(any::<u8>(), 0..512)) {
-            // Whatever parses must write back unchanged: the layout keeps every byte.
-            if let Ok(c) = Cinf::parse(&data, retro_anim::Game::Mp1) {
-                prop_assert_eq!(c.write(), data.clone());
+            // Whatever parses (as either game) must write back unchanged: the layout keeps
+            // every byte.
+            for game in [retro_anim::Game::Mp1, retro_anim::Game::Mp2] {
+                if let Ok(c) = Cinf::parse(&data, game) {
+                    prop_assert_eq!(c.write(), data.clone());
+                }
             }
         }
 
@@ -241,10 +249,12 @@ mod mp1 {
                 let bit = b.index(data.len() * 8);
                 data[bit / 8] ^= 1 << (bit % 8);
             }
-            if let Ok(c) = Cinf::parse(&data, retro_anim::Game::Mp1) {
-                prop_assert_eq!(c.write(), data.clone());
-                let _ = c.validate();
-                let _ = c.to_json();
+            for game in [retro_anim::Game::Mp1, retro_anim::Game::Mp2] {
+                if let Ok(c) = Cinf::parse(&data, game) {
+                    prop_assert_eq!(c.write(), data.clone());
+                    let _ = c.validate();
+                    let _ = c.to_json();
+                }
             }
         }
     }
