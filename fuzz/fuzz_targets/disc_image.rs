@@ -34,7 +34,12 @@ fuzz_target!(|data: &[u8]| {
     let Ok(disc) = Disc::from_bytes(bytes) else {
         return;
     };
-    let _ = (disc.game_id(), disc.title(), disc.format(), disc.header_game());
+    let _ = (
+        disc.game_id(),
+        disc.title(),
+        disc.format(),
+        disc.header_game(),
+    );
     let _ = paks::disc_listing(&disc, "fuzz");
     let _ = paks::disc_json(&disc);
     for f in disc.files().iter().take(16) {

@@ -6,7 +6,7 @@
 use libfuzzer_sys::fuzz_target;
 use retro_anim::cinf::Cinf;
 use retro_anim::Game;
-use retro_anim_gltf::import::{animation_names, import, ImportOptions};
+use retro_anim_gltf::import::{animation_names, import, ImportOptions, Pick};
 use std::sync::OnceLock;
 
 fn skeleton() -> &'static Cinf {
@@ -37,10 +37,14 @@ fn glb(json: &[u8], bin: &[u8]) -> Vec<u8> {
 }
 
 fuzz_target!(|data: &[u8]| {
+    let opts = ImportOptions {
+        pick: Pick::All,
+        ..ImportOptions::default()
+    };
     let load = |_: &str| -> Result<Vec<u8>, String> { Ok(data.to_vec()) };
     let framed = (!data.starts_with(b"glTF")).then(|| glb(data, data));
     for bytes in std::iter::once(data).chain(framed.as_deref()) {
         let _ = animation_names(bytes);
-        let _ = import(bytes, &load, skeleton(), None, true, &ImportOptions::default());
+        let _ = import(bytes, &load, skeleton(), &opts);
     }
 });

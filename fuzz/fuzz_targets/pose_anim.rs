@@ -56,7 +56,14 @@ fuzz_target!(|data: &[u8]| {
             for &t in &times {
                 for mode in [PoseMode::Engine, PoseMode::Baked] {
                     for interpolation in [Interpolation::Engine, Interpolation::Smooth] {
-                        let p = rig.pose(&a, t, &PoseOptions { mode, interpolation });
+                        let p = rig.pose(
+                            &a,
+                            t,
+                            &PoseOptions {
+                                mode,
+                                interpolation,
+                            },
+                        );
                         assert_eq!(p.len(), joints);
                     }
                 }
