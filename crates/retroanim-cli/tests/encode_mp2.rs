@@ -156,3 +156,96 @@ fn encode_of_an_mp2_dump_writes_mp2_and_the_scale_budget_is_a_flag() {
     assert_eq!(a.game(), Game::Mp1);
     ok(&run(&["verify", path(&mp1), "--game", "mp1"]), "verify mp1");
 }
+
+/// Angle of the rotation between two quaternions (normalised first), in degrees, from the chord
+/// between them: `acos` of the dot product loses all precision near 1.
+fn angle_deg(a: [f32; 4], b: [f32; 4]) -> f64 {
+    let unit = |q: [f32; 4]| {
+        let q = q.map(f64::from);
+        let n = q.iter().map(|c| c * c).sum::<f64>().sqrt();
+        q.map(|c| c / n)
+    };
+    let (a, mut b) = (unit(a), unit(b));
+    if (0..4).map(|i| a[i] * b[i]).sum::<f64>() < 0.0 {
+        b = b.map(|c| -c);
+    }
+    let chord = (0..4).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt();
+    4.0 * (chord / 2.0).asin().to_degrees()
+}
+
+fn dist(a: [f32; 3], b: [f32; 3]) -> f64 {
+    (0..3)
+        .map(|i| (f64::from(a[i]) - f64::from(b[i])).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// An Echoes clip with scale channels out to glTF and back with default flags: the skeleton's
+/// game makes the result an MP2 ANIM, which verifies, and which the engine samples within the
+/// default budgets of the original at every original key, rotations, translations and scales.
+#[test]
+fn import_gltf_on_an_mp2_skeleton_round_trips_an_echoes_clip_with_scale() {
+    let dir = out_dir("import-gltf-mp2");
+    let (anim, cinf) = (vector(SET, "v2_scale.anim"), vector(SET, "v2_scale.cinf"));
+    let glb = dir.join("scale.glb");
+    let back = dir.join("scale.anim");
+    ok(
+        &run(&[
+            "export-gltf",
+            path(&anim),
+            "--skeleton",
+            path(&cinf),
+            "-o",
+            path(&glb),
+        ]),
+        "export",
+    );
+    ok(
+        &run(&[
+            "import-gltf",
+            path(&glb),
+            "--skeleton",
+            path(&cinf),
+            "-o",
+            path(&back),
+        ]),
+        "import",
+    );
+    let bytes = std::fs::read(&back).unwrap();
+    assert_eq!(
+        retro_anim::detect::detect_game(&bytes, retro_anim::detect::Format::Anim),
+        Game::Mp2
+    );
+    ok(&run(&["verify", path(&back)]), "verify");
+    let want = Anim::parse(&std::fs::read(&anim).unwrap(), Game::Mp2)
+        .unwrap()
+        .decode(DecodeMode::Engine)
+        .unwrap();
+    let got = Anim::parse(&bytes, Game::Mp2)
+        .unwrap()
+        .decode(DecodeMode::Engine)
+        .unwrap();
+    use retro_anim::sample::{key_times, sample, Interpolation};
+    let (mut rot, mut tr, mut sc, mut scaled) = (0.0f64, 0.0f64, 0.0f64, 0);
+    for t in key_times(&want) {
+        let w = sample(&want, t, Interpolation::Engine);
+        let g = sample(&got, t, Interpolation::Engine);
+        for ws in &w {
+            let gs = g.iter().find(|s| s.bone_id == ws.bone_id).unwrap();
+            rot = rot.max(angle_deg(ws.rotation, gs.rotation));
+            if let (Some(a), Some(b)) = (ws.translation, gs.translation) {
+                tr = tr.max(dist(a, b));
+            }
+            if let Some(a) = ws.scale {
+                let b = gs.scale.unwrap_or([1.0; 3]);
+                sc = sc.max(dist(a, b));
+                scaled += 1;
+            }
+        }
+    }
+    assert!(scaled > 0);
+    // The budgets, up to the float32 rounding of the measurement.
+    assert!(rot <= 0.05 + 1e-4, "rotation {rot}°");
+    assert!(tr <= 0.0005 + 1e-6, "translation {tr}");
+    assert!(sc <= 0.0005 + 1e-6, "scale {sc}");
+}

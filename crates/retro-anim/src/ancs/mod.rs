@@ -58,7 +58,7 @@ const META_MIN_SIZE: usize = 8;
 /// Smallest MetaTrans: a Snap.
 const TRANS_MIN_SIZE: usize = 4;
 
-/// A parsed MP1 ANCS file.
+/// A parsed ANCS file (either game).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Ancs {
     /// The game whose layout the file uses (MP1 §3, MP2 §6.3).
