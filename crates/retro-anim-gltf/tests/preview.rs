@@ -127,3 +127,27 @@ fn an_empty_skeleton_or_clip_still_draws() {
     let (_, _, fr) = frames(&render_gif(&empty, &Cinf::default(), &opts).unwrap());
     assert_eq!(fr.len(), 1);
 }
+
+/// An Echoes clip on its MP2 skeleton: every frame slot drawn, and the motion shows.
+#[test]
+fn echoes_clips_preview_on_their_skeleton() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests-data/vectors-echoes");
+    let game = retro_anim::Game::Mp2;
+    let anim = Anim::parse(&std::fs::read(dir.join("v2_scale.anim")).unwrap(), game)
+        .unwrap()
+        .decode(DecodeMode::Engine)
+        .unwrap();
+    let cinf = Cinf::parse(&std::fs::read(dir.join("v2_scale.cinf")).unwrap(), game).unwrap();
+    let opts = PreviewOptions {
+        width: 64,
+        height: 64,
+        ..PreviewOptions::default()
+    };
+    let (w, h, fr) = frames(&render_gif(&anim, &cinf, &opts).unwrap());
+    assert_eq!((w, h), (64, 64));
+    assert_eq!(fr.len(), every_frame_times(&anim).len());
+    assert!(fr.windows(2).any(|p| p[0].1 != p[1].1));
+    let px = &fr[0].1;
+    let drawn = px.chunks_exact(4).filter(|p| *p != &px[0..4]).count();
+    assert!(drawn > 30, "{drawn} pixels drawn");
+}
