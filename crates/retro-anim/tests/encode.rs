@@ -6,6 +6,7 @@ use retro_anim::encode::{encode_v0, encode_v2, measure, EncodeOptions};
 use retro_anim::verify::{verify, Severity};
 use retro_anim::{Anim, Animation, Channel, DecodeMode};
 use std::path::PathBuf;
+use test_support::axis_angle;
 
 fn vector(name: &str) -> Animation {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -24,18 +25,6 @@ fn assert_game_safe(bytes: &[u8], what: &str) {
         .filter(|f| f.severity == Severity::Error)
         .collect();
     assert!(errors.is_empty(), "{what}: {errors:#?}");
-}
-
-fn axis_angle(axis: [f64; 3], deg: f64) -> [f32; 4] {
-    let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
-    let h = deg.to_radians() / 2.0;
-    let s = h.sin() / n;
-    [
-        h.cos() as f32,
-        (axis[0] * s) as f32,
-        (axis[1] * s) as f32,
-        (axis[2] * s) as f32,
-    ]
 }
 
 /// Sums of sines per bone, a slow spin through ±180°, and a root walking far from the origin.

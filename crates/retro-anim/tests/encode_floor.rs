@@ -12,6 +12,7 @@ use retro_anim::encode::{encode_v2, floor, rotation_error_deg, EncodeOptions, En
 use retro_anim::sample::{sample, Interpolation};
 use retro_anim::verify::{verify, Severity};
 use retro_anim::{Anim, Animation, Channel, DecodeMode};
+use test_support::axis_angle;
 
 /// The largest rotation (°) and translation errors of an encoded file, measured here from the
 /// bytes with the public decoder and sampler (independently of the encoder's own report).
@@ -49,20 +50,6 @@ fn check(a: &Animation, e: &Encoded, br: f64, bt: f64, what: &str) {
         .filter(|f| f.severity == Severity::Error)
         .collect();
     assert!(errors.is_empty(), "{what}: {errors:#?}");
-}
-
-fn axis_angle(axis: [f64; 3], deg: f64) -> [f32; 4] {
-    let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
-        .sqrt()
-        .max(1e-9);
-    let h = deg.to_radians() / 2.0;
-    let s = h.sin() / n;
-    [
-        h.cos() as f32,
-        (axis[0] * s) as f32,
-        (axis[1] * s) as f32,
-        (axis[2] * s) as f32,
-    ]
 }
 
 /// What a bone does in a random clip.

@@ -12,6 +12,7 @@ use retro_anim::sample::{sample, Interpolation};
 use retro_anim::verify::{verify, Severity};
 use retro_anim::{Anim, Animation, Channel, DecodeMode, Game};
 use std::path::PathBuf;
+use test_support::axis_angle;
 
 fn vectors_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests-data/vectors-echoes")
@@ -337,20 +338,6 @@ fn spec() -> impl Strategy<Value = Spec> {
             seed,
             bones,
         })
-}
-
-fn axis_angle(axis: [f64; 3], deg: f64) -> [f32; 4] {
-    let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
-        .sqrt()
-        .max(1e-9);
-    let h = deg.to_radians() / 2.0;
-    let s = h.sin() / n;
-    [
-        h.cos() as f32,
-        (axis[0] * s) as f32,
-        (axis[1] * s) as f32,
-        (axis[2] * s) as f32,
-    ]
 }
 
 /// A clip from a spec: bone 0 walks, the other bones follow their tracks at ids with gaps.

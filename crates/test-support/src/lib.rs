@@ -139,3 +139,19 @@ pub fn run_in(bin: &str, cwd: Option<&Path>, args: &[&str]) -> Output {
         .output()
         .unwrap_or_else(|e| panic!("cannot run {bin}: {e}"))
 }
+
+/// The unit quaternion (w, x, y, z) of a rotation by `deg` degrees about `axis` (any length; a
+/// zero axis gives the identity's w with zero x, y, z), for building test clips.
+pub fn axis_angle(axis: [f64; 3], deg: f64) -> [f32; 4] {
+    let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
+        .sqrt()
+        .max(1e-9);
+    let h = deg.to_radians() / 2.0;
+    let s = h.sin() / n;
+    [
+        h.cos() as f32,
+        (axis[0] * s) as f32,
+        (axis[1] * s) as f32,
+        (axis[2] * s) as f32,
+    ]
+}

@@ -4,18 +4,7 @@
 //! frequencies, one joint spinning through 180° and beyond, and about 0.1° of per-frame noise.
 
 use retro_anim::{Animation, Channel};
-
-fn axis_angle(axis: [f64; 3], deg: f64) -> [f32; 4] {
-    let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
-    let h = deg.to_radians() / 2.0;
-    let s = h.sin() / n;
-    [
-        h.cos() as f32,
-        (axis[0] * s) as f32,
-        (axis[1] * s) as f32,
-        (axis[2] * s) as f32,
-    ]
-}
+use test_support::axis_angle;
 
 /// `bones` channels (ids 3, 4, ...) × `frames` keyed frames at 30 fps.
 pub fn character(bones: u32, frames: u32) -> Animation {
