@@ -19,12 +19,13 @@ use crate::check::{Finding, Severity};
 use crate::cinf::{Cinf, MAX_BONES};
 use crate::cmdl::{Attribute, Cmdl, VertexIndices};
 use crate::error::{Error, Result};
-use crate::json;
 use crate::math::{quat_rotate, Quat, Vec3, IDENTITY};
 use crate::pose::{BonePose, ROOT_MOTION_BONE};
 use crate::Game;
-use serde::Serialize;
 use std::collections::HashMap;
+
+#[cfg(feature = "json")]
+mod json_form;
 
 /// The engine skins with this many weights of each rule and reads the rest without using them
 /// (ASM `StreamInSkinWeighting`).
@@ -134,21 +135,6 @@ impl TrailerCount {
                     }
                 }
             }
-        }
-    }
-
-    fn json(&self) -> TrailerJson<'_> {
-        match self {
-            TrailerCount::Count(n) => TrailerJson {
-                form: "count",
-                count: u64::from(*n),
-                legacy: None,
-            },
-            TrailerCount::Legacy(v) => TrailerJson {
-                form: "legacy",
-                count: v.len() as u64,
-                legacy: Some(v),
-            },
         }
     }
 }
@@ -495,7 +481,10 @@ impl Cskr {
                         used_sev,
                         "weight-positive",
                         at + 4,
-                        format!("rule {i} weight {j} is {}", json::fmt_f32(wt.weight)),
+                        format!(
+                            "rule {i} weight {j} is {}",
+                            crate::text::f32_text(wt.weight)
+                        ),
                     );
                 } else if wt.weight == 0.0 {
                     push(
@@ -516,7 +505,7 @@ impl Cskr {
                         off,
                         format!(
                             "rule {i}'s used weights sum to {}, not 1 (the engine does not normalise)",
-                            json::fmt_f32(sum)
+                            crate::text::f32_text(sum)
                         ),
                     );
                 }
@@ -565,42 +554,6 @@ impl Cskr {
         }
         out.sort_by_key(|f| f.offset);
         out
-    }
-
-    /// The canonical JSON form (`NAME.cskr.json` of the character vectors), byte for byte.
-    /// `trailing_ff` counts the 0xFF bytes among [`Cskr::trailing`] (all of it in PAK-padded
-    /// files; [`Cskr::validate`] reports any other byte).
-    pub fn to_json(&self) -> String {
-        let (trailer, banks) = match &self.footer {
-            Footer::Mp1 { vertices, normals } => (
-                Some(TrailersJson {
-                    vertices: vertices.json(),
-                    normals: normals.json(),
-                }),
-                None,
-            ),
-            Footer::Mp2(b) => (None, Some(b)),
-        };
-        json::to_string(&CskrJson {
-            rules: self
-                .rules
-                .iter()
-                .map(|r| RuleJson {
-                    weights: r.weights.iter().map(|w| (w.bone_id, w.weight)).collect(),
-                    vertex_count: r.vertex_count,
-                })
-                .collect(),
-            vertex_total: self.vertex_total(),
-            rule_ranges: self.rule_ranges(),
-            trailer,
-            matrix_bank_table: banks.map(|b| b.table.as_slice()),
-            bank_count: banks.map(MatrixBanks::bank_count),
-            vertex_map: banks.map(|b| VertexMapJson {
-                count: b.map_count,
-                rules: &b.vertex_map,
-            }),
-            trailing_ff: self.trailing.iter().filter(|&&b| b == 0xFF).count(),
-        })
     }
 
     /// Skinned positions (ANIM spec §7): position `p` with bind position `v` becomes
@@ -795,50 +748,6 @@ pub fn sniff_game(bytes: &[u8]) -> Option<Game> {
         (false, true) => Some(Game::Mp2),
         _ => None,
     }
-}
-
-/// The JSON form of a [`Cskr`] (borrowed); MP1 has `trailer`, MP2 the bank members.
-#[derive(Serialize)]
-struct CskrJson<'a> {
-    rules: Vec<RuleJson>,
-    vertex_total: u64,
-    rule_ranges: Vec<(u64, u64)>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    trailer: Option<TrailersJson<'a>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    matrix_bank_table: Option<&'a [i16]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    bank_count: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    vertex_map: Option<VertexMapJson<'a>>,
-    trailing_ff: usize,
-}
-
-#[derive(Serialize)]
-struct RuleJson {
-    /// `[bone_id, weight]` pairs.
-    weights: Vec<(u32, f32)>,
-    vertex_count: u32,
-}
-
-#[derive(Serialize)]
-struct TrailersJson<'a> {
-    vertices: TrailerJson<'a>,
-    normals: TrailerJson<'a>,
-}
-
-#[derive(Serialize)]
-struct TrailerJson<'a> {
-    form: &'static str,
-    count: u64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    legacy: Option<&'a [Vec3]>,
-}
-
-#[derive(Serialize)]
-struct VertexMapJson<'a> {
-    count: i32,
-    rules: &'a [u8],
 }
 
 #[cfg(test)]

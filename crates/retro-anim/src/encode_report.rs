@@ -2,30 +2,6 @@
 
 use crate::encode::EncodeReport;
 use core::fmt::Write as _;
-use serde::Serialize;
-
-#[derive(Serialize)]
-struct ReportJson<'a> {
-    output: &'a str,
-    bytes: usize,
-    frames_kept: usize,
-    frames_total: usize,
-    bits_per_key: u64,
-    rotation_divisor: Option<u32>,
-    translation_multiplier: Option<f32>,
-    max_rotation_error_deg: f64,
-    mean_rotation_error_deg: f64,
-    max_translation_error: f64,
-    mean_translation_error: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    scale_multiplier: Option<f32>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    max_scale_error: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    mean_scale_error: Option<f64>,
-    max_model_position_error: Option<f64>,
-    notes: crate::json::Inline<&'a [String]>,
-}
 
 impl EncodeReport {
     /// The readable report for the file written to `output` as ANIM version `version`.
@@ -63,26 +39,59 @@ impl EncodeReport {
         }
         s
     }
+}
 
-    /// The JSON report for the file written to `output`.
-    pub fn to_json(&self, output: &str) -> String {
-        crate::json::to_string(&ReportJson {
-            output,
-            bytes: self.bytes,
-            frames_kept: self.frames_kept,
-            frames_total: self.frames_total,
-            bits_per_key: self.bits_per_key,
-            rotation_divisor: self.rotation_divisor,
-            translation_multiplier: self.translation_multiplier,
-            max_rotation_error_deg: self.max_rotation_error_deg,
-            mean_rotation_error_deg: self.mean_rotation_error_deg,
-            max_translation_error: self.max_translation_error,
-            mean_translation_error: self.mean_translation_error,
-            scale_multiplier: self.scale_multiplier,
-            max_scale_error: self.max_scale_error,
-            mean_scale_error: self.mean_scale_error,
-            max_model_position_error: self.max_model_position_error,
-            notes: crate::json::Inline(&self.notes),
-        })
+#[cfg(feature = "json")]
+mod json_form {
+    use crate::encode::EncodeReport;
+    use serde::Serialize;
+
+    #[derive(Serialize)]
+    struct ReportJson<'a> {
+        output: &'a str,
+        bytes: usize,
+        frames_kept: usize,
+        frames_total: usize,
+        bits_per_key: u64,
+        rotation_divisor: Option<u32>,
+        translation_multiplier: Option<f32>,
+        max_rotation_error_deg: f64,
+        mean_rotation_error_deg: f64,
+        max_translation_error: f64,
+        mean_translation_error: f64,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        scale_multiplier: Option<f32>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        max_scale_error: Option<f64>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        mean_scale_error: Option<f64>,
+        max_model_position_error: Option<f64>,
+        notes: crate::json::Inline<&'a [String]>,
+    }
+
+    impl EncodeReport {
+        /// The JSON report for the file written to `output`.
+        ///
+        /// Needs the `json` feature (on by default).
+        pub fn to_json(&self, output: &str) -> String {
+            crate::json::to_string(&ReportJson {
+                output,
+                bytes: self.bytes,
+                frames_kept: self.frames_kept,
+                frames_total: self.frames_total,
+                bits_per_key: self.bits_per_key,
+                rotation_divisor: self.rotation_divisor,
+                translation_multiplier: self.translation_multiplier,
+                max_rotation_error_deg: self.max_rotation_error_deg,
+                mean_rotation_error_deg: self.mean_rotation_error_deg,
+                max_translation_error: self.max_translation_error,
+                mean_translation_error: self.mean_translation_error,
+                scale_multiplier: self.scale_multiplier,
+                max_scale_error: self.max_scale_error,
+                mean_scale_error: self.mean_scale_error,
+                max_model_position_error: self.max_model_position_error,
+                notes: crate::json::Inline(&self.notes),
+            })
+        }
     }
 }

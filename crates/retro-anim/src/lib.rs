@@ -7,6 +7,11 @@
 //! input gives an [`Error`] naming the field and its byte (or bit) offset, and no count is
 //! allocated for before it is checked against the bytes that remain.
 //!
+//! Features: `json` (on by default) gives the canonical JSON forms: the `json` module, every
+//! `to_json` / `from_json`, and the serde derives on the crate's types; without it the crate
+//! builds without serde, serde_json, ryu and itoa. `internals` opens the bit and byte cursors
+//! and the engine's float routines (fuzzing, benchmarks).
+//!
 //! ```
 //! use retro_anim::{Anim, Cinf, DecodeMode, Game, PoseOptions, Rig};
 //! let bytes = include_bytes!("../../../samples/v2_spec_example.anim");
@@ -59,6 +64,7 @@ pub mod error;
 pub mod evnt;
 pub mod file;
 pub mod game;
+#[cfg(feature = "json")]
 pub mod json;
 #[cfg(feature = "internals")]
 pub mod math;
@@ -68,6 +74,7 @@ mod math;
 pub mod pak;
 pub mod pose;
 pub mod stats;
+mod text;
 
 pub use ancs::Ancs;
 pub use anim::verify;

@@ -37,8 +37,9 @@ pub struct Transition {
     pub trans: MetaTrans,
 }
 
-/// The additive-animation table (U > 1); serializes as its JSON form.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// The additive-animation table (U > 1); with the `json` feature it serializes as its JSON form.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "json", derive(serde::Serialize))]
 pub struct AdditiveAnims {
     /// Entries (must be sorted by `anim_index` for the engine's `lower_bound`).
     pub entries: Vec<AdditiveAnim>,
@@ -48,8 +49,9 @@ pub struct AdditiveAnims {
     pub default_fade_out: f32,
 }
 
-/// One additive animation (serializes as its JSON form).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// One additive animation (with the `json` feature it serializes as its JSON form).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "json", derive(serde::Serialize))]
 pub struct AdditiveAnim {
     /// Meta-animation index.
     pub anim_index: u32,
@@ -68,8 +70,10 @@ pub struct HalfTransition {
     pub trans: MetaTrans,
 }
 
-/// One entry of the ANIM/EVNT table (U > 3); serializes as its JSON form.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// One entry of the ANIM/EVNT table (U > 3); with the `json` feature it serializes as its JSON
+/// form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "json", derive(serde::Serialize))]
 pub struct AnimResource {
     /// ANIM id.
     pub anim: u32,
@@ -220,80 +224,4 @@ impl AnimationSet {
             .find(|e| e.anim == anim)
             .map(|e| e.evnt)
     }
-
-    pub(crate) fn json(&self, game: Game) -> AnimationSetJson<'_> {
-        AnimationSetJson {
-            table_count: self.table_count,
-            animations: self
-                .animations
-                .iter()
-                .map(|a| NamedMetaAnimJson {
-                    name: lossy(&a.name),
-                    meta: MetaAnimJson(&a.meta),
-                })
-                .collect(),
-            transitions: self
-                .transitions
-                .iter()
-                .map(|t| TransitionJson {
-                    unknown: t.unknown,
-                    anim_a: t.anim_a,
-                    anim_b: t.anim_b,
-                    trans: MetaTransJson(&t.trans),
-                })
-                .collect(),
-            default_transition: MetaTransJson(&self.default_transition),
-            additive: self.additive.as_ref(),
-            half_transitions: self.half_transitions.as_ref().map(|h| {
-                h.iter()
-                    .map(|h| HalfTransitionJson {
-                        anim_index: h.anim_index,
-                        trans: MetaTransJson(&h.trans),
-                    })
-                    .collect()
-            }),
-            animation_resources: (game == Game::Mp1).then_some(self.animation_resources.as_deref()),
-            event_sets: (game == Game::Mp2).then(|| {
-                self.event_sets
-                    .as_ref()
-                    .map(|v| v.iter().map(EventSet::json).collect())
-            }),
-        }
-    }
-}
-
-/// The JSON form of an [`AnimationSet`]: MP1 ends with the ANIM/EVNT table, MP2 with the
-/// event sets.
-#[derive(Serialize)]
-pub(crate) struct AnimationSetJson<'a> {
-    table_count: u16,
-    animations: Vec<NamedMetaAnimJson<'a>>,
-    transitions: Vec<TransitionJson<'a>>,
-    default_transition: MetaTransJson<'a>,
-    additive: Option<&'a AdditiveAnims>,
-    half_transitions: Option<Vec<HalfTransitionJson<'a>>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    animation_resources: Option<Option<&'a [AnimResource]>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    event_sets: Option<Option<Vec<EventSetJson<'a>>>>,
-}
-
-#[derive(Serialize)]
-struct NamedMetaAnimJson<'a> {
-    name: Cow<'a, str>,
-    meta: MetaAnimJson<'a>,
-}
-
-#[derive(Serialize)]
-struct TransitionJson<'a> {
-    unknown: u32,
-    anim_a: u32,
-    anim_b: u32,
-    trans: MetaTransJson<'a>,
-}
-
-#[derive(Serialize)]
-struct HalfTransitionJson<'a> {
-    anim_index: u32,
-    trans: MetaTransJson<'a>,
 }

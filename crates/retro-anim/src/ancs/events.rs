@@ -76,9 +76,10 @@ pub struct ParticleNode {
     pub parent_mode: u32,
 }
 
-/// The sound-node fields stored when the node's version is above 1 (serializes as its
-/// members of the JSON form).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// The sound-node fields stored when the node's version is above 1 (with the `json` feature it
+/// serializes as its members of the JSON form).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "json", derive(serde::Serialize))]
 pub struct SoundTail {
     /// Bone (segment) id.
     pub bone_id: u32,
@@ -156,21 +157,6 @@ impl EventNode {
         w.f32(self.weight);
         w.i32(self.character_index);
         w.u32(self.flags);
-    }
-
-    fn json(&self) -> NodeJson<'_> {
-        NodeJson {
-            version: self.version,
-            name: lossy(&self.name),
-            name_hash: self.name_hash,
-            poi_type: self.poi_type,
-            time: time_json(&self.time),
-            index: self.index,
-            unique: self.unique,
-            weight: self.weight,
-            character_index: self.character_index,
-            flags: self.flags,
-        }
     }
 
     /// The MP1 POI base with the same values (the node version in `unknown`; the name hash
@@ -319,53 +305,6 @@ impl EventSet {
         }
     }
 
-    pub(crate) fn json(&self) -> EventSetJson<'_> {
-        EventSetJson {
-            version: self.version,
-            bool_nodes: self
-                .bool_nodes
-                .iter()
-                .map(|n| BoolNodeJson {
-                    base: n.base.json(),
-                    value: n.value,
-                })
-                .collect(),
-            int32_nodes: self
-                .int32_nodes
-                .iter()
-                .map(|n| Int32NodeJson {
-                    base: n.base.json(),
-                    value: n.value,
-                    locator: lossy(&n.locator),
-                })
-                .collect(),
-            particle_nodes: self
-                .particle_nodes
-                .iter()
-                .map(|n| ParticleNodeJson {
-                    base: n.base.json(),
-                    duration: n.duration,
-                    particle_type: n.kind.as_str(),
-                    particle_id: n.id,
-                    bone_id: n.bone_id,
-                    scale: n.scale,
-                    parent_mode: n.parent_mode,
-                })
-                .collect(),
-            sound_nodes: self.sound_nodes.as_ref().map(|v| {
-                v.iter()
-                    .map(|n| SoundNodeJson {
-                        base: n.base.json(),
-                        sound_id: n.sound_id,
-                        falloff: n.falloff,
-                        max_distance: n.max_distance,
-                        tail: n.tail.as_ref(),
-                    })
-                    .collect()
-            }),
-        }
-    }
-
     /// The same events as an MP1 [`Evnt`], so that everything that shows or exports EVNT
     /// events (the glTF extras, `dump`) handles MP2 events the same way. What MP1 has no place
     /// for is written into the nearest field: the node version into [`PoiBase::unknown`], a
@@ -426,69 +365,4 @@ impl EventSet {
             + self.particle_nodes.len()
             + self.sound_nodes.as_ref().map_or(0, Vec::len)
     }
-}
-
-/// The JSON form of an [`EventSet`].
-#[derive(Serialize)]
-pub(crate) struct EventSetJson<'a> {
-    version: u32,
-    bool_nodes: Vec<BoolNodeJson<'a>>,
-    int32_nodes: Vec<Int32NodeJson<'a>>,
-    particle_nodes: Vec<ParticleNodeJson<'a>>,
-    sound_nodes: Option<Vec<SoundNodeJson<'a>>>,
-}
-
-/// The members every node starts with (`name_hash` only from node version 3).
-#[derive(Serialize)]
-struct NodeJson<'a> {
-    version: u16,
-    name: Cow<'a, str>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    name_hash: Option<u32>,
-    #[serde(rename = "type")]
-    poi_type: u16,
-    time: (f32, u32),
-    index: i32,
-    unique: u8,
-    weight: f32,
-    character_index: i32,
-    flags: u32,
-}
-
-#[derive(Serialize)]
-struct BoolNodeJson<'a> {
-    #[serde(flatten)]
-    base: NodeJson<'a>,
-    value: u8,
-}
-
-#[derive(Serialize)]
-struct Int32NodeJson<'a> {
-    #[serde(flatten)]
-    base: NodeJson<'a>,
-    value: i32,
-    locator: Cow<'a, str>,
-}
-
-#[derive(Serialize)]
-struct ParticleNodeJson<'a> {
-    #[serde(flatten)]
-    base: NodeJson<'a>,
-    duration: u32,
-    particle_type: Cow<'a, str>,
-    particle_id: u32,
-    bone_id: u32,
-    scale: f32,
-    parent_mode: u32,
-}
-
-#[derive(Serialize)]
-struct SoundNodeJson<'a> {
-    #[serde(flatten)]
-    base: NodeJson<'a>,
-    sound_id: i32,
-    falloff: f32,
-    max_distance: f32,
-    #[serde(flatten)]
-    tail: Option<&'a SoundTail>,
 }

@@ -116,8 +116,9 @@ impl Ancs {
     }
 
     /// What `extract` reports of each character (the `characters` of `NAME.pak.json`): name,
-    /// skeleton, model, skin, and per AnimName its name, ANIM ids and root kind. Serializes as
-    /// that JSON; [`crate::pak::Pak::to_listing_json_with`] can append it to a PAK listing.
+    /// skeleton, model, skin, and per AnimName its name, ANIM ids and root kind. With the `json`
+    /// feature it serializes as that JSON, which `Pak::to_listing_json_with` can append to a PAK
+    /// listing.
     pub fn extract_characters(&self) -> Vec<ExtractedCharacter> {
         self.character_index()
             .iter()
@@ -138,21 +139,11 @@ impl Ancs {
             })
             .collect()
     }
-
-    /// A standalone document `{"characters": [...]}` holding [`Ancs::extract_characters`].
-    pub fn extract_index_json(&self) -> String {
-        #[derive(Serialize)]
-        struct Doc {
-            characters: Vec<ExtractedCharacter>,
-        }
-        json::to_string(&Doc {
-            characters: self.extract_characters(),
-        })
-    }
 }
 
 /// One character as `extract` reports it ([`Ancs::extract_characters`]).
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[cfg_attr(feature = "json", derive(serde::Serialize))]
 pub struct ExtractedCharacter {
     /// The character's name (bytes that are not UTF-8 become U+FFFD).
     pub name: String,
@@ -167,7 +158,8 @@ pub struct ExtractedCharacter {
 }
 
 /// One AnimName of an [`ExtractedCharacter`].
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[cfg_attr(feature = "json", derive(serde::Serialize))]
 pub struct ExtractedAnimation {
     /// The AnimName's name.
     pub name: String,
@@ -175,72 +167,6 @@ pub struct ExtractedAnimation {
     pub anim_ids: Vec<u32>,
     /// The tree's root kind; None when the AnimName does not resolve.
     pub kind: Option<MetaKind>,
-}
-
-/// One character of [`Ancs::to_json`]'s `characters` summary.
-#[derive(Serialize)]
-pub(crate) struct IndexJson<'a> {
-    index: u32,
-    name: Cow<'a, str>,
-    cmdl: u32,
-    cskr: u32,
-    cinf: u32,
-    overlay_cmdl: Option<u32>,
-    overlay_cskr: Option<u32>,
-    animations: Vec<IndexedAnimationJson<'a>>,
-}
-
-#[derive(Serialize)]
-struct IndexedAnimationJson<'a> {
-    local_id: u32,
-    name: Cow<'a, str>,
-    meta_index: Option<u32>,
-    meta_name: Option<Cow<'a, str>>,
-    kind: Option<MetaKind>,
-    anim_ids: Vec<u32>,
-    primitives: Vec<IndexedPrimitiveJson<'a>>,
-}
-
-#[derive(Serialize)]
-struct IndexedPrimitiveJson<'a> {
-    anim: u32,
-    index: u32,
-    name: Cow<'a, str>,
-}
-
-impl<'a> IndexJson<'a> {
-    pub(crate) fn new(c: &'a CharacterIndex) -> Self {
-        IndexJson {
-            index: c.index,
-            name: lossy(&c.name),
-            cmdl: c.cmdl,
-            cskr: c.cskr,
-            cinf: c.cinf,
-            overlay_cmdl: c.overlay.map(|(m, _)| m),
-            overlay_cskr: c.overlay.map(|(_, s)| s),
-            animations: c
-                .animations
-                .iter()
-                .map(|a| IndexedAnimationJson {
-                    local_id: a.local_id,
-                    name: lossy(&a.name),
-                    meta_index: a.meta_index,
-                    meta_name: a.meta_name.as_deref().map(lossy),
-                    kind: a.kind,
-                    anim_ids: a.anim_ids(),
-                    primitives: a
-                        .primitives
-                        .iter()
-                        .map(|p| IndexedPrimitiveJson {
-                            anim: p.anim,
-                            index: p.index,
-                            name: lossy(&p.name),
-                        })
-                        .collect(),
-                })
-                .collect(),
-        }
-    }
 }
 
 impl Ancs {

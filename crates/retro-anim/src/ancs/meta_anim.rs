@@ -61,8 +61,10 @@ pub enum MetaAnim {
     Sequence(Vec<MetaAnim>),
 }
 
-/// The kind of a meta-animation node (serializes as its [`MetaKind::name`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// The kind of a meta-animation node (with the `json` feature it serializes as its
+/// [`MetaKind::name`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "json", derive(serde::Serialize))]
 pub enum MetaKind {
     /// Kind 0.
     Play,
@@ -226,79 +228,6 @@ impl MetaAnim {
                     c.write(w);
                 }
             }
-        }
-    }
-}
-
-/// The JSON form of a meta-animation tree: `kind`, then the node's members.
-pub(crate) struct MetaAnimJson<'a>(pub(crate) &'a MetaAnim);
-
-#[derive(Serialize)]
-struct PlayJson<'a> {
-    kind: MetaKind,
-    anim: u32,
-    primitive_index: u32,
-    primitive_name: Cow<'a, str>,
-    start_time: (f32, u32),
-}
-
-#[derive(Serialize)]
-struct BlendJson<'a> {
-    kind: MetaKind,
-    a: MetaAnimJson<'a>,
-    b: MetaAnimJson<'a>,
-    blend: f32,
-    flag: u8,
-}
-
-#[derive(Serialize)]
-struct ChildrenJson<T> {
-    kind: MetaKind,
-    children: Vec<T>,
-}
-
-#[derive(Serialize)]
-struct RandomChildJson<'a> {
-    anim: MetaAnimJson<'a>,
-    threshold: u32,
-}
-
-impl Serialize for MetaAnimJson<'_> {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> core::result::Result<S::Ok, S::Error> {
-        let kind = self.0.kind();
-        match self.0 {
-            MetaAnim::Play(p) => PlayJson {
-                kind,
-                anim: p.anim,
-                primitive_index: p.index,
-                primitive_name: lossy(&p.name),
-                start_time: time_json(&p.start_time),
-            }
-            .serialize(s),
-            MetaAnim::Blend(b) | MetaAnim::PhaseBlend(b) => BlendJson {
-                kind,
-                a: MetaAnimJson(&b.a),
-                b: MetaAnimJson(&b.b),
-                blend: b.blend,
-                flag: b.flag,
-            }
-            .serialize(s),
-            MetaAnim::Random(c) => ChildrenJson {
-                kind,
-                children: c
-                    .iter()
-                    .map(|c| RandomChildJson {
-                        anim: MetaAnimJson(&c.anim),
-                        threshold: c.threshold,
-                    })
-                    .collect(),
-            }
-            .serialize(s),
-            MetaAnim::Sequence(c) => ChildrenJson {
-                kind,
-                children: c.iter().map(MetaAnimJson).collect(),
-            }
-            .serialize(s),
         }
     }
 }

@@ -22,16 +22,16 @@
 use crate::anim::CharAnimTime;
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::error::{Error, Result};
-use crate::json;
 use crate::pak::FourCC;
 use crate::Game;
-use serde::Serialize;
 use std::borrow::Cow;
 
 mod animation_set;
 mod character;
 mod events;
 mod index;
+#[cfg(feature = "json")]
+mod json_form;
 mod meta_anim;
 mod meta_trans;
 mod pas;
@@ -84,11 +84,6 @@ pub struct CharacterSet {
 
 fn lossy(b: &[u8]) -> Cow<'_, str> {
     String::from_utf8_lossy(b)
-}
-
-/// A time as the JSON forms print it: `[seconds, type]`.
-fn time_json(t: &CharAnimTime) -> (f32, u32) {
-    (t.seconds, t.kind)
 }
 
 fn read_u32s(r: &mut ByteReader<'_>, count: &'static str, elem: &'static str) -> Result<Vec<u32>> {
@@ -160,50 +155,6 @@ impl Ancs {
         w.bytes(&self.trailing);
         w.into_vec()
     }
-
-    /// The canonical JSON form (`NAME.ancs.json` of the test vectors), byte for byte: the
-    /// resolved `characters` summary, then the full parse under `ancs`.
-    pub fn to_json(&self) -> String {
-        let index = self.character_index();
-        json::to_string(&AncsDocJson {
-            characters: index.iter().map(IndexJson::new).collect(),
-            ancs: AncsJson {
-                version: self.version,
-                character_set: CharacterSetJson {
-                    version: self.character_set.version,
-                    characters: self
-                        .character_set
-                        .characters
-                        .iter()
-                        .map(|c| c.json(self.game))
-                        .collect(),
-                },
-                animation_set: self.animation_set.json(self.game),
-                trailing_ff: self.trailing.len(),
-            },
-        })
-    }
-}
-
-/// The JSON form of an [`Ancs`]: the resolved index, then the full parse.
-#[derive(Serialize)]
-struct AncsDocJson<'a> {
-    characters: Vec<IndexJson<'a>>,
-    ancs: AncsJson<'a>,
-}
-
-#[derive(Serialize)]
-struct AncsJson<'a> {
-    version: u16,
-    character_set: CharacterSetJson<'a>,
-    animation_set: AnimationSetJson<'a>,
-    trailing_ff: usize,
-}
-
-#[derive(Serialize)]
-struct CharacterSetJson<'a> {
-    version: u16,
-    characters: Vec<CharacterJson<'a>>,
 }
 
 /// Which game an ANCS belongs to, where the bytes tell: the file parses completely (up to
@@ -413,6 +364,7 @@ mod tests {
         no_list.character_set.characters[0] = character(4);
         let a = &no_list.character_index()[0].animations[0];
         assert_eq!((a.meta_index, a.kind), (None, None));
+        #[cfg(feature = "json")]
         assert!(no_list.to_json().contains("\"meta_index\": null"));
     }
 

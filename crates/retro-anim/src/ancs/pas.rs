@@ -39,8 +39,9 @@ pub struct ParmInfo {
     pub max: PasValue,
 }
 
-/// One animation record of a PAS state (serializes as its JSON form).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One animation record of a PAS state (with the `json` feature it serializes as its JSON form).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "json", derive(serde::Serialize))]
 pub struct PasAnim {
     /// Character-local animation id.
     pub anim_id: u32,
@@ -48,9 +49,10 @@ pub struct PasAnim {
     pub values: Vec<PasValue>,
 }
 
-/// A PAS value, typed by its parameter (serializes as the bare number).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(untagged)]
+/// A PAS value, typed by its parameter (with the `json` feature it serializes as the bare number).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "json", derive(serde::Serialize))]
+#[cfg_attr(feature = "json", serde(untagged))]
 pub enum PasValue {
     /// Type 0.
     Int(i32),
@@ -180,53 +182,4 @@ impl PasDatabase {
             }
         }
     }
-
-    pub(crate) fn json(&self) -> PasJson<'_> {
-        PasJson {
-            default_state: self.default_state,
-            states: self
-                .states
-                .iter()
-                .map(|s| PasStateJson {
-                    state_id: s.state_id,
-                    parms: s
-                        .parms
-                        .iter()
-                        .map(|p| ParmJson {
-                            parm_type: p.parm_type,
-                            weight_function: p.weight_function,
-                            weight: p.weight,
-                            min: p.min,
-                            max: p.max,
-                        })
-                        .collect(),
-                    anims: &s.anims,
-                })
-                .collect(),
-        }
-    }
-}
-
-/// The JSON form of a [`PasDatabase`] (the magic is left out).
-#[derive(Serialize)]
-pub(crate) struct PasJson<'a> {
-    default_state: u32,
-    states: Vec<PasStateJson<'a>>,
-}
-
-#[derive(Serialize)]
-struct PasStateJson<'a> {
-    state_id: u32,
-    parms: Vec<ParmJson>,
-    anims: &'a [PasAnim],
-}
-
-#[derive(Serialize)]
-struct ParmJson {
-    #[serde(rename = "type")]
-    parm_type: u32,
-    weight_function: u32,
-    weight: f32,
-    min: PasValue,
-    max: PasValue,
 }

@@ -24,13 +24,14 @@ pub enum DecodeMode {
 }
 
 /// `CCharAnimTime` as stored in version 0 (spec §1.2): seconds and a type word. Its JSON form
-/// is `{"seconds": s, "type": t}`.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+/// (serde, with the `json` feature) is `{"seconds": s, "type": t}`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "json", derive(serde::Serialize))]
 pub struct CharAnimTime {
     /// Seconds.
     pub seconds: f32,
     /// 0 NonZero, 1 ZeroIncreasing, 2 ZeroSteady, 3 ZeroDecreasing, 4 Infinity.
-    #[serde(rename = "type")]
+    #[cfg_attr(feature = "json", serde(rename = "type"))]
     pub kind: u32,
 }
 

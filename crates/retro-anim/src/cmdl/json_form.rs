@@ -1,11 +1,13 @@
 //! The canonical JSON form (`NAME.cmdl.json` of the test vectors).
 
 use super::*;
-use crate::json::{Lines, Object};
+use crate::json::{self, Lines, Object};
 use serde::Serialize;
 
 impl Cmdl {
     /// The canonical JSON form (`NAME.cmdl.json` of the character vectors), byte for byte.
+    ///
+    /// Needs the `json` feature (on by default).
     pub fn to_json(&self) -> String {
         let counts = self.counts();
         json::to_string(&CmdlJson {
@@ -282,4 +284,9 @@ struct TrianglesJson<'a> {
     colors: Option<CornerRows<[u8; 4]>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     uvs: Option<Object<&'a str, CornerRows<[f32; 2]>>>,
+}
+
+/// The first `n` entries of `v` (all of it when shorter).
+fn take<T>(v: &[T], n: usize) -> &[T] {
+    v.get(..n).unwrap_or(v)
 }

@@ -20,13 +20,13 @@
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::check::{Finding, Severity};
 use crate::error::{Error, Result};
-use crate::json;
 use crate::math::Vec3;
 use crate::Game;
 use std::collections::HashMap;
 
 mod check;
 mod display_list;
+#[cfg(feature = "json")]
 mod json_form;
 mod material;
 mod mesh;
@@ -649,10 +649,6 @@ fn be16s<const N: usize>(c: &[u8]) -> [u16; N] {
         *o = u16::from_be_bytes(bytes_n::<2>(b));
     }
     out
-}
-
-fn take<T>(v: &[T], n: usize) -> &[T] {
-    v.get(..n).unwrap_or(v)
 }
 
 /// Writes the stored padding when it still has the right length, else zeros.

@@ -399,9 +399,10 @@ pub struct ArrayPadding {
     pub short_uvs: Vec<u8>,
 }
 
-/// Entries per vertex array: what a section holds, or what the display lists use. Serializes
-/// as the `section_capacity` and `counts` members of the JSON form.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+/// Entries per vertex array: what a section holds, or what the display lists use. With the
+/// `json` feature it serializes as the `section_capacity` and `counts` members of the JSON form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "json", derive(serde::Serialize))]
 pub struct ArrayCounts {
     /// Positions.
     pub positions: usize,
@@ -412,6 +413,6 @@ pub struct ArrayCounts {
     /// Float UVs.
     pub float_uvs: usize,
     /// Short UVs (None when the model has no short-UV section).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "json", serde(skip_serializing_if = "Option::is_none"))]
     pub short_uvs: Option<usize>,
 }

@@ -27,7 +27,6 @@ use crate::error::{Error, Result};
 use crate::evnt::Evnt;
 use crate::game::Game;
 use crate::pak::Pak;
-use crate::DecodeMode;
 
 /// A parsed file of any supported format.
 #[derive(Debug, Clone, PartialEq)]
@@ -102,9 +101,12 @@ impl AnyFile {
 
     /// The canonical JSON form (the vectors' schemas; an ANIM decoded in `mode`, with the
     /// engine's integers in `engine` mode; a PAK's listing).
-    pub fn to_json(&self, mode: DecodeMode) -> Result<String> {
+    ///
+    /// Needs the `json` feature (on by default).
+    #[cfg(feature = "json")]
+    pub fn to_json(&self, mode: crate::DecodeMode) -> Result<String> {
         Ok(match self {
-            AnyFile::Anim(a) => a.decode(mode)?.to_json(mode == DecodeMode::Engine),
+            AnyFile::Anim(a) => a.decode(mode)?.to_json(mode == crate::DecodeMode::Engine),
             AnyFile::Cinf(c) => c.to_json(),
             AnyFile::Evnt(e) => e.to_json(),
             AnyFile::Cmdl(m) => m.to_json(),

@@ -5,9 +5,13 @@
 //! for byte, with [`Inline`], [`Lines`] and [`Object`] for what a derive alone cannot say. The
 //! float spelling is part of the contract: every f32 prints as Python's `repr` of its exact
 //! value, so text produced here reads back exactly.
+//!
+//! This module, every `to_json`/`from_json` and the serde derives on the crate's types are the
+//! `json` feature (on by default; it brings serde, serde_json, ryu and itoa).
 
 mod float;
 mod render;
 
-pub use float::{fmt_f32, fmt_f64, string};
+pub use crate::text::string;
+pub use float::{fmt_f32, fmt_f64};
 pub use render::{fragment, to_string, to_value, to_writer, Inline, Lines, Object, RenderError};

@@ -6,7 +6,8 @@
 //! and [`Inline`] puts a value on one line with Python's separators. Floats are spelled as Python's `repr` of the value (f32 through its
 //! exact widening), non-finite ones as `NaN` / `Infinity` the way Python's `json` does.
 
-use super::float::{push_f32, push_f64, push_string};
+use super::float::{push_f32, push_f64};
+use crate::text::push_string;
 use core::fmt::{self, Display};
 use serde::ser::{self, Serialize};
 

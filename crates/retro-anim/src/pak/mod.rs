@@ -25,15 +25,15 @@
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::check::{Finding, Severity};
 use crate::error::{Error, Result};
-use crate::json;
 use crate::Game;
 use core::fmt::{self, Write as _};
-use serde::Serialize;
 use std::borrow::Cow;
 use std::io::Write as _;
 
 mod build;
 pub mod compression;
+#[cfg(feature = "json")]
+mod json_form;
 mod tools;
 
 pub use build::*;
@@ -482,7 +482,7 @@ impl Pak {
                     offset: name_off,
                     message: format!(
                         "name {} ({} 0x{:08X}) has no resource entry",
-                        json::string(&n.name_str()),
+                        crate::text::string(&n.name_str()),
                         n.kind,
                         n.id
                     ),
@@ -569,108 +569,6 @@ impl Pak {
         }
         out
     }
-
-    /// The resource listing of `NAME.pak.json` (the test vectors' `header`, `names` and
-    /// `resources` members), byte for byte. Fails when a compressed block does not inflate.
-    pub fn to_listing_json(&self) -> Result<String> {
-        Ok(json::to_string(&self.listing()?))
-    }
-
-    /// [`Pak::to_listing_json`] with the members of `extra` (a struct or map) appended after
-    /// `resources`, for documents that say more about the archive (the vectors' characters and
-    /// files, `pak extract`'s files).
-    pub fn to_listing_json_with<E: Serialize>(&self, extra: &E) -> Result<String> {
-        #[derive(Serialize)]
-        struct With<'a, E> {
-            #[serde(flatten)]
-            listing: ListingJson<'a>,
-            #[serde(flatten)]
-            extra: &'a E,
-        }
-        Ok(json::to_string(&With {
-            listing: self.listing()?,
-            extra,
-        }))
-    }
-
-    fn listing(&self) -> Result<ListingJson<'_>> {
-        let mut resources = Vec::with_capacity(self.resources.len());
-        for (i, e) in self.resources.iter().enumerate() {
-            let data = self.resource_data(i)?;
-            resources.push(ResourceJson {
-                index: i,
-                id: e.id,
-                kind: e.kind.as_str(),
-                compressed: e.is_compressed(),
-                compressed_flag: e.compressed_flag,
-                offset: e.offset,
-                size: e.size,
-                data_size: data.len(),
-                sha256: sha256_hex(&data),
-                segments: match self.game {
-                    Game::Mp1 => None,
-                    Game::Mp2 => Some(self.segments(i)?),
-                },
-            });
-        }
-        Ok(ListingJson {
-            header: HeaderJson {
-                version: self.version,
-                unused: self.unused,
-                header_gap: self.header_gap(),
-            },
-            names: self
-                .names
-                .iter()
-                .map(|n| NameJson {
-                    name: n.name_str(),
-                    kind: n.kind.as_str(),
-                    id: n.id,
-                })
-                .collect(),
-            resources,
-        })
-    }
-}
-
-/// The listing of [`Pak::to_listing_json`].
-#[derive(Serialize)]
-struct ListingJson<'a> {
-    header: HeaderJson,
-    names: Vec<NameJson<'a>>,
-    resources: Vec<ResourceJson<'a>>,
-}
-
-#[derive(Serialize)]
-struct HeaderJson {
-    version: u32,
-    unused: u32,
-    header_gap: usize,
-}
-
-#[derive(Serialize)]
-struct NameJson<'a> {
-    name: Cow<'a, str>,
-    #[serde(rename = "type")]
-    kind: Cow<'a, str>,
-    id: u32,
-}
-
-#[derive(Serialize)]
-struct ResourceJson<'a> {
-    index: usize,
-    id: u32,
-    #[serde(rename = "type")]
-    kind: Cow<'a, str>,
-    compressed: bool,
-    compressed_flag: u32,
-    offset: u32,
-    size: u32,
-    data_size: usize,
-    sha256: String,
-    /// MP2 only: the LZO segments (null for a stored block).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    segments: Option<Option<Vec<Segment>>>,
 }
 
 /// SHA-256 of `data`, for the listing's checksums.
@@ -736,6 +634,7 @@ mod tests {
         assert!(pak.validate().is_empty());
     }
 
+    #[cfg(feature = "json")]
     #[test]
     fn extract_listing_puts_each_file_on_one_line() {
         let pak = Pak::parse(MINIMAL, crate::Game::Mp1).unwrap();
@@ -749,12 +648,12 @@ mod tests {
             )
         );
         // Extra members follow `resources`, laid out like the rest of the document.
-        #[derive(Serialize)]
+        #[derive(serde::Serialize)]
         struct Extra {
             characters: Vec<u32>,
             files: Vec<File>,
         }
-        #[derive(Serialize)]
+        #[derive(serde::Serialize)]
         struct File {
             id: u32,
         }

@@ -5,11 +5,8 @@ use super::{compressed_by_default, Compression, FourCC, Pak};
 use crate::detect::Format;
 use crate::error::{Error, Result};
 use crate::file::AnyFile;
-use crate::json::Inline;
 use core::fmt::Write as _;
 use rayon::prelude::*;
-use serde::Serialize;
-use std::borrow::Cow;
 use std::collections::HashSet;
 
 /// Parses a resource id written `0xA1E00001`, `A1E00001` (8 hex digits) or in decimal.
@@ -166,35 +163,6 @@ impl Pak {
             }
         }
         report
-    }
-
-    /// The listing JSON with the extracted files (`listing.json` of `pak extract`), each on one
-    /// line: `{"id": 1, "type": "ANIM", "file": "00000001.ANIM"}`.
-    pub fn extract_listing_json(&self, report: &ExtractReport) -> Result<String> {
-        #[derive(Serialize)]
-        struct FileJson<'a> {
-            id: u32,
-            #[serde(rename = "type")]
-            kind: Cow<'a, str>,
-            file: &'a str,
-        }
-        #[derive(Serialize)]
-        struct Files<'a> {
-            files: Inline<Vec<FileJson<'a>>>,
-        }
-        self.to_listing_json_with(&Files {
-            files: Inline(
-                report
-                    .files
-                    .iter()
-                    .map(|f| FileJson {
-                        id: f.id,
-                        kind: f.kind.as_str(),
-                        file: &f.file,
-                    })
-                    .collect(),
-            ),
-        })
     }
 
     /// A copy with every resource of id `id` holding `data`, stored as `compression` says

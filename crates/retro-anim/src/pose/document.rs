@@ -7,8 +7,7 @@ use super::{PoseMode, PoseOptions};
 use crate::animation::Animation;
 use crate::error::{Error, Result};
 use crate::game::Game;
-use crate::math::{Quat, Vec3, IDENTITY};
-use serde::Serialize;
+use crate::math::IDENTITY;
 
 /// What to pose: times, and how.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -88,78 +87,90 @@ pub fn pose_document(
     })
 }
 
-impl PoseDocument {
-    /// The vectors' JSON form.
-    pub fn to_json(&self) -> String {
-        let mp2 = self.game == Game::Mp2;
-        let model_space = self.mode.map(|m| match (self.game, m) {
-            (Game::Mp1, PoseMode::Engine) => "engine (bone 3 not posed)",
-            (Game::Mp1, PoseMode::Baked) => "baked (bone 3 posed)",
-            (Game::Mp2, PoseMode::Engine) => "engine-linear (bone 0 not posed)",
-            (Game::Mp2, PoseMode::Baked) => "baked-linear (bone 0 posed)",
-        });
-        let scaled = mp2 && self.animated_scale;
-        let doc = DocJson {
-            times: &self.times,
-            cinf: self.skeleton_name.as_deref(),
-            model_space,
-            animated_scale: mp2.then_some(
-                scaled.then_some("model_scale and model_translation_scaled: animated scale on"),
-            ),
-            samples: self
-                .samples
-                .iter()
-                .map(|(t, bones)| SampleJson {
-                    time: *t,
-                    bones: bones
-                        .iter()
-                        .map(|b| BoneJson {
-                            id: b.id,
-                            rotation: b.rotation,
-                            translation: b.translation,
-                            scale: mp2.then_some(b.scale),
-                            model_rotation: self.mode.map(|_| b.model_rotation),
-                            model_translation: self.mode.map(|_| b.model_translation),
-                            model_scale: scaled.then_some(b.model_scale),
-                            model_translation_scaled: scaled.then_some(b.model_translation_scaled),
-                        })
-                        .collect(),
-                })
-                .collect(),
-        };
-        crate::json::to_string(&doc)
+/// The vectors' JSON form of a [`PoseDocument`]: the `json` feature.
+#[cfg(feature = "json")]
+mod json_form {
+    use super::{PoseDocument, PoseMode};
+    use crate::game::Game;
+    use crate::math::{Quat, Vec3};
+    use serde::Serialize;
+
+    impl PoseDocument {
+        /// The vectors' JSON form.
+        ///
+        /// Needs the `json` feature (on by default).
+        pub fn to_json(&self) -> String {
+            let mp2 = self.game == Game::Mp2;
+            let model_space = self.mode.map(|m| match (self.game, m) {
+                (Game::Mp1, PoseMode::Engine) => "engine (bone 3 not posed)",
+                (Game::Mp1, PoseMode::Baked) => "baked (bone 3 posed)",
+                (Game::Mp2, PoseMode::Engine) => "engine-linear (bone 0 not posed)",
+                (Game::Mp2, PoseMode::Baked) => "baked-linear (bone 0 posed)",
+            });
+            let scaled = mp2 && self.animated_scale;
+            let doc = DocJson {
+                times: &self.times,
+                cinf: self.skeleton_name.as_deref(),
+                model_space,
+                animated_scale: mp2.then_some(
+                    scaled.then_some("model_scale and model_translation_scaled: animated scale on"),
+                ),
+                samples: self
+                    .samples
+                    .iter()
+                    .map(|(t, bones)| SampleJson {
+                        time: *t,
+                        bones: bones
+                            .iter()
+                            .map(|b| BoneJson {
+                                id: b.id,
+                                rotation: b.rotation,
+                                translation: b.translation,
+                                scale: mp2.then_some(b.scale),
+                                model_rotation: self.mode.map(|_| b.model_rotation),
+                                model_translation: self.mode.map(|_| b.model_translation),
+                                model_scale: scaled.then_some(b.model_scale),
+                                model_translation_scaled: scaled
+                                    .then_some(b.model_translation_scaled),
+                            })
+                            .collect(),
+                    })
+                    .collect(),
+            };
+            crate::json::to_string(&doc)
+        }
     }
-}
 
-#[derive(Serialize)]
-struct DocJson<'a> {
-    times: &'a [f32],
-    cinf: Option<&'a str>,
-    model_space: Option<&'static str>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    animated_scale: Option<Option<&'static str>>,
-    samples: Vec<SampleJson>,
-}
+    #[derive(Serialize)]
+    struct DocJson<'a> {
+        times: &'a [f32],
+        cinf: Option<&'a str>,
+        model_space: Option<&'static str>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        animated_scale: Option<Option<&'static str>>,
+        samples: Vec<SampleJson>,
+    }
 
-#[derive(Serialize)]
-struct SampleJson {
-    time: f32,
-    bones: Vec<BoneJson>,
-}
+    #[derive(Serialize)]
+    struct SampleJson {
+        time: f32,
+        bones: Vec<BoneJson>,
+    }
 
-#[derive(Serialize)]
-struct BoneJson {
-    id: u32,
-    rotation: Quat,
-    translation: Option<Vec3>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    scale: Option<Option<Vec3>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    model_rotation: Option<Quat>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    model_translation: Option<Vec3>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    model_scale: Option<Vec3>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    model_translation_scaled: Option<Vec3>,
+    #[derive(Serialize)]
+    struct BoneJson {
+        id: u32,
+        rotation: Quat,
+        translation: Option<Vec3>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        scale: Option<Option<Vec3>>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        model_rotation: Option<Quat>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        model_translation: Option<Vec3>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        model_scale: Option<Vec3>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        model_translation_scaled: Option<Vec3>,
+    }
 }

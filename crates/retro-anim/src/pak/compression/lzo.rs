@@ -19,8 +19,10 @@ pub const PIECE_SIZE: usize = 0x4000;
 /// the literal and the 3-byte end marker.
 const MIN_SEGMENT: usize = 2 + 5;
 
-/// One stored segment of a compressed MP2 block (serializes as its member of the PAK listing).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+/// One stored segment of a compressed MP2 block (with the `json` feature it serializes as its
+/// member of the PAK listing).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "json", derive(serde::Serialize))]
 pub struct Segment {
     /// The stored u16 length of the LZO stream.
     pub length: u16,
