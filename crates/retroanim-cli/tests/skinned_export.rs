@@ -16,6 +16,7 @@
 //! so the engine's "origin 0 for bone 3" rule is visible), in engine and baked mode.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
+use test_support::gltf_skin::{buffer_of, skin_glb};
 use test_support::validator;
 
 use test_support::character_pak::character_pak;
@@ -205,101 +206,6 @@ fn export_case(
 // ---------------------------------------------------------------------------------------------
 // glTF skinning, evaluated from the file alone
 
-/// Column-major 4×4, as glTF stores matrices.
-type M4 = [[f64; 4]; 4];
-
-fn mul(a: &M4, b: &M4) -> M4 {
-    let mut r = [[0.0; 4]; 4];
-    for (c, col) in r.iter_mut().enumerate() {
-        for (row, x) in col.iter_mut().enumerate() {
-            *x = (0..4).map(|k| a[k][row] * b[c][k]).sum();
-        }
-    }
-    r
-}
-
-fn apply(m: &M4, v: [f64; 3]) -> [f64; 3] {
-    let mut r = [0.0; 3];
-    for (row, x) in r.iter_mut().enumerate() {
-        *x = m[0][row] * v[0] + m[1][row] * v[1] + m[2][row] * v[2] + m[3][row];
-    }
-    r
-}
-
-fn trs(t: [f64; 3], q: [f64; 4], s: [f64; 3]) -> M4 {
-    let n = q.iter().map(|c| c * c).sum::<f64>().sqrt();
-    let [x, y, z, w] = q.map(|c| c / n);
-    [
-        [
-            (1.0 - 2.0 * (y * y + z * z)) * s[0],
-            2.0 * (x * y + z * w) * s[0],
-            2.0 * (x * z - y * w) * s[0],
-            0.0,
-        ],
-        [
-            2.0 * (x * y - z * w) * s[1],
-            (1.0 - 2.0 * (x * x + z * z)) * s[1],
-            2.0 * (y * z + x * w) * s[1],
-            0.0,
-        ],
-        [
-            2.0 * (x * z + y * w) * s[2],
-            2.0 * (y * z - x * w) * s[2],
-            (1.0 - 2.0 * (x * x + y * y)) * s[2],
-            0.0,
-        ],
-        [t[0], t[1], t[2], 1.0],
-    ]
-}
-
-/// LINEAR sampling: exact at a stored input, lerp / slerp between.
-fn sample<const N: usize>(inputs: &[f32], outputs: &[[f32; N]], t: f32) -> [f64; N] {
-    let f = |v: &[f32; N]| v.map(f64::from);
-    let last = inputs.len() - 1;
-    if t <= inputs[0] {
-        return f(&outputs[0]);
-    }
-    if t >= inputs[last] {
-        return f(&outputs[last]);
-    }
-    let i = inputs.partition_point(|&x| x <= t) - 1;
-    if inputs[i] == t {
-        return f(&outputs[i]);
-    }
-    let u = f64::from((t - inputs[i]) / (inputs[i + 1] - inputs[i]));
-    let (a, b) = (f(&outputs[i]), f(&outputs[i + 1]));
-    let mut r = [0.0; N];
-    if N == 4 {
-        let dot: f64 = (0..4).map(|k| a[k] * b[k]).sum();
-        let th = dot.clamp(-1.0, 1.0).acos();
-        let (wa, wb) = if th.abs() < 1e-9 {
-            (1.0 - u, u)
-        } else {
-            (((1.0 - u) * th).sin() / th.sin(), (u * th).sin() / th.sin())
-        };
-        for k in 0..N {
-            r[k] = wa * a[k] + wb * b[k];
-        }
-    } else {
-        for k in 0..N {
-            r[k] = a[k] + u * (b[k] - a[k]);
-        }
-    }
-    r
-}
-
-/// The buffer bytes of a .glb (its BIN chunk) or .gltf (the file its buffer names).
-fn buffer_of(path: &Path, g: &gltf::Gltf) -> Vec<u8> {
-    if let Some(b) = &g.blob {
-        return b.clone();
-    }
-    let buf = g.buffers().next().unwrap();
-    match buf.source() {
-        gltf::buffer::Source::Uri(u) => std::fs::read(path.parent().unwrap().join(u)).unwrap(),
-        gltf::buffer::Source::Bin => panic!("no BIN chunk"),
-    }
-}
-
 /// One skinned GL vertex of the file: its CMDL position index (from `Cmdl::mesh`'s order,
 /// which the export keeps), its file POSITION and its skinned position at each time, all in
 /// Retro model axes.
@@ -309,83 +215,10 @@ struct Skinned {
     posed: Vec<[f64; 3]>,
 }
 
-/// Skins every vertex of the file's one mesh with glTF's rule for `animation` at `times`.
+/// Skins every vertex of the file's one mesh with glTF's rule for `animation` at `times`
+/// (`test_support::gltf_skin`), checking that the primitives follow the CMDL's surfaces and
+/// that every vertex's weights sum to 1.
 fn gltf_skinning(path: &Path, cmdl: &Cmdl, animation: &str, times: &[f32]) -> Vec<Skinned> {
-    let g = gltf::Gltf::open(path).unwrap();
-    let bin = buffer_of(path, &g);
-    let get = |_: gltf::Buffer<'_>| Some(&bin[..]);
-    let nodes: Vec<gltf::Node<'_>> = g.nodes().collect();
-    let mut parent: Vec<Option<usize>> = vec![None; nodes.len()];
-    for n in &nodes {
-        for c in n.children() {
-            parent[c.index()] = Some(n.index());
-        }
-    }
-    let anim = g
-        .animations()
-        .find(|a| a.name() == Some(animation))
-        .unwrap_or_else(|| panic!("no animation {animation}"));
-    let mesh_node = nodes.iter().find(|n| n.mesh().is_some()).unwrap();
-    assert!(
-        mesh_node.skin().is_some(),
-        "the character mesh must be skinned"
-    );
-    let skin = mesh_node.skin().unwrap();
-    let ibms: Vec<M4> = skin
-        .reader(get)
-        .read_inverse_bind_matrices()
-        .unwrap()
-        .map(|m| m.map(|c| c.map(f64::from)))
-        .collect();
-    let joints: Vec<usize> = skin.joints().map(|j| j.index()).collect();
-    // Per time: every joint's matrix J · IBM.
-    let joint_mats: Vec<Vec<M4>> = times
-        .iter()
-        .map(|&t| {
-            let mut local: Vec<([f64; 3], [f64; 4], [f64; 3])> = nodes
-                .iter()
-                .map(|n| {
-                    let (t, r, s) = n.transform().decomposed();
-                    (t.map(f64::from), r.map(f64::from), s.map(f64::from))
-                })
-                .collect();
-            for ch in anim.channels() {
-                let r = ch.reader(get);
-                let inputs: Vec<f32> = r.read_inputs().unwrap().collect();
-                let node = ch.target().node().index();
-                match r.read_outputs().unwrap() {
-                    gltf::animation::util::ReadOutputs::Translations(o) => {
-                        let o: Vec<[f32; 3]> = o.collect();
-                        local[node].0 = sample(&inputs, &o, t);
-                    }
-                    gltf::animation::util::ReadOutputs::Rotations(o) => {
-                        let o: Vec<[f32; 4]> = o.into_f32().collect();
-                        local[node].1 = sample(&inputs, &o, t);
-                    }
-                    gltf::animation::util::ReadOutputs::Scales(o) => {
-                        let o: Vec<[f32; 3]> = o.collect();
-                        local[node].2 = sample(&inputs, &o, t);
-                    }
-                    gltf::animation::util::ReadOutputs::MorphTargetWeights(_) => {
-                        panic!("no morph targets expected")
-                    }
-                }
-            }
-            let world = |mut i: usize| {
-                let mut m = trs(local[i].0, local[i].1, local[i].2);
-                while let Some(p) = parent[i] {
-                    m = mul(&trs(local[p].0, local[p].1, local[p].2), &m);
-                    i = p;
-                }
-                m
-            };
-            joints
-                .iter()
-                .zip(&ibms)
-                .map(|(&j, ibm)| mul(&world(j), ibm))
-                .collect()
-        })
-        .collect();
     let surfaces: Vec<_> = cmdl
         .mesh()
         .unwrap()
@@ -393,43 +226,21 @@ fn gltf_skinning(path: &Path, cmdl: &Cmdl, animation: &str, times: &[f32]) -> Ve
         .into_iter()
         .filter(|s| !s.triangles.is_empty())
         .collect();
-    let mesh = mesh_node.mesh().unwrap();
-    assert_eq!(mesh.primitives().count(), surfaces.len(), "one per surface");
+    let prims = skin_glb(path, animation, times);
+    assert_eq!(prims.len(), surfaces.len(), "one per surface");
     let mut out = Vec::new();
-    for (prim, surface) in mesh.primitives().zip(&surfaces) {
-        let r = prim.reader(get);
-        let pos: Vec<[f32; 3]> = r.read_positions().unwrap().collect();
-        let js: Vec<[u16; 4]> = r.read_joints(0).unwrap().into_u16().collect();
-        let ws: Vec<[f32; 4]> = r.read_weights(0).unwrap().into_f32().collect();
-        assert_eq!(pos.len(), surface.vertices.len());
-        for (k, v) in surface.vertices.iter().enumerate() {
-            let bind = UpAxis::Y.position_to_model(pos[k]);
+    for (prim, surface) in prims.iter().zip(&surfaces) {
+        assert_eq!(prim.len(), surface.vertices.len());
+        for (sv, v) in prim.iter().zip(&surface.vertices) {
+            let bind = UpAxis::Y.position_to_model(sv.bind);
             assert_eq!(bind, v.position, "vertex order follows Cmdl::mesh");
-            let sum: f64 = ws[k].iter().map(|&w| f64::from(w)).sum();
+            let sum: f64 = sv.weights.iter().map(|&w| f64::from(w)).sum();
             assert!((sum - 1.0).abs() < 1e-6, "weights sum to {sum}");
-            let p = pos[k].map(f64::from);
-            let posed = joint_mats
-                .iter()
-                .map(|mats| {
-                    let mut acc = [0.0; 3];
-                    for s in 0..4 {
-                        let w = f64::from(ws[k][s]);
-                        if w == 0.0 {
-                            continue;
-                        }
-                        let q = apply(&mats[usize::from(js[k][s])], p);
-                        for c in 0..3 {
-                            acc[c] += w * q[c];
-                        }
-                    }
-                    // Y-up file axes back to Retro's Z up.
-                    [acc[0], -acc[2], acc[1]]
-                })
-                .collect();
             out.push(Skinned {
                 position_index: v.position_index,
                 bind,
-                posed,
+                // Y-up file axes back to Retro's Z up.
+                posed: sv.posed.iter().map(|p| [p[0], -p[2], p[1]]).collect(),
             });
         }
     }

@@ -93,6 +93,8 @@ fn sample<const N: usize>(inputs: &[f32], outputs: &[[f32; N]], t: f32) -> [f64;
 pub struct SkinnedVertex {
     /// The POSITION attribute.
     pub bind: [f32; 3],
+    /// The WEIGHTS_0 attribute.
+    pub weights: [f32; 4],
     /// Skinned at each time.
     pub posed: Vec<[f64; 3]>,
 }
@@ -149,6 +151,21 @@ fn node_worlds(
         .collect()
 }
 
+/// The buffer bytes of a .glb (its BIN chunk) or a .gltf (the file its buffer names).
+pub fn buffer_of(path: &Path, g: &gltf::Gltf) -> Vec<u8> {
+    if let Some(b) = &g.blob {
+        return b.clone();
+    }
+    let buf = g.buffers().next().expect("a buffer");
+    match buf.source() {
+        gltf::buffer::Source::Uri(u) => {
+            let file = path.parent().expect("a folder").join(u);
+            std::fs::read(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()))
+        }
+        gltf::buffer::Source::Bin => panic!("{}: no BIN chunk", path.display()),
+    }
+}
+
 fn parents(nodes: &[gltf::Node<'_>]) -> Vec<Option<usize>> {
     let mut parent: Vec<Option<usize>> = vec![None; nodes.len()];
     for n in nodes {
@@ -167,7 +184,7 @@ pub fn joint_positions(
     times: &[f32],
 ) -> Vec<Vec<(String, [f64; 3])>> {
     let g = gltf::Gltf::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let bin = g.blob.clone().expect("a GLB with a BIN chunk");
+    let bin = buffer_of(path, &g);
     let nodes: Vec<gltf::Node<'_>> = g.nodes().collect();
     let parent = parents(&nodes);
     let anim = g
@@ -192,11 +209,11 @@ pub fn joint_positions(
         .collect()
 }
 
-/// Skins every vertex of the GLB's skinned mesh with glTF's rule for the animation named
+/// Skins every vertex of the file's (.glb or .gltf) skinned mesh with glTF's rule for the animation named
 /// `animation` at `times`: one list per primitive, in file order.
 pub fn skin_glb(path: &Path, animation: &str, times: &[f32]) -> Vec<Vec<SkinnedVertex>> {
     let g = gltf::Gltf::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let bin = g.blob.clone().expect("a GLB with a BIN chunk");
+    let bin = buffer_of(path, &g);
     let get = |_: gltf::Buffer<'_>| Some(&bin[..]);
     let nodes: Vec<gltf::Node<'_>> = g.nodes().collect();
     let parent = parents(&nodes);
@@ -255,7 +272,11 @@ pub fn skin_glb(path: &Path, animation: &str, times: &[f32]) -> Vec<Vec<SkinnedV
                             acc
                         })
                         .collect();
-                    SkinnedVertex { bind: *p, posed }
+                    SkinnedVertex {
+                        bind: *p,
+                        weights: ws[k],
+                        posed,
+                    }
                 })
                 .collect()
         })
