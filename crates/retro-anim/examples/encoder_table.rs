@@ -23,24 +23,25 @@ fn main() {
     println!("| --- | --- | --- | --- | --- | --- |");
     for name in motion::clip_names() {
         let a = motion::clip(&name);
-        // A clip whose floor is above the default budget is refused; it is shown at its floor.
-        let fl = floor(&a).expect("floor");
+        // A clip refused at the default budget is shown at its every-frame floor.
         let default = EncodeOptions::default();
-        let (first, note) = if fl.rotation_deg > default.max_rotation_error_deg {
-            (
-                EncodeOptions {
+        let t = Instant::now();
+        let (ours, t_ours, note) = match encode_v2(&a, &default, None) {
+            Ok(e) => (e, t.elapsed().as_secs_f64(), String::new()),
+            Err(_) => {
+                let fl = floor(&a).expect("floor");
+                let at = EncodeOptions {
                     max_rotation_error_deg: fl.rotation_deg,
                     ..default
-                },
-                format!(
+                };
+                let (e, t) = run(&a, &at);
+                let note = format!(
                     "refused (floor {:.4}° at bone {} frame {}); at the floor: ",
                     fl.rotation_deg, fl.rotation_bone, fl.rotation_frame
-                ),
-            )
-        } else {
-            (default, String::new())
+                );
+                (e, t, note)
+            }
         };
-        let (ours, t_ours) = run(&a, &first);
         let (base, _) = run(
             &a,
             &EncodeOptions {

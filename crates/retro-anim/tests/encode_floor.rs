@@ -218,6 +218,21 @@ proptest! {
                 let msg = err.to_string();
                 prop_assert!(msg.contains("floor") && msg.contains(&format!("bone {}", fl.rotation_bone)), "{}", msg);
             }
+            // With frame dropping a file below the every-frame floor may exist: met if found,
+            // else refused naming the floor.
+            let br = fl.rotation_deg * (0.6 + 0.4 * over / 2.0);
+            let opts = EncodeOptions {
+                max_rotation_error_deg: br,
+                max_translation_error: 1.0,
+                ..Default::default()
+            };
+            match encode_v2(&a, &opts, None) {
+                Ok(e) => check(&a, &e, br, 1.0, "random clip below the every-frame floor"),
+                Err(err) => {
+                    let msg = err.to_string();
+                    prop_assert!(msg.contains("floor") && msg.contains("leaves frames out"), "{}", msg);
+                }
+            }
         }
     }
 }
@@ -227,36 +242,62 @@ fn motion_clips_at_the_default_budget() {
     let opts = EncodeOptions::default();
     for name in motion::clip_names() {
         let a = motion::clip(&name);
-        match encode_v2(&a, &opts, None) {
-            Ok(e) => check(
-                &a,
-                &e,
-                opts.max_rotation_error_deg,
-                opts.max_translation_error,
-                &name,
-            ),
-            Err(err) => {
-                // Only a clip whose floor is above the budget may be refused (the 180° sweep:
-                // near |w| ≈ 0 the 16-bit lattice cannot place w finely enough).
-                let fl = floor(&a).unwrap();
-                assert!(
-                    fl.rotation_deg > opts.max_rotation_error_deg,
-                    "{name}: {err} (floor {fl})"
-                );
-                let msg = err.to_string();
-                assert!(
-                    msg.contains(&format!("bone {}", fl.rotation_bone))
-                        && msg.contains(&format!("frame {}", fl.rotation_frame)),
-                    "{name}: {msg}"
-                );
-                // At the floor it encodes.
-                let at = EncodeOptions {
-                    max_rotation_error_deg: fl.rotation_deg,
-                    ..opts.clone()
-                };
-                let e = encode_v2(&a, &at, None).unwrap();
-                check(&a, &e, fl.rotation_deg, opts.max_translation_error, &name);
-            }
-        }
+        let e = encode_v2(&a, &opts, None).unwrap_or_else(|err| panic!("{name}: {err}"));
+        check(
+            &a,
+            &e,
+            opts.max_rotation_error_deg,
+            opts.max_translation_error,
+            &name,
+        );
     }
+}
+
+/// The 180° sweep's every-frame floor is above the default budget (near |w| ≈ 0 the 16-bit
+/// lattice cannot place w finely enough), yet the default encode succeeds: the file leaves out
+/// frames whose keys set the floor and shows them through the neighbours' blend. With every
+/// frame kept it is refused, naming the bone and frame that set the floor, and at the floor it
+/// encodes.
+#[test]
+fn the_sweep_meets_the_default_budget_below_its_every_frame_floor() {
+    let a = motion::clip("sweep180x300");
+    let opts = EncodeOptions::default();
+    let fl = floor(&a).unwrap();
+    assert!(fl.rotation_deg > opts.max_rotation_error_deg, "floor {fl}");
+    let e = encode_v2(&a, &opts, None).unwrap();
+    check(
+        &a,
+        &e,
+        opts.max_rotation_error_deg,
+        opts.max_translation_error,
+        "sweep",
+    );
+    assert!(
+        e.report.frames_kept < e.report.frames_total,
+        "{:?}",
+        e.report
+    );
+
+    let all = EncodeOptions {
+        keep_all_frames: true,
+        ..opts.clone()
+    };
+    let msg = encode_v2(&a, &all, None).unwrap_err().to_string();
+    assert!(
+        msg.contains(&format!("bone {}", fl.rotation_bone))
+            && msg.contains(&format!("frame {}", fl.rotation_frame)),
+        "{msg}"
+    );
+    let at = EncodeOptions {
+        max_rotation_error_deg: fl.rotation_deg,
+        ..all
+    };
+    let e = encode_v2(&a, &at, None).unwrap();
+    check(
+        &a,
+        &e,
+        fl.rotation_deg,
+        opts.max_translation_error,
+        "sweep at the floor",
+    );
 }

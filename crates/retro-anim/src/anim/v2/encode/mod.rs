@@ -118,7 +118,9 @@ pub struct Encoded {
 /// each key's integers the closest the engine's decode allows (near 180°, as close as the
 /// clip's worst key), at the rotation divisor whose worst key is best and the finest
 /// translation and scale multipliers that keep the 16-bit accumulators in range. Any budget at
-/// or above these values is met.
+/// or above these values is met. A budget below them may still be met by a file that leaves out
+/// the frames whose keys set the floor (their pose then comes from the neighbouring keys' blend):
+/// the encoder tries that before it refuses.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Floor {
     /// Largest rotation error of the finest encoding, in degrees.
@@ -383,13 +385,28 @@ fn encode_v2_within(
             return Ok(e);
         }
     }
+    // Below it, a file that leaves out the frames that set the floor may still fit.
+    if !opts.keep_all_frames {
+        if let Some(c) = search::search_below_floor(&a, b) {
+            let (mut e, _) = realise(&a, &c, looping, evnt, skeleton)?;
+            if b.admits(&e.report) {
+                e.report.notes = notes;
+                return Ok(e);
+            }
+        }
+    }
     let scale = if fl.scale_multiplier.is_some() {
         format!(", {} scale", b.scale)
     } else {
         String::new()
     };
+    let dropping = if opts.keep_all_frames {
+        ""
+    } else {
+        "; no file that leaves frames out meets it either"
+    };
     Err(Error::InvalidInput(format!(
-        "cannot meet the error budget ({}°, {} units{scale}): it is below the format's floor for this clip: {fl}",
+        "cannot meet the error budget ({}°, {} units{scale}): it is below the format's floor for this clip with every frame stored: {fl}{dropping}",
         b.rot, b.trans
     )))
 }

@@ -22,6 +22,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// Rounds of tube shrinking before a candidate is given up.
 const REPAIR_ROUNDS: usize = 16;
 
+/// Divisors tried between the coarsest grid divisor that fits and the one below it.
+const REFINE_TRIES: u32 = 24;
+
 /// The largest rotation divisor that keeps every integer within ±32767.
 pub(crate) fn max_rot_div(a: &Animation) -> u32 {
     let m = a
@@ -116,6 +119,9 @@ struct QuantiseChannel<'a> {
     ts: &'a [f32],
     k: f32,
     limit: f64,
+    /// Frames some key set leaves out: a key above the limit there is kept (its error recorded)
+    /// instead of giving the divisor up, since a set that drops it may still fit.
+    droppable: &'a [bool],
     target: Target,
     /// Set when another channel has given up.
     stop: &'a AtomicBool,
@@ -151,7 +157,7 @@ impl FmaKernel for QuantiseChannel<'_> {
             let prev = out.dec.last().map(|&p| (p, t));
             let (b, d) = quantise_rotation(q, self.k, prev, next, target);
             let e = rotation_error_deg(d, q);
-            if e > self.limit {
+            if e > self.limit && !self.droppable.get(i).copied().unwrap_or(false) {
                 self.stop.store(true, Ordering::Relaxed);
                 out.failed_at = Some(i);
                 break;
@@ -167,25 +173,33 @@ impl FmaKernel for QuantiseChannel<'_> {
 
 /// Every key at `rot_div` with no limit (see [`quantise_within`]).
 pub(crate) fn quantise_all(a: &Animation, rot_div: u32, target: Target) -> RotQuant {
-    quantise_channels(a, rot_div, f64::INFINITY, target)
+    quantise_channels(a, rot_div, f64::INFINITY, &[], target)
 }
 
 /// Every key at `rot_div` (channels in parallel, each key's search knowing the previous key's
-/// decode), or `None` as soon as one key's error exceeds `limit`.
+/// decode), or `None` as soon as the error of a key that every key set stores (a frame not
+/// `droppable`) exceeds `limit`.
 pub(crate) fn quantise_within(
     a: &Animation,
     rot_div: u32,
     limit: f64,
+    droppable: &[bool],
     target: Target,
 ) -> Option<RotQuant> {
-    let q = quantise_channels(a, rot_div, limit, target);
+    let q = quantise_channels(a, rot_div, limit, droppable, target);
     let k = a.frames.len();
     q.channels.iter().all(|c| c.err.len() == k).then_some(q)
 }
 
-/// The quantisation itself; a channel stops early at a key above `limit` (or when another one
-/// has), leaving it shorter than the clip.
-fn quantise_channels(a: &Animation, rot_div: u32, limit: f64, target: Target) -> RotQuant {
+/// The quantisation itself; a channel stops early at a key above `limit` that is not
+/// `droppable` (or when another channel has), leaving it shorter than the clip.
+fn quantise_channels(
+    a: &Animation,
+    rot_div: u32,
+    limit: f64,
+    droppable: &[bool],
+    target: Target,
+) -> RotQuant {
     let k = rot_step(rot_div);
     let all: Vec<usize> = (0..a.frames.len()).collect();
     let ts: Vec<f32> = sample_plan(a, &all).iter().map(|p| p.1).collect();
@@ -199,6 +213,7 @@ fn quantise_channels(a: &Animation, rot_div: u32, limit: f64, target: Target) ->
                 ts: &ts,
                 k,
                 limit,
+                droppable,
                 target,
                 stop: &stop,
             })
@@ -627,11 +642,42 @@ fn assemble(
     }
 }
 
+/// Which rotation divisors a search tries.
+#[derive(Clone, Copy, PartialEq)]
+enum Divisors {
+    /// The grid around the budget's divisor, refined below the coarsest that fits.
+    Grid,
+    /// The floor scan's divisors near the largest, finest first, until one fits: below the
+    /// every-frame floor only a set that drops the hardest keys can fit, and where keys near
+    /// 180° fit jumps with the divisor.
+    NearFloor,
+}
+
 /// The smallest candidate within the budget, if the search finds one.
 pub(crate) fn search(a: &Animation, b: Budget, keep_all: bool) -> Option<Candidate> {
+    search_over(a, b, keep_all, Divisors::Grid)
+}
+
+/// A budget below the every-frame floor: the divisors near the largest, with frame dropping.
+pub(crate) fn search_below_floor(a: &Animation, b: Budget) -> Option<Candidate> {
+    search_over(a, b, false, Divisors::NearFloor)
+}
+
+fn search_over(a: &Animation, b: Budget, keep_all: bool, which: Divisors) -> Option<Candidate> {
     let r_max = max_rot_div(a);
     let sets = key_sets(a, b, keep_all);
-    let grid = rot_div_grid(b.rot, r_max);
+    let grid = match which {
+        Divisors::Grid => rot_div_grid(b.rot, r_max),
+        Divisors::NearFloor => floor_divisors(r_max),
+    };
+    // Frames that some key set does not store (the every-frame set aside: it fails wherever a
+    // key is above the budget).
+    let mut droppable = vec![false; a.frames.len()];
+    for kept in sets.iter().filter(|s| s.len() < a.frames.len()) {
+        let mut stored = vec![false; a.frames.len()];
+        kept.iter().for_each(|&i| stored[i] = true);
+        droppable.iter_mut().zip(stored).for_each(|(d, s)| *d |= !s);
+    }
     let prepared: Vec<SetPlan> = sets
         .par_iter()
         .map(|kept| with_fma(|| (segment_errors(a, kept), sample_plan(a, kept))))
@@ -642,23 +688,21 @@ pub(crate) fn search(a: &Animation, b: Budget, keep_all: bool) -> Option<Candida
     let mut best_r: Vec<Option<(u64, u32, RotKeys)>> =
         std::iter::repeat_with(|| None).take(sets.len()).collect();
     let mut worse = vec![0usize; sets.len()];
-    for &r in &grid {
-        if worse.iter().all(|&w| w >= 3) {
-            break;
-        }
-        let Some(rq) = quantise_within(a, r, b.rot, search_target(b.rot)) else {
-            continue;
-        };
+    // One divisor for every live set: `None` when some key every set stores is above the
+    // budget, else whether some set found an encoding at it.
+    let try_div = |r: u32, worse: &mut [usize], best_r: &mut [Option<(u64, u32, RotKeys)>]| {
+        let rq = quantise_within(a, r, b.rot, &droppable, search_target(b.rot))?;
         let found: Vec<Option<RotKeys>> = sets
             .par_iter()
             .zip(&prepared)
-            .zip(&worse)
+            .zip(&*worse)
             .map(|((kept, (seg, plan)), &w)| {
                 (w < 3)
                     .then(|| with_fma(|| solve_rotations(a, &rq, kept, plan, seg, b.rot)))
                     .flatten()
             })
             .collect();
+        let mut any = false;
         for ((slot, w), f) in best_r.iter_mut().zip(worse.iter_mut()).zip(found) {
             let Some((bits, keys)) = f else {
                 if slot.is_some() {
@@ -666,12 +710,53 @@ pub(crate) fn search(a: &Animation, b: Budget, keep_all: bool) -> Option<Candida
                 }
                 continue;
             };
+            any = true;
             if slot.as_ref().is_none_or(|s| bits < s.0) {
                 *slot = Some((bits, r, (bits, keys)));
                 *w = 0;
             } else {
                 *w += 1;
             }
+        }
+        Some(any)
+    };
+    let mut coarsest: Option<usize> = None;
+    let mut misses = 0;
+    for (gi, &r) in grid.iter().enumerate() {
+        if worse.iter().all(|&w| w >= 3) {
+            break;
+        }
+        match try_div(r, &mut worse, &mut best_r) {
+            Some(true) if coarsest.is_none() => {
+                coarsest = Some(gi);
+                if which == Divisors::NearFloor {
+                    break;
+                }
+            }
+            // Below the floor, a divisor that quantises but fits no set costs a full pass;
+            // the number of those is bounded.
+            Some(false) if which == Divisors::NearFloor => {
+                misses += 1;
+                if misses >= FLOOR_PASSES {
+                    break;
+                }
+            }
+            _ => {}
+        }
+    }
+    // The coarsest divisor that fits usually gives the fewest bits, and the grid's steps of
+    // 1.25 leave room below it: whether a key near 180° fits jumps with the divisor, so the
+    // gap is scanned upwards (no bisection), stopping at the first divisor that fits.
+    if let Some(gi) = coarsest.filter(|&gi| gi > 0 && which == Divisors::Grid) {
+        let (lo, hi) = (grid[gi - 1], grid[gi]);
+        let stride = ((hi - lo) / REFINE_TRIES).max(1);
+        worse.iter_mut().for_each(|w| *w = 0);
+        let mut r = lo + stride;
+        while r < hi {
+            if try_div(r, &mut worse, &mut best_r) == Some(true) {
+                break;
+            }
+            r += stride;
         }
     }
     let m_min = Some(min_trans_mult(a));
@@ -704,6 +789,18 @@ const FLOOR_SPAN: f64 = 0.15;
 /// Full passes over the keys the floor scan may make after the first.
 const FLOOR_PASSES: usize = 8;
 
+/// The divisors the floor scan tries: the largest, then [`FLOOR_TRIES`] evenly spread below it
+/// over the top [`FLOOR_SPAN`] of the range.
+fn floor_divisors(r_max: u32) -> Vec<u32> {
+    let lowest = (f64::from(r_max) * (1.0 - FLOOR_SPAN)).max(64.0) as u32;
+    let stride = ((r_max - lowest.min(r_max)) / FLOOR_TRIES).max(1);
+    core::iter::once(r_max)
+        .chain(
+            (1..=FLOOR_TRIES).map_while(|i| r_max.checked_sub(i * stride).filter(|&r| r >= lowest)),
+        )
+        .collect()
+}
+
 /// The finest encoding the search knows for the data: every frame, each key's best integers
 /// at the divisor whose worst key is best (of those tried near the largest), and the finest
 /// multipliers that keep s16. Near 180° a key's error jumps with the divisor (the lattice of
@@ -717,13 +814,8 @@ pub(crate) fn floor_candidate(a: &Animation) -> Candidate {
     let all: Vec<usize> = (0..a.frames.len()).collect();
     let mut best = quantise_all(a, r_max, Target::RunningMax);
     let mut hard: Vec<(usize, usize)> = vec![(best.worst.1, best.worst.2)];
-    let lowest = (f64::from(r_max) * (1.0 - FLOOR_SPAN)).max(64.0) as u32;
-    let stride = ((r_max - lowest.min(r_max)) / FLOOR_TRIES).max(1);
     let mut passes = 0;
-    for i in 1..=FLOOR_TRIES {
-        let Some(r) = r_max.checked_sub(i * stride).filter(|&r| r >= lowest) else {
-            break;
-        };
+    for r in floor_divisors(r_max).into_iter().skip(1) {
         if best.worst.0 <= 1e-9 || passes >= FLOOR_PASSES || best.channels.is_empty() {
             break;
         }
@@ -740,7 +832,7 @@ pub(crate) fn floor_candidate(a: &Animation) -> Candidate {
             continue;
         }
         passes += 1;
-        let q = quantise_channels(a, r, limit, Target::RunningMax);
+        let q = quantise_channels(a, r, limit, &[], Target::RunningMax);
         match q
             .channels
             .iter()
