@@ -406,29 +406,19 @@ impl Builder<'_> {
                 node,
                 json::animation::Property::Rotation,
             );
-            if let Some(tr) = &t.translations {
-                let out: Vec<[f32; 3]> = tr.iter().map(|&p| axis.position(p)).collect();
-                let output = self.bin.floats(&mut self.root, &out, Use::Other, false);
-                push_channel(
-                    &mut samplers,
-                    &mut channels,
-                    input,
-                    output,
-                    node,
+            let vectors = [
+                (
+                    &t.translations,
+                    UpAxis::position as fn(UpAxis, Vec3) -> [f32; 3],
                     json::animation::Property::Translation,
-                );
-            }
-            if let Some(sc) = &t.scales {
-                let out: Vec<[f32; 3]> = sc.iter().map(|&v| axis.scale(v)).collect();
+                ),
+                (&t.scales, UpAxis::scale, json::animation::Property::Scale),
+            ];
+            for (track, to_gltf, property) in vectors {
+                let Some(track) = track else { continue };
+                let out: Vec<[f32; 3]> = track.iter().map(|&v| to_gltf(axis, v)).collect();
                 let output = self.bin.floats(&mut self.root, &out, Use::Other, false);
-                push_channel(
-                    &mut samplers,
-                    &mut channels,
-                    input,
-                    output,
-                    node,
-                    json::animation::Property::Scale,
-                );
+                push_channel(&mut samplers, &mut channels, input, output, node, property);
             }
         }
         if fixes.zero > 0 {

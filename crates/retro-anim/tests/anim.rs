@@ -8,7 +8,7 @@ use retro_anim::bits::{sign_extend, BitReader, BitWriter};
 use retro_anim::cinf::Cinf;
 use retro_anim::{encode, pose, sample, verify, Anim, DecodeMode, Game};
 use serde_json::Value;
-use test_support::{manifest_cases, vector_bytes};
+use test_support::{flip_bits, manifest_cases, vector_bytes};
 
 /// The vector sets and the game each holds.
 const SETS: [(&str, Game); 2] = [("vectors", Game::Mp1), ("vectors-echoes", Game::Mp2)];
@@ -227,12 +227,7 @@ mod mp1 {
     fn mutate(which: usize, flips: &[(usize, u8)]) -> (Vec<u8>, Game) {
         let all = vectors();
         let (mut bytes, game) = all[which % all.len()].clone();
-        for &(at, bit) in flips {
-            if !bytes.is_empty() {
-                let i = at % bytes.len();
-                bytes[i] ^= 1 << bit;
-            }
-        }
+        flip_bits(&mut bytes, flips);
         (bytes, game)
     }
 

@@ -14,7 +14,8 @@ use retro_anim::{Error, Game};
 use serde_json::Value;
 use std::path::PathBuf;
 use test_support::{
-    assert_same_text, manifest_cases_of, vector_bytes, vector_files_bytes, vector_json, vector_text,
+    assert_same_text, flip_bits, manifest_cases_of, vector_bytes, vector_files_bytes, vector_json,
+    vector_text,
 };
 
 /// An input the fuzz targets found (`tests/fuzz-regressions/`), kept so the fix stays fixed.
@@ -590,10 +591,7 @@ mod mp1 {
         fn mutated_cmdl_never_panics(which in 0usize..16, flips in prop::collection::vec((any::<usize>(), 0u8..8), 1..6), cut in any::<usize>()) {
             let all = vector_files_bytes(MP1, ".cmdl");
             let mut bytes = all[which % all.len()].clone();
-            for (at, bit) in flips {
-                let n = bytes.len();
-                bytes[at % n] ^= 1 << bit;
-            }
+            flip_bits(&mut bytes, &flips);
             exercise_cmdl(&bytes);
             let n = bytes.len();
             exercise_cmdl(&bytes[..cut % (n + 1)]);

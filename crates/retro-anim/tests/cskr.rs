@@ -14,8 +14,8 @@ use retro_anim::{Anim, DecodeMode, Error, Game};
 use serde_json::Value;
 use std::collections::HashMap;
 use test_support::{
-    assert_same_text, f32s, manifest_cases_of, vector_bytes, vector_files_bytes, vector_json,
-    vector_text,
+    assert_same_text, f32s, flip_bits, manifest_cases_of, vector_bytes, vector_files_bytes,
+    vector_json, vector_text,
 };
 
 /// MP1 (§4): two trailer counts after the rules.
@@ -327,10 +327,7 @@ mod mp1 {
         fn mutated_cskr_never_panics(which in 0usize..16, flips in prop::collection::vec((any::<usize>(), 0u8..8), 1..6), cut in any::<usize>()) {
             let all = vector_files_bytes(MP1, ".cskr");
             let mut bytes = all[which % all.len()].clone();
-            for (at, bit) in flips {
-                let n = bytes.len();
-                bytes[at % n] ^= 1 << bit;
-            }
+            flip_bits(&mut bytes, &flips);
             exercise_cskr(&bytes);
             let n = bytes.len();
             exercise_cskr(&bytes[..cut % (n + 1)]);

@@ -11,8 +11,8 @@ use retro_anim::{Anim, Error, Game};
 use serde::Serialize;
 use serde_json::Value;
 use test_support::{
-    assert_same_text, case_input, manifest_cases_of, vector_bytes, vector_files,
-    vector_files_bytes, vector_json, vector_text, with_u32,
+    assert_same_text, case_input, flip_bits, malformed_cases_of, manifest_cases_of, vector_bytes,
+    vector_files, vector_files_bytes, vector_json, vector_text, with_u32,
 };
 
 /// MP1 (§1): zlib blocks.
@@ -117,10 +117,7 @@ mod mp1 {
 
     #[test]
     fn malformed_files_are_errors() {
-        let cases: Vec<Value> = manifest_cases_of(MP1, "malformed")
-            .into_iter()
-            .filter(|c| c["format"] == "pak")
-            .collect();
+        let cases: Vec<Value> = malformed_cases_of(MP1, "pak");
         assert_eq!(cases.len(), 2);
         for c in cases {
             let name = c["name"].as_str().unwrap();
@@ -394,10 +391,8 @@ mod mp1 {
         ) {
             let inputs = vector_files_bytes(MP1, ".pak");
             let mut bytes = inputs[which % inputs.len()].clone();
-            for (i, bit) in flips {
-                let at = i.index(bytes.len());
-                bytes[at] ^= 1 << bit;
-            }
+            let flips: Vec<(usize, u8)> = flips.iter().map(|&(i, bit)| (i.index(bytes.len().max(1)), bit)).collect();
+            flip_bits(&mut bytes, &flips);
             exercise_pak(&bytes);
         }
     }
@@ -479,10 +474,7 @@ mod mp2 {
 
     #[test]
     fn malformed_paks_are_errors_naming_the_offset() {
-        let cases: Vec<Value> = manifest_cases_of(MP2, "malformed")
-            .into_iter()
-            .filter(|c| c["format"] == "pak")
-            .collect();
+        let cases: Vec<Value> = malformed_cases_of(MP2, "pak");
         assert_eq!(cases.len(), 4);
         for c in cases {
             let name = c["name"].as_str().unwrap();

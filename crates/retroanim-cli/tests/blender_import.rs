@@ -9,35 +9,18 @@
 //! cannot run, the test says so (and fails in CI, see `test_support::clients`).
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
-use test_support::validator;
+use test_support::{repo, validator};
 
 use retro_anim::sample::key_times;
 use retro_anim::{Anim, DecodeMode};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 const TOLERANCE: f64 = 1e-4;
 const HEURISTICS: &str = "TEMPERANCE,BLENDER,FORTUNE";
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .unwrap()
-}
-
 fn retroanim(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_retroanim"))
-        .args(args)
-        .output()
-        .expect("run retroanim");
-    assert!(
-        out.status.success(),
-        "retroanim {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
+    test_support::run_ok(env!("CARGO_BIN_EXE_retroanim"), args)
 }
 
 struct Case {
@@ -146,34 +129,13 @@ fn blender_imports_our_glb_and_poses_every_bone_like_retroanim_pose() {
         return;
     };
     let script = r.join("tests/blender/check_import.py");
-    let mut cmd = Command::new(&blender);
-    cmd.args([
-        "-b",
-        "--factory-startup",
-        "--python-exit-code",
-        "1",
-        "--python",
-    ])
-    .arg(&script)
-    .args(["--", "--heuristic", HEURISTICS]);
+    let mut args: Vec<std::ffi::OsString> = vec!["--heuristic".into(), HEURISTICS.into()];
     for c in &cases {
-        cmd.arg(&c.glb).args(&c.times);
+        args.push(c.glb.clone().into());
+        args.extend(c.times.iter().map(Into::into));
     }
-    let out = cmd
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run `{blender}`: {e}"));
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "\n\n*** Blender failed (exit {:?}) ***\nstdout:\n{stdout}\nstderr:\n{}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let results: Vec<serde_json::Value> = stdout
-        .lines()
-        .filter_map(|l| l.strip_prefix("RETROANIM_RESULT "))
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let stdout = test_support::clients::run_blender(&blender, &script, &args);
+    let results = test_support::clients::result_lines(&stdout, "RETROANIM_RESULT ");
     let heuristics: Vec<&str> = HEURISTICS.split(',').collect();
     assert_eq!(results.len(), cases.len() * heuristics.len(), "{stdout}");
 

@@ -23,6 +23,7 @@ use serde_json::Value;
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use test_support::repo;
 
 /// Blender's heads vs `retroanim pose` of the game-ready (version 2) result.
 const TOLERANCE_V2: f64 = 1e-3;
@@ -38,13 +39,6 @@ const TOLERANCE_V0: f64 = 1e-4;
 /// How far the edit must move the edited bone's head (the script adds 0.05 units to its
 /// location by default).
 const EDIT_MOVES_AT_LEAST: f64 = 0.02;
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .unwrap()
-}
 
 fn run_retroanim(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_retroanim"))
@@ -233,36 +227,18 @@ fn blender_edits_and_reexports_and_import_gltf_poses_like_blender() {
         return;
     };
     let script = r.join("tests/blender/roundtrip.py");
-    let mut cmd = Command::new(&blender);
-    cmd.args([
-        "-b",
-        "--factory-startup",
-        "--python-exit-code",
-        "1",
-        "--python",
-    ])
-    .arg(&script)
-    .arg("--");
+    let mut args: Vec<std::ffi::OsString> = Vec::new();
     for j in &jobs {
-        cmd.args([&j.ours, &j.blender, &j.report]);
-        cmd.args(["--bone", j.bone]);
+        args.extend([&j.ours, &j.blender, &j.report].map(|p| p.clone().into()));
+        args.extend(["--bone".into(), j.bone.into()]);
         if let Some(h) = j.heuristic {
-            cmd.args(["--heuristic", h]);
+            args.extend(["--heuristic".into(), h.into()]);
         }
         if let Some(f) = j.fps {
-            cmd.args(["--fps", &f.to_string()]);
+            args.extend(["--fps".into(), f.to_string().into()]);
         }
     }
-    let out = cmd
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run `{blender}`: {e}"));
-    assert!(
-        out.status.success(),
-        "\n\n*** Blender failed (exit {:?}) ***\nstdout:\n{}\nstderr:\n{}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    test_support::clients::run_blender(&blender, &script, &args);
 
     let mut summary = Vec::new();
     let mut versions = String::new();

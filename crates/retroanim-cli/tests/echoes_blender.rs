@@ -12,7 +12,6 @@ use retro_anim::sample::Interpolation;
 use retro_anim::{Anim, DecodeMode, Game};
 use serde_json::Value;
 use std::collections::BTreeSet;
-use std::process::Command;
 use test_support::{out_dir, repo, run_in, vector, vector_bytes};
 
 const SET: &str = "vectors-echoes-character";
@@ -80,32 +79,18 @@ fn blender_skins_an_extracted_echoes_character_like_the_engine() {
         .iter()
         .map(|t| t.as_f64().unwrap() as f32)
         .collect();
-    let out = Command::new(&blender)
-        .args([
-            "-b",
-            "--factory-startup",
-            "--python-exit-code",
-            "1",
-            "--python",
-        ])
-        .arg(repo().join("tests/blender/check_skinned.py"))
-        .args(["--", "--heuristic", "TEMPERANCE,BLENDER"])
-        .arg(&glb)
-        .args(times.iter().map(|t| t.to_string()))
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run `{blender}`: {e}"));
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "Blender failed (exit {:?}):\n{stdout}\n{}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
+    let mut args: Vec<std::ffi::OsString> = vec![
+        "--heuristic".into(),
+        "TEMPERANCE,BLENDER".into(),
+        glb.clone().into(),
+    ];
+    args.extend(times.iter().map(|t| t.to_string().into()));
+    let stdout = test_support::clients::run_blender(
+        &blender,
+        &repo().join("tests/blender/check_skinned.py"),
+        &args,
     );
-    let results: Vec<Value> = stdout
-        .lines()
-        .filter_map(|l| l.strip_prefix("RETROANIM_SKIN "))
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let results = test_support::clients::result_lines(&stdout, "RETROANIM_SKIN ");
     assert_eq!(
         results.len(),
         2 * 2,

@@ -17,6 +17,7 @@
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
 use test_support::gltf_skin::{buffer_of, skin_glb};
+use test_support::repo;
 use test_support::validator;
 
 use test_support::character_pak::character_pak;
@@ -36,13 +37,6 @@ use std::process::{Command, Output};
 const EXPORT_TOLERANCE: f64 = 1e-5;
 /// Blender's f32 armature deformation after its own bind-pose reconstruction.
 const BLENDER_TOLERANCE: f64 = 1e-4;
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .unwrap()
-}
 
 fn chars(name: &str) -> PathBuf {
     repo().join("tests-data/vectors-character").join(name)
@@ -471,35 +465,13 @@ fn blender_skins_our_characters_like_the_engine() {
         return;
     };
     let script = repo().join("tests/blender/check_skinned.py");
-    let mut cmd = Command::new(&blender);
-    cmd.args([
-        "-b",
-        "--factory-startup",
-        "--python-exit-code",
-        "1",
-        "--python",
-    ])
-    .arg(&script)
-    .args(["--", "--heuristic", "TEMPERANCE,BLENDER"]);
+    let mut args: Vec<std::ffi::OsString> = vec!["--heuristic".into(), "TEMPERANCE,BLENDER".into()];
     for c in &cases {
-        cmd.arg(&c.glb);
-        cmd.args(c.times(0).iter().map(|t| t.to_string()));
+        args.push(c.glb.clone().into());
+        args.extend(c.times(0).iter().map(|t| t.to_string().into()));
     }
-    let out = cmd
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run `{blender}`: {e}"));
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "\n\n*** Blender failed (exit {:?}) ***\nstdout:\n{stdout}\nstderr:\n{}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let results: Vec<Value> = stdout
-        .lines()
-        .filter_map(|l| l.strip_prefix("RETROANIM_SKIN "))
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let stdout = test_support::clients::run_blender(&blender, &script, &args);
+    let results = test_support::clients::result_lines(&stdout, "RETROANIM_SKIN ");
     assert_eq!(results.len(), cases.len() * 2, "{stdout}");
     let mut worst = 0.0f64;
     let mut compared = 0usize;

@@ -9,8 +9,9 @@
 use retro_anim::sample::key_times;
 use retro_anim::{Anim, DecodeMode};
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
+use test_support::repo;
 
 /// At keys: f32 data through two evaluations.
 const AT_KEYS: f64 = 1e-4;
@@ -18,24 +19,8 @@ const AT_KEYS: f64 = 1e-4;
 /// its nlerp for keys closer than dot 0.95); measured below 1e-6 on these clips.
 const BETWEEN_KEYS: f64 = 1e-4;
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .unwrap()
-}
-
 fn retroanim(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_retroanim"))
-        .args(args)
-        .output()
-        .expect("run retroanim");
-    assert!(
-        out.status.success(),
-        "retroanim {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
+    test_support::run_ok(env!("CARGO_BIN_EXE_retroanim"), args)
 }
 
 fn three(glb: &Path, times: &[String]) -> Option<serde_json::Value> {

@@ -16,32 +16,17 @@ use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
+use test_support::repo;
 
 /// f32 data through two evaluations (three.js in the browser, the engine's posing).
 const TOLERANCE: f64 = 1e-4;
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .unwrap()
-}
 
 fn chars(name: &str) -> PathBuf {
     repo().join("tests-data/vectors-character").join(name)
 }
 
 fn retroanim(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_retroanim"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "retroanim {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
+    test_support::run_ok(env!("CARGO_BIN_EXE_retroanim"), args)
 }
 
 /// One animation to check: where the page lists it and the loose files it equals.

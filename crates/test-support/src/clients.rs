@@ -52,6 +52,47 @@ pub fn blender(what: &str) -> Option<String> {
     find("BLENDER", "blender", &["--version"], what)
 }
 
+/// Runs a Python script in headless Blender (factory settings, a Python error fails the run)
+/// with `args` after `--`, and returns its stdout; fails the test with both streams when
+/// Blender exits non-zero.
+pub fn run_blender<I, S>(blender: &str, script: &std::path::Path, args: I) -> String
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<std::ffi::OsStr>,
+{
+    let out = std::process::Command::new(blender)
+        .args([
+            "-b",
+            "--factory-startup",
+            "--python-exit-code",
+            "1",
+            "--python",
+        ])
+        .arg(script)
+        .arg("--")
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run `{blender}`: {e}"));
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "\n\n*** Blender failed (exit {:?}) ***\nstdout:\n{stdout}\nstderr:\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout
+}
+
+/// The JSON documents a client script printed, one per line after `prefix` (for example
+/// `"RETROANIM_SKIN "`).
+pub fn result_lines(stdout: &str, prefix: &str) -> Vec<serde_json::Value> {
+    stdout
+        .lines()
+        .filter_map(|l| l.strip_prefix(prefix))
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{prefix}line: {e}: {l}")))
+        .collect()
+}
+
 /// A folder of the repository's npm-installed packages (`tests/gltf-validator`, …) with
 /// `package` installed, or `None` (after a notice) when `npm ci` has not been run there.
 pub fn npm_package(folder: &str, package: &str, what: &str) -> Option<std::path::PathBuf> {

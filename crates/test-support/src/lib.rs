@@ -59,6 +59,26 @@ pub fn manifest_cases_of(set: &str, kind: &str) -> Vec<serde_json::Value> {
         .collect()
 }
 
+/// The malformed cases of a vector set whose `format` is `format`.
+pub fn malformed_cases_of(set: &str, format: &str) -> Vec<serde_json::Value> {
+    manifest_cases_of(set, "malformed")
+        .into_iter()
+        .filter(|c| c["format"] == format)
+        .collect()
+}
+
+/// Flips bit `bit` (0–7) of the byte at `at` modulo the length for each pair: the mutation of
+/// the property tests over vector files. Empty input stays empty.
+pub fn flip_bits(bytes: &mut [u8], flips: &[(usize, u8)]) {
+    let n = bytes.len();
+    if n == 0 {
+        return;
+    }
+    for &(at, bit) in flips {
+        bytes[at % n] ^= 1 << (bit % 8);
+    }
+}
+
 /// The bytes of a manifest case's `files.input`.
 pub fn case_input(set: &str, case: &serde_json::Value) -> Vec<u8> {
     let name = case["files"]["input"]
@@ -138,6 +158,22 @@ pub fn run_in(bin: &str, cwd: Option<&Path>, args: &[&str]) -> Output {
         .current_dir(cwd.map_or_else(repo, Path::to_path_buf))
         .output()
         .unwrap_or_else(|e| panic!("cannot run {bin}: {e}"))
+}
+
+/// Runs a program (the `retroanim` binary: pass `env!("CARGO_BIN_EXE_retroanim")`) with
+/// `args` and returns its stdout, failing the test with its output when it exits non-zero.
+pub fn run_ok(bin: &str, args: &[&str]) -> String {
+    let out = Command::new(bin)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {bin}: {e}"));
+    assert!(
+        out.status.success(),
+        "{bin} {args:?}: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("stdout is UTF-8")
 }
 
 /// The unit quaternion (w, x, y, z) of a rotation by `deg` degrees about `axis` (any length; a
