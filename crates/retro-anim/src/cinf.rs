@@ -346,8 +346,22 @@ impl Cinf {
                 }
             })
             .collect();
+        // MP2 poses bone 0 as the root whatever its parent, as long as that is not a bone (the
+        // linear path, spec §8.1 and §9.3): another "no parent" than the sentinel is a warning.
+        let mp2_root = |b: &Bone| self.game == Game::Mp2 && b.id == 0 && !resolves(b.parent_id);
+        let mut warnings = Vec::new();
         for (b, &off) in self.bones.iter().zip(&layout.bones) {
-            if b.parent_id != sentinel && !resolves(b.parent_id) {
+            if b.parent_id != sentinel && mp2_root(b) {
+                warnings.push(Finding {
+                    severity: Severity::Warning,
+                    rule: "root-parent",
+                    offset: off + 4,
+                    message: format!(
+                        "root bone 0's parent is {:#X}, not MP2's sentinel {sentinel}; the MP2 pose path treats it alike (no parent)",
+                        b.parent_id
+                    ),
+                });
+            } else if b.parent_id != sentinel && !resolves(b.parent_id) {
                 push(
                     "parent-missing",
                     off + 4,
@@ -417,7 +431,7 @@ impl Cinf {
                 }
             }
             for (b, &off) in self.bones.iter().zip(&layout.bones) {
-                if b.parent_id != sentinel && b.parent_id >= b.id {
+                if b.parent_id != sentinel && b.parent_id >= b.id && !mp2_root(b) {
                     push(
                         "parent-order",
                         off + 4,
@@ -429,6 +443,7 @@ impl Cinf {
                 }
             }
         }
+        out.extend(warnings);
         out.sort_by_key(|f| f.offset);
         out
     }
@@ -508,6 +523,46 @@ mod tests {
             ],
             trailing: vec![0xFF; 3],
         }
+    }
+
+    /// An MP2 skeleton: ids 0..N-1, each parent a smaller id, bone 0's parent `root_parent`.
+    fn mp2(root_parent: u32, parents: &[u32]) -> Cinf {
+        let mut bones = vec![bone(0, root_parent, [0.0; 3], &[])];
+        for (i, &p) in parents.iter().enumerate() {
+            bones.push(bone(i as u32 + 1, p, [0.0, 0.0, 1.0], &[]));
+        }
+        let mut c = Cinf {
+            game: crate::Game::Mp2,
+            build_order: (0..bones.len() as u32).collect(),
+            bones,
+            names: Vec::new(),
+            trailing: Vec::new(),
+        };
+        for b in &mut c.bones {
+            b.rotations = Some(Default::default());
+        }
+        c
+    }
+
+    #[test]
+    fn mp2_root_parent_other_than_the_sentinel_is_a_warning() {
+        assert!(mp2(97, &[0, 1]).validate().is_empty());
+        // 0xFFFFFFFF (what the Echoes character vectors hold) reads as id 255, not a bone: the
+        // linear pose path poses bone 0 as the root either way.
+        let f = mp2(0xFFFF_FFFF, &[0, 1]).validate();
+        assert_eq!(f.len(), 1, "{f:?}");
+        assert_eq!(
+            (f[0].rule, f[0].severity, f[0].offset),
+            ("root-parent", Severity::Warning, 8)
+        );
+        // Any other bone with a parent that is not a bone stays an error.
+        let f = mp2(97, &[0, 0xFFFF_FFFF]).validate();
+        let rules: Vec<_> = f.iter().map(|f| (f.rule, f.severity)).collect();
+        assert!(
+            rules.contains(&("parent-missing", Severity::Error)),
+            "{f:?}"
+        );
+        assert!(rules.contains(&("parent-order", Severity::Error)), "{f:?}");
     }
 
     #[test]

@@ -2,6 +2,7 @@
 
 use crate::ancs::Ancs;
 use crate::anim::Anim;
+use crate::check::Severity;
 use crate::cinf::Cinf;
 use crate::cmdl::Cmdl;
 use crate::cskr::Cskr;
@@ -30,8 +31,21 @@ pub(super) fn cinf(name: &str, len: usize, c: &Cinf) -> String {
         );
     }
     let findings = c.validate();
-    if !findings.is_empty() {
-        let _ = writeln!(s, "  {} problems (run `retroanim verify`)", findings.len());
+    let errors = findings
+        .iter()
+        .filter(|f| f.severity == Severity::Error)
+        .count();
+    let warnings = findings.len() - errors;
+    let plural = |n: usize, what: &str| format!("{n} {what}{}", if n == 1 { "" } else { "s" });
+    if errors > 0 {
+        let _ = writeln!(s, "  {} (run `retroanim verify`)", plural(errors, "error"));
+    }
+    if warnings > 0 {
+        let _ = writeln!(
+            s,
+            "  {} (run `retroanim verify -w`)",
+            plural(warnings, "warning")
+        );
     }
     if !c.trailing.is_empty() {
         let _ = writeln!(s, "  {} trailing bytes (PAK padding)", c.trailing.len());
