@@ -309,17 +309,8 @@ impl std::error::Error for CharacterError {
     }
 }
 
-/// An error and its causes on one line, `outer: inner: ...`.
-pub fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut s = e.to_string();
-    let mut next = e.source();
-    while let Some(c) = next {
-        s.push_str(": ");
-        s.push_str(&c.to_string());
-        next = c.source();
-    }
-    s
-}
+/// An error and its causes on one line (the core's [`retro_anim::error::chain`]).
+pub use retro_anim::error::chain as error_chain;
 
 /// One problem of an export, as `extract` lists it: `CHARACTER: error chain`, with `; exported
 /// with the bone mesh` when a broken model was replaced.

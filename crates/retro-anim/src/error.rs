@@ -83,6 +83,18 @@ pub enum Error {
         /// The error of reading them as `expected`.
         source: Box<Error>,
     },
+    /// The bytes are the right format for the other game: a Metroid Prime skeleton given for
+    /// an Echoes animation, or the reverse.
+    WrongGame {
+        /// The format both readings share.
+        format: crate::detect::Format,
+        /// The game the caller needed (the animation's, or `--game`).
+        expected: crate::Game,
+        /// The game whose layout the bytes read as.
+        found: crate::Game,
+        /// The error of reading them as `expected`.
+        source: Box<Error>,
+    },
     /// A JSON document (the canonical decoded form) could not be read.
     Json {
         /// Line of the problem (1-based).
@@ -182,6 +194,18 @@ impl fmt::Display for Error {
                 found.description(),
                 expected.description()
             ),
+            Error::WrongGame {
+                format,
+                expected,
+                found,
+                source,
+            } => write!(
+                f,
+                "this is {} for {}, not {} (read as {expected}: {source})",
+                format.description(),
+                found.title(),
+                expected.title()
+            ),
         }
     }
 }
@@ -189,8 +213,47 @@ impl fmt::Display for Error {
 impl std::error::Error for Error {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
-            Error::WrongFormat { source, .. } => Some(source.as_ref()),
+            Error::WrongFormat { source, .. } | Error::WrongGame { source, .. } => {
+                Some(source.as_ref())
+            }
             _ => None,
         }
+    }
+}
+
+/// An error and its causes on one line, `outer: inner: …`, the way every front end prints
+/// them. A cause whose text the line already holds is left out ([`Error::WrongFormat`] and
+/// [`Error::WrongGame`] quote theirs in their own message).
+pub fn chain(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut s = e.to_string();
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        let next = c.to_string();
+        if !s.contains(&next) {
+            s.push_str(": ");
+            s.push_str(&next);
+        }
+        cur = c.source();
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chain_quotes_each_cause_once() {
+        let inner = Error::InvalidInput("x".into());
+        let e = Error::WrongGame {
+            format: crate::detect::Format::Cinf,
+            expected: crate::Game::Mp2,
+            found: crate::Game::Mp1,
+            source: Box::new(inner),
+        };
+        assert_eq!(
+            chain(&e),
+            "this is a CINF skeleton for Metroid Prime, not Metroid Prime 2: Echoes (read as mp2: invalid input: x)"
+        );
     }
 }

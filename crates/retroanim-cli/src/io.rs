@@ -5,7 +5,7 @@
 
 use anyhow::{bail, Context, Result};
 use retro_anim::detect::{detect, Format, Hints};
-use retro_anim::file::{parse_as, AnyFile};
+use retro_anim::file::{parse_as_game, AnyFile};
 use retro_anim::Game;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -149,11 +149,11 @@ fn load_as<T>(
     path: &Path,
     format: Format,
     game: Option<Game>,
-    parse: impl FnOnce(&[u8], Game) -> retro_anim::Result<T>,
+    parse: impl Fn(&[u8], Game) -> retro_anim::Result<T>,
 ) -> Result<T> {
     let bytes = read(path)?;
     let game = game.unwrap_or_else(|| retro_anim::detect::detect_game(&bytes, format));
-    parse_as(&bytes, format, |b| parse(b, game)).with_context(|| label(path, format))
+    parse_as_game(&bytes, format, game, parse).with_context(|| label(path, format))
 }
 
 /// Reads a skeleton.

@@ -243,15 +243,16 @@ fn extract_gives_the_expected_index_with_event_sets_and_valid_glbs() {
 #[test]
 fn skeletons_that_break_an_mp2_rule_are_still_read_as_mp2() {
     // The character set's CINFs store 0xFFFFFFFF as the root's parent (not the sentinel 97):
-    // they parse only as MP2, so they are read as MP2 and the broken rule is reported.
+    // they parse only as MP2, so they are read as MP2. The MP2 pose path poses bone 0 as the
+    // root whatever its parent (§8.1, §9.3), so that is a warning, not an error.
     for name in ["warden.cinf", "mote.cinf"] {
         let p = path(CHARS, name);
         let dump: Value = serde_json::from_str(&ok(&run(&["dump", &p]))).unwrap();
         assert_eq!(dump["game"], "mp2", "{name}");
         assert_eq!(dump["bones"][0]["parent_id"], 0xFFFF_FFFFu32);
-        let v = run(&["verify", &p]);
-        assert_eq!(v.status.code(), Some(1));
-        assert!(String::from_utf8_lossy(&v.stdout).contains("[parent-missing] at 0x8"));
+        assert_eq!(ok(&run(&["verify", &p])), format!("{p}: ok\n"));
+        let v = ok(&run(&["verify", "-w", &p]));
+        assert!(v.contains("warning [root-parent] at 0x8"), "{v}");
     }
     let out = run(&[
         "verify",
@@ -260,4 +261,36 @@ fn skeletons_that_break_an_mp2_rule_are_still_read_as_mp2() {
         &path(CHARS, "warden_walk.anim"),
     ]);
     assert!(ok(&out).ends_with("warden_walk.anim: ok\n"));
+}
+
+#[test]
+fn a_skeleton_of_the_other_game_is_named_as_such() {
+    let cases = [
+        (
+            path("vectors-echoes", "v2_scale.anim"),
+            path("vectors", "v0_small.cinf"),
+            "for Metroid Prime, not Metroid Prime 2: Echoes",
+        ),
+        (
+            path("vectors", "v0_small.anim"),
+            path("vectors-echoes", "v2_scale.cinf"),
+            "for Metroid Prime 2: Echoes, not Metroid Prime",
+        ),
+    ];
+    for (anim, cinf, says) in cases {
+        let out = run(&["pose", &anim, "--skeleton", &cinf, "--time", "0"]);
+        assert_eq!(out.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.contains(&format!("this is a CINF skeleton {says} (read as ")),
+            "{err}"
+        );
+        // The cause is quoted once, inside the parentheses.
+        let cause = err.split("(read as ").nth(1).unwrap();
+        assert!(
+            err.ends_with(")\n") && err.matches(cause.trim_end_matches(")\n")).count() == 1,
+            "{err}"
+        );
+    }
 }

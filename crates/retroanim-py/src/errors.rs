@@ -69,6 +69,7 @@ fn locate(e: &Error) -> Location {
             found_format: Some(found.name()),
             ..locate(source)
         },
+        Error::WrongGame { source, .. } => locate(source),
         Error::Json { .. } => Location {
             field: Some("JSON"),
             offset: None,
@@ -117,21 +118,7 @@ pub fn to_py_in(e: Error, prefix: &str) -> PyErr {
     })
 }
 
-/// An error and its causes on one line, `outer: inner`.
-pub fn chain(e: &(dyn std::error::Error + 'static)) -> String {
-    let mut s = e.to_string();
-    let mut cur = e.source();
-    while let Some(c) = cur {
-        let next = c.to_string();
-        // WrongFormat already quotes its source in its own message.
-        if !s.contains(&next) {
-            s.push_str(": ");
-            s.push_str(&next);
-        }
-        cur = c.source();
-    }
-    s
-}
+pub use retro_anim::error::chain;
 
 /// `ValueError` with the error's text (glTF export and import errors, bad arguments).
 pub fn value_error(e: impl std::fmt::Display) -> PyErr {

@@ -153,3 +153,26 @@ pub fn parse_as<T>(
 ) -> Result<T> {
     parse(bytes).map_err(|e| wrong_format(bytes, expected, e))
 }
+
+/// [`parse_as`] for one game (a skeleton read for an animation of that game): when the bytes
+/// fail as `game` but read as the other game's layout, the error says so
+/// ([`Error::WrongGame`]).
+pub fn parse_as_game<T>(
+    bytes: &[u8],
+    expected: Format,
+    game: Game,
+    parse: impl Fn(&[u8], Game) -> Result<T>,
+) -> Result<T> {
+    parse(bytes, game).map_err(|e| {
+        let other = Game::ALL.into_iter().find(|&g| g != game);
+        match other.filter(|&g| parse(bytes, g).is_ok()) {
+            Some(found) => Error::WrongGame {
+                format: expected,
+                expected: game,
+                found,
+                source: Box::new(e),
+            },
+            None => wrong_format(bytes, expected, e),
+        }
+    })
+}
