@@ -396,6 +396,31 @@ fn version0_encode_then_decode_is_exact() {
     }
 }
 
+/// Found by the `encode_json` fuzz target: a clip with a missing frame, resampled for version
+/// 0, gave the resampled keys their own signs, so keys 7 and 8 of two bones sat in opposite
+/// hemispheres (the engine would spin them the long way round). Every encoder output of it is
+/// game-safe now.
+#[test]
+fn resampled_version0_keys_keep_their_hemisphere() {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fuzz-regressions/v0_resample_hemisphere.json");
+    let a = Animation::from_json(&std::fs::read_to_string(p).unwrap()).unwrap();
+    assert_ne!(
+        a.frames.len() as u32,
+        a.frames.last().unwrap() + 1,
+        "has a gap"
+    );
+    let e = encode_v0(&a, None).unwrap();
+    assert_game_safe(&e.bytes, "v0");
+    assert!(e.report.notes.iter().any(|n| n.contains("resampled")));
+    assert_game_safe(
+        &encode_v2(&a, &EncodeOptions::default(), None)
+            .unwrap()
+            .bytes,
+        "v2",
+    );
+}
+
 mod random {
     use super::*;
     use proptest::prelude::*;

@@ -1,7 +1,8 @@
 //! The version 0 encoder: float keys stored as they are (spec §3.1; MP2 §9.2).
 
 use crate::anim::v0::AnimV0;
-use crate::anim::v2::encode::{finish, prepare::prepare, Encoded};
+use crate::anim::v2::encode::prepare::{continuous_hemispheres, prepare};
+use crate::anim::v2::encode::{finish, Encoded};
 use crate::anim::{Anim, CharAnimTime};
 use crate::animation::Animation;
 use crate::cinf::Cinf;
@@ -32,6 +33,7 @@ pub fn encode_v0(input: &Animation, skeleton: Option<&Cinf>) -> Result<Encoded> 
             .collect();
         for (ci, c) in a.channels.iter_mut().enumerate() {
             c.rotations = samples.iter().map(|s| s[ci].rotation).collect();
+            continuous_hemispheres(&mut c.rotations);
             if c.translations.is_some() {
                 c.translations = Some(
                     samples

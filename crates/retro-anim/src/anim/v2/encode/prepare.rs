@@ -17,6 +17,30 @@ pub(crate) fn dot(a: Quat, b: Quat) -> f32 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
 }
 
+/// `q` or `-q` (the same rotation): key 0 with w ≥ 0 (it has no sign bit), a later key in its
+/// predecessor's hemisphere (the engine's slerps take no shortest path, spec §6).
+fn follow_hemisphere(prev: Option<Quat>, q: Quat) -> Quat {
+    let flip = match prev {
+        None => q[0] < 0.0,
+        Some(p) => dot(p, q) < 0.0,
+    };
+    if flip {
+        q.map(|v| -v)
+    } else {
+        q
+    }
+}
+
+/// Puts every key of a track in its predecessor's hemisphere (key 0 at w ≥ 0), e.g. after
+/// resampling, which gives each sample its own sign.
+pub(crate) fn continuous_hemispheres(rotations: &mut [Quat]) {
+    let mut prev = None;
+    for q in rotations {
+        *q = follow_hemisphere(prev, *q);
+        prev = Some(*q);
+    }
+}
+
 /// Checks and normalises the input; `notes` collects what had to change.
 pub(crate) fn prepare(input: &Animation, notes: &mut Vec<String>) -> Result<Animation> {
     if input.frames.is_empty() {
@@ -115,17 +139,9 @@ pub(crate) fn prepare(input: &Animation, notes: &mut Vec<String>) -> Result<Anim
                     c.bone_id
                 )));
             }
-            let mut u = q.map(|v| (f64::from(v) / n) as f32);
-            // Key 0 has no sign bit (w ≥ 0); later keys follow the previous one's hemisphere.
-            let flip = match prev {
-                None => u[0] < 0.0,
-                Some(p) => dot(p, u) < 0.0,
-            };
-            if flip {
-                u = u.map(|v| -v);
-            }
-            *q = u;
-            prev = Some(u);
+            let u = q.map(|v| (f64::from(v) / n) as f32);
+            *q = follow_hemisphere(prev, u);
+            prev = Some(*q);
         }
         for (what, t) in [("translation", &c.translations), ("scale", &c.scales)] {
             if t.iter().flatten().flatten().any(|v| !v.is_finite()) {
