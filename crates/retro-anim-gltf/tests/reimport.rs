@@ -37,18 +37,8 @@ fn out_dir(test: &str) -> PathBuf {
     d
 }
 
-/// (set folder, ANIM, CINF): every vector that comes with its skeleton.
-const CASES: &[(&str, &str, &str)] = &[
-    ("vectors", "v0_small.anim", "v0_small.cinf"),
-    ("vectors", "v0_bone_order.anim", "v0_bone_order.cinf"),
-    ("vectors", "v2_mf_smooth.anim", "v2_mf_smooth.cinf"),
-    ("vectors", "v2_mf_gaps.anim", "v2_mf_gaps.cinf"),
-    ("vectors", "v2_spec_example.anim", "v2_spec_example.cinf"),
-    ("vectors-character", "humanoid_walk.anim", "humanoid.cinf"),
-    ("vectors-character", "humanoid_wave.anim", "humanoid.cinf"),
-    ("vectors-character", "drone_hover.anim", "drone.cinf"),
-    ("vectors-character", "drone_twitch.anim", "drone.cinf"),
-];
+/// Every shared vector that comes with its skeleton.
+const CASES: &[(&str, &str, &str)] = test_support::MP1_SKELETON_CASES;
 
 /// Vectors without a skeleton of their own: posed on a chain of their animated bones.
 const UNSKINNED: &[&str] = &[

@@ -25,18 +25,8 @@ fn data(dir: &str, name: &str) -> Vec<u8> {
     std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
-/// Every shared vector that comes with its skeleton (the ANIM/CINF set and the character set).
-const CASES: &[(&str, &str, &str)] = &[
-    ("vectors", "v0_small.anim", "v0_small.cinf"),
-    ("vectors", "v0_bone_order.anim", "v0_bone_order.cinf"),
-    ("vectors", "v2_mf_smooth.anim", "v2_mf_smooth.cinf"),
-    ("vectors", "v2_mf_gaps.anim", "v2_mf_gaps.cinf"),
-    ("vectors", "v2_spec_example.anim", "v2_spec_example.cinf"),
-    ("vectors-character", "humanoid_walk.anim", "humanoid.cinf"),
-    ("vectors-character", "humanoid_wave.anim", "humanoid.cinf"),
-    ("vectors-character", "drone_hover.anim", "drone.cinf"),
-    ("vectors-character", "drone_twitch.anim", "drone.cinf"),
-];
+/// Every shared vector that comes with its skeleton.
+const CASES: &[(&str, &str, &str)] = test_support::MP1_SKELETON_CASES;
 
 fn no_files(uri: &str) -> Result<Vec<u8>, String> {
     Err(format!("{uri}: no files in this test"))

@@ -39,13 +39,7 @@ fn run<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
 }
 
 fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "exit {:?}: {}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout.clone()).unwrap()
+    test_support::stdout_of(out)
 }
 
 fn json_of(path: &Path) -> serde_json::Value {

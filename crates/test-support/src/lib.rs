@@ -167,14 +167,35 @@ pub fn run_ok(bin: &str, args: &[&str]) -> String {
         .args(args)
         .output()
         .unwrap_or_else(|e| panic!("cannot run {bin}: {e}"));
+    stdout_of(&out)
+}
+
+/// The stdout of a run that must have succeeded; fails the test with its exit code and both
+/// streams otherwise.
+pub fn stdout_of(out: &Output) -> String {
     assert!(
         out.status.success(),
-        "{bin} {args:?}: {}{}",
+        "exit {:?}: {}{}",
+        out.status.code(),
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    String::from_utf8(out.stdout).expect("stdout is UTF-8")
+    String::from_utf8(out.stdout.clone()).expect("stdout is UTF-8")
 }
+
+/// (vector set, ANIM, CINF): every MP1 vector that comes with its skeleton (the ANIM/CINF set
+/// and the character set).
+pub const MP1_SKELETON_CASES: &[(&str, &str, &str)] = &[
+    ("vectors", "v0_small.anim", "v0_small.cinf"),
+    ("vectors", "v0_bone_order.anim", "v0_bone_order.cinf"),
+    ("vectors", "v2_mf_smooth.anim", "v2_mf_smooth.cinf"),
+    ("vectors", "v2_mf_gaps.anim", "v2_mf_gaps.cinf"),
+    ("vectors", "v2_spec_example.anim", "v2_spec_example.cinf"),
+    ("vectors-character", "humanoid_walk.anim", "humanoid.cinf"),
+    ("vectors-character", "humanoid_wave.anim", "humanoid.cinf"),
+    ("vectors-character", "drone_hover.anim", "drone.cinf"),
+    ("vectors-character", "drone_twitch.anim", "drone.cinf"),
+];
 
 /// The unit quaternion (w, x, y, z) of a rotation by `deg` degrees about `axis` (any length; a
 /// zero axis gives the identity's w with zero x, y, z), for building test clips.
