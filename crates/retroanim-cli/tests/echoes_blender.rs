@@ -12,19 +12,12 @@ use retro_anim::sample::Interpolation;
 use retro_anim::{Anim, DecodeMode, Game};
 use serde_json::Value;
 use std::collections::BTreeSet;
+use test_support::gltf_skin::{closest, max_diff, xyz};
 use test_support::{out_dir, repo, run_in, vector, vector_bytes};
 
 const SET: &str = "vectors-echoes-character";
 /// Blender's f32 armature deformation after its own bind-pose reconstruction.
 const BLENDER_TOLERANCE: f64 = 1e-4;
-
-fn xyz(v: &Value) -> [f64; 3] {
-    [0, 1, 2].map(|i| v[i].as_f64().unwrap())
-}
-
-fn max_diff(a: [f64; 3], b: [f64; 3]) -> f64 {
-    (0..3).map(|i| (a[i] - b[i]).abs()).fold(0.0, f64::max)
-}
 
 /// How the file was exported: baked root motion, or the engine's pose (root not posed), as its
 /// animation extras say.
@@ -156,10 +149,7 @@ fn blender_skins_an_extracted_echoes_character_like_the_engine() {
                 (name == "Walk" && mode == PoseMode::Engine).then(|| &vector_json["vertices"][ti]);
             for (k, cand) in candidates.iter().enumerate() {
                 let got = xyz(&posed[ti][k]);
-                let e = cand
-                    .iter()
-                    .map(|&p| max_diff(got, engine[p as usize].map(f64::from)))
-                    .fold(f64::INFINITY, f64::min);
+                let e = closest(got, cand, |p| engine[p].map(f64::from));
                 assert!(
                     e < BLENDER_TOLERANCE,
                     "{label} t={t} vertex {k} (positions {cand:?}): Blender {got:?} vs engine {:?}",
@@ -168,10 +158,7 @@ fn blender_skins_an_extracted_echoes_character_like_the_engine() {
                 worst = worst.max(e);
                 compared += 1;
                 if let Some(v) = want_vector {
-                    let e = cand
-                        .iter()
-                        .map(|&p| max_diff(got, xyz(&v[p as usize])))
-                        .fold(f64::INFINITY, f64::min);
+                    let e = closest(got, cand, |p| xyz(&v[p]));
                     assert!(
                         e < BLENDER_TOLERANCE,
                         "{label} t={t} vertex {k}: vs skin.json"

@@ -16,7 +16,7 @@
 //! so the engine's "origin 0 for bone 3" rule is visible), in engine and baked mode.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
-use test_support::gltf_skin::{buffer_of, skin_glb};
+use test_support::gltf_skin::{buffer_of, closest, max_diff, skin_glb, xyz};
 use test_support::repo;
 use test_support::validator;
 
@@ -241,14 +241,6 @@ fn gltf_skinning(path: &Path, cmdl: &Cmdl, animation: &str, times: &[f32]) -> Ve
     out
 }
 
-fn f32s(v: &Value) -> [f64; 3] {
-    [0, 1, 2].map(|i| v[i].as_f64().unwrap())
-}
-
-fn max_diff(a: [f64; 3], b: [f64; 3]) -> f64 {
-    (0..3).map(|i| (a[i] - b[i]).abs()).fold(0.0, f64::max)
-}
-
 #[test]
 fn exported_characters_skin_like_the_engine_and_the_vectors() {
     let d = out_dir("export");
@@ -343,7 +335,7 @@ fn exported_characters_skin_like_the_engine_and_the_vectors() {
                     continue;
                 };
                 for v in &skinned {
-                    let want = f32s(&vec["vertices"][vi][v.position_index as usize]);
+                    let want = xyz(&vec["vertices"][vi][v.position_index as usize]);
                     let e = max_diff(v.posed[ti], want);
                     assert!(
                         e <= EXPORT_TOLERANCE,
@@ -497,7 +489,7 @@ fn blender_skins_our_characters_like_the_engine() {
             .unwrap()
             .iter()
             .map(|v| {
-                let v = f32s(v);
+                let v = xyz(v);
                 used.iter()
                     .copied()
                     .filter(|&p| max_diff(v, c.cmdl.positions[p as usize].map(f64::from)) < 1e-5)
@@ -520,11 +512,8 @@ fn blender_skins_our_characters_like_the_engine() {
         for (ti, &t) in times.iter().enumerate() {
             let engine = c.engine(0, t);
             for (k, cand) in candidates.iter().enumerate() {
-                let got = f32s(&posed[ti][k]);
-                let e = cand
-                    .iter()
-                    .map(|&p| max_diff(got, engine[p as usize].map(f64::from)))
-                    .fold(f64::INFINITY, f64::min);
+                let got = xyz(&posed[ti][k]);
+                let e = closest(got, cand, |p| engine[p].map(f64::from));
                 assert!(
                     e < BLENDER_TOLERANCE,
                     "{label} t={t} vertex {k} (positions {cand:?}): Blender {got:?} vs engine {:?}",
@@ -700,7 +689,7 @@ fn extract_uses_each_characters_model_and_falls_back_to_bones() {
     let skinned = gltf_skinning(&out.join("Humanoid.glb"), &cmdl, "Walk", &times);
     for (ti, _) in times.iter().enumerate() {
         for v in &skinned {
-            let want = f32s(&walk["vertices"][ti][v.position_index as usize]);
+            let want = xyz(&walk["vertices"][ti][v.position_index as usize]);
             assert!(max_diff(v.posed[ti], want) <= EXPORT_TOLERANCE);
             assert_eq!(v.bind, cmdl.positions[v.position_index as usize]);
         }

@@ -151,6 +151,28 @@ fn node_worlds(
         .collect()
 }
 
+/// The three numbers of a JSON array, as f64 (a position a client script printed).
+pub fn xyz(v: &serde_json::Value) -> [f64; 3] {
+    [0, 1, 2].map(|i| {
+        v[i].as_f64()
+            .unwrap_or_else(|| panic!("not a number: {}", v[i]))
+    })
+}
+
+/// The largest per-component difference of two positions.
+pub fn max_diff(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (0..3).map(|i| (a[i] - b[i]).abs()).fold(0.0, f64::max)
+}
+
+/// How close `got` comes to the nearest of the positions `candidates` index in `at` (a client's
+/// vertex may stand for any CMDL position with its bind coordinates).
+pub fn closest(got: [f64; 3], candidates: &[u32], at: impl Fn(usize) -> [f64; 3]) -> f64 {
+    candidates
+        .iter()
+        .map(|&p| max_diff(got, at(p as usize)))
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// The buffer bytes of a .glb (its BIN chunk) or a .gltf (the file its buffer names).
 pub fn buffer_of(path: &Path, g: &gltf::Gltf) -> Vec<u8> {
     if let Some(b) = &g.blob {

@@ -109,7 +109,8 @@ pub fn run(args: &ExtractArgs) -> Result<ExitCode> {
         if report.failures.is_empty() {
             String::new()
         } else {
-            format!("; {} problems", report.failures.len())
+            let n = report.failures.len();
+            format!("; {n} problem{}", if n == 1 { "" } else { "s" })
         }
     ))?;
     if !previews.is_empty() {
