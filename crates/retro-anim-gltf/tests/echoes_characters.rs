@@ -156,13 +156,7 @@ fn the_warden_glb_skins_to_the_vector_positions() {
         .collect();
     let skinned = skin_glb(&path, "Walk", &times);
     let cmdl = Cmdl::parse(&vector_bytes(SET, "warden.cmdl"), Game::Mp2).unwrap();
-    let surfaces: Vec<_> = cmdl
-        .mesh()
-        .unwrap()
-        .surfaces
-        .into_iter()
-        .filter(|s| !s.triangles.is_empty())
-        .collect();
+    let surfaces = test_support::gltf_skin::drawn_surfaces(&cmdl);
     assert_eq!(skinned.len(), surfaces.len(), "one primitive per surface");
     let mut covered = std::collections::BTreeSet::new();
     let mut worst = 0.0f64;
@@ -231,13 +225,7 @@ fn every_echoes_clip_skins_like_the_engine_in_both_modes() {
             let e = export_character_glb(&set, c, &opts);
             let path = dir.join(format!("{}_{mode:?}.glb", c.name));
             std::fs::write(&path, e.glb.unwrap()).unwrap();
-            let surfaces: Vec<_> = cmdl
-                .mesh()
-                .unwrap()
-                .surfaces
-                .into_iter()
-                .filter(|s| !s.triangles.is_empty())
-                .collect();
+            let surfaces = test_support::gltf_skin::drawn_surfaces(&cmdl);
             for clip in &c.clips {
                 let bytes = set
                     .get(retro_anim_gltf::characters::kind::ANIM, clip.anim)

@@ -93,14 +93,7 @@ fn blender_skins_an_extracted_echoes_character_like_the_engine() {
     let cinf = Cinf::parse(&vector_bytes(SET, "warden.cinf"), Game::Mp2).unwrap();
     let cmdl = Cmdl::parse(&vector_bytes(SET, "warden.cmdl"), Game::Mp2).unwrap();
     let cskr = Cskr::parse(&vector_bytes(SET, "warden.cskr"), Game::Mp2).unwrap();
-    let used: BTreeSet<u32> = cmdl
-        .mesh()
-        .unwrap()
-        .surfaces
-        .iter()
-        .filter(|s| !s.triangles.is_empty())
-        .flat_map(|s| s.vertices.iter().map(|v| v.position_index))
-        .collect();
+    let used: BTreeSet<u32> = test_support::gltf_skin::used_positions(&cmdl);
     let mut worst = 0.0f64;
     let mut compared = 0usize;
     let mut vector_compared = 0usize;

@@ -213,13 +213,7 @@ struct Skinned {
 /// (`test_support::gltf_skin`), checking that the primitives follow the CMDL's surfaces and
 /// that every vertex's weights sum to 1.
 fn gltf_skinning(path: &Path, cmdl: &Cmdl, animation: &str, times: &[f32]) -> Vec<Skinned> {
-    let surfaces: Vec<_> = cmdl
-        .mesh()
-        .unwrap()
-        .surfaces
-        .into_iter()
-        .filter(|s| !s.triangles.is_empty())
-        .collect();
+    let surfaces = test_support::gltf_skin::drawn_surfaces(cmdl);
     let prims = skin_glb(path, animation, times);
     assert_eq!(prims.len(), surfaces.len(), "one per surface");
     let mut out = Vec::new();
@@ -475,15 +469,8 @@ fn blender_skins_our_characters_like_the_engine() {
         let label = format!("{} {}", c.glb.display(), r["heuristic"]);
         assert_eq!(r["animation"], c.anims[0].0.as_str());
         // Which CMDL positions each Blender vertex may be: those at its bind coordinates.
-        let used: std::collections::BTreeSet<u32> = c
-            .cmdl
-            .mesh()
-            .unwrap()
-            .surfaces
-            .iter()
-            .filter(|s| !s.triangles.is_empty())
-            .flat_map(|s| s.vertices.iter().map(|v| v.position_index))
-            .collect();
+        let used: std::collections::BTreeSet<u32> =
+            test_support::gltf_skin::used_positions(&c.cmdl);
         let candidates: Vec<Vec<u32>> = r["rest"]
             .as_array()
             .unwrap()

@@ -151,6 +151,25 @@ fn node_worlds(
         .collect()
 }
 
+/// The surfaces of a CMDL that a glTF export draws (one primitive each): those with triangles,
+/// in file order.
+pub fn drawn_surfaces(cmdl: &retro_anim::cmdl::Cmdl) -> Vec<retro_anim::cmdl::MeshSurface> {
+    cmdl.mesh()
+        .expect("the CMDL builds its mesh")
+        .surfaces
+        .into_iter()
+        .filter(|s| !s.triangles.is_empty())
+        .collect()
+}
+
+/// The CMDL positions the drawn surfaces use.
+pub fn used_positions(cmdl: &retro_anim::cmdl::Cmdl) -> std::collections::BTreeSet<u32> {
+    drawn_surfaces(cmdl)
+        .iter()
+        .flat_map(|s| s.vertices.iter().map(|v| v.position_index))
+        .collect()
+}
+
 /// The three numbers of a JSON array, as f64 (a position a client script printed).
 pub fn xyz(v: &serde_json::Value) -> [f64; 3] {
     [0, 1, 2].map(|i| {
