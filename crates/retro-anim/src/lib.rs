@@ -88,6 +88,8 @@ pub use detect::{detect, Format};
 pub use error::{Error, Result};
 pub use evnt::Evnt;
 pub use file::AnyFile;
+#[cfg(feature = "json")]
+pub use file::JsonForm;
 pub use game::Game;
 pub use math::{Quat, Vec3, IDENTITY};
 pub use pak::Pak;

@@ -55,6 +55,13 @@ fn check_decode_set(set: &str, game: Game, mode: DecodeMode, key: &str, with_int
             .decode(mode)
             .unwrap_or_else(|e| panic!("{set}/{name}: {e}"));
         let got = decoded.to_json(with_ints);
+        let mut streamed = Vec::new();
+        decoded.write_json(&mut streamed, with_ints).unwrap();
+        assert_eq!(
+            streamed,
+            got.as_bytes(),
+            "{set}/{name}: write_json ≠ to_json"
+        );
         // Text equality implies every f32 bit pattern, id and flag matches; on a mismatch, show
         // the first differing line.
         if got.trim_end() != expected.trim_end() {
@@ -84,6 +91,61 @@ fn engine_decode_matches_vectors_exactly() {
 #[test]
 fn precise_decode_matches_vectors_exactly() {
     check_decode(DecodeMode::Precise, "precise", false);
+}
+
+/// A large document is written in pieces as it is rendered: the pieces must join to the
+/// whole text, and a writer's error must come back.
+#[test]
+fn a_large_decode_streams_to_the_same_text() {
+    let (set, game) = SETS[0];
+    let c = anim_cases(set)
+        .into_iter()
+        .max_by_key(|c| vector_bytes(set, c["files"]["input"].as_str().unwrap()).len())
+        .unwrap();
+    let input = vector_bytes(set, c["files"]["input"].as_str().unwrap());
+    let mut big = Anim::parse(&input, game)
+        .unwrap()
+        .decode(DecodeMode::Engine)
+        .unwrap();
+    let one = big.channels.clone();
+    while big.to_json(true).len() < 200_000 {
+        big.channels.extend(one.iter().cloned());
+    }
+    let text = big.to_json(true);
+    let mut pieces = Pieces::default();
+    big.write_json(&mut pieces, true).unwrap();
+    assert!(pieces.writes > 3, "{} writes", pieces.writes);
+    assert_eq!(pieces.bytes, text.as_bytes());
+
+    struct Full;
+    impl std::io::Write for Full {
+        fn write(&mut self, _: &[u8]) -> std::io::Result<usize> {
+            Err(std::io::Error::new(std::io::ErrorKind::StorageFull, "full"))
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let e = big.write_json(Full, true).unwrap_err();
+    assert_eq!(e.kind(), std::io::ErrorKind::StorageFull);
+}
+
+/// A writer that records how many writes it was given.
+#[derive(Default)]
+struct Pieces {
+    bytes: Vec<u8>,
+    writes: usize,
+}
+
+impl std::io::Write for Pieces {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.writes += 1;
+        self.bytes.extend_from_slice(buf);
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
 }
 
 #[test]

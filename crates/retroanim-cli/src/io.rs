@@ -87,8 +87,13 @@ pub fn write_atomic(out: &Path, bytes: &[u8]) -> Result<()> {
 
 /// Writes to stdout, treating a closed pipe (`| head`) as success.
 pub fn emit(text: &str) -> Result<()> {
+    emit_with(|out| out.write_all(text.as_bytes()))
+}
+
+/// Lets `write` write to stdout, treating a closed pipe (`| head`) as success.
+pub fn emit_with(write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
     let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+    match write(&mut out).and_then(|_| out.flush()) {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
         r => r.context("writing to stdout"),
     }

@@ -4,6 +4,7 @@
 use super::{Animation, Channel};
 use crate::error::{Error, Result};
 use crate::game::Game;
+use crate::json::Rows;
 use crate::math::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -14,6 +15,13 @@ impl Animation {
     /// Needs the `json` feature (on by default).
     pub fn to_json(&self, with_ints: bool) -> String {
         crate::json::to_string(&AnimationJson::new(self, with_ints))
+    }
+
+    /// Writes [`Animation::to_json`]'s text to `w` as it is rendered, without holding it all.
+    ///
+    /// Needs the `json` feature (on by default).
+    pub fn write_json<W: std::io::Write>(&self, w: W, with_ints: bool) -> std::io::Result<()> {
+        crate::json::to_writer(w, &AnimationJson::new(self, with_ints))
     }
 
     /// Reads the canonical JSON form (what [`Animation::to_json`] and `retroanim dump` print;
@@ -83,16 +91,16 @@ struct AnimationJson<'a> {
 #[derive(Serialize)]
 struct BoneJson<'a> {
     id: u32,
-    rotation: &'a [Quat],
-    translation: Option<&'a [Vec3]>,
+    rotation: Rows<'a, f32, 4>,
+    translation: Option<Rows<'a, f32, 3>>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    scale: Option<Option<&'a [Vec3]>>,
+    scale: Option<Option<Rows<'a, f32, 3>>>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    rotation_ints: Option<Option<&'a [[i16; 4]]>>,
+    rotation_ints: Option<Option<Rows<'a, i16, 4>>>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    translation_ints: Option<Option<&'a [[i16; 3]]>>,
+    translation_ints: Option<Option<Rows<'a, i16, 3>>>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    scale_ints: Option<Option<&'a [[i16; 3]]>>,
+    scale_ints: Option<Option<Rows<'a, i16, 3>>>,
 }
 
 impl<'a> AnimationJson<'a> {
@@ -114,12 +122,12 @@ impl<'a> AnimationJson<'a> {
                 .iter()
                 .map(|c| BoneJson {
                     id: c.bone_id,
-                    rotation: &c.rotations,
-                    translation: c.translations.as_deref(),
-                    scale: mp2.then_some(c.scales.as_deref()),
-                    rotation_ints: ints.then_some(c.rotation_ints.as_deref()),
-                    translation_ints: ints.then_some(c.translation_ints.as_deref()),
-                    scale_ints: (ints && mp2).then_some(c.scale_ints.as_deref()),
+                    rotation: Rows(&c.rotations),
+                    translation: c.translations.as_deref().map(Rows),
+                    scale: mp2.then(|| c.scales.as_deref().map(Rows)),
+                    rotation_ints: ints.then(|| c.rotation_ints.as_deref().map(Rows)),
+                    translation_ints: ints.then(|| c.translation_ints.as_deref().map(Rows)),
+                    scale_ints: (ints && mp2).then(|| c.scale_ints.as_deref().map(Rows)),
                 })
                 .collect(),
         }

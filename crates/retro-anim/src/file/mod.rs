@@ -105,14 +105,26 @@ impl AnyFile {
     /// Needs the `json` feature (on by default).
     #[cfg(feature = "json")]
     pub fn to_json(&self, mode: crate::DecodeMode) -> Result<String> {
+        Ok(self.json_form(mode)?.into_string())
+    }
+
+    /// [`AnyFile::to_json`]'s document, ready to be written: a decoded ANIM (often megabytes
+    /// of numbers) is rendered as it is written ([`JsonForm::write_to`]), the others are text.
+    ///
+    /// Needs the `json` feature (on by default).
+    #[cfg(feature = "json")]
+    pub fn json_form(&self, mode: crate::DecodeMode) -> Result<JsonForm> {
         Ok(match self {
-            AnyFile::Anim(a) => a.decode(mode)?.to_json(mode == crate::DecodeMode::Engine),
-            AnyFile::Cinf(c) => c.to_json(),
-            AnyFile::Evnt(e) => e.to_json(),
-            AnyFile::Cmdl(m) => m.to_json(),
-            AnyFile::Cskr(k) => k.to_json(),
-            AnyFile::Ancs(a) => a.to_json(),
-            AnyFile::Pak(p) => p.to_listing_json()?,
+            AnyFile::Anim(a) => JsonForm::Animation {
+                animation: a.decode(mode)?,
+                with_ints: mode == crate::DecodeMode::Engine,
+            },
+            AnyFile::Cinf(c) => JsonForm::Text(c.to_json()),
+            AnyFile::Evnt(e) => JsonForm::Text(e.to_json()),
+            AnyFile::Cmdl(m) => JsonForm::Text(m.to_json()),
+            AnyFile::Cskr(k) => JsonForm::Text(k.to_json()),
+            AnyFile::Ancs(a) => JsonForm::Text(a.to_json()),
+            AnyFile::Pak(p) => JsonForm::Text(p.to_listing_json()?),
         })
     }
 
@@ -175,4 +187,44 @@ pub fn parse_as_game<T>(
             None => wrong_format(bytes, expected, e),
         }
     })
+}
+
+/// A file's canonical JSON form ([`AnyFile::json_form`]).
+#[cfg(feature = "json")]
+#[derive(Debug, Clone)]
+pub enum JsonForm {
+    /// A decoded animation and whether its engine integers are listed.
+    Animation {
+        /// The decoded animation.
+        animation: crate::Animation,
+        /// List the version 2 accumulators too (the `engine` documents).
+        with_ints: bool,
+    },
+    /// The document's text.
+    Text(String),
+}
+
+#[cfg(feature = "json")]
+impl JsonForm {
+    /// Writes the document to `w`, rendering it as it goes.
+    pub fn write_to<W: std::io::Write>(&self, mut w: W) -> std::io::Result<()> {
+        match self {
+            JsonForm::Animation {
+                animation,
+                with_ints,
+            } => animation.write_json(w, *with_ints),
+            JsonForm::Text(t) => w.write_all(t.as_bytes()),
+        }
+    }
+
+    /// The document's text.
+    pub fn into_string(self) -> String {
+        match self {
+            JsonForm::Animation {
+                animation,
+                with_ints,
+            } => animation.to_json(with_ints),
+            JsonForm::Text(t) => t,
+        }
+    }
 }

@@ -25,7 +25,14 @@ pub(crate) fn push_f32(out: &mut String, v: f32) {
     if let Some((d, _)) = exact_decimal(v) {
         if d >= 1_000_000_000_000_000_000 {
             let mut buf = ryu::Buffer::new();
-            push_python_notation(out, buf.format_finite(f64::from(v)));
+            let text = buf.format_finite(f64::from(v));
+            // Where both use fixed notation, ryu's text is Python's (the bounds in f64: the
+            // f32 nearest 1e-4 lies below it, so Python spells it 9.999999747378752e-05).
+            if (1e-4..1e16).contains(&f64::from(v).abs()) {
+                out.push_str(text);
+            } else {
+                push_python_notation(out, text);
+            }
             return;
         }
     }
@@ -45,7 +52,8 @@ fn push_python_notation(out: &mut String, text: &str) {
         None => ("", text),
     };
     out.push_str(sign);
-    if let Some(pos) = body.find('e') {
+    // (A byte loop: ryu's text is at most 24 bytes, too short for `find`'s memchr to pay.)
+    if let Some(pos) = body.bytes().position(|b| b == b'e') {
         out.push_str(&body[..pos]);
         let exp = &body[pos + 1..];
         let (esign, edigits) = match exp.strip_prefix('-') {
@@ -266,6 +274,13 @@ mod tests {
         // A tie between two 16-digit spellings goes to the even one, as in Python.
         assert_eq!(fmt_f64(-0.79270172119140625), "-0.7927017211914062");
         assert_eq!(fmt_f32(-0.792_701_7), "-0.7927017211914062");
+        // Either side of Python's switch to scientific notation at 1e-4.
+        assert_eq!(fmt_f32(1e-4), "9.999999747378752e-05");
+        assert_eq!(fmt_f32(-1e-4), "-9.999999747378752e-05");
+        assert_eq!(
+            fmt_f32(f32::from_bits(0x38D1_B718)),
+            "0.00010000000474974513"
+        );
     }
 
     #[test]

@@ -14,4 +14,5 @@ mod render;
 
 pub use crate::text::string;
 pub use float::{fmt_f32, fmt_f64};
+pub(crate) use render::Rows;
 pub use render::{fragment, to_string, to_value, to_writer, Inline, Lines, Object, RenderError};

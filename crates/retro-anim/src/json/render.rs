@@ -19,12 +19,102 @@ pub fn to_string<T: Serialize + ?Sized>(value: &T) -> String {
     out
 }
 
-/// Writes [`to_string`]'s text to `w`.
-pub fn to_writer<W: std::io::Write, T: Serialize + ?Sized>(
-    mut w: W,
-    value: &T,
-) -> std::io::Result<()> {
-    w.write_all(to_string(value).as_bytes())
+/// Writes [`to_string`]'s text to `w` as it is rendered, through a small buffer: a large
+/// document never sits in memory whole (in a fresh process, touching its pages cost as much
+/// as spelling its numbers).
+pub fn to_writer<W: std::io::Write, T: Serialize + ?Sized>(w: W, value: &T) -> std::io::Result<()> {
+    let mut sink = WriteSink { w, error: None };
+    let mut out = String::with_capacity(2 * FLUSH_AT);
+    let _ = value.serialize(&mut Renderer {
+        out: &mut out,
+        sink: Some(&mut sink),
+        depth: 0,
+        inline: false,
+        lines: false,
+        strict: false,
+        verbatim: false,
+    });
+    out.push('\n');
+    sink.take(&mut out);
+    match sink.error {
+        Some(e) => Err(e),
+        None => sink.w.flush(),
+    }
+}
+
+/// An array of rows of numbers (`[[1,2],[3,4]]`), spelled by a plain loop in the layout the
+/// renderer gives such arrays outside [`Inline`]: a decoded animation is millions of these,
+/// and the per-value dispatch of a serializer costs as much as spelling them. Non-finite
+/// floats are spelled as [`to_string`] spells them (so not for [`to_value`]).
+pub(crate) struct Rows<'a, T, const N: usize>(pub &'a [[T; N]]);
+
+/// A number [`Rows`] can spell.
+pub(crate) trait Spell: Copy {
+    /// Appends the number's spelling.
+    fn spell(self, out: &mut String);
+}
+
+impl Spell for f32 {
+    fn spell(self, out: &mut String) {
+        push_f32(out, self);
+    }
+}
+
+impl Spell for i16 {
+    fn spell(self, out: &mut String) {
+        out.push_str(itoa::Buffer::new().format(self));
+    }
+}
+
+const ROWS: &str = "$retro_anim::json::Rows";
+
+impl<T: Spell, const N: usize> Serialize for Rows<'_, T, N> {
+    fn serialize<S: ser::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut text = String::with_capacity(2 + self.0.len() * (N * 20 + 3));
+        text.push('[');
+        for (i, row) in self.0.iter().enumerate() {
+            if i > 0 {
+                text.push(',');
+            }
+            text.push('[');
+            for (j, &v) in row.iter().enumerate() {
+                if j > 0 {
+                    text.push(',');
+                }
+                v.spell(&mut text);
+            }
+            text.push(']');
+        }
+        text.push(']');
+        s.serialize_newtype_struct(ROWS, text.as_str())
+    }
+}
+
+/// [`to_writer`] hands its text on once this much is waiting.
+const FLUSH_AT: usize = 32 * 1024;
+
+/// Where [`to_writer`]'s text goes: the writer, and its first error (rendering goes on, but
+/// writes stop and the error is returned at the end).
+struct WriteSink<W> {
+    w: W,
+    error: Option<std::io::Error>,
+}
+
+/// A destination for rendered text.
+trait Sink {
+    /// Takes (and clears) `text`.
+    fn take(&mut self, text: &mut String);
+}
+
+impl<W: std::io::Write> Sink for WriteSink<W> {
+    fn take(&mut self, text: &mut String) {
+        if self.error.is_none() {
+            if let Err(e) = self.w.write_all(text.as_bytes()) {
+                self.error = Some(e);
+            }
+        }
+        text.clear();
+    }
 }
 
 /// The rendering of `value` alone, without [`to_string`]'s trailing newline: a value to embed
@@ -45,10 +135,12 @@ fn push_with<T: Serialize + ?Sized>(out: &mut String, value: &T, strict: bool) {
     // wrote so far, which cannot happen with the crate's derived models.
     let _ = value.serialize(&mut Renderer {
         out,
+        sink: None,
         depth: 0,
         inline: false,
         lines: false,
         strict,
+        verbatim: false,
     });
 }
 
@@ -82,6 +174,9 @@ impl ser::Error for RenderError {
 
 struct Renderer<'o> {
     out: &'o mut String,
+    /// Where the text goes once [`FLUSH_AT`] of it is waiting ([`to_writer`]); `None` keeps
+    /// it all in `out`.
+    sink: Option<&'o mut dyn Sink>,
     depth: usize,
     /// Inside an [`Inline`] value: everything on one line, `", "` and `": "` between items.
     inline: bool,
@@ -89,6 +184,8 @@ struct Renderer<'o> {
     lines: bool,
     /// Standard JSON: non-finite floats as `null` ([`to_value`]).
     strict: bool,
+    /// Inside a [`Rows`] value: its string is the text itself.
+    verbatim: bool,
 }
 
 /// Renders the wrapped value on one line, with Python's default separators (`{"a": 1, "b": 2}`),
@@ -142,10 +239,24 @@ impl Renderer<'_> {
     fn child(&mut self) -> Renderer<'_> {
         Renderer {
             out: self.out,
+            sink: match &mut self.sink {
+                Some(s) => Some(&mut **s),
+                None => None,
+            },
             depth: self.depth + 1,
             inline: self.inline,
             lines: false,
             strict: self.strict,
+            verbatim: false,
+        }
+    }
+
+    /// Hands the waiting text to the sink, if there is one and enough is waiting.
+    fn maybe_flush(&mut self) {
+        if let Some(sink) = &mut self.sink {
+            if self.out.len() >= FLUSH_AT {
+                sink.take(self.out);
+            }
         }
     }
 
@@ -219,7 +330,11 @@ impl<'a, 'o> ser::Serializer for &'a mut Renderer<'o> {
         Ok(())
     }
     fn serialize_str(self, v: &str) -> R {
-        push_string(self.out, v);
+        if self.verbatim {
+            self.out.push_str(v);
+        } else {
+            push_string(self.out, v);
+        }
         Ok(())
     }
     fn serialize_bytes(self, v: &[u8]) -> R {
@@ -247,17 +362,23 @@ impl<'a, 'o> ser::Serializer for &'a mut Renderer<'o> {
         self.serialize_str(variant)
     }
     fn serialize_newtype_struct<T: Serialize + ?Sized>(self, name: &'static str, value: &T) -> R {
-        let (inline, lines) = match name {
-            INLINE => (true, false),
-            LINES => (self.inline, true),
+        let (inline, lines, verbatim) = match name {
+            INLINE => (true, false, false),
+            LINES => (self.inline, true, false),
+            ROWS => (self.inline, false, true),
             _ => return value.serialize(self),
         };
         let mut r = Renderer {
             out: self.out,
+            sink: match &mut self.sink {
+                Some(s) => Some(&mut **s),
+                None => None,
+            },
             depth: self.depth,
             inline,
             lines,
             strict: self.strict,
+            verbatim,
         };
         value.serialize(&mut r)
     }
@@ -347,7 +468,9 @@ impl ser::SerializeSeq for Seq<'_, '_> {
             let depth = self.r.depth + 1;
             self.r.newline(depth);
         }
-        value.serialize(&mut self.r.child())
+        value.serialize(&mut self.r.child())?;
+        self.r.maybe_flush();
+        Ok(())
     }
 
     fn end(self) -> R {

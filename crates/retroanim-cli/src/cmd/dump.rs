@@ -1,7 +1,7 @@
 //! `retroanim dump`: the canonical JSON form of a file.
 
 use crate::cli::{DecodeArg, InputFlags};
-use crate::io::{emit, load};
+use crate::io::{emit_with, load};
 use anyhow::{Context, Result};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -21,10 +21,10 @@ pub struct DumpArgs {
 /// Runs `retroanim dump`.
 pub fn run(args: &DumpArgs) -> Result<ExitCode> {
     let loaded = load(&args.file, args.input.format(), args.input.game.game())?;
-    let text = loaded
+    let form = loaded
         .file
-        .to_json(args.decode.into())
+        .json_form(args.decode.into())
         .with_context(|| format!("{}", args.file.display()))?;
-    emit(&text)?;
+    emit_with(|out| form.write_to(out))?;
     Ok(ExitCode::SUCCESS)
 }
