@@ -301,3 +301,49 @@ fn the_sweep_meets_the_default_budget_below_its_every_frame_floor() {
         "sweep at the floor",
     );
 }
+
+/// A decode whose x² + y² + z² exceeds 1 (w clamped to 0) is composed as it is, so the engine
+/// scales everything below the bone by |q|². The error measure counts that extra length, so the
+/// encoder cannot hide a stretch behind a small angle: on the 180° sweep at a coarse budget every
+/// stored key stays within it as a displacement too (|q|² − 1 radians moves a point one unit
+/// away as far as that angle). Before the measure counted it, keys here reached |q|² = 1.03.
+#[test]
+fn keys_longer_than_one_count_their_stretch() {
+    let half_turn = [0.0, 0.6, 0.0, 0.8];
+    let longer = [0.0, 0.6 * 1.01, 0.0, 0.8 * 1.01];
+    let e = rotation_error_deg(longer, half_turn);
+    let stretch = (1.01f64 * 1.01 - 1.0).to_degrees();
+    assert!(
+        (e - stretch).abs() < 0.01 * stretch,
+        "{e}° for a stretch of {stretch}°"
+    );
+    // Neither a unit key nor a wanted key's own length counts.
+    // (The two differ in direction by f32 rounding only.)
+    assert_eq!(rotation_error_deg(half_turn, half_turn), 0.0);
+    assert_eq!(rotation_error_deg(longer, longer), 0.0);
+    assert!(rotation_error_deg(half_turn, longer) < 1e-5);
+
+    let a = motion::clip("sweep180x300");
+    for budget in [0.2, 1.0, 1.7] {
+        let opts = EncodeOptions {
+            max_rotation_error_deg: budget,
+            ..EncodeOptions::default()
+        };
+        let e = encode_v2(&a, &opts, None).unwrap();
+        check(&a, &e, budget, opts.max_translation_error, "sweep");
+        let dec = Anim::parse(&e.bytes, retro_anim::Game::Mp1)
+            .unwrap()
+            .decode(DecodeMode::Engine)
+            .unwrap();
+        let worst = dec
+            .channels
+            .iter()
+            .flat_map(|c| &c.rotations)
+            .map(|q| q.iter().map(|&v| f64::from(v).powi(2)).sum::<f64>() - 1.0)
+            .fold(0.0f64, f64::max);
+        assert!(
+            worst <= budget.to_radians(),
+            "{budget}°: a key with |q|² − 1 = {worst}"
+        );
+    }
+}

@@ -10,26 +10,44 @@ use crate::math::{Quat, Vec3};
 use crate::pose::{pose, PoseMode};
 use crate::sample::{sample_channel, Interpolation, KeyPair};
 
-/// Angle in degrees between two rotations (sign-blind; either may be slightly non-unit).
-/// Computed as 4·atan2(|â − b̂|, |â + b̂|), which stays exact for equal keys where acos of a dot
-/// product would not.
-pub fn rotation_error_deg(a: Quat, b: Quat) -> f64 {
-    let a64 = a.map(f64::from);
-    let b64 = b.map(f64::from);
-    let na = a64.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let nb = b64.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if na == 0.0 || nb == 0.0 {
+/// The error in degrees of showing `shown` (a key or blend as the engine decodes it) for `want`:
+/// the angle between the two rotations (sign-blind), where a `shown` longer than 1 and than
+/// `want` (a key whose w the engine clamped to 0) also counts that extra length: the engine
+/// composes keys as they are, so it scales everything below the bone by |shown|², and that
+/// counts as the angle that moves a point one unit away as far (|shown|² − 1 radians, to first
+/// order). Shorter lengths are f32 rounding, or an input's own length, and do not count.
+///
+/// Computed as 4·atan2(|s − w|, |s + w|), which stays exact for equal keys where acos of a dot
+/// product would not; for unit quaternions it is exactly the angle between the rotations.
+pub fn rotation_error_deg(shown: Quat, want: Quat) -> f64 {
+    let b = want.map(f64::from);
+    let nb = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let Some(a) = as_shown(shown.map(f64::from), nb) else {
+        return 180.0;
+    };
+    if nb == 0.0 || !nb.is_finite() {
         return 180.0;
     }
-    let d: f64 = a64.iter().zip(&b64).map(|(x, y)| x * y).sum();
+    let d: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
     let s = if d < 0.0 { -1.0 } else { 1.0 };
     let (mut diff, mut sum) = (0.0, 0.0);
-    for (x, y) in a64.iter().zip(&b64) {
-        let (x, y) = (x / na, s * y / nb);
+    for (x, y) in a.iter().zip(&b) {
+        let y = s * y / nb;
         diff += (x - y) * (x - y);
         sum += (x + y) * (x + y);
     }
     4.0 * diff.sqrt().atan2(sum.sqrt()).to_degrees()
+}
+
+/// `shown` as [`rotation_error_deg`] compares it with a unit `want` of length `want_len`: its
+/// direction, at its length over max(1, `want_len`) when that exceeds 1; `None` for zero.
+pub(crate) fn as_shown(shown: [f64; 4], want_len: f64) -> Option<[f64; 4]> {
+    let n = shown.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if n == 0.0 || !n.is_finite() {
+        return None;
+    }
+    let len = (n / want_len.max(1.0)).max(1.0);
+    Some(shown.map(|v| v / n * len))
 }
 
 /// Euclidean distance between two translations.

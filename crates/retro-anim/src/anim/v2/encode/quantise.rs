@@ -2,6 +2,7 @@
 //! quantiser, the error tube around each key, and the path through the tubes whose largest
 //! delta (the bit width of every key of the component) is smallest.
 
+use super::measure::as_shown;
 use super::prepare::dot;
 use crate::anim::v2::dequantise_rotation;
 use crate::math::{fast_sin_r, sqrt_f, Quat, Vec3};
@@ -89,8 +90,8 @@ pub(crate) fn quantise_rotation(
     let w = q[0].abs();
     let centre: [i32; 3] = core::array::from_fn(|j| nearest(q[j + 1], k));
     let mut s = Scorer {
-        q64: unit64(q),
-        next: next.map(unit64),
+        q64: composed(q),
+        next: next.map(composed),
         prev,
         blend,
         best: (false, f64::NEG_INFINITY),
@@ -121,50 +122,54 @@ pub(crate) fn quantise_rotation(
     (s.choice, s.decoded)
 }
 
-/// A unit quaternion as f64.
-fn unit64(q: Quat) -> [f64; 4] {
+/// A key as [`dist2`] compares with it: unit, and its own length (at least 1), which a decode
+/// may reach before its length counts (see [`as_shown`]).
+fn composed(q: Quat) -> ([f64; 4], f64) {
     let q = q.map(f64::from);
     let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
-    if n > 0.0 {
-        q.map(|x| x / n)
+    if n > 0.0 && n.is_finite() {
+        (q.map(|x| x / n), n.max(1.0))
     } else {
-        q
+        (q, 1.0)
     }
 }
 
-/// Squared distance between unit `d̂` and the nearer of `±q̂` (both f64, `q̂` unit): the
-/// rotation angle between them is `4·asin(√dist / 2)`, and unlike a dot product this keeps its
-/// precision for tiny errors.
+/// The error of showing `d` (as decoded, possibly longer than 1) for the unit `q` of length
+/// `len` (from [`composed`]), as `tan²(θ/4)` of
+/// [`rotation_error_deg`](super::measure::rotation_error_deg)'s angle θ: `|d − q|² / |d + q|²`
+/// against the nearer of `±q`. Unlike a dot product this keeps its precision for tiny errors.
 #[inline(always)]
-fn dist2(d: [f64; 4], q: &[f64; 4]) -> f64 {
-    let n = d.iter().map(|x| x * x).sum::<f64>().sqrt();
-    if n == 0.0 {
-        return 4.0;
-    }
+fn dist2(d: [f64; 4], (q, len): &([f64; 4], f64)) -> f64 {
+    let Some(d) = as_shown(d, *len) else {
+        return f64::INFINITY;
+    };
     let dot: f64 = d.iter().zip(q).map(|(a, b)| a * b).sum();
     let s = if dot < 0.0 { -1.0 } else { 1.0 };
-    d.iter()
-        .zip(q)
-        .map(|(a, b)| {
-            let e = a / n - s * b;
-            e * e
-        })
-        .sum()
+    let (mut diff, mut sum) = (0.0, 0.0);
+    for (a, b) in d.iter().zip(q) {
+        diff += (a - s * b) * (a - s * b);
+        sum += (a + s * b) * (a + s * b);
+    }
+    if sum == 0.0 {
+        return f64::INFINITY;
+    }
+    diff / sum
 }
 
-/// The squared distance [`dist2`] of a rotation error of `deg` degrees.
+/// The [`dist2`] of a rotation error of `deg` degrees.
 fn dist2_of_deg(deg: f64) -> f64 {
-    let h = (deg.clamp(0.0, 180.0).to_radians() / 4.0).sin();
-    4.0 * h * h
+    let h = (deg.clamp(0.0, 180.0).to_radians() / 4.0).tan();
+    h * h
 }
 
 /// The candidates of one key and the best so far.
 struct Scorer {
-    q64: [f64; 4],
+    /// The key, unit, and its length (at least 1).
+    q64: ([f64; 4], f64),
     /// The next original key, when the engine shows it blended just short of 1 with this one:
     /// a decode longer than 1 (w clamped to 0) can then have a dot product of 1 with the next
     /// stored key, and the engine shows this key there instead.
-    next: Option<[f64; 4]>,
+    next: Option<([f64; 4], f64)>,
     prev: Option<Quat>,
     blend: Option<(Quat, f32)>,
     /// (keeps the hemisphere, −squared distance).
@@ -247,20 +252,8 @@ fn half_turn(s: &mut Scorer, q: Quat, k: f32, centre: [i32; 3], target_deg: f64)
     let (o1, o2) = ((big + 1) % 3, (big + 2) % 3);
     let target_ss = 1.0 - f64::from(w) * f64::from(w);
     let sb = if q[big + 1] < 0.0 { -1.0 } else { 1.0 };
-    let kd = f64::from(k);
     let good = -dist2_of_deg(target_deg);
-    let (t1, t2) = (s.q64[o1 + 1], s.q64[o2 + 1]);
-    // Where a component ends up after the decode is normalised: between s·(1 − 2k) (a decode
-    // slightly longer than 1, w clamped to 0) and s.
-    let gap = |x: f32, t: f64| -> f64 {
-        let x = f64::from(x);
-        let (lo, hi) = if x >= 0.0 {
-            (x * (1.0 - 2.0 * kd), x * (1.0 + 1e-6))
-        } else {
-            (x * (1.0 + 1e-6), x * (1.0 - 2.0 * kd))
-        };
-        (lo - t).max(t - hi).max(0.0)
-    };
+    let (t1, t2) = (s.q64.0[o1 + 1], s.q64.0[o2 + 1]);
     let lo = |c: i32, r: i32| (c - r).max(-ROT_MAX);
     let hi = |c: i32, r: i32| (c + r).min(ROT_MAX);
     for r in 0..=HALF_TURN_RINGS {
@@ -280,15 +273,18 @@ fn half_turn(s: &mut Scorer, q: Quat, k: f32, centre: [i32; 3], target_deg: f64)
                     return;
                 }
                 let xb = sin(b);
+                let (fa, fb) = (f64::from(xa), f64::from(xb));
                 let sq = |x: f64| x * x;
-                let near = sq(gap(xa, t1)) + sq(gap(xb, t2));
-                let far = sq(gap(xa, -t1)) + sq(gap(xb, -t2));
-                let bound = -near.min(far);
+                // |d ∓ q̂|² is at least what the two smaller components contribute, and
+                // |d ± q̂| at most 1 + |d|, where |d|² ≤ max(1, x² + y² + FastSinR's peak²).
+                let near = sq(fa - t1) + sq(fb - t2);
+                let far = sq(fa + t1) + sq(fb + t2);
+                let len = (fa * fa + fb * fb + 1.000_000_4).max(1.0).sqrt();
+                let bound = -near.min(far) / sq(1.0 + len);
                 ring_best = ring_best.max(bound);
                 if s.best.0 && bound <= s.best.1 {
                     return;
                 }
-                let (fa, fb) = (f64::from(xa), f64::from(xb));
                 let left = 1.0 - fa * fa - fb * fb;
                 // The integers around the length that gives the key's w, and (for keys near
                 // w = 0) the first ones long enough for the engine to clamp w to 0.
