@@ -20,34 +20,26 @@ use crate::sample::{sample_channel, Interpolation, KeyPair};
 /// Computed as 4·atan2(|s − w|, |s + w|), which stays exact for equal keys where acos of a dot
 /// product would not; for unit quaternions it is exactly the angle between the rotations.
 pub fn rotation_error_deg(shown: Quat, want: Quat) -> f64 {
+    let a = shown.map(f64::from);
     let b = want.map(f64::from);
-    let nb = b.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let Some(a) = as_shown(shown.map(f64::from), nb) else {
-        return 180.0;
-    };
-    if nb == 0.0 || !nb.is_finite() {
+    let na2: f64 = a.iter().map(|v| v * v).sum();
+    let nb2: f64 = b.iter().map(|v| v * v).sum();
+    if !(na2 > 0.0 && nb2 > 0.0 && na2.is_finite() && nb2.is_finite()) {
         return 180.0;
     }
+    // `shown` to its direction, or to its length over max(1, |want|) when that is above 1;
+    // `want` to its direction.
+    let fa = 1.0 / na2.sqrt().min(nb2.sqrt().max(1.0));
+    let fb = 1.0 / nb2.sqrt();
     let d: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
-    let s = if d < 0.0 { -1.0 } else { 1.0 };
+    let s = if d < 0.0 { -fb } else { fb };
     let (mut diff, mut sum) = (0.0, 0.0);
     for (x, y) in a.iter().zip(&b) {
-        let y = s * y / nb;
+        let (x, y) = (x * fa, s * y);
         diff += (x - y) * (x - y);
         sum += (x + y) * (x + y);
     }
     4.0 * diff.sqrt().atan2(sum.sqrt()).to_degrees()
-}
-
-/// `shown` as [`rotation_error_deg`] compares it with a unit `want` of length `want_len`: its
-/// direction, at its length over max(1, `want_len`) when that exceeds 1; `None` for zero.
-pub(crate) fn as_shown(shown: [f64; 4], want_len: f64) -> Option<[f64; 4]> {
-    let n = shown.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if n == 0.0 || !n.is_finite() {
-        return None;
-    }
-    let len = (n / want_len.max(1.0)).max(1.0);
-    Some(shown.map(|v| v / n * len))
 }
 
 /// Euclidean distance between two translations.

@@ -2,7 +2,6 @@
 //! quantiser, the error tube around each key, and the path through the tubes whose largest
 //! delta (the bit width of every key of the component) is smallest.
 
-use super::measure::as_shown;
 use super::prepare::dot;
 use crate::anim::v2::dequantise_rotation;
 use crate::math::{fast_sin_r, sqrt_f, Quat, Vec3};
@@ -123,7 +122,8 @@ pub(crate) fn quantise_rotation(
 }
 
 /// A key as [`dist2`] compares with it: unit, and its own length (at least 1), which a decode
-/// may reach before its length counts (see [`as_shown`]).
+/// may reach before its length counts (see
+/// [`rotation_error_deg`](super::measure::rotation_error_deg)).
 fn composed(q: Quat) -> ([f64; 4], f64) {
     let q = q.map(f64::from);
     let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -140,17 +140,30 @@ fn composed(q: Quat) -> ([f64; 4], f64) {
 /// against the nearer of `±q`. Unlike a dot product this keeps its precision for tiny errors.
 #[inline(always)]
 fn dist2(d: [f64; 4], (q, len): &([f64; 4], f64)) -> f64 {
-    let Some(d) = as_shown(d, *len) else {
+    let n2: f64 = d.iter().map(|x| x * x).sum();
+    if !(n2 > 0.0 && n2.is_finite()) {
         return f64::INFINITY;
+    }
+    // The scale that takes `d` to what is compared (as `rotation_error_deg` does): its length
+    // over `len` when that is above 1, else its direction. For a unit key (`len` = 1, which is
+    // every key the encoder sees) that is `d` itself, up to f32 rounding of a unit decode.
+    let f = if *len <= 1.0 + 1e-6 {
+        1.0
+    } else if n2 > len * len {
+        1.0 / len
+    } else {
+        1.0 / n2.sqrt()
     };
     let dot: f64 = d.iter().zip(q).map(|(a, b)| a * b).sum();
     let s = if dot < 0.0 { -1.0 } else { 1.0 };
-    let (mut diff, mut sum) = (0.0, 0.0);
-    for (a, b) in d.iter().zip(q) {
-        diff += (a - s * b) * (a - s * b);
-        sum += (a + s * b) * (a + s * b);
-    }
-    if sum == 0.0 {
+    let diff: f64 = d
+        .iter()
+        .zip(q)
+        .map(|(a, b)| (a * f - s * b) * (a * f - s * b))
+        .sum();
+    // |a + b|² = 2|a|² + 2|b|² − |a − b|², with |b| = 1.
+    let sum = 2.0 * n2 * f * f + 2.0 - diff;
+    if sum <= 0.0 {
         return f64::INFINITY;
     }
     diff / sum
@@ -253,6 +266,7 @@ fn half_turn(s: &mut Scorer, q: Quat, k: f32, centre: [i32; 3], target_deg: f64)
     let target_ss = 1.0 - f64::from(w) * f64::from(w);
     let sb = if q[big + 1] < 0.0 { -1.0 } else { 1.0 };
     let good = -dist2_of_deg(target_deg);
+    let inv_sum = 1.0 / (2.0 + 2.0 * f64::from(k)).powi(2);
     let (t1, t2) = (s.q64.0[o1 + 1], s.q64.0[o2 + 1]);
     let lo = |c: i32, r: i32| (c - r).max(-ROT_MAX);
     let hi = |c: i32, r: i32| (c + r).min(ROT_MAX);
@@ -276,11 +290,11 @@ fn half_turn(s: &mut Scorer, q: Quat, k: f32, centre: [i32; 3], target_deg: f64)
                 let (fa, fb) = (f64::from(xa), f64::from(xb));
                 let sq = |x: f64| x * x;
                 // |d ∓ q̂|² is at least what the two smaller components contribute, and
-                // |d ± q̂| at most 1 + |d|, where |d|² ≤ max(1, x² + y² + FastSinR's peak²).
+                // |d ± q̂| at most 1 + |d| ≤ 2 + 2k (the candidates below are at most a step
+                // or two of the big component longer than 1).
                 let near = sq(fa - t1) + sq(fb - t2);
                 let far = sq(fa + t1) + sq(fb + t2);
-                let len = (fa * fa + fb * fb + 1.000_000_4).max(1.0).sqrt();
-                let bound = -near.min(far) / sq(1.0 + len);
+                let bound = -near.min(far) * inv_sum;
                 ring_best = ring_best.max(bound);
                 if s.best.0 && bound <= s.best.1 {
                     return;
