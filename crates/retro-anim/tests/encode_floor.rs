@@ -253,6 +253,26 @@ fn motion_clips_at_the_default_budget() {
     }
 }
 
+/// On the idle clip one bone near 180° (bone 13, |w| down to 0.0017) fits the divisor grid's
+/// steps of 1.25 first at 20,747, but fits at about half that too, where the other bones need
+/// only 5,658: the scan below the grid's first fit must find such a divisor (it takes the file
+/// from 9,670 to 8,990 bytes), and the budget must still hold.
+#[test]
+fn a_coarser_divisor_than_the_grids_first_fit_is_found() {
+    let a = motion::clip("idle20x90");
+    let opts = EncodeOptions::default();
+    let e = encode_v2(&a, &opts, None).unwrap();
+    check(
+        &a,
+        &e,
+        opts.max_rotation_error_deg,
+        opts.max_translation_error,
+        "idle",
+    );
+    let r = e.report.rotation_divisor.unwrap();
+    assert!(r < 16_000, "rotation divisor {r}");
+}
+
 /// The 180° sweep's every-frame floor is above the default budget (near |w| ≈ 0 the 16-bit
 /// lattice cannot place w finely enough), yet the default encode succeeds: the file leaves out
 /// frames whose keys set the floor and shows them through the neighbours' blend. With every

@@ -171,28 +171,14 @@ impl FmaKernel for QuantiseChannel<'_> {
     }
 }
 
-/// Every key at `rot_div` with no limit (see [`quantise_within`]).
+/// Every key at `rot_div` with no limit (see [`quantise_channels`]).
 pub(crate) fn quantise_all(a: &Animation, rot_div: u32, target: Target) -> RotQuant {
     quantise_channels(a, rot_div, f64::INFINITY, &[], target)
 }
 
 /// Every key at `rot_div` (channels in parallel, each key's search knowing the previous key's
-/// decode), or `None` as soon as the error of a key that every key set stores (a frame not
-/// `droppable`) exceeds `limit`.
-pub(crate) fn quantise_within(
-    a: &Animation,
-    rot_div: u32,
-    limit: f64,
-    droppable: &[bool],
-    target: Target,
-) -> Option<RotQuant> {
-    let q = quantise_channels(a, rot_div, limit, droppable, target);
-    let k = a.frames.len();
-    q.channels.iter().all(|c| c.err.len() == k).then_some(q)
-}
-
-/// The quantisation itself; a channel stops early at a key above `limit` that is not
-/// `droppable` (or when another channel has), leaving it shorter than the clip.
+/// decode); a channel stops early at a key above `limit` that is not `droppable` (its
+/// `failed_at`), or when another channel has, leaving it shorter than the clip.
 fn quantise_channels(
     a: &Animation,
     rot_div: u32,
@@ -690,8 +676,26 @@ fn search_over(a: &Animation, b: Budget, keep_all: bool, which: Divisors) -> Opt
     let mut worse = vec![0usize; sets.len()];
     // One divisor for every live set: `None` when some key every set stores is above the
     // budget, else whether some set found an encoding at it.
-    let try_div = |r: u32, worse: &mut [usize], best_r: &mut [Option<(u64, u32, RotKeys)>]| {
-        let rq = quantise_within(a, r, b.rot, &droppable, search_target(b.rot))?;
+    // Keys that made a divisor fail (channel, key): a divisor is first tried on them alone.
+    let mut hard: Vec<(usize, usize)> = Vec::new();
+    let try_div = |r: u32,
+                   worse: &mut [usize],
+                   best_r: &mut [Option<(u64, u32, RotKeys)>],
+                   hard: &mut Vec<(usize, usize)>| {
+        let q = quantise_channels(a, r, b.rot, &droppable, search_target(b.rot));
+        if !q.channels.iter().all(|c| c.err.len() == a.frames.len()) {
+            let failed = q.channels.iter().enumerate();
+            if let Some(at) = failed
+                .filter_map(|(ci, c)| c.failed_at.map(|k| (ci, k)))
+                .next()
+            {
+                if !hard.contains(&at) {
+                    hard.push(at);
+                }
+            }
+            return None;
+        }
+        let rq = q;
         let found: Vec<Option<RotKeys>> = sets
             .par_iter()
             .zip(&prepared)
@@ -726,7 +730,7 @@ fn search_over(a: &Animation, b: Budget, keep_all: bool, which: Divisors) -> Opt
         if worse.iter().all(|&w| w >= 3) {
             break;
         }
-        match try_div(r, &mut worse, &mut best_r) {
+        match try_div(r, &mut worse, &mut best_r, &mut hard) {
             Some(true) if coarsest.is_none() => {
                 coarsest = Some(gi);
                 if which == Divisors::NearFloor {
@@ -752,11 +756,36 @@ fn search_over(a: &Animation, b: Budget, keep_all: bool, which: Divisors) -> Opt
         let stride = ((hi - lo) / REFINE_TRIES).max(1);
         worse.iter_mut().for_each(|w| *w = 0);
         let mut r = lo + stride;
+        let mut chosen = hi;
         while r < hi {
-            if try_div(r, &mut worse, &mut best_r) == Some(true) {
+            if try_div(r, &mut worse, &mut best_r, &mut hard) == Some(true) {
+                chosen = r;
                 break;
             }
             r += stride;
+        }
+        // Coarser divisors than the grid's first fit can fit too (a key near 180° fits at
+        // some divisors and not at their neighbours): a fine scan below it, coarsest first,
+        // each divisor tried on the keys that broke earlier ones alone before a full pass.
+        let mut passes = 0;
+        for r in coarse_scan(grid[0], chosen) {
+            if passes >= COARSE_PASSES {
+                break;
+            }
+            let k = rot_step(r);
+            let beaten = hard.iter().any(|&(ci, key)| {
+                let q = a.channels[ci].rotations[key];
+                let (_, d) = with_fma(|| quantise_rotation(q, k, None, None, b.rot));
+                rotation_error_deg(d, q) > b.rot
+            });
+            if beaten {
+                continue;
+            }
+            passes += 1;
+            worse.iter_mut().for_each(|w| *w = 0);
+            if try_div(r, &mut worse, &mut best_r, &mut hard) == Some(true) {
+                break;
+            }
         }
     }
     let m_min = Some(min_trans_mult(a));
@@ -778,6 +807,30 @@ fn search_over(a: &Animation, b: Budget, keep_all: bool, which: Divisors) -> Opt
         .into_iter()
         .flatten()
         .min_by_key(|c| (c.bytes, c.kept.len()))
+}
+
+/// Full passes the scan below the grid's first fit may make.
+const COARSE_PASSES: usize = 16;
+/// Divisors that scan tries at most.
+const COARSE_TRIES: usize = 384;
+
+/// The divisors from `lo` up to (not including) `hi` in steps of 0.4 %, at most
+/// [`COARSE_TRIES`] of them (evenly thinned when there are more).
+fn coarse_scan(lo: u32, hi: u32) -> Vec<u32> {
+    let mut out = Vec::new();
+    let mut r = f64::from(lo);
+    while r < f64::from(hi) {
+        let d = r as u32;
+        if out.last() != Some(&d) && d < hi {
+            out.push(d);
+        }
+        r *= 1.004;
+    }
+    if out.len() > COARSE_TRIES {
+        let step = out.len().div_ceil(COARSE_TRIES);
+        out = out.into_iter().step_by(step).collect();
+    }
+    out
 }
 
 /// How much finer than the best so far a divisor's floor must be to be worth a full pass.
