@@ -237,19 +237,25 @@ proptest! {
     }
 }
 
+/// A clip of the motion set encoded with default options, checked by [`check`].
+fn default_encode(name: &str) -> (Animation, Encoded) {
+    let a = motion::clip(name);
+    let opts = EncodeOptions::default();
+    let e = encode_v2(&a, &opts, None).unwrap_or_else(|err| panic!("{name}: {err}"));
+    check(
+        &a,
+        &e,
+        opts.max_rotation_error_deg,
+        opts.max_translation_error,
+        name,
+    );
+    (a, e)
+}
+
 #[test]
 fn motion_clips_at_the_default_budget() {
-    let opts = EncodeOptions::default();
     for name in motion::clip_names() {
-        let a = motion::clip(&name);
-        let e = encode_v2(&a, &opts, None).unwrap_or_else(|err| panic!("{name}: {err}"));
-        check(
-            &a,
-            &e,
-            opts.max_rotation_error_deg,
-            opts.max_translation_error,
-            &name,
-        );
+        default_encode(&name);
     }
 }
 
@@ -259,16 +265,7 @@ fn motion_clips_at_the_default_budget() {
 /// from 9,670 to 8,990 bytes), and the budget must still hold.
 #[test]
 fn a_coarser_divisor_than_the_grids_first_fit_is_found() {
-    let a = motion::clip("idle20x90");
-    let opts = EncodeOptions::default();
-    let e = encode_v2(&a, &opts, None).unwrap();
-    check(
-        &a,
-        &e,
-        opts.max_rotation_error_deg,
-        opts.max_translation_error,
-        "idle",
-    );
+    let (_, e) = default_encode("idle20x90");
     let r = e.report.rotation_divisor.unwrap();
     assert!(r < 16_000, "rotation divisor {r}");
 }
@@ -280,18 +277,10 @@ fn a_coarser_divisor_than_the_grids_first_fit_is_found() {
 /// encodes.
 #[test]
 fn the_sweep_meets_the_default_budget_below_its_every_frame_floor() {
-    let a = motion::clip("sweep180x300");
     let opts = EncodeOptions::default();
+    let (a, e) = default_encode("sweep180x300");
     let fl = floor(&a).unwrap();
     assert!(fl.rotation_deg > opts.max_rotation_error_deg, "floor {fl}");
-    let e = encode_v2(&a, &opts, None).unwrap();
-    check(
-        &a,
-        &e,
-        opts.max_rotation_error_deg,
-        opts.max_translation_error,
-        "sweep",
-    );
     assert!(
         e.report.frames_kept < e.report.frames_total,
         "{:?}",
