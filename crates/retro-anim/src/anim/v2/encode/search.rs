@@ -102,6 +102,33 @@ pub(crate) struct RotQuant {
     pub(crate) worst: (f64, usize, usize),
 }
 
+impl RotQuant {
+    /// The key above the limit that stopped the quantisation, if one did: (channel, key).
+    fn failed_key(&self) -> Option<(usize, usize)> {
+        self.channels
+            .iter()
+            .enumerate()
+            .find_map(|(ci, c)| c.failed_at.map(|k| (ci, k)))
+    }
+}
+
+/// Whether one of the `hard` keys (channel, key), quantised alone at step `k` with `prev` as
+/// its predecessor's decode, is above `limit`: a cheap test that rules a divisor out before
+/// a full pass.
+fn a_hard_key_fails(
+    a: &Animation,
+    hard: &[(usize, usize)],
+    k: f32,
+    limit: f64,
+    prev: impl Fn(usize, usize) -> Option<(Quat, f32)>,
+) -> bool {
+    hard.iter().any(|&(ci, key)| {
+        let q = a.channels[ci].rotations[key];
+        let (_, d) = with_fma(|| quantise_rotation(q, k, prev(ci, key), None, limit));
+        rotation_error_deg(d, q) > limit
+    })
+}
+
 /// How far the quantiser searches keys near 180° (see `quantise_rotation`).
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum Target {
@@ -682,20 +709,13 @@ fn search_over(a: &Animation, b: Budget, keep_all: bool, which: Divisors) -> Opt
                    worse: &mut [usize],
                    best_r: &mut [Option<(u64, u32, RotKeys)>],
                    hard: &mut Vec<(usize, usize)>| {
-        let q = quantise_channels(a, r, b.rot, &droppable, search_target(b.rot));
-        if !q.channels.iter().all(|c| c.err.len() == a.frames.len()) {
-            let failed = q.channels.iter().enumerate();
-            if let Some(at) = failed
-                .filter_map(|(ci, c)| c.failed_at.map(|k| (ci, k)))
-                .next()
-            {
-                if !hard.contains(&at) {
-                    hard.push(at);
-                }
+        let rq = quantise_channels(a, r, b.rot, &droppable, search_target(b.rot));
+        if !rq.channels.iter().all(|c| c.err.len() == a.frames.len()) {
+            if let Some(at) = rq.failed_key().filter(|at| !hard.contains(at)) {
+                hard.push(at);
             }
             return None;
         }
-        let rq = q;
         let found: Vec<Option<RotKeys>> = sets
             .par_iter()
             .zip(&prepared)
@@ -772,13 +792,7 @@ fn search_over(a: &Animation, b: Budget, keep_all: bool, which: Divisors) -> Opt
             if passes >= COARSE_PASSES {
                 break;
             }
-            let k = rot_step(r);
-            let beaten = hard.iter().any(|&(ci, key)| {
-                let q = a.channels[ci].rotations[key];
-                let (_, d) = with_fma(|| quantise_rotation(q, k, None, None, b.rot));
-                rotation_error_deg(d, q) > b.rot
-            });
-            if beaten {
+            if a_hard_key_fails(a, &hard, rot_step(r), b.rot, |_, _| None) {
                 continue;
             }
             passes += 1;
@@ -873,25 +887,15 @@ pub(crate) fn floor_candidate(a: &Animation) -> Candidate {
             break;
         }
         let limit = best.worst.0 * FLOOR_GAIN;
-        let k = rot_step(r);
         let b = &best;
-        let beaten = hard.iter().any(|&(ci, key)| {
-            let q = a.channels[ci].rotations[key];
-            let prev = key.checked_sub(1).map(|p| (b.channels[ci].dec[p], 1.0f32));
-            let (_, d) = with_fma(|| quantise_rotation(q, k, prev, None, limit));
-            rotation_error_deg(d, q) > limit
-        });
-        if beaten {
+        let prev =
+            |ci: usize, key: usize| key.checked_sub(1).map(|p| (b.channels[ci].dec[p], 1.0f32));
+        if a_hard_key_fails(a, &hard, rot_step(r), limit, prev) {
             continue;
         }
         passes += 1;
         let q = quantise_channels(a, r, limit, &[], Target::RunningMax);
-        match q
-            .channels
-            .iter()
-            .enumerate()
-            .find_map(|(ci, c)| c.failed_at.map(|k| (ci, k)))
-        {
+        match q.failed_key() {
             Some(at) => hard.push(at),
             None if q.channels.iter().all(|c| c.err.len() == all.len()) => {
                 hard.push((q.worst.1, q.worst.2));
