@@ -1,0 +1,205 @@
+//! The engine's keys from sampled glTF tracks: read directly where the joints follow the
+//! engine's rest convention, else through model space, relative to the glTF rest pose.
+
+use super::joints::Rig;
+use super::tracks::{rotation_to_model, sample_rotation, to_dquat, Tracks};
+use glam::{DMat3, DMat4, DQuat, DVec3};
+use retro_anim::{Quat, Vec3};
+use std::collections::HashMap;
+
+/// The general path evaluates every node at or above a joint at every frame; real rigs (a few
+/// hundred nodes, at most 65535 frames) stay far below this, a crafted node chain need not.
+const MAX_NODE_FRAMES: usize = 20_000_000;
+
+/// Scale factors this close to 1 are float noise (Blender's rest scales are 0.99999994).
+pub(super) const UNIT_SCALE_TOLERANCE: f32 = 1e-5;
+
+/// Each bone's keys at every frame, by bone id.
+#[derive(Debug, Default)]
+pub(super) struct Keys {
+    pub(super) rotations: HashMap<u32, Vec<Quat>>,
+    pub(super) translations: HashMap<u32, Vec<Vec3>>,
+    pub(super) scales: HashMap<u32, Vec<Vec3>>,
+}
+
+impl Keys {
+    /// Whether the bone has any channel.
+    pub(super) fn animates(&self, id: u32) -> bool {
+        self.rotations.contains_key(&id)
+            || self.translations.contains_key(&id)
+            || self.scales.contains_key(&id)
+    }
+}
+
+fn dvec3(v: [f32; 3]) -> DVec3 {
+    DVec3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]))
+}
+
+impl Rig<'_> {
+    /// The joints' own keys, moved into Retro axes. On MP2 the scales too: glTF children
+    /// inherit their parent's scale, the engine's do not, so a joint's engine scale is its file
+    /// scale times its parent's engine scale (the export's inverse).
+    pub(super) fn direct_keys(&self, tracks: &Tracks, times: &[f32], mp2: bool) -> Keys {
+        let axis = self.axis;
+        let mut keys = Keys::default();
+        if mp2 {
+            for &id in &self.order {
+                let own: Option<Vec<Vec3>> = self
+                    .mapped
+                    .get(&id)
+                    .and_then(|n| tracks.scale.get(n))
+                    .map(|t| {
+                        times
+                            .iter()
+                            .map(|&x| axis.scale_to_model(t.sample_vec(x)))
+                            .collect()
+                    });
+                let parent = self.cinf.parent_of(id).and_then(|p| keys.scales.get(&p));
+                let engine = match (own, parent) {
+                    (Some(o), Some(p)) => Some(
+                        o.iter()
+                            .zip(p)
+                            .map(|(a, b)| [a[0] * b[0], a[1] * b[1], a[2] * b[2]])
+                            .collect(),
+                    ),
+                    (Some(o), None) => Some(o),
+                    (None, Some(p)) => Some(p.clone()),
+                    (None, None) => None,
+                };
+                if let Some(e) = engine {
+                    keys.scales.insert(id, e);
+                }
+            }
+            // A scale that stays 1 is no scale channel.
+            keys.scales.retain(|_, v| {
+                v.iter()
+                    .flatten()
+                    .any(|c| (c - 1.0).abs() > UNIT_SCALE_TOLERANCE)
+            });
+        }
+        for &id in &self.order {
+            let n = self.mapped[&id];
+            if let Some(t) = tracks.rot.get(&n) {
+                let r = times
+                    .iter()
+                    .map(|&x| rotation_to_model(axis, sample_rotation(t, x)));
+                keys.rotations.insert(id, r.collect());
+            }
+            if let Some(t) = tracks.tra.get(&n) {
+                let p = times
+                    .iter()
+                    .map(|&x| axis.position_to_model(t.sample_vec(x)));
+                keys.translations.insert(id, p.collect());
+            }
+        }
+        keys
+    }
+
+    /// Whether the model-space path may evaluate the rig at `frames` frames; else the limit.
+    pub(super) fn check_model_space_work(&self, frames: usize) -> Result<(), String> {
+        if self.topo.len().saturating_mul(frames) > MAX_NODE_FRAMES {
+            return Err(format!(
+                "{} nodes over the joints at {frames} frames is more than an import evaluates \
+                 ({MAX_NODE_FRAMES} node-frames)",
+                self.topo.len()
+            ));
+        }
+        Ok(())
+    }
+
+    /// World matrices (for positions) and the product of the local rotations down the tree
+    /// (the fallback rotation where a zero scale leaves the matrix none), at `time` or at rest.
+    fn world(&self, tracks: &Tracks, time: Option<f32>) -> (Vec<DMat4>, Vec<DQuat>) {
+        let nodes = self.rest.len();
+        let mut w = vec![DMat4::IDENTITY; nodes];
+        let mut wr = vec![DQuat::IDENTITY; nodes];
+        for &i in &self.topo {
+            let (mut t, mut r, mut s) = self.rest[i];
+            if let Some(x) = time {
+                if let Some(sc) = tracks.scale.get(&i) {
+                    s = dvec3(sc.sample_vec(x));
+                }
+                if let Some(tr) = tracks.tra.get(&i) {
+                    t = dvec3(tr.sample_vec(x));
+                }
+                if let Some(rt) = tracks.rot.get(&i) {
+                    r = to_dquat(sample_rotation(rt, x));
+                }
+            }
+            let local = DMat4::from_scale_rotation_translation(s, r, t);
+            (w[i], wr[i]) = match self.parent[i] {
+                Some(p) => (w[p] * local, wr[p] * r),
+                None => (local, r),
+            };
+        }
+        (w, wr)
+    }
+
+    /// Keys from the joints' model-space transforms relative to the glTF rest pose
+    /// (`R = W · W_rest⁻¹`, `P` = the joint's world position), turned into engine locals down
+    /// the CINF tree; bones no joint drives follow their parent. Callers check
+    /// [`Rig::check_model_space_work`] first.
+    pub(super) fn model_space_keys(&self, tracks: &Tracks, times: &[f32]) -> Keys {
+        let c = super::tracks::basis(self.axis);
+        let c_inv = c.transpose();
+        let (rest_world, rest_chain) = self.world(tracks, None);
+        let rot_of = |m: &DMat4, chain: DQuat| {
+            let (sc, r, _) = m.to_scale_rotation_translation();
+            if sc.abs().min_element() > 1e-9 && r.is_finite() {
+                r
+            } else {
+                chain
+            }
+        };
+        let mut model: HashMap<u32, (Vec<DQuat>, Vec<DVec3>)> = HashMap::new();
+        for &x in times {
+            let (w, chain) = self.world(tracks, Some(x));
+            for (&id, &n) in &self.mapped {
+                let r = rot_of(&w[n], chain[n]) * rot_of(&rest_world[n], rest_chain[n]).inverse();
+                let p = w[n].w_axis.truncate();
+                // Into Retro axes: R_r = C R_g Cᵀ, p_r = C p_g.
+                let rm = c * DMat3::from_quat(r) * c_inv;
+                let e = model.entry(id).or_default();
+                e.0.push(DQuat::from_mat3(&rm).normalize());
+                e.1.push(c * p);
+            }
+        }
+        let mut keys = Keys::default();
+        let mut engine: HashMap<u32, (Vec<DQuat>, Vec<DVec3>)> = HashMap::new();
+        let k = times.len();
+        for &id in &self.order {
+            let par = self
+                .cinf
+                .parent_of(id)
+                .and_then(|p| engine.get(&p).cloned());
+            let (pr, pp) = par.unwrap_or((vec![DQuat::IDENTITY; k], vec![DVec3::ZERO; k]));
+            let rest_off = dvec3(self.cinf.rest_offset(id));
+            let (mr, mp) = match model.get(&id) {
+                Some(m) => m.clone(),
+                None => (
+                    pr.clone(),
+                    (0..k).map(|i| pp[i] + pr[i] * rest_off).collect(),
+                ),
+            };
+            if let Some(&node) = self.mapped.get(&id) {
+                let mut q = Vec::with_capacity(k);
+                let mut off = Vec::with_capacity(k);
+                let mut moved = tracks.tra.contains_key(&node);
+                for i in 0..k {
+                    let inv = pr[i].inverse();
+                    let l = (inv * mr[i]).normalize();
+                    q.push([l.w as f32, l.x as f32, l.y as f32, l.z as f32]);
+                    let o = inv * (mp[i] - pp[i]);
+                    moved |= (o - rest_off).length() > 1e-5;
+                    off.push([o.x as f32, o.y as f32, o.z as f32]);
+                }
+                keys.rotations.insert(id, q);
+                if moved {
+                    keys.translations.insert(id, off);
+                }
+            }
+            engine.insert(id, (mr, mp));
+        }
+        keys
+    }
+}
