@@ -10,6 +10,8 @@
 //! `json` feature (on by default; it brings serde, serde_json, ryu and itoa).
 
 mod float;
+mod key;
+mod probe;
 mod render;
 
 pub use crate::text::string;

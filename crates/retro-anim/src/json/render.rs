@@ -7,6 +7,8 @@
 //! exact widening), non-finite ones as `NaN` / `Infinity` the way Python's `json` does.
 
 use super::float::{push_f32, push_f64};
+use super::key::KeyRenderer;
+use super::probe::{Probe, Shape};
 use crate::text::push_string;
 use core::fmt::{self, Display};
 use serde::ser::{self, Serialize};
@@ -156,7 +158,7 @@ pub fn to_value<T: Serialize + ?Sized>(value: &T) -> serde_json::Value {
 
 /// The renderer's error: only custom errors raised by a `Serialize` impl.
 #[derive(Debug)]
-pub struct RenderError(String);
+pub struct RenderError(pub(super) String);
 
 impl Display for RenderError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -266,7 +268,7 @@ impl Renderer<'_> {
     }
 }
 
-type R = Result<(), RenderError>;
+pub(super) type R = Result<(), RenderError>;
 
 impl<'a, 'o> ser::Serializer for &'a mut Renderer<'o> {
     type Ok = ();
@@ -565,291 +567,6 @@ impl ser::SerializeStruct for Obj<'_, '_> {
 
 fn variant_error() -> RenderError {
     RenderError("tuple and struct enum variants are not part of the JSON models".into())
-}
-
-/// Map keys: strings, or integers written as strings (as JSON requires).
-struct KeyRenderer<'o> {
-    out: &'o mut String,
-}
-
-impl KeyRenderer<'_> {
-    fn int(self, v: impl itoa::Integer) -> R {
-        push_string(self.out, itoa::Buffer::new().format(v));
-        Ok(())
-    }
-}
-
-fn key_error() -> RenderError {
-    RenderError("a JSON object key must be a string or an integer".into())
-}
-
-impl ser::Serializer for KeyRenderer<'_> {
-    type Ok = ();
-    type Error = RenderError;
-    type SerializeSeq = ser::Impossible<(), RenderError>;
-    type SerializeTuple = ser::Impossible<(), RenderError>;
-    type SerializeTupleStruct = ser::Impossible<(), RenderError>;
-    type SerializeTupleVariant = ser::Impossible<(), RenderError>;
-    type SerializeMap = ser::Impossible<(), RenderError>;
-    type SerializeStruct = ser::Impossible<(), RenderError>;
-    type SerializeStructVariant = ser::Impossible<(), RenderError>;
-
-    fn serialize_str(self, v: &str) -> R {
-        push_string(self.out, v);
-        Ok(())
-    }
-    fn serialize_char(self, v: char) -> R {
-        self.serialize_str(v.encode_utf8(&mut [0; 4]))
-    }
-    fn serialize_unit_variant(self, _: &'static str, _: u32, variant: &'static str) -> R {
-        self.serialize_str(variant)
-    }
-    fn serialize_newtype_struct<T: Serialize + ?Sized>(self, _: &'static str, v: &T) -> R {
-        v.serialize(self)
-    }
-    fn serialize_i8(self, v: i8) -> R {
-        self.int(v)
-    }
-    fn serialize_i16(self, v: i16) -> R {
-        self.int(v)
-    }
-    fn serialize_i32(self, v: i32) -> R {
-        self.int(v)
-    }
-    fn serialize_i64(self, v: i64) -> R {
-        self.int(v)
-    }
-    fn serialize_u8(self, v: u8) -> R {
-        self.int(v)
-    }
-    fn serialize_u16(self, v: u16) -> R {
-        self.int(v)
-    }
-    fn serialize_u32(self, v: u32) -> R {
-        self.int(v)
-    }
-    fn serialize_u64(self, v: u64) -> R {
-        self.int(v)
-    }
-    fn serialize_bool(self, _: bool) -> R {
-        Err(key_error())
-    }
-    fn serialize_f32(self, _: f32) -> R {
-        Err(key_error())
-    }
-    fn serialize_f64(self, _: f64) -> R {
-        Err(key_error())
-    }
-    fn serialize_bytes(self, _: &[u8]) -> R {
-        Err(key_error())
-    }
-    fn serialize_none(self) -> R {
-        Err(key_error())
-    }
-    fn serialize_some<T: Serialize + ?Sized>(self, _: &T) -> R {
-        Err(key_error())
-    }
-    fn serialize_unit(self) -> R {
-        Err(key_error())
-    }
-    fn serialize_unit_struct(self, _: &'static str) -> R {
-        Err(key_error())
-    }
-    fn serialize_newtype_variant<T: Serialize + ?Sized>(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: &T,
-    ) -> R {
-        Err(key_error())
-    }
-    fn serialize_seq(self, _: Option<usize>) -> Result<Self::SerializeSeq, RenderError> {
-        Err(key_error())
-    }
-    fn serialize_tuple(self, _: usize) -> Result<Self::SerializeTuple, RenderError> {
-        Err(key_error())
-    }
-    fn serialize_tuple_struct(
-        self,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self::SerializeTupleStruct, RenderError> {
-        Err(key_error())
-    }
-    fn serialize_tuple_variant(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self::SerializeTupleVariant, RenderError> {
-        Err(key_error())
-    }
-    fn serialize_map(self, _: Option<usize>) -> Result<Self::SerializeMap, RenderError> {
-        Err(key_error())
-    }
-    fn serialize_struct(
-        self,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self::SerializeStruct, RenderError> {
-        Err(key_error())
-    }
-    fn serialize_struct_variant(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self::SerializeStructVariant, RenderError> {
-        Err(key_error())
-    }
-}
-
-/// What a value looks like from its first serializer call: enough to lay out an array.
-#[derive(Debug)]
-enum Shape {
-    Object,
-    Other,
-}
-
-impl Display for Shape {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{self:?}")
-    }
-}
-
-impl std::error::Error for Shape {}
-
-impl ser::Error for Shape {
-    fn custom<T: Display>(_: T) -> Self {
-        Shape::Other
-    }
-}
-
-/// A serializer that stops at the first call and reports the value's shape (as its "error").
-struct Probe;
-
-type P = Result<(), Shape>;
-
-impl ser::Serializer for Probe {
-    type Ok = ();
-    type Error = Shape;
-    type SerializeSeq = ser::Impossible<(), Shape>;
-    type SerializeTuple = ser::Impossible<(), Shape>;
-    type SerializeTupleStruct = ser::Impossible<(), Shape>;
-    type SerializeTupleVariant = ser::Impossible<(), Shape>;
-    type SerializeMap = ser::Impossible<(), Shape>;
-    type SerializeStruct = ser::Impossible<(), Shape>;
-    type SerializeStructVariant = ser::Impossible<(), Shape>;
-
-    fn serialize_bool(self, _: bool) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_i8(self, _: i8) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_i16(self, _: i16) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_i32(self, _: i32) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_i64(self, _: i64) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_u8(self, _: u8) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_u16(self, _: u16) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_u32(self, _: u32) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_u64(self, _: u64) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_f32(self, _: f32) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_f64(self, _: f64) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_char(self, _: char) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_str(self, _: &str) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_bytes(self, _: &[u8]) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_none(self) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_some<T: Serialize + ?Sized>(self, v: &T) -> P {
-        v.serialize(self)
-    }
-    fn serialize_unit(self) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_unit_struct(self, _: &'static str) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_unit_variant(self, _: &'static str, _: u32, _: &'static str) -> P {
-        Err(Shape::Other)
-    }
-    fn serialize_newtype_struct<T: Serialize + ?Sized>(self, _: &'static str, v: &T) -> P {
-        v.serialize(self)
-    }
-    fn serialize_newtype_variant<T: Serialize + ?Sized>(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: &T,
-    ) -> P {
-        Err(Shape::Object)
-    }
-    fn serialize_seq(self, _: Option<usize>) -> Result<Self::SerializeSeq, Shape> {
-        Err(Shape::Other)
-    }
-    fn serialize_tuple(self, _: usize) -> Result<Self::SerializeTuple, Shape> {
-        Err(Shape::Other)
-    }
-    fn serialize_tuple_struct(
-        self,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self::SerializeTupleStruct, Shape> {
-        Err(Shape::Other)
-    }
-    fn serialize_tuple_variant(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self::SerializeTupleVariant, Shape> {
-        Err(Shape::Object)
-    }
-    fn serialize_map(self, _: Option<usize>) -> Result<Self::SerializeMap, Shape> {
-        Err(Shape::Object)
-    }
-    fn serialize_struct(self, _: &'static str, _: usize) -> Result<Self::SerializeStruct, Shape> {
-        Err(Shape::Object)
-    }
-    fn serialize_struct_variant(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self::SerializeStructVariant, Shape> {
-        Err(Shape::Object)
-    }
 }
 
 #[cfg(test)]

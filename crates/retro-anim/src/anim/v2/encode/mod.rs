@@ -19,10 +19,12 @@
 mod baseline;
 mod build;
 mod frames;
+mod limits;
 mod measure;
 pub(crate) mod prepare;
 mod quantise;
 mod search;
+mod solve;
 
 pub use measure::{measure, rotation_error_deg};
 
