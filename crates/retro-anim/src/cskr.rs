@@ -742,12 +742,9 @@ pub fn bone_transforms(poses: &[BonePose]) -> HashMap<u32, (Quat, Vec3)> {
 /// Which game a CSKR belongs to, where the bytes tell: it parses completely (up to 0xFF
 /// padding) as exactly one game's layout. None when both or neither do.
 pub fn sniff_game(bytes: &[u8]) -> Option<Game> {
-    let fits = |game| Cskr::parse(bytes, game).is_ok_and(|c| c.trailing.iter().all(|&b| b == 0xFF));
-    match (fits(Game::Mp1), fits(Game::Mp2)) {
-        (true, false) => Some(Game::Mp1),
-        (false, true) => Some(Game::Mp2),
-        _ => None,
-    }
+    Game::the_only_fit(|game| {
+        Cskr::parse(bytes, game).is_ok_and(|c| c.trailing.iter().all(|&b| b == 0xFF))
+    })
 }
 
 #[cfg(test)]

@@ -59,6 +59,16 @@ impl Game {
             Game::Mp2 => "Metroid Prime 2: Echoes",
         }
     }
+
+    /// The one game for which `fits` holds: None when both or neither do (how a format
+    /// without a game marker is sniffed).
+    pub fn the_only_fit(fits: impl Fn(Game) -> bool) -> Option<Game> {
+        let mut fitting = Game::ALL.into_iter().filter(|&g| fits(g));
+        match (fitting.next(), fitting.next()) {
+            (Some(g), None) => Some(g),
+            _ => None,
+        }
+    }
 }
 
 impl fmt::Display for Game {
@@ -103,5 +113,13 @@ mod tests {
         assert!("mp3".parse::<Game>().is_err());
         assert_eq!(Game::Mp1.root_bone(), 3);
         assert_eq!(Game::Mp2.root_bone(), 0);
+    }
+
+    #[test]
+    fn only_a_single_fitting_game_is_named() {
+        assert_eq!(Game::the_only_fit(|g| g == Game::Mp1), Some(Game::Mp1));
+        assert_eq!(Game::the_only_fit(|g| g == Game::Mp2), Some(Game::Mp2));
+        assert_eq!(Game::the_only_fit(|_| true), None);
+        assert_eq!(Game::the_only_fit(|_| false), None);
     }
 }

@@ -160,12 +160,9 @@ impl Ancs {
 /// Which game an ANCS belongs to, where the bytes tell: the file parses completely (up to
 /// 0xFF padding) as exactly one game's layout. None when both or neither parse.
 pub fn sniff_game(bytes: &[u8]) -> Option<Game> {
-    let fits = |game| Ancs::parse(bytes, game).is_ok_and(|a| a.trailing.iter().all(|&b| b == 0xFF));
-    match (fits(Game::Mp1), fits(Game::Mp2)) {
-        (true, false) => Some(Game::Mp1),
-        (false, true) => Some(Game::Mp2),
-        _ => None,
-    }
+    Game::the_only_fit(|game| {
+        Ancs::parse(bytes, game).is_ok_and(|a| a.trailing.iter().all(|&b| b == 0xFF))
+    })
 }
 
 #[cfg(test)]

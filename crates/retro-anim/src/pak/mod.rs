@@ -158,16 +158,11 @@ pub fn sniff_game(bytes: &[u8]) -> Option<Game> {
             return Some(Game::Mp2);
         }
     }
-    let only = |game: Game| {
+    Game::the_only_fit(|game| {
         pak.resources
             .iter()
             .any(|e| e.kind.is_engine_type_of(game) && !e.kind.is_engine_type_of(other_game(game)))
-    };
-    match (only(Game::Mp1), only(Game::Mp2)) {
-        (true, false) => Some(Game::Mp1),
-        (false, true) => Some(Game::Mp2),
-        _ => None,
-    }
+    })
 }
 
 fn other_game(game: Game) -> Game {
