@@ -57,6 +57,19 @@ impl Format {
         }
     }
 
+    /// The file extension, lower case without the dot (`anim`).
+    pub const fn extension(self) -> &'static str {
+        match self {
+            Format::Anim => "anim",
+            Format::Cinf => "cinf",
+            Format::Evnt => "evnt",
+            Format::Cmdl => "cmdl",
+            Format::Cskr => "cskr",
+            Format::Ancs => "ancs",
+            Format::Pak => "pak",
+        }
+    }
+
     /// What a file of this format is, in words ("a CINF skeleton").
     pub const fn description(self) -> &'static str {
         match self {

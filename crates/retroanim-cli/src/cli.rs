@@ -132,36 +132,34 @@ impl GameFlag {
     }
 }
 
-/// `--type`: the format, when neither the extension nor the content tells.
-#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
-pub enum TypeArg {
-    /// Animation.
-    Anim,
-    /// Skeleton.
-    Cinf,
-    /// Events.
-    Evnt,
-    /// Model geometry.
-    Cmdl,
-    /// Skin rules.
-    Cskr,
-    /// Character set.
-    Ancs,
-    /// Archive.
-    Pak,
+/// `--type`: the format, when neither the extension nor the content tells; its values are the
+/// formats' extensions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TypeArg(pub Format);
+
+const TYPE_ARGS: [TypeArg; Format::ALL.len()] = {
+    let mut all = [TypeArg(Format::Anim); Format::ALL.len()];
+    let mut i = 0;
+    while i < all.len() {
+        all[i] = TypeArg(Format::ALL[i]);
+        i += 1;
+    }
+    all
+};
+
+impl ValueEnum for TypeArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        &TYPE_ARGS
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.0.extension()).help(self.0.description()))
+    }
 }
 
 impl From<TypeArg> for Format {
     fn from(t: TypeArg) -> Format {
-        match t {
-            TypeArg::Anim => Format::Anim,
-            TypeArg::Cinf => Format::Cinf,
-            TypeArg::Evnt => Format::Evnt,
-            TypeArg::Cmdl => Format::Cmdl,
-            TypeArg::Cskr => Format::Cskr,
-            TypeArg::Ancs => Format::Ancs,
-            TypeArg::Pak => Format::Pak,
-        }
+        t.0
     }
 }
 
@@ -169,7 +167,7 @@ impl From<TypeArg> for Format {
 #[derive(Args, Debug, Clone, Copy)]
 pub struct InputFlags {
     /// The format, when neither the extension nor the content tells.
-    #[arg(long = "type", value_enum)]
+    #[arg(long = "type", value_enum, ignore_case = true)]
     pub file_type: Option<TypeArg>,
     #[command(flatten)]
     pub game: GameFlag,

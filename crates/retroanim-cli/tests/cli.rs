@@ -231,6 +231,11 @@ fn cinf_and_evnt_are_detected_by_content() {
     assert!(String::from_utf8_lossy(&info.stdout).contains("CINF skeleton, 384 bytes, 8 bones"));
     let forced = run(&["info", "--type", "anim", copy.to_str().unwrap()]);
     assert_eq!(forced.status.code(), Some(1));
+    // Every format's extension names it, in either case.
+    for ty in ["cinf", "CINF"] {
+        let typed = run(&["dump", "--type", ty, copy.to_str().unwrap()]);
+        assert_eq!(typed.stdout, out.stdout, "--type {ty}");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
