@@ -598,29 +598,6 @@ mod tests {
         assert!((sum - 1.0).abs() < 1e-7, "{:?}", p.weights[k]);
     }
 
-    /// The bones of an MP2 CINF (id, parent, origin, two quaternions, linked ids), enough for
-    /// the joints until the core crate reads MP2 skeletons.
-    fn mp2_cinf(b: &[u8]) -> Cinf {
-        let u = |at: usize| u32::from_be_bytes(b[at..at + 4].try_into().unwrap());
-        let mut at = 4;
-        let mut bones = Vec::new();
-        for _ in 0..u(0) {
-            let linked = u(at + 52) as usize;
-            bones.push(retro_anim::cinf::Bone {
-                rotations: None,
-                id: u(at),
-                parent_id: u(at + 4),
-                origin: [8, 12, 16].map(|k| f32::from_bits(u(at + k))),
-                linked_ids: (0..linked).map(|k| u(at + 56 + 4 * k)).collect(),
-            });
-            at += 56 + 4 * linked;
-        }
-        Cinf {
-            bones,
-            ..Cinf::default()
-        }
-    }
-
     #[test]
     fn mp2_corners_take_the_rule_of_their_bank_slot() {
         let echoes = |n: &str| {
@@ -631,7 +608,7 @@ mod tests {
             )
             .unwrap()
         };
-        let cinf = mp2_cinf(&echoes("warden.cinf"));
+        let cinf = Cinf::parse(&echoes("warden.cinf"), Game::Mp2).unwrap();
         let cmdl = Cmdl::parse(&echoes("warden.cmdl"), Game::Mp2).unwrap();
         let cskr = Cskr::parse(&echoes("warden.cskr"), Game::Mp2).unwrap();
         let joints = joints(&cinf).unwrap();

@@ -417,40 +417,12 @@ mod mp2 {
         assert!(!s.binding_mismatches(&bad).is_empty());
     }
 
-    /// The bones of an MP2 CINF (§8.1: id, parent, origin, two quaternions, linked ids), enough to
-    /// skin with until the MP2 CINF reader lands in the core crate.
-    fn mp2_cinf_bones(b: &[u8]) -> Cinf {
-        let u = |at: usize| u32::from_be_bytes(b[at..at + 4].try_into().unwrap());
-        let f = |at: usize| f32::from_bits(u(at));
-        let n = u(0) as usize;
-        let mut at = 4;
-        let mut bones = Vec::new();
-        for _ in 0..n {
-            let id = u(at);
-            let parent_id = u(at + 4);
-            let origin = [f(at + 8), f(at + 12), f(at + 16)];
-            let linked = u(at + 52) as usize;
-            bones.push(Bone {
-                rotations: None,
-                id,
-                parent_id,
-                origin,
-                linked_ids: (0..linked).map(|k| u(at + 56 + 4 * k)).collect(),
-            });
-            at += 56 + 4 * linked;
-        }
-        Cinf {
-            bones,
-            ..Cinf::default()
-        }
-    }
-
     #[test]
     fn skinned_positions_match_the_posed_vectors() {
         let want = vector_json(MP2, "warden_walk.skin.json");
         let m = Cmdl::parse(&vector_bytes(MP2, "warden.cmdl"), Game::Mp2).unwrap();
         let s = Cskr::parse(&vector_bytes(MP2, "warden.cskr"), Game::Mp2).unwrap();
-        let cinf = mp2_cinf_bones(&vector_bytes(MP2, "warden.cinf"));
+        let cinf = Cinf::parse(&vector_bytes(MP2, "warden.cinf"), Game::Mp2).unwrap();
         let n = want["vertex_count"].as_u64().unwrap() as usize;
         assert_eq!(m.counts().positions, n);
         let f = |v: &Value| v.as_f64().unwrap() as f32;
