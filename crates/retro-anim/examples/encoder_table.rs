@@ -5,12 +5,31 @@
 //! ours at the baseline's rotation error with a translation error of at most the smaller of the
 //! baseline's and the default budget, with the size ratio. Errors are measured on the engine's
 //! decode sampled at every original frame.
+//!
+//! The budget "at the baseline's error" is the smaller of the baseline's error as this crate
+//! measures it and the figure `tests-data/motion/README.md` gives for the clip (measured by the
+//! independent tool that made the clips), so that our file is within the baseline's error by
+//! either account.
 
 #[path = "../benches/common/motion.rs"]
 mod motion;
 
 use retro_anim::encode::{encode_v2, floor, EncodeOptions, Encoded};
 use std::time::Instant;
+
+/// The README's figure for the baseline's largest rotation error on `clip` (its table's
+/// fourth column, e.g. `0.107°`).
+fn readme_rotation_error_deg(clip: &str) -> Option<f64> {
+    let text = std::fs::read_to_string(motion::motion_dir().join("README.md")).ok()?;
+    let row = format!("| `{clip}.json` |");
+    let line = text.lines().find(|l| l.starts_with(&row))?;
+    line.split('|')
+        .nth(4)?
+        .trim()
+        .trim_end_matches('°')
+        .parse()
+        .ok()
+}
 
 fn run(a: &retro_anim::Animation, opts: &EncodeOptions) -> (Encoded, f64) {
     let t = Instant::now();
@@ -49,8 +68,12 @@ fn main() {
                 ..Default::default()
             },
         );
+        let readme = readme_rotation_error_deg(&name);
         let same = EncodeOptions {
-            max_rotation_error_deg: base.report.max_rotation_error_deg,
+            max_rotation_error_deg: base
+                .report
+                .max_rotation_error_deg
+                .min(readme.unwrap_or(f64::INFINITY)),
             max_translation_error: base.report.max_translation_error.min(0.0005),
             ..Default::default()
         };
@@ -67,11 +90,12 @@ fn main() {
             )
         };
         println!(
-            "| {name} | {} × {} | {note}{} ({t_ours:.2} s) | {} | {} ({t_at:.2} s) | {:.3} |",
+            "| {name} | {} × {} | {note}{} ({t_ours:.2} s) | {} (README: {}) | {} ({t_at:.2} s) | {:.3} |",
             a.channels.len(),
             a.frames.len(),
             r(&ours),
             r(&base),
+            readme.map_or("no figure".into(), |e| format!("{e}°")),
             r(&at),
             at.report.bytes as f64 / base.report.bytes as f64
         );
