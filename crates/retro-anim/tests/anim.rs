@@ -191,7 +191,7 @@ fn widths_zero_and_thirty_two() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: test_support::proptest_cases(512), ..ProptestConfig::default() })]
 
     #[test]
     fn bits_round_trip(fields in prop::collection::vec((0u32..=32, any::<u32>()), 0..200)) {
@@ -333,7 +333,7 @@ mod mp1 {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+        #![proptest_config(ProptestConfig { cases: test_support::proptest_cases(512), ..ProptestConfig::default() })]
 
         #[test]
         fn random_bytes_never_panic(mut bytes in prop::collection::vec(any::<u8>(), 0..400), version in prop::sample::select(vec![0u32, 2, 1])) {
@@ -353,7 +353,7 @@ mod mp1 {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+        #![proptest_config(ProptestConfig { cases: test_support::proptest_cases(64), ..ProptestConfig::default() })]
 
         /// Mutated files that still decode can be posed on a skeleton and re-encoded without a
         /// panic (the encoder may refuse them, with an error).

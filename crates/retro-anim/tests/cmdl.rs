@@ -574,7 +574,7 @@ mod mp1 {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+        #![proptest_config(ProptestConfig { cases: test_support::proptest_cases(512), ..ProptestConfig::default() })]
 
         #[test]
         fn random_cmdl_never_panics(mut bytes in prop::collection::vec(any::<u8>(), 0..600), sections in 0u32..12) {
@@ -674,7 +674,7 @@ mod mp2 {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+        #![proptest_config(ProptestConfig { cases: test_support::proptest_cases(256), ..ProptestConfig::default() })]
 
         #[test]
         fn mutated_files_rewrite_exactly_and_never_panic(

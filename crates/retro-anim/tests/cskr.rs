@@ -316,7 +316,7 @@ mod mp1 {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+        #![proptest_config(ProptestConfig { cases: test_support::proptest_cases(512), ..ProptestConfig::default() })]
 
         #[test]
         fn random_cskr_never_panics(bytes in prop::collection::vec(any::<u8>(), 0..300)) {
@@ -538,7 +538,7 @@ mod mp2 {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+        #![proptest_config(ProptestConfig { cases: test_support::proptest_cases(256), ..ProptestConfig::default() })]
 
         #[test]
         fn mutated_files_rewrite_exactly_and_never_panic(

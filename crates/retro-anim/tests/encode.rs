@@ -473,7 +473,7 @@ mod random {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+        #![proptest_config(ProptestConfig { cases: test_support::proptest_cases(24), ..ProptestConfig::default() })]
 
         /// Independent random rotations and translations: within budget, game-safe, or a
         /// clear refusal (never a file that breaks the budget).

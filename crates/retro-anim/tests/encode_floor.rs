@@ -184,7 +184,7 @@ fn clip(s: &Spec) -> Animation {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: test_support::proptest_cases(24), ..ProptestConfig::default() })]
 
     /// At the floor, a little above it, and at a loose budget: always encoded, never above.
     #[test]

@@ -425,7 +425,7 @@ fn clip(s: &Spec) -> Animation {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: test_support::proptest_cases(24), ..ProptestConfig::default() })]
 
     /// Random MP2 clips (missing ids, still bones, scale tracks, keys near 180°) at the floor,
     /// a little above it and at a loose budget: always encoded, never above any budget.

@@ -212,3 +212,12 @@ pub fn axis_angle(axis: [f64; 3], deg: f64) -> [f32; 4] {
         (axis[2] * s) as f32,
     ]
 }
+
+/// Cases for a proptest: `PROPTEST_CASES` when it is set (a longer run by hand), else
+/// `default`. An explicit `cases` in a `ProptestConfig` would otherwise ignore the variable.
+pub fn proptest_cases(default: u32) -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
