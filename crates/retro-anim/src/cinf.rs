@@ -13,7 +13,7 @@
 //! ```
 
 use crate::bytes::{ByteReader, ByteWriter};
-use crate::check::{Finding, Severity};
+use crate::check::Finding;
 use crate::error::Result;
 use crate::game::Game;
 use crate::math::Quat;
@@ -290,12 +290,7 @@ impl Cinf {
         let layout = self.layout();
         let mut out = Vec::new();
         let mut push = |rule: &'static str, offset: usize, message: String| {
-            out.push(Finding {
-                severity: Severity::Error,
-                rule,
-                offset,
-                message,
-            });
+            out.push(Finding::error(rule, offset, message));
         };
         if self.bones.len() > limit as usize {
             push(
@@ -352,15 +347,11 @@ impl Cinf {
         let mut warnings = Vec::new();
         for (b, &off) in self.bones.iter().zip(&layout.bones) {
             if b.parent_id != sentinel && mp2_root(b) {
-                warnings.push(Finding {
-                    severity: Severity::Warning,
-                    rule: "root-parent",
-                    offset: off + 4,
-                    message: format!(
-                        "root bone 0's parent is {:#X}, not MP2's sentinel {sentinel}; the MP2 pose path treats it alike (no parent)",
-                        b.parent_id
-                    ),
-                });
+                let message = format!(
+                    "root bone 0's parent is {:#X}, not MP2's sentinel {sentinel}; the MP2 pose path treats it alike (no parent)",
+                    b.parent_id
+                );
+                warnings.push(Finding::warning("root-parent", off + 4, message));
             } else if b.parent_id != sentinel && !resolves(b.parent_id) {
                 push(
                     "parent-missing",
@@ -490,6 +481,7 @@ fn bones_in_cycles(parent: &[Option<usize>]) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::check::Severity;
     use crate::error::Error;
 
     fn bone(id: u32, parent_id: u32, origin: [f32; 3], linked_ids: &[u32]) -> Bone {

@@ -12,20 +12,10 @@ struct Findings(Vec<Finding>);
 
 impl Findings {
     fn error(&mut self, rule: &'static str, offset: usize, message: String) {
-        self.0.push(Finding {
-            severity: Severity::Error,
-            rule,
-            offset,
-            message,
-        });
+        self.0.push(Finding::error(rule, offset, message));
     }
     fn warn(&mut self, rule: &'static str, offset: usize, message: String) {
-        self.0.push(Finding {
-            severity: Severity::Warning,
-            rule,
-            offset,
-            message,
-        });
+        self.0.push(Finding::warning(rule, offset, message));
     }
 }
 

@@ -65,12 +65,7 @@ impl Cmdl {
     pub fn validate(&self) -> Vec<Finding> {
         let mut out = Vec::new();
         let mut warn = |rule: &'static str, offset: usize, message: String| {
-            out.push(Finding {
-                severity: Severity::Warning,
-                rule,
-                offset,
-                message,
-            });
+            out.push(Finding::warning(rule, offset, message));
         };
         if self.magic != MAGIC {
             warn(

@@ -18,7 +18,7 @@
 //! flags of material set 0, the set the engine draws with by default.
 
 use crate::bytes::{ByteReader, ByteWriter};
-use crate::check::{Finding, Severity};
+use crate::check::Finding;
 use crate::error::{Error, Result};
 use crate::math::Vec3;
 use crate::Game;

@@ -23,7 +23,7 @@
 //! ```
 
 use crate::bytes::{ByteReader, ByteWriter};
-use crate::check::{Finding, Severity};
+use crate::check::Finding;
 use crate::error::{Error, Result};
 use crate::Game;
 use core::fmt::{self, Write as _};
@@ -471,17 +471,16 @@ impl Pak {
         let mut name_off = 12;
         for n in &self.names {
             if self.find(n.kind, n.id).is_none() {
-                out.push(Finding {
-                    severity: Severity::Error,
-                    rule: "name-without-resource",
-                    offset: name_off,
-                    message: format!(
+                out.push(Finding::error(
+                    "name-without-resource",
+                    name_off,
+                    format!(
                         "name {} ({} 0x{:08X}) has no resource entry",
                         crate::text::string(&n.name_str()),
                         n.kind,
                         n.id
                     ),
-                });
+                ));
             }
             name_off += NAME_MIN_SIZE + n.name.len();
         }
@@ -489,12 +488,7 @@ impl Pak {
             let at = self.entry_offset(i);
             let what = format!("resource {i} ({} 0x{:08X})", e.kind, e.id);
             let mut push = |rule: &'static str, offset: usize, message: String| {
-                out.push(Finding {
-                    severity: Severity::Error,
-                    rule,
-                    offset,
-                    message,
-                });
+                out.push(Finding::error(rule, offset, message));
             };
             if !e.kind.is_engine_type_of(self.game) {
                 let upper = FourCC(e.kind.0.map(|b| b.to_ascii_uppercase()));
