@@ -111,6 +111,27 @@ impl<'a> ByteReader<'a> {
         Ok(count as usize)
     }
 
+    /// A u32 count, checked as [`ByteReader::count`] does against `elem_size` (the smallest
+    /// size of one item), then that many items read by `item`.
+    pub fn list<T>(
+        &mut self,
+        field: &'static str,
+        elem_size: usize,
+        mut item: impl FnMut(&mut Self) -> Result<T>,
+    ) -> Result<Vec<T>> {
+        let n = self.count(field, elem_size)?;
+        let mut v = Vec::with_capacity(n);
+        for _ in 0..n {
+            v.push(item(self)?);
+        }
+        Ok(v)
+    }
+
+    /// A u32 count and that many u32s ([`ByteReader::list`] of [`ByteReader::u32`]).
+    pub fn u32_list(&mut self, count: &'static str, elem: &'static str) -> Result<Vec<u32>> {
+        self.list(count, 4, |r| r.u32(elem))
+    }
+
     /// Checks a count read earlier at `offset` against the remaining input.
     pub fn check_count(
         &self,

@@ -121,16 +121,6 @@ fn read_quat(r: &mut ByteReader<'_>, field: &'static str) -> Result<Quat> {
     Ok([r.f32(field)?, r.f32(field)?, r.f32(field)?, r.f32(field)?])
 }
 
-/// Reads a u32 count and that many u32s, checking the count before allocating.
-fn read_u32s(r: &mut ByteReader<'_>, count: &'static str, elem: &'static str) -> Result<Vec<u32>> {
-    let n = r.count(count, 4)?;
-    let mut v = Vec::with_capacity(n);
-    for _ in 0..n {
-        v.push(r.u32(elem)?);
-    }
-    Ok(v)
-}
-
 impl Cinf {
     /// Parses a whole CINF file. Bytes after the name table are kept as [`Cinf::trailing`].
     pub fn parse(data: &[u8], game: Game) -> Result<Self> {
@@ -151,7 +141,7 @@ impl Cinf {
                     read_quat(&mut r, "bone local rotation")?
                 }]),
             };
-            let linked_ids = read_u32s(&mut r, "bone linked count", "bone linked id")?;
+            let linked_ids = r.u32_list("bone linked count", "bone linked id")?;
             bones.push(Bone {
                 id,
                 parent_id,
@@ -160,7 +150,7 @@ impl Cinf {
                 linked_ids,
             });
         }
-        let build_order = read_u32s(&mut r, "segment list count", "segment list id")?;
+        let build_order = r.u32_list("segment list count", "segment list id")?;
         let n = r.count("name count", NAME_MIN_SIZE)?;
         let mut names = Vec::with_capacity(n);
         for _ in 0..n {

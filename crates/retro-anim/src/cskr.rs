@@ -233,14 +233,12 @@ impl Cskr {
         let n = r.count("CSKR rule count", RULE_MIN_SIZE)?;
         let mut rules = Vec::with_capacity(n);
         for _ in 0..n {
-            let wn = r.count("CSKR rule weight count", WEIGHT_SIZE)?;
-            let mut weights = Vec::with_capacity(wn);
-            for _ in 0..wn {
-                weights.push(Weight {
+            let weights = r.list("CSKR rule weight count", WEIGHT_SIZE, |r| {
+                Ok(Weight {
                     bone_id: r.u32("CSKR weight bone id")?,
                     weight: r.f32("CSKR weight")?,
-                });
-            }
+                })
+            })?;
             let vertex_count = r.u32("CSKR rule vertex count")?;
             rules.push(SkinRule {
                 weights,

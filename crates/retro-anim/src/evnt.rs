@@ -199,31 +199,25 @@ impl Evnt {
                 found: version,
             });
         }
-        let n = r.count("bool POI count", BOOL_MIN_SIZE)?;
-        let mut bool_pois = Vec::with_capacity(n);
-        for _ in 0..n {
-            bool_pois.push(BoolPoi {
-                base: PoiBase::read(&mut r)?,
+        let bool_pois = r.list("bool POI count", BOOL_MIN_SIZE, |r| {
+            Ok(BoolPoi {
+                base: PoiBase::read(r)?,
                 value: r.u8("bool POI value")?,
-            });
-        }
-        let n = r.count("int32 POI count", INT32_MIN_SIZE)?;
-        let mut int32_pois = Vec::with_capacity(n);
-        for _ in 0..n {
-            int32_pois.push(Int32Poi {
-                base: PoiBase::read(&mut r)?,
+            })
+        })?;
+        let int32_pois = r.list("int32 POI count", INT32_MIN_SIZE, |r| {
+            Ok(Int32Poi {
+                base: PoiBase::read(r)?,
                 value: r.i32("int32 POI value")?,
                 locator: r.cstring("int32 POI locator")?,
-            });
-        }
-        let n = r.count("particle POI count", PARTICLE_MIN_SIZE)?;
-        let mut particle_pois = Vec::with_capacity(n);
-        for _ in 0..n {
-            let base = PoiBase::read(&mut r)?;
+            })
+        })?;
+        let particle_pois = r.list("particle POI count", PARTICLE_MIN_SIZE, |r| {
+            let base = PoiBase::read(r)?;
             let duration = r.u32("particle POI duration")?;
             let mut fourcc = [0u8; 4];
             fourcc.copy_from_slice(r.take(4, "particle POI type")?);
-            particle_pois.push(ParticlePoi {
+            Ok(ParticlePoi {
                 base,
                 duration,
                 fourcc,
@@ -231,22 +225,21 @@ impl Evnt {
                 locator: r.cstring("particle POI locator")?,
                 scale: r.f32("particle POI scale")?,
                 parent_mode: r.u32("particle POI parent mode")?,
-            });
-        }
-        let mut sound_pois = Vec::new();
+            })
+        })?;
         // Version 1 files end after the particles: no count word at all.
-        if version >= 2 {
-            let n = r.count("sound POI count", SOUND_MIN_SIZE)?;
-            sound_pois.reserve_exact(n);
-            for _ in 0..n {
-                sound_pois.push(SoundPoi {
-                    base: PoiBase::read(&mut r)?,
+        let sound_pois = if version >= 2 {
+            r.list("sound POI count", SOUND_MIN_SIZE, |r| {
+                Ok(SoundPoi {
+                    base: PoiBase::read(r)?,
                     sound_id: r.u32("sound POI id")?,
                     falloff: r.f32("sound POI falloff")?,
                     max_distance: r.f32("sound POI max distance")?,
-                });
-            }
-        }
+                })
+            })?
+        } else {
+            Vec::new()
+        };
         let trailing = r.rest().to_vec();
         Ok(Evnt {
             version,

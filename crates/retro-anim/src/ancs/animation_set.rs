@@ -91,27 +91,23 @@ impl AnimationSet {
             let meta = MetaAnim::read(r, 0)?;
             animations.push(NamedMetaAnim { name, meta });
         }
-        let n = r.count("transition count", 12 + TRANS_MIN_SIZE)?;
-        let mut transitions = Vec::with_capacity(n);
-        for _ in 0..n {
-            transitions.push(Transition {
+        let transitions = r.list("transition count", 12 + TRANS_MIN_SIZE, |r| {
+            Ok(Transition {
                 unknown: r.u32("transition unknown u32")?,
                 anim_a: r.u32("transition anim A")?,
                 anim_b: r.u32("transition anim B")?,
                 trans: MetaTrans::read(r)?,
-            });
-        }
+            })
+        })?;
         let default_transition = MetaTrans::read(r)?;
         let additive = if u > 1 {
-            let n = r.count("additive animation count", 12)?;
-            let mut entries = Vec::with_capacity(n);
-            for _ in 0..n {
-                entries.push(AdditiveAnim {
+            let entries = r.list("additive animation count", 12, |r| {
+                Ok(AdditiveAnim {
                     anim_index: r.u32("additive animation index")?,
                     fade_in: r.f32("additive fade-in")?,
                     fade_out: r.f32("additive fade-out")?,
-                });
-            }
+                })
+            })?;
             Some(AdditiveAnims {
                 entries,
                 default_fade_in: r.f32("default additive fade-in")?,
@@ -121,38 +117,27 @@ impl AnimationSet {
             None
         };
         let half_transitions = if u > 2 {
-            let n = r.count("half transition count", 4 + TRANS_MIN_SIZE)?;
-            let mut v = Vec::with_capacity(n);
-            for _ in 0..n {
-                v.push(HalfTransition {
+            Some(r.list("half transition count", 4 + TRANS_MIN_SIZE, |r| {
+                Ok(HalfTransition {
                     anim_index: r.u32("half transition index")?,
                     trans: MetaTrans::read(r)?,
-                });
-            }
-            Some(v)
+                })
+            })?)
         } else {
             None
         };
         let event_sets = if game == Game::Mp2 && u > 3 {
-            let n = r.count("event set count", EVENT_SET_MIN_SIZE)?;
-            let mut v = Vec::with_capacity(n);
-            for _ in 0..n {
-                v.push(EventSet::read(r)?);
-            }
-            Some(v)
+            Some(r.list("event set count", EVENT_SET_MIN_SIZE, EventSet::read)?)
         } else {
             None
         };
         let animation_resources = if game == Game::Mp1 && u > 3 {
-            let n = r.count("animation resource count", 8)?;
-            let mut v = Vec::with_capacity(n);
-            for _ in 0..n {
-                v.push(AnimResource {
+            Some(r.list("animation resource count", 8, |r| {
+                Ok(AnimResource {
                     anim: r.u32("animation resource ANIM id")?,
                     evnt: r.u32("animation resource EVNT id")?,
-                });
-            }
-            Some(v)
+                })
+            })?)
         } else {
             None
         };

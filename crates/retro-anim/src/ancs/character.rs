@@ -165,15 +165,11 @@ impl Character {
         }
         let pas = PasDatabase::read(r)?;
         let particles = ParticleResData {
-            part: read_u32s(r, "PART list count", "PART id")?,
-            swhc: read_u32s(r, "SWHC list count", "SWHC id")?,
-            list3: read_u32s(r, "particle list 3 count", "particle list 3 id")?,
+            part: r.u32_list("PART list count", "PART id")?,
+            swhc: r.u32_list("SWHC list count", "SWHC id")?,
+            list3: r.u32_list("particle list 3 count", "particle list 3 id")?,
             list4: if t > 5 {
-                Some(read_u32s(
-                    r,
-                    "particle list 4 count",
-                    "particle list 4 value",
-                )?)
+                Some(r.u32_list("particle list 4 count", "particle list 4 value")?)
             } else {
                 None
             },
@@ -182,21 +178,18 @@ impl Character {
         };
         let mut particles = particles;
         if mp2 && t > 8 {
-            particles.spsc = Some(read_u32s(r, "SPSC list count", "SPSC id")?);
-            particles.srsc = Some(read_u32s(r, "SRSC list count", "SRSC id")?);
+            particles.spsc = Some(r.u32_list("SPSC list count", "SPSC id")?);
+            particles.srsc = Some(r.u32_list("SRSC list count", "SRSC id")?);
         }
         let unknown = r.u32("character unknown u32")?;
         let bounds = if t > 1 {
-            let n = r.count("bounds count", 25)?;
-            let mut v = Vec::with_capacity(n);
-            for _ in 0..n {
-                v.push(AnimBounds {
+            Some(r.list("bounds count", 25, |r| {
+                Ok(AnimBounds {
                     name: r.cstring("bounds animation name")?,
                     min: read_vec3(r, "bounds min x", "bounds min y", "bounds min z")?,
                     max: read_vec3(r, "bounds max x", "bounds max y", "bounds max z")?,
-                });
-            }
-            Some(v)
+                })
+            })?)
         } else {
             None
         };
@@ -205,10 +198,8 @@ impl Character {
             let mut v = Vec::with_capacity(n);
             for _ in 0..n {
                 let name = r.cstring("effect name")?;
-                let m = r.count("effect component count", 22)?;
-                let mut components = Vec::with_capacity(m);
-                for _ in 0..m {
-                    components.push(EffectComponent {
+                let components = r.list("effect component count", 22, |r| {
+                    Ok(EffectComponent {
                         name: r.cstring("effect component name")?,
                         kind: FourCC(
                             r.take(4, "effect component type")?
@@ -224,8 +215,8 @@ impl Character {
                         scale: r.f32("effect component scale")?,
                         parented_mode: r.u32("effect component parented mode")?,
                         flags: r.u32("effect component flags")?,
-                    });
-                }
+                    })
+                })?;
                 v.push(Effect { name, components });
             }
             Some(v)
@@ -238,7 +229,7 @@ impl Character {
             None
         };
         let animation_index_list = if t > 4 {
-            Some(read_u32s(r, "animation index count", "animation index")?)
+            Some(r.u32_list("animation index count", "animation index")?)
         } else {
             None
         };
@@ -253,16 +244,13 @@ impl Character {
             None
         };
         let indexed_bounds = if mp2 && t > 9 {
-            let n = r.count("indexed bounds count", 28)?;
-            let mut v = Vec::with_capacity(n);
-            for _ in 0..n {
-                v.push(IndexedBounds {
+            Some(r.list("indexed bounds count", 28, |r| {
+                Ok(IndexedBounds {
                     id: r.u32("indexed bounds animation id")?,
                     min: read_vec3(r, "bounds min x", "bounds min y", "bounds min z")?,
                     max: read_vec3(r, "bounds max x", "bounds max y", "bounds max z")?,
-                });
-            }
-            Some(v)
+                })
+            })?)
         } else {
             None
         };

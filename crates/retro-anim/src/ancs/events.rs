@@ -176,37 +176,23 @@ impl EventNode {
     }
 }
 
-fn list<T>(
-    r: &mut ByteReader<'_>,
-    field: &'static str,
-    min: usize,
-    mut item: impl FnMut(&mut ByteReader<'_>) -> Result<T>,
-) -> Result<Vec<T>> {
-    let n = r.count(field, min)?;
-    let mut v = Vec::with_capacity(n);
-    for _ in 0..n {
-        v.push(item(r)?);
-    }
-    Ok(v)
-}
-
 impl EventSet {
     pub(crate) fn read(r: &mut ByteReader<'_>) -> Result<Self> {
         let version = r.u32("event set version")?;
-        let bool_nodes = list(r, "bool node count", NODE_MIN_SIZE + 1, |r| {
+        let bool_nodes = r.list("bool node count", NODE_MIN_SIZE + 1, |r| {
             Ok(BoolNode {
                 base: EventNode::read(r)?,
                 value: r.u8("bool node value")?,
             })
         })?;
-        let int32_nodes = list(r, "int32 node count", NODE_MIN_SIZE + 5, |r| {
+        let int32_nodes = r.list("int32 node count", NODE_MIN_SIZE + 5, |r| {
             Ok(Int32Node {
                 base: EventNode::read(r)?,
                 value: r.i32("int32 node value")?,
                 locator: r.cstring("int32 node locator")?,
             })
         })?;
-        let particle_nodes = list(r, "particle node count", NODE_MIN_SIZE + 24, |r| {
+        let particle_nodes = r.list("particle node count", NODE_MIN_SIZE + 24, |r| {
             Ok(ParticleNode {
                 base: EventNode::read(r)?,
                 duration: r.u32("particle node duration")?,
@@ -222,7 +208,7 @@ impl EventSet {
             })
         })?;
         let sound_nodes = if version > 1 {
-            Some(list(r, "sound node count", NODE_MIN_SIZE + 12, |r| {
+            Some(r.list("sound node count", NODE_MIN_SIZE + 12, |r| {
                 let base = EventNode::read(r)?;
                 let sound_id = r.i32("sound node id")?;
                 let falloff = r.f32("sound node falloff")?;

@@ -176,11 +176,9 @@ impl MetaAnim {
                 MetaAnim::Random(children)
             }
             4 => {
-                let n = r.count("sequence child count", META_MIN_SIZE)?;
-                let mut children = Vec::with_capacity(n);
-                for _ in 0..n {
-                    children.push(MetaAnim::read(r, depth + 1)?);
-                }
+                let children = r.list("sequence child count", META_MIN_SIZE, |r| {
+                    MetaAnim::read(r, depth + 1)
+                })?;
                 MetaAnim::Sequence(children)
             }
             other => {

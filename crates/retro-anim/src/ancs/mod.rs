@@ -86,15 +86,6 @@ fn lossy(b: &[u8]) -> Cow<'_, str> {
     String::from_utf8_lossy(b)
 }
 
-fn read_u32s(r: &mut ByteReader<'_>, count: &'static str, elem: &'static str) -> Result<Vec<u32>> {
-    let n = r.count(count, 4)?;
-    let mut v = Vec::with_capacity(n);
-    for _ in 0..n {
-        v.push(r.u32(elem)?);
-    }
-    Ok(v)
-}
-
 fn write_u32s(w: &mut ByteWriter, v: &[u32]) {
     w.u32(v.len() as u32);
     for &x in v {
@@ -124,11 +115,9 @@ impl Ancs {
         let mut r = ByteReader::new(data);
         let version = r.u16("ANCS version")?;
         let set_version = r.u16("character set version")?;
-        let n = r.count("character count", CHARACTER_MIN_SIZE)?;
-        let mut characters = Vec::with_capacity(n);
-        for _ in 0..n {
-            characters.push(Character::read(&mut r, game)?);
-        }
+        let characters = r.list("character count", CHARACTER_MIN_SIZE, |r| {
+            Character::read(r, game)
+        })?;
         let animation_set = AnimationSet::read(&mut r, game)?;
         Ok(Ancs {
             game,

@@ -75,12 +75,9 @@ fn read_vec3s(
     count: &'static str,
     what: &'static str,
 ) -> Result<Vec<Vec3>> {
-    let n = r.count(count, 12)?;
-    let mut v = Vec::with_capacity(n);
-    for _ in 0..n {
-        v.push([r.f32(what)?, r.f32(what)?, r.f32(what)?]);
-    }
-    Ok(v)
+    r.list(count, 12, |r| {
+        Ok([r.f32(what)?, r.f32(what)?, r.f32(what)?])
+    })
 }
 
 fn read_map<'a>(
@@ -129,16 +126,14 @@ impl AnimV0 {
                 (Some(rot), tr, Some(sc), keys)
             }
         };
-        let qn = r.count("rotation key count", 16)?;
-        let mut rotation_keys = Vec::with_capacity(qn);
-        for _ in 0..qn {
-            rotation_keys.push([
+        let rotation_keys = r.list("rotation key count", 16, |r| {
+            Ok([
                 r.f32("rotation key w")?,
                 r.f32("rotation key x")?,
                 r.f32("rotation key y")?,
                 r.f32("rotation key z")?,
-            ]);
-        }
+            ])
+        })?;
         let translation_keys = read_vec3s(r, "translation key count", "translation key")?;
         let evnt_id = match game {
             Game::Mp1 => r.u32("EVNT id")?,

@@ -86,20 +86,16 @@ pub(crate) fn parse_material_set(
     game: Game,
 ) -> Result<MaterialSet> {
     let mut r = section_reader(data, start, end);
-    let n = r.count("material set texture count", 4)?;
-    let mut textures = Vec::with_capacity(n);
-    for _ in 0..n {
-        textures.push(r.u32("material set texture id")?);
-    }
+    let textures = r.list("material set texture count", 4, |r| {
+        r.u32("material set texture id")
+    })?;
     let count_at = r.offset();
     // Each material needs its end offset and at least its four fixed words.
-    let n = r.count("material count", 4 + MATERIAL_MIN_SIZE)?;
-    let mut ends = Vec::with_capacity(n);
-    for _ in 0..n {
-        ends.push(r.u32("material end offset")?);
-    }
+    let ends = r.list("material count", 4 + MATERIAL_MIN_SIZE, |r| {
+        r.u32("material end offset")
+    })?;
     let base = r.offset();
-    let mut materials = Vec::with_capacity(n);
+    let mut materials = Vec::with_capacity(ends.len());
     let mut prev = 0usize;
     for (i, &e) in ends.iter().enumerate() {
         let e = e as usize;
