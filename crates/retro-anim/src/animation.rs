@@ -4,8 +4,11 @@
 use crate::game::Game;
 use crate::math::{Quat, Vec3};
 
+mod arrays;
 #[cfg(feature = "json")]
 mod json_form;
+
+pub use arrays::KeyArrays;
 
 /// A decoded animation: times, keyed frames, and per channel its keys as floats.
 #[derive(Debug, Clone, PartialEq)]

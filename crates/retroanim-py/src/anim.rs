@@ -7,9 +7,10 @@ use numpy::{Element, IntoPyArray, PyArray1, PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::pybacked::PyBackedBytes;
 use pyo3::types::{PyBytes, PyDict, PyString};
+use retro_anim::animation::KeyArrays;
 use retro_anim::detect::{detect_game, Format};
 use retro_anim::file::parse_as;
-use retro_anim::{Animation, Channel, DecodeMode, Game};
+use retro_anim::{Animation, DecodeMode, Game};
 
 /// An ANIM file as stored (version 0 or 2, Metroid Prime 1 or 2): its header now, its keys on
 /// :meth:`decode`. ``to_bytes()`` gives back the parsed bytes exactly.
@@ -166,8 +167,9 @@ pub fn json_loads<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny
     py.import("json")?.call_method1("loads", (text,))
 }
 
-/// A decoded animation flattened into the buffers of its numpy arrays, built without the GIL
-/// (and, for a whole archive, in parallel); [`Flat::into_py`] hands them to numpy uncopied.
+/// A decoded animation flattened into the buffers of its numpy arrays (the core's
+/// [`KeyArrays`]), built without the GIL (and, for a whole archive, in parallel);
+/// [`Flat::into_py`] hands them to numpy uncopied.
 pub struct Flat {
     game: Game,
     version: u32,
@@ -177,37 +179,14 @@ pub struct Flat {
     evnt: Option<u32>,
     looping: Option<bool>,
     decode_mode: Option<DecodeMode>,
-    channels: usize,
-    keys: usize,
     frames: Vec<u32>,
-    bone_ids: Vec<u32>,
-    rotations: Vec<f32>,
-    translations: Vec<f32>,
-    scales: Option<Vec<f32>>,
-    has_rotation: Vec<bool>,
-    has_translation: Vec<bool>,
-    has_scale: Vec<bool>,
-    rotation_ints: Option<Vec<i16>>,
-    translation_ints: Option<Vec<i16>>,
-    scale_ints: Option<Vec<i16>>,
-}
-
-/// Appends `k` rows of `N` values, `fill` where the track is missing or short.
-fn rows<T: Copy, const N: usize>(out: &mut Vec<T>, track: Option<&[[T; N]]>, k: usize, fill: T) {
-    let start = out.len();
-    if let Some(t) = track {
-        out.extend(t.iter().take(k).flatten());
-    }
-    out.resize(start + k * N, fill);
+    arrays: KeyArrays,
 }
 
 impl Flat {
-    /// The model's keys, channel-major: rotations (C, K, 4) w-first, translations and scales
-    /// (C, K, 3) with NaN rows where a channel has none (no scale array at all when no channel
-    /// has scales, as in every MP1 file), and the engine's integers if the model carries them.
+    /// The model's header and its keys as [`KeyArrays`].
     pub fn new(a: &Animation, decode_mode: Option<DecodeMode>) -> Flat {
-        let (c, k) = (a.channels.len(), a.key_count());
-        let mut f = Flat {
+        Flat {
             game: a.game,
             version: a.format_version,
             duration: a.duration,
@@ -216,60 +195,16 @@ impl Flat {
             evnt: (a.game == Game::Mp1).then_some(a.evnt_id),
             looping: a.looping,
             decode_mode,
-            channels: c,
-            keys: k,
             frames: a.frames.clone(),
-            bone_ids: a.channels.iter().map(|ch| ch.bone_id).collect(),
-            rotations: Vec::with_capacity(c * k * 4),
-            translations: Vec::with_capacity(c * k * 3),
-            scales: None,
-            has_rotation: Vec::with_capacity(c),
-            has_translation: Vec::with_capacity(c),
-            has_scale: Vec::with_capacity(c),
-            rotation_ints: None,
-            translation_ints: None,
-            scale_ints: None,
-        };
-        let ints = a.channels.iter().any(|ch| ch.rotation_ints.is_some());
-        let scaled = a.channels.iter().any(|ch| ch.scales.is_some());
-        let size = |on: bool, n: usize| if on { c * k * n } else { 0 };
-        let mut ri = Vec::with_capacity(size(ints, 4));
-        let mut ti = Vec::with_capacity(size(ints, 3));
-        let mut si = Vec::with_capacity(size(ints && scaled, 3));
-        let mut sc = Vec::with_capacity(size(scaled, 3));
-        for ch in &a.channels {
-            rows(&mut f.rotations, Some(&ch.rotations), k, f32::NAN);
-            rows(&mut f.translations, ch.translations.as_deref(), k, f32::NAN);
-            if scaled {
-                rows(&mut sc, ch.scales.as_deref(), k, f32::NAN);
-            }
-            // Version 0 stores no integers: every channel has its rotation track there.
-            f.has_rotation
-                .push(!ints || ch.rotation_ints.is_some() || a.format_version == 0);
-            f.has_translation.push(ch.translations.is_some());
-            f.has_scale.push(ch.scales.is_some());
-            if ints {
-                rows(&mut ri, ch.rotation_ints.as_deref(), k, 0);
-                rows(&mut ti, ch.translation_ints.as_deref(), k, 0);
-                if scaled {
-                    rows(&mut si, ch.scale_ints.as_deref(), k, 0);
-                }
-            }
+            arrays: KeyArrays::of(a),
         }
-        if scaled {
-            f.scales = Some(sc);
-        }
-        if ints {
-            f.rotation_ints = Some(ri);
-            f.translation_ints = Some(ti);
-            f.scale_ints = scaled.then_some(si);
-        }
-        f
     }
 
     /// The Python object, taking the buffers over.
     pub fn into_py(self, py: Python<'_>) -> PyResult<PyAnimation> {
-        let (c, k) = (self.channels, self.keys);
+        let a = self.arrays;
+        let (c, k) = (a.channel_count(), a.keys);
+        let ints = |v: Option<Vec<i16>>, n| v.map(|v| dyn3(py, v, (c, k, n))).transpose();
         Ok(PyAnimation {
             game: self.game,
             version: self.version,
@@ -280,25 +215,16 @@ impl Flat {
             looping: self.looping,
             decode_mode: self.decode_mode,
             frames: dyn1(py, self.frames),
-            bone_ids: dyn1(py, self.bone_ids),
-            rotations: dyn3(py, self.rotations, (c, k, 4))?,
-            translations: dyn3(py, self.translations, (c, k, 3))?,
-            scales: self.scales.map(|v| dyn3(py, v, (c, k, 3))).transpose()?,
-            has_rotation: dyn1(py, self.has_rotation),
-            has_translation: dyn1(py, self.has_translation),
-            has_scale: dyn1(py, self.has_scale),
-            rotation_ints: self
-                .rotation_ints
-                .map(|v| dyn3(py, v, (c, k, 4)))
-                .transpose()?,
-            translation_ints: self
-                .translation_ints
-                .map(|v| dyn3(py, v, (c, k, 3)))
-                .transpose()?,
-            scale_ints: self
-                .scale_ints
-                .map(|v| dyn3(py, v, (c, k, 3)))
-                .transpose()?,
+            bone_ids: dyn1(py, a.bone_ids),
+            rotations: dyn3(py, a.rotations, (c, k, 4))?,
+            translations: dyn3(py, a.translations, (c, k, 3))?,
+            scales: a.scales.map(|v| dyn3(py, v, (c, k, 3))).transpose()?,
+            has_rotation: dyn1(py, a.has_rotation),
+            has_translation: dyn1(py, a.has_translation),
+            has_scale: dyn1(py, a.has_scale),
+            rotation_ints: ints(a.rotation_ints, 4)?,
+            translation_ints: ints(a.translation_ints, 3)?,
+            scale_ints: ints(a.scale_ints, 3)?,
         })
     }
 }
@@ -386,23 +312,6 @@ pub struct PyAnimation {
     scale_ints: Option<Py<PyArrayDyn<i16>>>,
 }
 
-/// The rows of channel `c` of a (C, K, N) buffer as `[T; N]` keys.
-fn keys_of<T: Copy + Default, const N: usize>(buf: &[T], c: usize, k: usize) -> Vec<[T; N]> {
-    buf[c * k * N..(c + 1) * k * N]
-        .chunks_exact(N)
-        .map(|r| {
-            let mut a = [T::default(); N];
-            a.copy_from_slice(r);
-            a
-        })
-        .collect()
-}
-
-/// Whether a channel's rows of a (C, K, N) buffer hold any number (all-NaN rows mean "none").
-fn present(buf: &[f32], c: usize, row: usize) -> bool {
-    buf[c * row..(c + 1) * row].iter().any(|v| !v.is_nan())
-}
-
 impl PyAnimation {
     fn check<T: Element + Copy>(
         &self,
@@ -441,20 +350,23 @@ impl PyAnimation {
                 .map(|a| self.check(py, a, what, &[c, k, n]))
                 .transpose()
         };
-        let ri = ints(&self.rotation_ints, "rotation_ints", 4)?;
-        let ti = ints(&self.translation_ints, "translation_ints", 3)?;
-        let si = ints(&self.scale_ints, "scale_ints", 3)?;
-        let channels = (0..c)
-            .map(|i| Channel {
-                bone_id: bone_ids[i],
-                rotations: keys_of(&rot, i, k),
-                translations: has_t[i].then(|| keys_of(&tr, i, k)),
-                scales: sc.as_ref().filter(|_| has_s[i]).map(|v| keys_of(v, i, k)),
-                rotation_ints: ri.as_ref().filter(|_| has_r[i]).map(|v| keys_of(v, i, k)),
-                translation_ints: ti.as_ref().filter(|_| has_t[i]).map(|v| keys_of(v, i, k)),
-                scale_ints: si.as_ref().filter(|_| has_s[i]).map(|v| keys_of(v, i, k)),
-            })
-            .collect();
+        let arrays = KeyArrays {
+            keys: k,
+            bone_ids,
+            rotations: rot,
+            translations: tr,
+            scales: sc,
+            has_rotation: has_r,
+            has_translation: has_t,
+            has_scale: has_s,
+            rotation_ints: ints(&self.rotation_ints, "rotation_ints", 4)?,
+            translation_ints: ints(&self.translation_ints, "translation_ints", 3)?,
+            scale_ints: ints(&self.scale_ints, "scale_ints", 3)?,
+        };
+        // The shapes are checked above, so this only fails on what they cannot say.
+        let channels = arrays
+            .to_channels()
+            .map_err(|e| value_error(format!("Animation: {e}")))?;
         Ok(Animation {
             game: self.game,
             format_version: self.version,
@@ -534,7 +446,7 @@ impl PyAnimation {
                         .clone(),
                 };
                 let v = to_vec(&a)?;
-                let has = (0..c).map(|i| present(&v, i, k * 3)).collect();
+                let has = KeyArrays::channels_with_values(&v, c);
                 Ok((a.unbind(), has))
             };
         let (translations, has_t) = track(translations, "translations")?;
