@@ -16,7 +16,7 @@ use retro_anim::cinf::Cinf;
 use retro_anim::detect::{detect, Hints};
 use retro_anim::encode::{encode_v0, encode_v2, EncodeOptions, EncodeReport, Encoded};
 use retro_anim::file::{AnyFile, VerifyOptions};
-use retro_anim::pose::{pose_document, PoseDocument, PoseOptions, PoseRequest, Rig};
+use retro_anim::pose::{pose_document, PoseArrays, PoseDocument, PoseOptions, PoseRequest, Rig};
 use retro_anim::{Animation, DecodeMode};
 use retro_anim_gltf::import::{import, ImportOptions, ImportedAnimation, Pick};
 use retro_anim_gltf::{
@@ -178,55 +178,6 @@ pub struct PyPose {
     model_translations_scaled: Option<Py<PyArray3<f32>>>,
 }
 
-/// The pose document's values, flattened (times × bones × N).
-struct FlatPose {
-    t: usize,
-    b: usize,
-    bone_ids: Vec<u32>,
-    rot: Vec<f32>,
-    tr: Vec<f32>,
-    sc: Vec<f32>,
-    mrot: Vec<f32>,
-    mtr: Vec<f32>,
-    msc: Vec<f32>,
-    mtrs: Vec<f32>,
-}
-
-impl FlatPose {
-    fn new(doc: &PoseDocument) -> FlatPose {
-        let t = doc.samples.len();
-        let b = doc.samples.first().map_or(0, |(_, v)| v.len());
-        let mut f = FlatPose {
-            t,
-            b,
-            bone_ids: doc
-                .samples
-                .first()
-                .map(|(_, v)| v.iter().map(|p| p.id).collect())
-                .unwrap_or_default(),
-            rot: Vec::with_capacity(t * b * 4),
-            tr: Vec::with_capacity(t * b * 3),
-            sc: Vec::with_capacity(t * b * 3),
-            mrot: Vec::with_capacity(t * b * 4),
-            mtr: Vec::with_capacity(t * b * 3),
-            msc: Vec::with_capacity(t * b * 3),
-            mtrs: Vec::with_capacity(t * b * 3),
-        };
-        for (_, bones) in &doc.samples {
-            for p in bones {
-                f.rot.extend(p.rotation);
-                f.tr.extend(p.translation.unwrap_or([f32::NAN; 3]));
-                f.sc.extend(p.scale.unwrap_or([f32::NAN; 3]));
-                f.mrot.extend(p.model_rotation);
-                f.mtr.extend(p.model_translation);
-                f.msc.extend(p.model_scale);
-                f.mtrs.extend(p.model_translation_scaled);
-            }
-        }
-        f
-    }
-}
-
 fn arr3(py: Python<'_>, v: Vec<f32>, shape: (usize, usize, usize)) -> PyResult<Py<PyArray3<f32>>> {
     Ok(Array3::from_shape_vec(shape, v)
         .map_err(value_error)?
@@ -297,10 +248,10 @@ fn pose(
     let (doc, flat) = run(py, || {
         let rig = cinf.map(Rig::new);
         let doc = pose_document(&a, rig.as_ref(), &request)?;
-        let flat = FlatPose::new(&doc);
+        let flat = PoseArrays::of(&doc);
         Ok((doc, flat))
     })?;
-    let (t, b) = (flat.t, flat.b);
+    let (t, b) = (flat.times, flat.bones);
     let posed = doc.mode.is_some();
     let scaled = posed && doc.animated_scale;
     let model = |v: Vec<f32>, n, on: bool| on.then(|| arr3(py, v, (t, b, n))).transpose();
@@ -309,13 +260,13 @@ fn pose(
             .into_pyarray(py)
             .unbind(),
         bone_ids: Array1::from_vec(flat.bone_ids).into_pyarray(py).unbind(),
-        rotations: arr3(py, flat.rot, (t, b, 4))?,
-        translations: arr3(py, flat.tr, (t, b, 3))?,
-        scales: arr3(py, flat.sc, (t, b, 3))?,
-        model_rotations: model(flat.mrot, 4, posed)?,
-        model_translations: model(flat.mtr, 3, posed)?,
-        model_scales: model(flat.msc, 3, scaled)?,
-        model_translations_scaled: model(flat.mtrs, 3, scaled)?,
+        rotations: arr3(py, flat.rotation, (t, b, 4))?,
+        translations: arr3(py, flat.translation, (t, b, 3))?,
+        scales: arr3(py, flat.scale, (t, b, 3))?,
+        model_rotations: model(flat.model_rotation, 4, posed)?,
+        model_translations: model(flat.model_translation, 3, posed)?,
+        model_scales: model(flat.model_scale, 3, scaled)?,
+        model_translations_scaled: model(flat.model_translation_scaled, 3, scaled)?,
         doc,
     })
 }

@@ -2,11 +2,13 @@
 //! skeleton ([`Rig`], spec §7 for MP1 and §9.3 for MP2), root motion ([`root_motion`]), and the
 //! pose document the vectors' `NAME.pose.json` files hold.
 
+mod arrays;
 mod document;
 mod rig;
 mod root_motion;
 pub mod sample;
 
+pub use arrays::PoseArrays;
 pub use document::{pose_document, PoseDocument, PoseRequest};
 pub use rig::{BonePose, Rig};
 pub use root_motion::{root_motion, RootMotion};
