@@ -263,4 +263,40 @@ mod tests {
         assert_eq!(KeyArrays::channels_with_values(&buf, 2), [false, true]);
         assert!(KeyArrays::channels_with_values(&[], 0).is_empty());
     }
+
+    /// A channel with its translation and scale tracks present or not, and the integers of
+    /// every float track it has when `ints` (as in a decoded version 2 file).
+    fn channel(id: u32, k: usize, [t, s]: [bool; 2], ints: bool, v: f32) -> Channel {
+        Channel {
+            bone_id: id,
+            rotations: (0..k).map(|i| [v, i as f32, 0.5, -v]).collect(),
+            translations: t.then(|| vec![[v, 1.0, 2.0]; k]),
+            scales: s.then(|| vec![[1.0, v, 3.0]; k]),
+            rotation_ints: ints.then(|| vec![[1, 2, 3, 1]; k]),
+            translation_ints: (ints && t).then(|| vec![[4, 5, 6]; k]),
+            scale_ints: (ints && s).then(|| vec![[7, 8, 9]; k]),
+        }
+    }
+
+    proptest::proptest! {
+        /// Any mix of translation and scale tracks, with or without integers, comes back as it
+        /// went in.
+        #[test]
+        fn every_mix_of_tracks_round_trips(
+            k in 0usize..6,
+            tracks in proptest::collection::vec(proptest::prelude::any::<[bool; 2]>(), 0..6),
+            ints in proptest::prelude::any::<bool>(),
+            v in -2.0f32..2.0,
+        ) {
+            let channels: Vec<Channel> = tracks
+                .iter()
+                .enumerate()
+                .map(|(i, &t)| channel(i as u32, k, t, ints, v))
+                .collect();
+            let a = Animation { frames: (0..k as u32).collect(), channels, ..Animation::default() };
+            let arr = KeyArrays::of(&a);
+            proptest::prop_assert_eq!(arr.rotations.len(), a.channels.len() * k * 4);
+            proptest::prop_assert_eq!(arr.to_channels().unwrap(), a.channels);
+        }
+    }
 }
