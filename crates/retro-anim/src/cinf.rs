@@ -125,9 +125,7 @@ impl Cinf {
     /// Parses a whole CINF file. Bytes after the name table are kept as [`Cinf::trailing`].
     pub fn parse(data: &[u8], game: Game) -> Result<Self> {
         let mut r = ByteReader::new(data);
-        let n = r.count("bone count", BONE_FIXED_SIZE)?;
-        let mut bones = Vec::with_capacity(n);
-        for _ in 0..n {
+        let bones = r.list("bone count", BONE_FIXED_SIZE, |r| {
             let id = r.u32("bone id")?;
             let parent_id = r.u32("bone parent id")?;
             let origin = [
@@ -137,27 +135,25 @@ impl Cinf {
             ];
             let rotations = match game {
                 Game::Mp1 => None,
-                Game::Mp2 => Some([read_quat(&mut r, "bone rotation")?, {
-                    read_quat(&mut r, "bone local rotation")?
+                Game::Mp2 => Some([read_quat(r, "bone rotation")?, {
+                    read_quat(r, "bone local rotation")?
                 }]),
             };
             let linked_ids = r.u32_list("bone linked count", "bone linked id")?;
-            bones.push(Bone {
+            Ok(Bone {
                 id,
                 parent_id,
                 origin,
                 rotations,
                 linked_ids,
-            });
-        }
+            })
+        })?;
         let build_order = r.u32_list("segment list count", "segment list id")?;
-        let n = r.count("name count", NAME_MIN_SIZE)?;
-        let mut names = Vec::with_capacity(n);
-        for _ in 0..n {
+        let names = r.list("name count", NAME_MIN_SIZE, |r| {
             let name = r.cstring("bone name")?;
             let bone_id = r.u32("bone name id")?;
-            names.push(BoneName { name, bone_id });
-        }
+            Ok(BoneName { name, bone_id })
+        })?;
         let trailing = r.rest().to_vec();
         Ok(Cinf {
             game,

@@ -230,9 +230,7 @@ impl Cskr {
     /// kept as [`Cskr::trailing`].
     pub fn parse(data: &[u8], game: Game) -> Result<Self> {
         let mut r = ByteReader::new(data);
-        let n = r.count("CSKR rule count", RULE_MIN_SIZE)?;
-        let mut rules = Vec::with_capacity(n);
-        for _ in 0..n {
+        let rules = r.list("CSKR rule count", RULE_MIN_SIZE, |r| {
             let weights = r.list("CSKR rule weight count", WEIGHT_SIZE, |r| {
                 Ok(Weight {
                     bone_id: r.u32("CSKR weight bone id")?,
@@ -240,11 +238,11 @@ impl Cskr {
                 })
             })?;
             let vertex_count = r.u32("CSKR rule vertex count")?;
-            rules.push(SkinRule {
+            Ok(SkinRule {
                 weights,
                 vertex_count,
-            });
-        }
+            })
+        })?;
         let footer = match game {
             Game::Mp1 => Footer::Mp1 {
                 vertices: TrailerCount::read(

@@ -84,13 +84,11 @@ pub struct AnimResource {
 impl AnimationSet {
     pub(crate) fn read(r: &mut ByteReader<'_>, game: Game) -> Result<Self> {
         let u = r.u16("animation set table count")?;
-        let n = r.count("meta-animation count", 1 + META_MIN_SIZE)?;
-        let mut animations = Vec::with_capacity(n);
-        for _ in 0..n {
+        let animations = r.list("meta-animation count", 1 + META_MIN_SIZE, |r| {
             let name = r.cstring("meta-animation name")?;
             let meta = MetaAnim::read(r, 0)?;
-            animations.push(NamedMetaAnim { name, meta });
-        }
+            Ok(NamedMetaAnim { name, meta })
+        })?;
         let transitions = r.list("transition count", 12 + TRANS_MIN_SIZE, |r| {
             Ok(Transition {
                 unknown: r.u32("transition unknown u32")?,

@@ -148,21 +148,19 @@ impl Character {
         let cmdl = r.u32("character CMDL id")?;
         let cskr = r.u32("character CSKR id")?;
         let cinf = r.u32("character CINF id")?;
-        let n = r.count("animation name count", if mp2 { 5 } else { 6 })?;
-        let mut animation_names = Vec::with_capacity(n);
-        for _ in 0..n {
+        let animation_names = r.list("animation name count", if mp2 { 5 } else { 6 }, |r| {
             let local_id = r.u32("animation name id")?;
             let unused = if mp2 {
                 Vec::new()
             } else {
                 r.cstring("animation name unused string")?
             };
-            animation_names.push(AnimName {
+            Ok(AnimName {
                 local_id,
                 unused,
                 name: r.cstring("animation name")?,
-            });
-        }
+            })
+        })?;
         let pas = PasDatabase::read(r)?;
         let particles = ParticleResData {
             part: r.u32_list("PART list count", "PART id")?,
@@ -194,9 +192,7 @@ impl Character {
             None
         };
         let effects = if t > 2 {
-            let n = r.count("effect count", 5)?;
-            let mut v = Vec::with_capacity(n);
-            for _ in 0..n {
+            let v = r.list("effect count", 5, |r| {
                 let name = r.cstring("effect name")?;
                 let components = r.list("effect component count", 22, |r| {
                     Ok(EffectComponent {
@@ -217,8 +213,8 @@ impl Character {
                         flags: r.u32("effect component flags")?,
                     })
                 })?;
-                v.push(Effect { name, components });
-            }
+                Ok(Effect { name, components })
+            })?;
             Some(v)
         } else {
             None

@@ -166,13 +166,11 @@ impl MetaAnim {
                 }
             }
             3 => {
-                let n = r.count("random child count", META_MIN_SIZE + 4)?;
-                let mut children = Vec::with_capacity(n);
-                for _ in 0..n {
+                let children = r.list("random child count", META_MIN_SIZE + 4, |r| {
                     let anim = MetaAnim::read(r, depth + 1)?;
                     let threshold = r.u32("random threshold")?;
-                    children.push(RandomChild { anim, threshold });
-                }
+                    Ok(RandomChild { anim, threshold })
+                })?;
                 MetaAnim::Random(children)
             }
             4 => {

@@ -254,9 +254,7 @@ impl Pak {
             });
         }
         let unused = r.u32("PAK unused header word")?;
-        let n = r.count("name count", NAME_MIN_SIZE)?;
-        let mut names = Vec::with_capacity(n);
-        for _ in 0..n {
+        let names = r.list("name count", NAME_MIN_SIZE, |r| {
             let kind = FourCC(r.take(4, "name type")?.try_into().unwrap_or_default());
             let id = r.u32("name id")?;
             let len_off = r.offset();
@@ -268,24 +266,22 @@ impl Pak {
                 max: r.remaining() as u64,
             })?;
             let name = r.take(len, "name")?.to_vec();
-            names.push(NamedResource { kind, id, name });
-        }
-        let n = r.count("resource count", ENTRY_SIZE)?;
-        let mut resources = Vec::with_capacity(n);
-        for _ in 0..n {
+            Ok(NamedResource { kind, id, name })
+        })?;
+        let resources = r.list("resource count", ENTRY_SIZE, |r| {
             let compressed_flag = r.u32("resource compressed flag")?;
             let kind = FourCC(r.take(4, "resource type")?.try_into().unwrap_or_default());
             let id = r.u32("resource id")?;
             let size = r.u32("resource size")?;
             let offset = r.u32("resource offset")?;
-            resources.push(ResourceEntry {
+            Ok(ResourceEntry {
                 compressed_flag,
                 kind,
                 id,
                 size,
                 offset,
-            });
-        }
+            })
+        })?;
         let data_start = r.offset();
         let pak = Pak {
             game,

@@ -258,9 +258,7 @@ impl AnimV2 {
             Game::Mp2 => 0,
         };
         let channel_count_at = r.offset();
-        let n = r.count("channel count", 7)?;
-        let mut channels = Vec::with_capacity(n);
-        for _ in 0..n {
+        let channels = r.list("channel count", 7, |r| {
             let bone_id = match game {
                 Game::Mp1 => r.u32("descriptor bone id")?,
                 Game::Mp2 => u32::from(r.u8("descriptor bone id")?),
@@ -283,13 +281,13 @@ impl AnimV2 {
                     ["scale initial value", "scale bit count"],
                 )?,
             };
-            channels.push(ChannelDescriptor {
+            Ok(ChannelDescriptor {
                 bone_id,
                 rotation,
                 translation,
                 scale,
-            });
-        }
+            })
+        })?;
         if game == Game::Mp2 {
             check_mp2_counts(&channels, channel_count_at)?;
         }
