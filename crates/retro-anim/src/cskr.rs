@@ -675,9 +675,7 @@ impl Cskr {
 
 /// The MP2 matrix-bank table and vertex map (§6.1), each entry checked against `rule_count`.
 fn read_banks(r: &mut ByteReader<'_>, rule_count: usize) -> Result<MatrixBanks> {
-    let n = r.count("CSKR matrix-bank table count", 2)?;
-    let mut table = Vec::with_capacity(n);
-    for _ in 0..n {
+    let table = r.list("CSKR matrix-bank table count", 2, |r| {
         let at = r.offset();
         let e = r.i16("CSKR matrix-bank table entry")?;
         if e < -1 || (e >= 0 && e as usize >= rule_count) {
@@ -687,8 +685,8 @@ fn read_banks(r: &mut ByteReader<'_>, rule_count: usize) -> Result<MatrixBanks> 
                 reason: format!("entry {e} is neither -1 nor a rule index below {rule_count}"),
             });
         }
-        table.push(e);
-    }
+        Ok(e)
+    })?;
     let count_at = r.offset();
     let map_count = r.i32("CSKR vertex-map count")?;
     let n = usize::try_from(map_count.max(0)).unwrap_or(0);
