@@ -13,6 +13,10 @@ use retro_anim::file::parse_as;
 use retro_anim::pak::{NamedResource, NewResource, Pak};
 use retro_anim::Game;
 
+/// How many animations [`PyPak::decode_anims`] turns into numpy arrays between letting other
+/// Python threads run (each batch holds the GIL for about a millisecond).
+const YIELD_EVERY: usize = 32;
+
 /// A PAK archive of Metroid Prime 1 (zlib) or 2 (LZO): its resources by index, id, type and
 /// name. Iterating gives :class:`Resource` objects without inflating anything; a resource's
 /// ``data`` is inflated when asked for. Archives are immutable: :meth:`replace` returns a new
@@ -264,7 +268,12 @@ impl PyPak {
             })
         })?;
         let out = PyDict::new(py);
-        for (r, flat) in found {
+        for (i, (r, flat)) in found.into_iter().enumerate() {
+            // Building the numpy arrays needs the GIL; on a large archive that would stall the
+            // other Python threads for the whole loop, so let them run between batches.
+            if i % YIELD_EVERY == YIELD_EVERY - 1 {
+                py.detach(|| {});
+            }
             match flat {
                 Ok(flat) => {
                     if !out.contains(r.id)? {
