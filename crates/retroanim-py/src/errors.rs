@@ -6,6 +6,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use retro_anim::Error;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::time::{Duration, Instant};
 
 pyo3::create_exception!(
     retroanim,
@@ -141,6 +142,40 @@ where
                 .unwrap_or_else(|| "unknown panic".into());
             InternalError::new_err(format!("retroanim internal error: {what}"))
         })
+}
+
+/// Lets other Python threads run during a long stretch of work that needs the GIL (building
+/// thousands of numpy arrays). Call [`GilTurns::offer`] between items: about every switch
+/// interval it releases the GIL and pauses long enough for a waiting thread to take it.
+///
+/// Releasing and at once re-acquiring is not enough: CPython's waiting thread only forces a
+/// switch when no other switch happened during its wait, and each quick re-acquire counts as
+/// one, so it would wait for the whole loop.
+pub struct GilTurns {
+    since: Instant,
+}
+
+impl GilTurns {
+    /// CPython's default switch interval (`sys.getswitchinterval()`).
+    const INTERVAL: Duration = Duration::from_millis(5);
+    /// Long enough for a thread blocked on the GIL to wake and take it.
+    const PAUSE: Duration = Duration::from_micros(50);
+
+    /// Gives other threads a turn if this one has held the GIL for a switch interval.
+    pub fn offer(&mut self, py: Python<'_>) {
+        if self.since.elapsed() >= Self::INTERVAL {
+            py.detach(|| std::thread::sleep(Self::PAUSE));
+            self.since = Instant::now();
+        }
+    }
+}
+
+impl Default for GilTurns {
+    fn default() -> Self {
+        GilTurns {
+            since: Instant::now(),
+        }
+    }
 }
 
 /// [`guarded`] for a call that returns a library result.

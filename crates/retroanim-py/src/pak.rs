@@ -2,7 +2,7 @@
 
 use crate::anim::{json_loads, Flat, PyAnim};
 use crate::args;
-use crate::errors::{guarded, run, to_py_in, value_error};
+use crate::errors::{guarded, run, to_py_in, value_error, GilTurns};
 use crate::files::{PyAncs, PyCinf, PyCmdl, PyCskr, PyEvnt, PyFinding};
 use pyo3::exceptions::PyIndexError;
 use pyo3::prelude::*;
@@ -12,10 +12,6 @@ use retro_anim::detect::{detect_game, Format};
 use retro_anim::file::parse_as;
 use retro_anim::pak::{NamedResource, NewResource, Pak};
 use retro_anim::Game;
-
-/// How many animations [`PyPak::decode_anims`] turns into numpy arrays between letting other
-/// Python threads run (each batch holds the GIL for about a millisecond).
-const YIELD_EVERY: usize = 32;
 
 /// A PAK archive of Metroid Prime 1 (zlib) or 2 (LZO): its resources by index, id, type and
 /// name. Iterating gives :class:`Resource` objects without inflating anything; a resource's
@@ -268,12 +264,11 @@ impl PyPak {
             })
         })?;
         let out = PyDict::new(py);
-        for (i, (r, flat)) in found.into_iter().enumerate() {
-            // Building the numpy arrays needs the GIL; on a large archive that would stall the
-            // other Python threads for the whole loop, so let them run between batches.
-            if i % YIELD_EVERY == YIELD_EVERY - 1 {
-                py.detach(|| {});
-            }
+        // Building the numpy arrays needs the GIL; on a large archive that would stall the
+        // other Python threads for the whole loop.
+        let mut turns = GilTurns::default();
+        for (r, flat) in found {
+            turns.offer(py);
             match flat {
                 Ok(flat) => {
                     if !out.contains(r.id)? {

@@ -402,11 +402,14 @@ def test_long_calls_release_the_gil():
 
     count = 500
     span, gap = run(count)
-    while span < 0.1 and count < 50_000:  # long enough to tell, in a release build too
+    while span < 0.3 and count < 50_000:  # long enough to tell, in a release build too
         count *= 4
         span, gap = run(count)
-    assert span >= 0.1
-    assert gap < 0.5 * span
+    assert span >= 0.3
+    # Measured 0.06-0.10 of the call (mostly Python freeing the result). Releasing the GIL
+    # between items but re-taking it at once, before this thread could, gave 0.12-0.45; not
+    # releasing it while building the arrays gave 0.5-0.6.
+    assert gap < 0.25 * span
 
 
 def test_threads_share_the_work():
