@@ -60,8 +60,9 @@ impl RenameMap {
     }
 }
 
-/// A file stem for an animation name: ASCII letters, digits, `-` and `_`, others as `_`.
-fn file_stem_for(name: &str) -> String {
+/// `name` as a file stem: ASCII letters, digits, `-` and `_` kept, anything else `_` (so the
+/// name is the same on every file system); `fallback` when nothing is left.
+fn file_stem_for(name: &str, fallback: &str) -> String {
     let s: String = name
         .chars()
         .map(|c| {
@@ -73,29 +74,39 @@ fn file_stem_for(name: &str) -> String {
         })
         .collect();
     if s.is_empty() {
-        "animation".into()
+        fallback.into()
     } else {
         s
     }
 }
 
-/// One file stem per animation for `--all`, with `_2`, `_3`, ... added where two would collide
-/// (glTF names need not be unique, "a b" and "a_b" give the same stem, and file systems may
-/// ignore case), so no output overwrites another.
+/// Hands out file stems that never collide, with `_2`, `_3`, ... added where two would (names
+/// need not be unique, "a b" and "a_b" give the same stem, a name may itself end in `_2`, and
+/// file systems may ignore case), so no output overwrites another.
+#[derive(Debug, Default)]
+pub struct UniqueStems(HashSet<String>);
+
+impl UniqueStems {
+    /// The stem for the next file called `name` (`fallback` when the name has no usable
+    /// character).
+    pub fn next(&mut self, name: &str, fallback: &str) -> String {
+        let base = file_stem_for(name, fallback);
+        let mut stem = base.clone();
+        let mut k = 2u32;
+        while !self.0.insert(stem.to_lowercase()) {
+            stem = format!("{base}_{k}");
+            k += 1;
+        }
+        stem
+    }
+}
+
+/// One file stem per animation for `--all` ([`UniqueStems`], `animation` for a nameless one).
 pub fn unique_file_stems<'a>(names: impl IntoIterator<Item = &'a str>) -> Vec<String> {
-    let mut used = HashSet::new();
+    let mut stems = UniqueStems::default();
     names
         .into_iter()
-        .map(|n| {
-            let base = file_stem_for(n);
-            let mut stem = base.clone();
-            let mut k = 2u32;
-            while !used.insert(stem.to_lowercase()) {
-                stem = format!("{base}_{k}");
-                k += 1;
-            }
-            stem
-        })
+        .map(|n| stems.next(n, "animation"))
         .collect()
 }
 

@@ -28,9 +28,9 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+use crate::names::UniqueStems;
 use retro_anim::ancs::{Ancs, CharacterIndex, IndexedAnimation};
 use retro_anim::evnt::Evnt;
-use std::collections::HashMap;
 
 mod clips;
 mod error;
@@ -188,40 +188,15 @@ pub struct CharacterSet {
     pub failures: Vec<Failure>,
 }
 
-/// `s` made safe as a file name: letters, digits, `-` and `_` kept, anything else `_`.
-fn safe_name(s: &str) -> String {
-    let t: String = s
-        .chars()
-        .map(|c| {
-            if c.is_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if t.is_empty() {
-        "character".into()
-    } else {
-        t
-    }
-}
-
-/// Gives each name its unique GLB file name (`Name.glb`, then `Name_2.glb`, ...).
+/// Gives each character its own GLB file name (`Name.glb`, then `Name_2.glb`, ...; see
+/// [`UniqueStems`]).
 #[derive(Debug, Default)]
-pub struct FileNames(HashMap<String, u32>);
+pub struct FileNames(UniqueStems);
 
 impl FileNames {
     /// The next file name for a character called `name`.
     pub fn next(&mut self, name: &str) -> String {
-        let base = safe_name(name);
-        let n = self.0.entry(base.clone()).or_insert(0);
-        *n += 1;
-        if *n == 1 {
-            format!("{base}.glb")
-        } else {
-            format!("{base}_{n}.glb")
-        }
+        format!("{}.glb", self.0.next(name, "character"))
     }
 }
 
@@ -266,4 +241,32 @@ pub fn list_characters(set: &ResourceSet) -> CharacterSet {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::FileNames;
+
+    #[test]
+    fn every_character_gets_its_own_file() {
+        // A repeated name, a name that already ends in `_2`, names that differ in case only
+        // and a name with nothing usable would have written over each other.
+        let mut names = FileNames::default();
+        let got: Vec<_> = ["Walk", "Walk", "Walk_2", "RUN", "run", "", "Émile"]
+            .into_iter()
+            .map(|n| names.next(n))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                "Walk.glb",
+                "Walk_2.glb",
+                "Walk_2_2.glb",
+                "RUN.glb",
+                "run_2.glb",
+                "character.glb",
+                "_mile.glb"
+            ]
+        );
+    }
 }
