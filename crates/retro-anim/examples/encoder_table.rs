@@ -17,20 +17,6 @@ mod motion;
 use retro_anim::encode::{encode_v2, floor, EncodeOptions, Encoded};
 use std::time::Instant;
 
-/// The README's figure for the baseline's largest rotation error on `clip` (its table's
-/// fourth column, e.g. `0.107°`).
-fn readme_rotation_error_deg(clip: &str) -> Option<f64> {
-    let text = std::fs::read_to_string(motion::motion_dir().join("README.md")).ok()?;
-    let row = format!("| `{clip}.json` |");
-    let line = text.lines().find(|l| l.starts_with(&row))?;
-    line.split('|')
-        .nth(4)?
-        .trim()
-        .trim_end_matches('°')
-        .parse()
-        .ok()
-}
-
 fn run(a: &retro_anim::Animation, opts: &EncodeOptions) -> (Encoded, f64) {
     let t = Instant::now();
     let e = encode_v2(a, opts, None).expect("encodes");
@@ -68,7 +54,7 @@ fn main() {
                 ..Default::default()
             },
         );
-        let readme = readme_rotation_error_deg(&name);
+        let readme = motion::readme_rotation_error_deg(&name);
         let same = EncodeOptions {
             max_rotation_error_deg: base
                 .report

@@ -24,6 +24,21 @@ pub fn clip_names() -> Vec<String> {
         .collect()
 }
 
+/// The README's figure for the baseline's largest rotation error on `clip` (its table's
+/// fourth column, e.g. `0.107°`).
+#[allow(dead_code)]
+pub fn readme_rotation_error_deg(clip: &str) -> Option<f64> {
+    let text = std::fs::read_to_string(motion_dir().join("README.md")).ok()?;
+    let row = format!("| `{clip}.json` |");
+    let line = text.lines().find(|l| l.starts_with(&row))?;
+    line.split('|')
+        .nth(4)?
+        .trim()
+        .trim_end_matches('°')
+        .parse()
+        .ok()
+}
+
 fn floats<const N: usize>(v: &Value) -> [f32; N] {
     let a = v.as_array().expect("array of numbers");
     core::array::from_fn(|i| a[i].as_f64().expect("number") as f32)

@@ -1,0 +1,336 @@
+//! A lower bound on the size of any version 2 file that holds a motion clip within a rotation
+//! error, next to metaforce's bytes and ours (issue #12's size target):
+//! `cargo run --release -p retro-anim --example encoder_bound`.
+//!
+//! The bound covers every file that stores the clip's frames as its keys, at the clip's frame
+//! rate, with rotation integers in the decoder's principal range (|v| ≤ rotDiv, `v = rotDiv`
+//! meaning 1.0). Whether frames could be dropped at all is checked separately (below). Within
+//! that, it gives every component more freedom than the format does, so no real file is smaller:
+//!
+//! - Each rotation component alone may use the whole error: a decoded unit quaternion within θ
+//!   of the clip's is within the chord `2·sin(θ/4)` of it (or of its negation, chosen per key),
+//!   so each component is too. FastSinR's largest error is added to that. Keys whose |w| is
+//!   within the chord are left free (a decode with w = 0 may point anywhere after
+//!   normalising).
+//! - The per-component widths are the least that any integer path through those tubes needs
+//!   (exact, by interval propagation, with the 16-bit wrap), for every rotDiv from 1 to 32767,
+//!   and the file takes the best rotDiv.
+//! - Translations cost 0 bits; every channel costs 17 descriptor bytes (26 for bone 3, which
+//!   must have a translation), one w-sign bit per key, and nothing for a channel that stays
+//!   within θ of the identity.
+//!
+//! Frame dropping: a frame can only be left out if it lies inside a gap (a, b) such that the
+//! clip's translations at every frame inside are within twice the translation budget (the
+//! README's per-component measure) of the line between a and b, since each stored end may be
+//! off by one budget, and the clip's rotations there within a little over 2θ of the engine's
+//! blend of the ends. The count of frames that pass that test is printed: 0 means every file
+//! must store every frame, and the bound covers every file at the clip's frame rate; otherwise
+//! no bound is given.
+
+#[path = "../benches/common/motion.rs"]
+mod motion;
+
+use rayon::prelude::*;
+use retro_anim::encode::{encode_v2, EncodeOptions};
+use retro_anim::math::{fast_sin_r, slerp_engine};
+use retro_anim::Animation;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The translation budget of the comparison (the default budget; the baseline's is larger).
+const TRANSLATION_BUDGET: f64 = 0.0005;
+
+/// An integer interval, inclusive.
+type Span = (i64, i64);
+
+/// FastSinR's largest error against `sin` on the principal range, plus float slack.
+fn fast_sin_error() -> f64 {
+    let n = 2_000_000;
+    let worst = (0..=n)
+        .map(|i| {
+            let a = (-1.0 + 2.0 * i as f64 / n as f64) * std::f64::consts::FRAC_PI_2;
+            let a32 = a as f32;
+            (f64::from(fast_sin_r(a32)) - f64::from(a32).sin()).abs()
+        })
+        .fold(0.0, f64::max);
+    worst + 1e-6
+}
+
+/// The unit quaternions of one channel, (w, x, y, z), in f64.
+fn unit_rotations(a: &Animation, c: usize) -> Vec<[f64; 4]> {
+    a.channels[c]
+        .rotations
+        .iter()
+        .map(|q| {
+            let q = q.map(f64::from);
+            let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+            q.map(|v| v / n)
+        })
+        .collect()
+}
+
+/// The integers `v` in [-rot_div, rot_div] whose engine-decoded component
+/// `FastSinR(fl32(k·v))` is within `chord` of `target`: the candidates from `asin` (widened by
+/// FastSinR's error and one integer for the f32 product), each then decoded and tested; the
+/// span from the first to the last that passes (a superset, should the decode not be
+/// monotonic).
+fn preimage(target: f64, chord: f64, e_sin: f64, k: f32, rot_div: i64) -> Option<Span> {
+    let kd = f64::from(k);
+    let lo = (target - chord - e_sin).clamp(-1.0, 1.0).asin() / kd;
+    let hi = (target + chord + e_sin).clamp(-1.0, 1.0).asin() / kd;
+    let (lo, hi) = (
+        (lo.floor() as i64 - 1).max(-rot_div),
+        (hi.ceil() as i64 + 1).min(rot_div),
+    );
+    let passes = |v: i64| (f64::from(fast_sin_r(k * v as f32)) - target).abs() <= chord;
+    let first = (lo..=hi).find(|&v| passes(v))?;
+    let last = (first..=hi).rev().find(|&v| passes(v))?;
+    Some((first, last))
+}
+
+/// Sorted, merged.
+fn normalise(mut spans: Vec<Span>) -> Vec<Span> {
+    spans.sort_unstable();
+    let mut out: Vec<Span> = Vec::with_capacity(spans.len());
+    for s in spans {
+        match out.last_mut() {
+            Some(last) if s.0 <= last.1 + 1 => last.1 = last.1.max(s.1),
+            _ => out.push(s),
+        }
+    }
+    out
+}
+
+/// Whether some integer path runs through every tube with deltas in [lo, hi] (mod 2¹⁶, as the
+/// engine's accumulators wrap).
+fn path_exists(tubes: &[Vec<Span>], lo: i64, hi: i64) -> bool {
+    let mut reach = tubes[0].clone();
+    for tube in &tubes[1..] {
+        let mut next = Vec::new();
+        for &(a, b) in &reach {
+            for shift in [-65536, 0, 65536] {
+                next.push((a + lo + shift, b + hi + shift));
+            }
+        }
+        let next = normalise(next);
+        let mut kept = Vec::new();
+        for &(a, b) in &next {
+            for &(c, d) in tube {
+                let (s, e) = (a.max(c), b.min(d));
+                if s <= e {
+                    kept.push((s, e));
+                }
+            }
+        }
+        reach = normalise(kept);
+        if reach.is_empty() {
+            return false;
+        }
+    }
+    true
+}
+
+/// The least two's-complement width (0..=16) of a path through the tubes; None if no width
+/// works (an empty tube).
+fn least_width(tubes: &[Vec<Span>]) -> Option<u32> {
+    if tubes.iter().any(|t| t.is_empty()) {
+        return None;
+    }
+    let fits = |w: u32| {
+        let (lo, hi) = if w == 0 {
+            (0, 0)
+        } else {
+            (-(1i64 << (w - 1)), (1i64 << (w - 1)) - 1)
+        };
+        path_exists(tubes, lo, hi)
+    };
+    // A wider range admits every path a narrower one does, so bisect.
+    let (mut lo, mut hi) = (0u32, 16u32);
+    if !fits(hi) {
+        return None;
+    }
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        if fits(mid) {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    Some(lo)
+}
+
+/// The tubes of one component for one rotDiv.
+fn tubes(rots: &[[f64; 4]], comp: usize, chord: f64, e_sin: f64, rot_div: i64) -> Vec<Vec<Span>> {
+    let k = std::f32::consts::FRAC_PI_2 / rot_div as f32;
+    rots.iter()
+        .map(|q| {
+            if q[0].abs() <= chord + 1e-6 {
+                return vec![(-rot_div, rot_div)];
+            }
+            let spans = [1.0, -1.0]
+                .into_iter()
+                .filter_map(|s| preimage(s * q[comp], chord, e_sin, k, rot_div))
+                .collect();
+            normalise(spans)
+        })
+        .collect()
+}
+
+/// The angle between two unit quaternions, in radians.
+fn angle(a: [f64; 4], b: [f64; 4]) -> f64 {
+    let dot: f64 = (0..4).map(|i| a[i] * b[i]).sum();
+    2.0 * dot.abs().min(1.0).acos()
+}
+
+/// The engine's blend (`CAnimMathUtils::Slerp`) of two keys, the second in the first's
+/// hemisphere (as an encoder stores them).
+fn blend(a: [f64; 4], b: [f64; 4], t: f64) -> [f64; 4] {
+    let dot: f64 = (0..4).map(|i| a[i] * b[i]).sum();
+    let b = if dot < 0.0 { b.map(|v| -v) } else { b };
+    slerp_engine(a.map(|v| v as f32), b.map(|v| v as f32), t as f32).map(f64::from)
+}
+
+/// Frames that pass the necessary test for being left out (see the module text): inside some
+/// gap, every translation within twice its budget of the line and every rotation within a
+/// little over twice θ of the engine's blend of the gap's ends (each end may be θ off; the
+/// margin covers the blend moving a little more than its ends do, for gaps up to 30°; larger
+/// gaps pass).
+fn droppable_frames(a: &Animation, theta_deg: f64) -> usize {
+    let theta = theta_deg.to_radians();
+    let tracks: Vec<&Vec<[f32; 3]>> = a
+        .channels
+        .iter()
+        .filter_map(|c| c.translations.as_ref())
+        .collect();
+    let rotations: Vec<Vec<[f64; 4]>> = (0..a.channels.len())
+        .map(|c| unit_rotations(a, c))
+        .collect();
+    let n = a.frames.len();
+    let fits = |lo: usize, hi: usize| {
+        let line = tracks.iter().all(|t| {
+            (lo + 1..hi).all(|i| {
+                let u = (i - lo) as f64 / (hi - lo) as f64;
+                (0..3).all(|j| {
+                    let (p, q) = (f64::from(t[lo][j]), f64::from(t[hi][j]));
+                    (p + (q - p) * u - f64::from(t[i][j])).abs() <= 2.0 * TRANSLATION_BUDGET + 1e-6
+                })
+            })
+        });
+        line && rotations.iter().all(|r| {
+            angle(r[lo], r[hi]) > 30f64.to_radians()
+                || (lo + 1..hi).all(|i| {
+                    let u = (i - lo) as f64 / (hi - lo) as f64;
+                    angle(blend(r[lo], r[hi], u), r[i]) <= 2.1 * theta + 1e-5
+                })
+        })
+    };
+    (1..n.saturating_sub(1))
+        .filter(|&j| (0..j).any(|lo| (j + 1..n).any(|hi| fits(lo, hi))))
+        .count()
+}
+
+/// The bound in bytes, with the rotDiv that gives it and its bits per key.
+fn bound(a: &Animation, theta_deg: f64, e_sin: f64) -> (u64, i64, u64) {
+    let theta = theta_deg.to_radians();
+    let chord = 2.0 * (theta / 4.0).sin();
+    let channels: Vec<Vec<[f64; 4]>> = (0..a.channels.len())
+        .map(|c| unit_rotations(a, c))
+        .collect();
+    // A channel that never leaves the identity by more than θ could be left out.
+    let moving: Vec<usize> = (0..channels.len())
+        .filter(|&c| {
+            a.channels[c].bone_id == 3
+                || channels[c]
+                    .iter()
+                    .any(|q| 2.0 * q[0].abs().min(1.0).acos() > theta)
+        })
+        .collect();
+    // Every rotDiv, in parallel; a rotDiv stops as soon as it cannot beat the best so far.
+    let best = AtomicU64::new(u64::MAX);
+    let found = (1..=32767i64)
+        .into_par_iter()
+        .filter_map(|rot_div| {
+            let mut bits = 0u64;
+            for &c in &moving {
+                bits += 1;
+                for comp in 1..4 {
+                    bits += u64::from(least_width(&tubes(
+                        &channels[c],
+                        comp,
+                        chord,
+                        e_sin,
+                        rot_div,
+                    ))?);
+                }
+                if bits >= best.load(Ordering::Relaxed) {
+                    return None;
+                }
+            }
+            best.fetch_min(bits, Ordering::Relaxed);
+            Some((bits, rot_div))
+        })
+        .min();
+    let (bits, rot_div) = found.expect("some rotDiv reaches the error");
+    let keys = a.frames.len() as u64 - 1;
+    let bitmap_words = (u64::from(*a.frames.last().expect("frames")) + 1).div_ceil(32);
+    let descriptors: u64 = moving
+        .iter()
+        .map(|&c| if a.channels[c].bone_id == 3 { 26 } else { 17 })
+        .sum();
+    let bytes = 0x34 + 4 * bitmap_words + 8 + descriptors + 4 * (bits * keys).div_ceil(32);
+    (bytes, rot_div, bits)
+}
+
+fn main() {
+    let e_sin = fast_sin_error();
+    println!("FastSinR's largest error on the principal range: {e_sin:.3e}");
+    println!();
+    println!("| clip | rotation error | droppable frames | lower bound | metaforce rules | ours | bound / metaforce | ours / metaforce |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
+    for name in motion::clip_names() {
+        let a = motion::clip(&name);
+        let base = encode_v2(
+            &a,
+            &EncodeOptions {
+                baseline: true,
+                ..Default::default()
+            },
+            None,
+        )
+        .expect("baseline encodes");
+        // The same budget as the encoder table: the smaller of our measure and the README's.
+        let theta = base
+            .report
+            .max_rotation_error_deg
+            .min(motion::readme_rotation_error_deg(&name).unwrap_or(f64::INFINITY));
+        let ours = encode_v2(
+            &a,
+            &EncodeOptions {
+                max_rotation_error_deg: theta,
+                max_translation_error: base.report.max_translation_error.min(TRANSLATION_BUDGET),
+                ..Default::default()
+            },
+            None,
+        )
+        .expect("encodes");
+        let dropped = droppable_frames(&a, theta);
+        let mf = base.report.bytes as f64;
+        // With frames that might be left out, the every-frame bound says nothing.
+        let (bound_cell, ratio_cell) = if dropped == 0 {
+            let (bytes, rot_div, bits) = bound(&a, theta, e_sin);
+            (
+                format!("{bytes} B (rotDiv {rot_div}, {bits} bits/key)"),
+                format!("{:.3}", bytes as f64 / mf),
+            )
+        } else {
+            ("—".to_string(), "—".to_string())
+        };
+        println!(
+            "| {name} | {theta:.4}° | {dropped} of {} | {bound_cell} | {} B | {} B | {ratio_cell} | {:.3} |",
+            a.frames.len(),
+            base.report.bytes,
+            ours.report.bytes,
+            ours.report.bytes as f64 / mf,
+        );
+    }
+}
