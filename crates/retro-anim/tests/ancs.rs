@@ -10,8 +10,8 @@ use retro_anim::pak::{FourCC, Pak};
 use retro_anim::{Error, Game};
 use serde_json::Value;
 use test_support::{
-    assert_same_text, case_input, flip_bits, malformed_cases_of, manifest_cases_of, vector_bytes,
-    vector_files_bytes, vector_json, vector_text, with_u32,
+    assert_malformed_cases_fail, assert_same_text, case_input, flip_bits, manifest_cases_of,
+    vector_bytes, vector_files_bytes, vector_json, vector_text, with_u32,
 };
 
 /// MP1 (§3).
@@ -60,19 +60,7 @@ mod mp1 {
 
     #[test]
     fn malformed_files_are_errors() {
-        let cases: Vec<Value> = malformed_cases_of(MP1, "ancs");
-        assert_eq!(cases.len(), 2);
-        for c in cases {
-            let name = c["name"].as_str().unwrap();
-            let expect: Value = vector_json(MP1, c["files"]["expect"].as_str().unwrap());
-            assert_eq!(expect["outcome"], "error");
-            let bytes = case_input(MP1, &c);
-            let err = Ancs::parse(&bytes, retro_anim::Game::Mp1).err();
-            let err = err.unwrap_or_else(|| panic!("{name} parsed"));
-            if c["severity"] == "absurd-count" {
-                assert!(matches!(err, Error::CountTooLarge { .. }), "{name}: {err}");
-            }
-        }
+        assert_malformed_cases_fail(MP1, "ancs", 2, |b| Ancs::parse(b, retro_anim::Game::Mp1));
     }
 
     #[test]

@@ -11,8 +11,9 @@ use retro_anim::{Anim, Error, Game};
 use serde::Serialize;
 use serde_json::Value;
 use test_support::{
-    assert_same_text, case_input, flip_bits, malformed_cases_of, manifest_cases_of, vector_bytes,
-    vector_files, vector_files_bytes, vector_json, vector_text, with_u32,
+    assert_malformed_cases_fail, assert_same_text, case_input, flip_bits, malformed_cases_of,
+    manifest_cases_of, vector_bytes, vector_files, vector_files_bytes, vector_json, vector_text,
+    with_u32,
 };
 
 /// MP1 (§1): zlib blocks.
@@ -117,19 +118,7 @@ mod mp1 {
 
     #[test]
     fn malformed_files_are_errors() {
-        let cases: Vec<Value> = malformed_cases_of(MP1, "pak");
-        assert_eq!(cases.len(), 2);
-        for c in cases {
-            let name = c["name"].as_str().unwrap();
-            let expect: Value = vector_json(MP1, c["files"]["expect"].as_str().unwrap());
-            assert_eq!(expect["outcome"], "error");
-            let bytes = case_input(MP1, &c);
-            let err = Pak::parse(&bytes, retro_anim::Game::Mp1).err();
-            let err = err.unwrap_or_else(|| panic!("{name} parsed"));
-            if c["severity"] == "absurd-count" {
-                assert!(matches!(err, Error::CountTooLarge { .. }), "{name}: {err}");
-            }
-        }
+        assert_malformed_cases_fail(MP1, "pak", 2, |b| Pak::parse(b, retro_anim::Game::Mp1));
     }
 
     #[test]

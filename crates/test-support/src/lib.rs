@@ -67,6 +67,32 @@ pub fn malformed_cases_of(set: &str, format: &str) -> Vec<serde_json::Value> {
         .collect()
 }
 
+/// Checks that every malformed case of `format` in `set` (there are `count` of them, their
+/// expectation says "error") fails in `parse`, an absurd count as `CountTooLarge`.
+pub fn assert_malformed_cases_fail<T>(
+    set: &str,
+    format: &str,
+    count: usize,
+    parse: impl Fn(&[u8]) -> retro_anim::Result<T>,
+) {
+    let cases = malformed_cases_of(set, format);
+    assert_eq!(cases.len(), count, "{set}: malformed {format} cases");
+    for c in cases {
+        let name = c["name"].as_str().unwrap_or("?");
+        let expect = vector_json(set, c["files"]["expect"].as_str().unwrap_or_default());
+        assert_eq!(expect["outcome"], "error", "{name}");
+        let Err(err) = parse(&case_input(set, &c)) else {
+            panic!("{name} parsed");
+        };
+        if c["severity"] == "absurd-count" {
+            assert!(
+                matches!(err, retro_anim::Error::CountTooLarge { .. }),
+                "{name}: {err}"
+            );
+        }
+    }
+}
+
 /// Flips bit `bit` (0–7) of the byte at `at` modulo the length for each pair: the mutation of
 /// the property tests over vector files. Empty input stays empty.
 pub fn flip_bits(bytes: &mut [u8], flips: &[(usize, u8)]) {
