@@ -7,14 +7,19 @@
 //! meaning 1.0). Whether frames could be dropped at all is checked separately (below). Within
 //! that, it gives every component more freedom than the format does, so no real file is smaller:
 //!
-//! - Each rotation component alone may use the whole error: a decoded unit quaternion within θ
-//!   of the clip's is within the chord `2·sin(θ/4)` of it (or of its negation, chosen per key),
-//!   so each component is too. FastSinR's largest error is added to that. Keys whose |w| is
-//!   within the chord are left free (a decode with w = 0 may point anywhere after
-//!   normalising).
+//! - Each key's integers are tested as the engine decodes them: every triple (x, y, z) whose
+//!   components each lie within the chord `2·sin(θ/4)` of the clip's (or of its negation,
+//!   chosen per key), plus FastSinR's largest error, is decoded with FastSinR and w from the
+//!   three (its sign bit free), and kept if the rotation is within θ. Each component's tube at
+//!   that key is the span of the kept triples' values, so the three components may each take
+//!   any value some within-θ triple uses, not only values they could take together. Keys whose
+//!   |w| is within the chord are left free, because a decode with w = 0 may point anywhere
+//!   after normalising. A first pass with the per-component boxes alone skips the rotDivs that
+//!   cannot win.
 //! - The per-component widths are the least that any integer path through those tubes needs
 //!   (exact, by interval propagation, with the 16-bit wrap), for every rotDiv from 1 to 32767,
-//!   and the file takes the best rotDiv.
+//!   and the file takes the best rotDiv. The scan skips a rotDiv once it cannot beat our own
+//!   encoder's bits per key: a file that exists.
 //! - Translations cost 0 bits; every channel costs 17 descriptor bytes (26 for bone 3, which
 //!   must have a translation), one w-sign bit per key, and nothing for a channel that stays
 //!   within θ of the identity.
@@ -176,6 +181,71 @@ fn tubes(rots: &[[f64; 4]], comp: usize, chord: f64, e_sin: f64, rot_div: i64) -
         .collect()
 }
 
+/// Most integer triples one key's exact pass decodes; a key with more keeps its per-component
+/// tubes (a superset, so the bound stays a bound).
+const MAX_TRIPLES: i64 = 200_000;
+
+/// One key's tubes for x, y and z from the triples that decode within θ as a whole: for each
+/// sign, every triple of the per-component tubes is decoded as the engine does (w from the
+/// three, its sign bit free) and kept if the rotation is within θ; each component's tube is the
+/// span of the kept triples' values. None if no triple is within θ (this rotDiv cannot hold the
+/// key). Keys whose |w| is within the chord stay free, as in [`tubes`].
+fn key_tubes(
+    q: [f64; 4],
+    theta: f64,
+    chord: f64,
+    e_sin: f64,
+    rot_div: i64,
+) -> Option<[Vec<Span>; 3]> {
+    let free = || vec![(-rot_div, rot_div)];
+    if q[0].abs() <= chord + 1e-6 {
+        return Some([free(), free(), free()]);
+    }
+    let k = std::f32::consts::FRAC_PI_2 / rot_div as f32;
+    let mut out: [Vec<Span>; 3] = Default::default();
+    for s in [1.0, -1.0] {
+        let boxes: Option<Vec<Span>> = (1..4)
+            .map(|i| preimage(s * q[i], chord, e_sin, k, rot_div))
+            .collect();
+        let Some(boxes) = boxes else { continue };
+        let count: i64 = boxes.iter().map(|b| b.1 - b.0 + 1).product();
+        if count > MAX_TRIPLES {
+            for (o, b) in out.iter_mut().zip(&boxes) {
+                o.push(*b);
+            }
+            continue;
+        }
+        let decode = |v: i64| f64::from(fast_sin_r(k * v as f32));
+        let mut hull: [Option<Span>; 3] = [None; 3];
+        for x in boxes[0].0..=boxes[0].1 {
+            let dx = decode(x);
+            for y in boxes[1].0..=boxes[1].1 {
+                let dy = decode(y);
+                for z in boxes[2].0..=boxes[2].1 {
+                    let dz = decode(z);
+                    let ss = dx * dx + dy * dy + dz * dz;
+                    let w = (1.0 - ss).max(0.0).sqrt().copysign(s * q[0]);
+                    let n = (w * w + ss).sqrt();
+                    let d = [w / n, dx / n, dy / n, dz / n];
+                    // The slack covers the engine's f32 square root against this f64 one.
+                    if angle(d, q) <= theta + 1e-6 {
+                        for (h, v) in hull.iter_mut().zip([x, y, z]) {
+                            *h = Some(h.map_or((v, v), |(a, b)| (a.min(v), b.max(v))));
+                        }
+                    }
+                }
+            }
+        }
+        for (o, h) in out.iter_mut().zip(hull) {
+            o.extend(h);
+        }
+    }
+    if out.iter().any(|o| o.is_empty()) {
+        return None;
+    }
+    Some(out.map(normalise))
+}
+
 /// The angle between two unit quaternions, in radians.
 fn angle(a: [f64; 4], b: [f64; 4]) -> f64 {
     let dot: f64 = (0..4).map(|i| a[i] * b[i]).sum();
@@ -230,7 +300,7 @@ fn droppable_frames(a: &Animation, theta_deg: f64) -> usize {
 }
 
 /// The bound in bytes, with the rotDiv that gives it and its bits per key.
-fn bound(a: &Animation, theta_deg: f64, e_sin: f64) -> (u64, i64, u64) {
+fn bound(a: &Animation, theta_deg: f64, e_sin: f64, cutoff: u64) -> (u64, i64, u64) {
     let theta = theta_deg.to_radians();
     let chord = 2.0 * (theta / 4.0).sin();
     let channels: Vec<Vec<[f64; 4]>> = (0..a.channels.len())
@@ -245,32 +315,47 @@ fn bound(a: &Animation, theta_deg: f64, e_sin: f64) -> (u64, i64, u64) {
                     .any(|q| 2.0 * q[0].abs().min(1.0).acos() > theta)
         })
         .collect();
-    // Every rotDiv, in parallel; a rotDiv stops as soon as it cannot beat the best so far.
-    let best = AtomicU64::new(u64::MAX);
+    // Every rotDiv, in parallel. A rotDiv stops as soon as it cannot beat the best so far,
+    // which starts at `cutoff` (a file that exists): first with per-component tubes, then,
+    // if it still can, with each key's exact tubes (never wider, so never fewer bits).
+    let best = AtomicU64::new(cutoff);
+    let bits_at = |rot_div: i64, exact: bool| -> Option<u64> {
+        let mut bits = 0u64;
+        for &c in &moving {
+            bits += 1;
+            let per_key: Vec<[Vec<Span>; 3]> = if exact {
+                channels[c]
+                    .iter()
+                    .map(|&q| key_tubes(q, theta, chord, e_sin, rot_div))
+                    .collect::<Option<_>>()?
+            } else {
+                Vec::new()
+            };
+            for comp in 1..4 {
+                let t = if exact {
+                    per_key.iter().map(|k| k[comp - 1].clone()).collect()
+                } else {
+                    tubes(&channels[c], comp, chord, e_sin, rot_div)
+                };
+                bits += u64::from(least_width(&t)?);
+            }
+            if bits >= best.load(Ordering::Relaxed) {
+                return None;
+            }
+        }
+        Some(bits)
+    };
     let found = (1..=32767i64)
         .into_par_iter()
         .filter_map(|rot_div| {
-            let mut bits = 0u64;
-            for &c in &moving {
-                bits += 1;
-                for comp in 1..4 {
-                    bits += u64::from(least_width(&tubes(
-                        &channels[c],
-                        comp,
-                        chord,
-                        e_sin,
-                        rot_div,
-                    ))?);
-                }
-                if bits >= best.load(Ordering::Relaxed) {
-                    return None;
-                }
-            }
+            bits_at(rot_div, false)?;
+            let bits = bits_at(rot_div, true)?;
             best.fetch_min(bits, Ordering::Relaxed);
             Some((bits, rot_div))
         })
         .min();
-    let (bits, rot_div) = found.expect("some rotDiv reaches the error");
+    // Nothing below the cutoff: the bound is the cutoff itself.
+    let (bits, rot_div) = found.unwrap_or((cutoff, 0));
     let keys = a.frames.len() as u64 - 1;
     let bitmap_words = (u64::from(*a.frames.last().expect("frames")) + 1).div_ceil(32);
     let descriptors: u64 = moving
@@ -317,9 +402,14 @@ fn main() {
         let mf = base.report.bytes as f64;
         // With frames that might be left out, the every-frame bound says nothing.
         let (bound_cell, ratio_cell) = if dropped == 0 {
-            let (bytes, rot_div, bits) = bound(&a, theta, e_sin);
+            let (bytes, rot_div, bits) = bound(&a, theta, e_sin, ours.report.bits_per_key);
+            let at = if rot_div == 0 {
+                "no rotDiv beats our file".to_string()
+            } else {
+                format!("rotDiv {rot_div}")
+            };
             (
-                format!("{bytes} B (rotDiv {rot_div}, {bits} bits/key)"),
+                format!("{bytes} B ({at}, {bits} bits/key)"),
                 format!("{:.3}", bytes as f64 / mf),
             )
         } else {
