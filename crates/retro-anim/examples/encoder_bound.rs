@@ -424,3 +424,75 @@ fn main() {
         );
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_width_is_that_of_the_best_path_through_the_tubes() {
+        // Through single points the deltas are 5: width 4 ([-8, 7]).
+        assert_eq!(
+            least_width(&[vec![(0, 0)], vec![(5, 5)], vec![(10, 10)]]),
+            Some(4)
+        );
+        // With room in each tube, 2 → 5 → 8 needs only deltas of 3: width 3 ([-4, 3]).
+        assert_eq!(
+            least_width(&[vec![(0, 2)], vec![(4, 6)], vec![(8, 10)]]),
+            Some(3)
+        );
+        // A constant fits width 0, and a tube of two pieces lets the path take the near one.
+        assert_eq!(
+            least_width(&[vec![(7, 7)], vec![(-50, -40), (7, 9)]]),
+            Some(0)
+        );
+        // The accumulators wrap: 32767 + 1 is -32768, so width 2 ([-2, 1]) is enough.
+        assert_eq!(
+            least_width(&[vec![(32767, 32767)], vec![(-32768, -32768)]]),
+            Some(2)
+        );
+        assert_eq!(least_width(&[vec![(0, 0)], vec![]]), None);
+    }
+
+    #[test]
+    fn a_preimage_holds_exactly_the_integers_that_decode_close_enough() {
+        let (rot_div, chord) = (2000i64, 4e-4);
+        let k = std::f32::consts::FRAC_PI_2 / rot_div as f32;
+        let decode = |v: i64| f64::from(fast_sin_r(k * v as f32));
+        let target = decode(700) + 1e-5;
+        let (lo, hi) = preimage(target, chord, fast_sin_error(), k, rot_div).expect("some fit");
+        assert!(lo <= 700 && 700 <= hi);
+        for v in lo - 3..=hi + 3 {
+            let inside = (lo..=hi).contains(&v);
+            assert_eq!((decode(v) - target).abs() <= chord, inside, "v = {v}");
+        }
+        // Past 1 nothing decodes within the chord.
+        assert_eq!(preimage(1.5, chord, fast_sin_error(), k, rot_div), None);
+    }
+
+    #[test]
+    fn a_key_keeps_the_triples_within_the_error() {
+        // A 20° turn about x: the triples within 0.1° keep y and z at 0 and x near the
+        // integer of sin(10°).
+        let half = 10f64.to_radians();
+        let q = [half.cos(), half.sin(), 0.0, 0.0];
+        let rot_div = 4000;
+        let theta = 0.1f64.to_radians();
+        let chord = 2.0 * (theta / 4.0).sin();
+        let [x, y, z] = key_tubes(q, theta, chord, fast_sin_error(), rot_div).expect("fits");
+        let want = (half / (std::f64::consts::FRAC_PI_2 / rot_div as f64)).round() as i64;
+        assert!(
+            x.iter().any(|&(a, b)| a <= want && want <= b),
+            "{x:?} {want}"
+        );
+        assert!(x.iter().all(|&(a, b)| b - a < 10), "{x:?}");
+        for t in [y, z] {
+            assert!(
+                t.iter().all(|&(a, b)| a <= 0 && 0 <= b && b - a < 10),
+                "{t:?}"
+            );
+        }
+        // At rotDiv 10 one step is 18° of rotation: no triple is within 0.1°.
+        assert!(key_tubes(q, theta, chord, fast_sin_error(), 10).is_none());
+    }
+}
