@@ -41,9 +41,6 @@ use retro_anim::math::{fast_sin_r, slerp_engine};
 use retro_anim::Animation;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// The translation budget of the comparison (the default budget; the baseline's is larger).
-const TRANSLATION_BUDGET: f64 = 0.0005;
-
 /// An integer interval, inclusive.
 type Span = (i64, i64);
 
@@ -265,7 +262,7 @@ fn blend(a: [f64; 4], b: [f64; 4], t: f64) -> [f64; 4] {
 /// little over twice θ of the engine's blend of the gap's ends (each end may be θ off; the
 /// margin covers the blend moving a little more than its ends do, for gaps up to 30°; larger
 /// gaps pass).
-fn droppable_frames(a: &Animation, theta_deg: f64) -> usize {
+fn droppable_frames(a: &Animation, theta_deg: f64, translation_budget: f64) -> usize {
     let theta = theta_deg.to_radians();
     let tracks: Vec<&Vec<[f32; 3]>> = a
         .channels
@@ -282,7 +279,7 @@ fn droppable_frames(a: &Animation, theta_deg: f64) -> usize {
                 let u = (i - lo) as f64 / (hi - lo) as f64;
                 (0..3).all(|j| {
                     let (p, q) = (f64::from(t[lo][j]), f64::from(t[hi][j]));
-                    (p + (q - p) * u - f64::from(t[i][j])).abs() <= 2.0 * TRANSLATION_BUDGET + 1e-6
+                    (p + (q - p) * u - f64::from(t[i][j])).abs() <= 2.0 * translation_budget + 1e-6
                 })
             })
         });
@@ -383,22 +380,10 @@ fn main() {
             None,
         )
         .expect("baseline encodes");
-        // The same budget as the encoder table: the smaller of our measure and the README's.
-        let theta = base
-            .report
-            .max_rotation_error_deg
-            .min(motion::readme_rotation_error_deg(&name).unwrap_or(f64::INFINITY));
-        let ours = encode_v2(
-            &a,
-            &EncodeOptions {
-                max_rotation_error_deg: theta,
-                max_translation_error: base.report.max_translation_error.min(TRANSLATION_BUDGET),
-                ..Default::default()
-            },
-            None,
-        )
-        .expect("encodes");
-        let dropped = droppable_frames(&a, theta);
+        let same = motion::budget_at_baseline(&name, &base);
+        let theta = same.max_rotation_error_deg;
+        let ours = encode_v2(&a, &same, None).expect("encodes");
+        let dropped = droppable_frames(&a, theta, same.max_translation_error);
         let mf = base.report.bytes as f64;
         // With frames that might be left out, the every-frame bound says nothing.
         let (bound_cell, ratio_cell) = if dropped == 0 {

@@ -55,14 +55,7 @@ fn main() {
             },
         );
         let readme = motion::readme_rotation_error_deg(&name);
-        let same = EncodeOptions {
-            max_rotation_error_deg: base
-                .report
-                .max_rotation_error_deg
-                .min(readme.unwrap_or(f64::INFINITY)),
-            max_translation_error: base.report.max_translation_error.min(0.0005),
-            ..Default::default()
-        };
+        let same = motion::budget_at_baseline(&name, &base);
         let (at, t_at) = run(&a, &same);
         let r = |e: &Encoded| {
             format!(

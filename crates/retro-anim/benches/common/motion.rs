@@ -1,6 +1,7 @@
 //! Reads the motion clips of `tests-data/motion/` (the canonical JSON that `retroanim dump`
 //! prints), for the encoder's test, benchmark and bench command.
 
+use retro_anim::encode::{EncodeOptions, Encoded};
 use retro_anim::{Animation, Channel};
 use serde_json::Value;
 use std::path::PathBuf;
@@ -37,6 +38,26 @@ pub fn readme_rotation_error_deg(clip: &str) -> Option<f64> {
         .trim_end_matches('°')
         .parse()
         .ok()
+}
+
+/// The budget "at the baseline's error" for clip `name`, whose baseline encode is `base`: its
+/// rotation error (the smaller of our measure and the README's figure, so that a file within
+/// it is within the baseline's error by either account) and its translation error, capped at
+/// the default budget (the baseline's translations wrap on hardware).
+#[allow(dead_code)]
+pub fn budget_at_baseline(name: &str, base: &Encoded) -> EncodeOptions {
+    let default = EncodeOptions::default();
+    EncodeOptions {
+        max_rotation_error_deg: base
+            .report
+            .max_rotation_error_deg
+            .min(readme_rotation_error_deg(name).unwrap_or(f64::INFINITY)),
+        max_translation_error: base
+            .report
+            .max_translation_error
+            .min(default.max_translation_error),
+        ..default
+    }
 }
 
 fn floats<const N: usize>(v: &Value) -> [f32; N] {
