@@ -594,11 +594,17 @@ fn read_gltf(
         &options,
         &buffers.unwrap_or_default(),
     )?;
-    found
-        .into_iter()
-        .map(|im| {
-            warn(py, &im.warnings())?;
-            Ok((im.name, Flat::new(&im.animation, None).into_py(py)?))
+    // The arrays are built without the GIL; only handing them to numpy needs it.
+    let flat = guarded(py, || {
+        found
+            .into_iter()
+            .map(|im| (im.warnings(), im.name, Flat::new(&im.animation, None)))
+            .collect::<Vec<_>>()
+    })?;
+    flat.into_iter()
+        .map(|(warnings, name, flat)| {
+            warn(py, &warnings)?;
+            Ok((name, flat.into_py(py)?))
         })
         .collect()
 }
