@@ -11,7 +11,7 @@ use retro_anim::{Error, Game};
 use serde_json::Value;
 use test_support::{
     assert_malformed_cases_fail, assert_same_text, case_input, flip_bits, manifest_cases_of,
-    vector_bytes, vector_files_bytes, vector_json, vector_text, with_u32,
+    set_bytes, vector_bytes, vector_files_bytes, vector_json, vector_text, with_u32,
 };
 
 /// MP1 (§3).
@@ -141,12 +141,11 @@ mod mp1 {
         #[test]
         fn bit_flipped_ancs_never_panic(
             which in 0usize..8,
-            flips in prop::collection::vec((any::<prop::sample::Index>(), 0u8..8), 1..6),
+            flips in prop::collection::vec((any::<usize>(), 0u8..8), 1..6),
             cut in any::<prop::sample::Index>(),
         ) {
             let inputs = vector_files_bytes(MP1, ".ancs");
             let mut bytes = inputs[which % inputs.len()].clone();
-            let flips: Vec<(usize, u8)> = flips.iter().map(|&(i, bit)| (i.index(bytes.len().max(1)), bit)).collect();
             flip_bits(&mut bytes, &flips);
             exercise_ancs(&bytes);
             exercise_ancs(&bytes[..cut.index(bytes.len() + 1)]);
@@ -334,14 +333,11 @@ mod mp2 {
         #[test]
         fn mutated_ancs_rewrite_exactly_and_never_panic(
             which in any::<bool>(),
-            flips in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..6),
+            flips in prop::collection::vec((any::<usize>(), any::<u8>()), 1..6),
             cut in any::<prop::sample::Index>(),
         ) {
             let mut bytes = vector_bytes(MP2, if which { "characters.ancs" } else { "ancs_spec_minimal.ancs" });
-            for (i, v) in flips {
-                let at = i.index(bytes.len());
-                bytes[at] = v;
-            }
+            set_bytes(&mut bytes, &flips);
             exercise(&bytes);
             exercise(&bytes[..cut.index(bytes.len() + 1)]);
         }

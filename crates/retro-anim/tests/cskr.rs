@@ -14,8 +14,8 @@ use retro_anim::{Anim, DecodeMode, Error, Game};
 use serde_json::Value;
 use std::collections::HashMap;
 use test_support::{
-    assert_same_text, f32s, flip_bits, manifest_cases_of, vector_bytes, vector_files_bytes,
-    vector_json, vector_text,
+    assert_same_text, f32s, flip_bits, manifest_cases_of, set_bytes, vector_bytes,
+    vector_files_bytes, vector_json, vector_text,
 };
 
 /// MP1 (§4): two trailer counts after the rules.
@@ -543,15 +543,12 @@ mod mp2 {
         #[test]
         fn mutated_files_rewrite_exactly_and_never_panic(
             which in 0usize..16,
-            flips in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..6),
+            flips in prop::collection::vec((any::<usize>(), any::<u8>()), 1..6),
         ) {
             for ext in [".cskr", ".cmdl"] {
                 let all = vector_files_bytes(MP2, ext);
                 let mut bytes = all[which % all.len()].clone();
-                for (i, v) in &flips {
-                    let at = i.index(bytes.len());
-                    bytes[at] = *v;
-                }
+                set_bytes(&mut bytes, &flips);
                 if let Ok(s) = Cskr::parse(&bytes, Game::Mp2) {
                     prop_assert_eq!(s.write(), bytes.clone());
                     let _ = s.to_json();

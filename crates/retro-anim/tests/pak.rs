@@ -12,8 +12,8 @@ use serde::Serialize;
 use serde_json::Value;
 use test_support::{
     assert_malformed_cases_fail, assert_same_text, case_input, flip_bits, malformed_cases_of,
-    manifest_cases_of, vector_bytes, vector_files, vector_files_bytes, vector_json, vector_text,
-    with_u32,
+    manifest_cases_of, set_bytes, vector_bytes, vector_files, vector_files_bytes, vector_json,
+    vector_text, with_u32,
 };
 
 /// MP1 (§1): zlib blocks.
@@ -376,11 +376,10 @@ mod mp1 {
         #[test]
         fn bit_flipped_paks_never_panic(
             which in 0usize..8,
-            flips in prop::collection::vec((any::<prop::sample::Index>(), 0u8..8), 1..6),
+            flips in prop::collection::vec((any::<usize>(), 0u8..8), 1..6),
         ) {
             let inputs = vector_files_bytes(MP1, ".pak");
             let mut bytes = inputs[which % inputs.len()].clone();
-            let flips: Vec<(usize, u8)> = flips.iter().map(|&(i, bit)| (i.index(bytes.len().max(1)), bit)).collect();
             flip_bits(&mut bytes, &flips);
             exercise_pak(&bytes);
         }
@@ -705,14 +704,11 @@ mod mp2 {
         #[test]
         fn mutated_paks_rewrite_exactly_and_never_panic(
             which in 0usize..16,
-            flips in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..6),
+            flips in prop::collection::vec((any::<usize>(), any::<u8>()), 1..6),
         ) {
             let inputs = vector_files_bytes(MP2, ".pak");
             let mut bytes = inputs[which % inputs.len()].clone();
-            for (i, v) in flips {
-                let at = i.index(bytes.len());
-                bytes[at] = v;
-            }
+            set_bytes(&mut bytes, &flips);
             exercise(&bytes);
         }
 

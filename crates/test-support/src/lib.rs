@@ -105,6 +105,18 @@ pub fn flip_bits(bytes: &mut [u8], flips: &[(usize, u8)]) {
     }
 }
 
+/// Sets the byte at `at` modulo the length to `value` for each pair: the other mutation of the
+/// property tests over vector files. Empty input stays empty.
+pub fn set_bytes(bytes: &mut [u8], edits: &[(usize, u8)]) {
+    let n = bytes.len();
+    if n == 0 {
+        return;
+    }
+    for &(at, value) in edits {
+        bytes[at % n] = value;
+    }
+}
+
 /// The bytes of a manifest case's `files.input`.
 pub fn case_input(set: &str, case: &serde_json::Value) -> Vec<u8> {
     let name = case["files"]["input"]
