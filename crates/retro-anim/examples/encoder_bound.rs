@@ -36,7 +36,7 @@
 mod motion;
 
 use rayon::prelude::*;
-use retro_anim::encode::{encode_v2, EncodeOptions};
+use retro_anim::encode::encode_v2;
 use retro_anim::math::{fast_sin_r, slerp_engine};
 use retro_anim::Animation;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -371,15 +371,7 @@ fn main() {
     println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
     for name in motion::clip_names() {
         let a = motion::clip(&name);
-        let base = encode_v2(
-            &a,
-            &EncodeOptions {
-                baseline: true,
-                ..Default::default()
-            },
-            None,
-        )
-        .expect("baseline encodes");
+        let base = motion::baseline(&a);
         let same = motion::budget_at_baseline(&name, &base);
         let theta = same.max_rotation_error_deg;
         let ours = encode_v2(&a, &same, None).expect("encodes");

@@ -47,13 +47,7 @@ fn main() {
                 (e, t, note)
             }
         };
-        let (base, _) = run(
-            &a,
-            &EncodeOptions {
-                baseline: true,
-                ..Default::default()
-            },
-        );
+        let base = motion::baseline(&a);
         let readme = motion::readme_rotation_error_deg(&name);
         let same = motion::budget_at_baseline(&name, &base);
         let (at, t_at) = run(&a, &same);

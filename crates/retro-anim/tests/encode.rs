@@ -2,11 +2,20 @@
 //! the budget, and every output passes the engine-rule checks.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
-use retro_anim::encode::{encode_v0, encode_v2, measure, EncodeOptions};
+use retro_anim::encode::{encode_v0, encode_v2, measure, EncodeOptions, Encoded};
 use retro_anim::verify::{verify, Severity};
 use retro_anim::{Anim, Animation, Channel, DecodeMode};
 use std::path::PathBuf;
 use test_support::axis_angle;
+
+/// The clip encoded by metaforce's rules (`--baseline`).
+fn baseline(a: &Animation) -> Encoded {
+    let opts = EncodeOptions {
+        baseline: true,
+        ..Default::default()
+    };
+    encode_v2(a, &opts, None).expect("the baseline encodes")
+}
 
 fn vector(name: &str) -> Animation {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -165,15 +174,7 @@ fn beats_the_baseline_at_the_same_error() {
         vector("v2_mf_smooth.anim"),
         vector("v0_medium.anim"),
     ] {
-        let base = encode_v2(
-            &a,
-            &EncodeOptions {
-                baseline: true,
-                ..Default::default()
-            },
-            None,
-        )
-        .unwrap();
+        let base = baseline(&a);
         // At the error the baseline reaches, ours is smaller, and drops frames to get there.
         let same = EncodeOptions {
             max_rotation_error_deg: base.report.max_rotation_error_deg,
@@ -233,15 +234,7 @@ fn translations_beyond_the_s16_range_of_the_baseline_multiplier() {
     // The root walks 40 units in steps of ~0.01: the baseline's multiplier (largest delta /
     // 32767) makes absolute values overflow 16 bits; ours takes the range into account.
     let a = synthetic(3, 120, 10.0);
-    let base = encode_v2(
-        &a,
-        &EncodeOptions {
-            baseline: true,
-            ..Default::default()
-        },
-        None,
-    )
-    .unwrap();
+    let base = baseline(&a);
     let findings = verify(&base.anim, &base.bytes);
     assert!(
         findings.iter().any(|f| f.rule == "s16-range"),

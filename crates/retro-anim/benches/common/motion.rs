@@ -40,6 +40,16 @@ pub fn readme_rotation_error_deg(clip: &str) -> Option<f64> {
         .ok()
 }
 
+/// `a` encoded by metaforce's rules (`--baseline`, spec §14.1).
+#[allow(dead_code)]
+pub fn baseline(a: &Animation) -> Encoded {
+    let opts = EncodeOptions {
+        baseline: true,
+        ..Default::default()
+    };
+    retro_anim::encode::encode_v2(a, &opts, None).expect("the baseline encodes")
+}
+
 /// The budget "at the baseline's error" for clip `name`, whose baseline encode is `base`: its
 /// rotation error (the smaller of our measure and the README's figure, so that a file within
 /// it is within the baseline's error by either account) and its translation error, capped at
