@@ -2,20 +2,15 @@
 //! the budget, and every output passes the engine-rule checks.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
-use retro_anim::encode::{encode_v0, encode_v2, measure, EncodeOptions, Encoded};
+use retro_anim::encode::{encode_v0, encode_v2, measure, EncodeOptions};
 use retro_anim::verify::{verify, Severity};
 use retro_anim::{Anim, Animation, Channel, DecodeMode};
 use std::path::PathBuf;
 use test_support::axis_angle;
 
-/// The clip encoded by metaforce's rules (`--baseline`).
-fn baseline(a: &Animation) -> Encoded {
-    let opts = EncodeOptions {
-        baseline: true,
-        ..Default::default()
-    };
-    encode_v2(a, &opts, None).expect("the baseline encodes")
-}
+#[path = "../benches/common/motion.rs"]
+mod motion;
+use motion::baseline;
 
 fn vector(name: &str) -> Animation {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
