@@ -441,6 +441,7 @@ def encode(
     keep_all_frames: bool = False,
     baseline: bool = False,
     min_bits: int = 0,
+    vector_norm: Literal["euclidean", "component"] = "euclidean",
 ) -> tuple[bytes, dict[str, Any]]: ...
 def export_gltf(
     anims: Union[Anim, Animation, Sequence[Union[Anim, Animation]]],
@@ -485,4 +486,5 @@ def import_gltf(
     max_position_error: Optional[float] = None,
     keep_all_frames: bool = False,
     min_bits: int = 0,
+    vector_norm: Literal["euclidean", "component"] = "euclidean",
 ) -> bytes: ...

@@ -6,7 +6,7 @@
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
 use retro_anim::cinf::Cinf;
-use retro_anim::encode::{encode_v2, floor, EncodeOptions};
+use retro_anim::encode::{encode_v2, floor, EncodeOptions, VectorNorm};
 use retro_anim::verify::{verify, Severity};
 use retro_anim::Anim;
 use retro_anim_gltf::import::{import, ImportOptions, Pick};
@@ -45,7 +45,7 @@ fn half_turn_keys_far_apart_encode_or_fail_cleanly() {
         let opts = EncodeOptions::default();
         let e = match encode_v2(a, &opts, Some(&cinf)) {
             Ok(e) => e,
-            Err(err) => panic!("{err} (floor {})", floor(a).unwrap()),
+            Err(err) => panic!("{err} (floor {})", floor(a, VectorNorm::Euclidean).unwrap()),
         };
         assert!(e.report.max_rotation_error_deg <= opts.max_rotation_error_deg);
         assert!(e.report.max_translation_error <= opts.max_translation_error);

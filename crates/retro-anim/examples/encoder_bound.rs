@@ -20,9 +20,16 @@
 //!   (exact, by interval propagation, with the 16-bit wrap), for every rotDiv from 1 to 32767,
 //!   and the file takes the best rotDiv. The scan skips a rotDiv once it cannot beat our own
 //!   encoder's bits per key: a file that exists.
-//! - Translations cost 0 bits; every channel costs 17 descriptor bytes (26 for bone 3, which
-//!   must have a translation), one w-sign bit per key, and nothing for a channel that stays
-//!   within θ of the identity.
+//! - Translations: each component's tube at a key holds the integers that some multiplier of
+//!   an interval puts within the translation budget of the clip (per component, which every
+//!   Euclidean budget also meets), and the least path widths over those tubes bound every
+//!   multiplier of the interval at once. A branch and bound over the multipliers of either sign
+//!   (halving every interval whose bound could still beat the best exact multiplier found) gives
+//!   the least translation bits of any file. A channel whose translation stays inside a box of
+//!   twice the budget costs nothing (it could rest on its skeleton's offset), except bone 3's.
+//! - Every channel costs 8 descriptor bytes and 9 per key block it stores, one w-sign bit per
+//!   key with a rotation, and nothing for a channel that stays within θ of the identity and
+//!   needs no translation.
 //!
 //! Frame dropping: a frame can only be left out if it lies inside a gap (a, b) such that the
 //! clip's translations at every frame inside are within twice the translation budget (the
@@ -36,9 +43,10 @@
 mod motion;
 
 use rayon::prelude::*;
+use retro_anim::anim::v2::KeyBlock;
 use retro_anim::encode::encode_v2;
 use retro_anim::math::{fast_sin_r, slerp_engine};
-use retro_anim::Animation;
+use retro_anim::{Anim, Animation};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// An integer interval, inclusive.
@@ -296,8 +304,197 @@ fn droppable_frames(a: &Animation, theta_deg: f64, translation_budget: f64) -> u
         .count()
 }
 
-/// The bound in bytes, with the rotDiv that gives it and its bits per key.
-fn bound(a: &Animation, theta_deg: f64, e_sin: f64, cutoff: u64) -> (u64, i64, u64) {
+/// One translation component's targets and the tolerance at each key: the budget (the README's
+/// per-component measure, which every Euclidean budget also meets) plus the rounding of the
+/// engine's f32 product.
+struct Track {
+    target: Vec<f64>,
+    tol: Vec<f64>,
+}
+
+/// The integers v in [-32768, 32768] (either sign of transMult, so one more than s16 holds)
+/// for which some multiplier m in [m1, m2] puts `v·m` within `tol` of `t`: a superset, for every
+/// m of the interval at once, of the integers that fit at that m.
+fn translation_tube(t: f64, tol: f64, m1: f64, m2: f64) -> Vec<Span> {
+    let mut spans = Vec::new();
+    // v > 0: v·m runs over [v·m1, v·m2].
+    let (lo, hi) = (
+        ((t - tol) / m2).ceil().max(1.0),
+        ((t + tol) / m1).floor().min(32768.0),
+    );
+    if lo <= hi {
+        spans.push((lo as i64, hi as i64));
+    }
+    // v < 0: v·m runs over [v·m2, v·m1].
+    let (lo, hi) = (
+        ((t - tol) / m1).ceil().max(-32768.0),
+        ((t + tol) / m2).floor().min(-1.0),
+    );
+    if lo <= hi {
+        spans.push((lo as i64, hi as i64));
+    }
+    if t.abs() <= tol {
+        spans.push((0, 0));
+    }
+    normalise(spans)
+}
+
+/// The least translation bits per key over every multiplier in [m1, m2], or in [−m2, −m1] with
+/// `negative` (a lower bound for each of them); None if no multiplier there holds every track,
+/// and `cap` once the sum reaches it.
+fn translation_bits_in(
+    tracks: &[Track],
+    m1: f64,
+    m2: f64,
+    negative: bool,
+    cap: u64,
+) -> Option<u64> {
+    let mut bits = 0u64;
+    for tr in tracks {
+        let tubes: Vec<Vec<Span>> = tr
+            .target
+            .iter()
+            .zip(&tr.tol)
+            .map(|(&t, &e)| {
+                // v·(−m) = (−v)·m. The two's-complement widths are not symmetric, so a path and
+                // its negation may differ by a bit.
+                let tube = translation_tube(t, e, m1, m2);
+                if negative {
+                    normalise(tube.into_iter().map(|(a, b)| (-b, -a)).collect())
+                } else {
+                    tube
+                }
+            })
+            .collect();
+        bits += u64::from(least_width(&tubes)?);
+        if bits >= cap {
+            return Some(cap);
+        }
+    }
+    Some(bits)
+}
+
+/// The least translation bits per key of any file, over every multiplier, with a multiplier that
+/// reaches it (up to the search's resolution), by branch and bound: each interval of
+/// multipliers gets the bound of [`translation_bits_in`]; the intervals that could still hold
+/// something below the best multiplier found so far are halved, until none is left or they are
+/// a few f32 steps wide (then the smallest interval bound is the answer).
+fn translation_bound(tracks: &[Track]) -> (u64, f64) {
+    let (pos, neg) = (
+        translation_bound_signed(tracks, false),
+        translation_bound_signed(tracks, true),
+    );
+    if neg.0 < pos.0 {
+        (neg.0, -neg.1)
+    } else {
+        pos
+    }
+}
+
+/// An interval of multipliers with its bound, and the exact bits at its midpoint.
+type Scored = (u64, (f64, f64), (u64, f64));
+
+/// [`translation_bound`] over the multipliers of one sign.
+fn translation_bound_signed(tracks: &[Track], negative: bool) -> (u64, f64) {
+    // A multiplier must let s16 reach the largest value, and one above the largest value leaves
+    // only 0 (which holds nothing that moves more than the budget from the origin).
+    let reach = |f: fn(f64, f64) -> f64| {
+        tracks
+            .iter()
+            .flat_map(|t| {
+                t.target
+                    .iter()
+                    .zip(&t.tol)
+                    .map(move |(&v, &e)| f(v.abs(), e))
+            })
+            .fold(0.0, f64::max)
+    };
+    let (m_lo, m_hi) = (reach(|v, e| (v - e) / 32768.0), reach(|v, e| v + e));
+    if m_lo <= 0.0 {
+        // Every value is within the budget of 0: the multiplier 0 stores nothing.
+        return (0, 0.0);
+    }
+    let exact = |m: f64| translation_bits_in(tracks, m, m, negative, u64::MAX).unwrap_or(u64::MAX);
+    let n = 4096;
+    let ratio = (m_hi / m_lo).powf(1.0 / n as f64);
+    let mut leaves: Vec<(f64, f64)> = (0..n)
+        .map(|i| (m_lo * ratio.powi(i), m_lo * ratio.powi(i + 1)))
+        .collect();
+    let mut best = (u64::MAX, 0.0);
+    let mut floor = u64::MAX;
+    while !leaves.is_empty() {
+        let cap = best.0;
+        let scored: Vec<Scored> = leaves
+            .par_iter()
+            .filter_map(|&(a, b)| {
+                let g = translation_bits_in(tracks, a, b, negative, cap)?;
+                let mid = (a * b).sqrt();
+                Some((g, (a, b), (exact(mid), mid)))
+            })
+            .collect();
+        for s in &scored {
+            if s.2 .0 < best.0 {
+                best = s.2;
+            }
+        }
+        let mut next = Vec::new();
+        for (g, (a, b), _) in scored {
+            if g >= best.0 {
+                continue;
+            }
+            // A few f32 steps wide: the interval's bound is as good as the search gets.
+            if b - a <= a * 1e-6 {
+                floor = floor.min(g);
+                continue;
+            }
+            let mid = (a * b).sqrt();
+            next.push((a, mid));
+            next.push((mid, b));
+        }
+        leaves = next;
+    }
+    (floor.min(best.0), best.1)
+}
+
+/// The translation tracks of `a` that any file must store: every component of a channel whose
+/// translation leaves a box of twice the budget (a channel that stays inside one could rest on
+/// its skeleton's offset), and all of bone 3's.
+fn translation_tracks(a: &Animation, budget: f64) -> (Vec<Track>, Vec<usize>) {
+    let mut tracks = Vec::new();
+    let mut channels = Vec::new();
+    for (c, ch) in a.channels.iter().enumerate() {
+        let Some(t) = &ch.translations else { continue };
+        let spread = (0..3).any(|j| {
+            let (lo, hi) = t.iter().fold((f64::MAX, f64::MIN), |(lo, hi), v| {
+                (lo.min(f64::from(v[j])), hi.max(f64::from(v[j])))
+            });
+            hi - lo > 2.0 * budget
+        });
+        if !spread && ch.bone_id != 3 {
+            continue;
+        }
+        channels.push(c);
+        for j in 0..3 {
+            let target: Vec<f64> = t.iter().map(|v| f64::from(v[j])).collect();
+            let tol = target
+                .iter()
+                .map(|v| budget + (v.abs() + budget) * f64::from(f32::EPSILON) + 1e-9)
+                .collect();
+            tracks.push(Track { target, tol });
+        }
+    }
+    (tracks, channels)
+}
+
+/// The bound in bytes, with the rotDiv that gives it and its rotation bits per key, for a file
+/// whose translations need at least `trans_bits` per key on the channels `translated`.
+fn bound(
+    a: &Animation,
+    theta_deg: f64,
+    e_sin: f64,
+    cutoff: u64,
+    (trans_bits, translated): (u64, &[usize]),
+) -> (u64, i64, u64) {
     let theta = theta_deg.to_radians();
     let chord = 2.0 * (theta / 4.0).sin();
     let channels: Vec<Vec<[f64; 4]>> = (0..a.channels.len())
@@ -315,7 +512,7 @@ fn bound(a: &Animation, theta_deg: f64, e_sin: f64, cutoff: u64) -> (u64, i64, u
     // Every rotDiv, in parallel. A rotDiv stops as soon as it cannot beat the best so far,
     // which starts at `cutoff` (a file that exists): first with per-component tubes, then,
     // if it still can, with each key's exact tubes (never wider, so never fewer bits).
-    let best = AtomicU64::new(cutoff);
+    let best = AtomicU64::new(cutoff.saturating_sub(trans_bits));
     let bits_at = |rot_div: i64, exact: bool| -> Option<u64> {
         let mut bits = 0u64;
         for &c in &moving {
@@ -352,52 +549,93 @@ fn bound(a: &Animation, theta_deg: f64, e_sin: f64, cutoff: u64) -> (u64, i64, u
         })
         .min();
     // Nothing below the cutoff: the bound is the cutoff itself.
-    let (bits, rot_div) = found.unwrap_or((cutoff, 0));
+    let (rot_bits, rot_div) = found.unwrap_or((cutoff.saturating_sub(trans_bits), 0));
     let keys = a.frames.len() as u64 - 1;
     let bitmap_words = (u64::from(*a.frames.last().expect("frames")) + 1).div_ceil(32);
-    let descriptors: u64 = moving
-        .iter()
-        .map(|&c| if a.channels[c].bone_id == 3 { 26 } else { 17 })
+    // A descriptor is 8 bytes and 9 per key block; a channel with neither block can go.
+    let descriptors: u64 = (0..a.channels.len())
+        .map(|c| {
+            let blocks = u64::from(moving.contains(&c)) + u64::from(translated.contains(&c));
+            if blocks == 0 {
+                0
+            } else {
+                8 + 9 * blocks
+            }
+        })
         .sum();
+    let bits = rot_bits + trans_bits;
     let bytes = 0x34 + 4 * bitmap_words + 8 + descriptors + 4 * (bits * keys).div_ceil(32);
-    (bytes, rot_div, bits)
+    (bytes, rot_div, rot_bits)
+}
+
+/// Our file's rotation bits (w sign and widths) and translation bits per key.
+fn our_bits(anim: &Anim) -> (u64, u64) {
+    let Anim::V2(v2) = anim else {
+        return (0, 0);
+    };
+    let widths = |b: &Option<KeyBlock>| {
+        b.as_ref()
+            .map_or(0, |b| b.components.iter().map(|c| u64::from(c.bits)).sum())
+    };
+    v2.channels.iter().fold((0, 0), |(r, t), c| {
+        (
+            r + widths(&c.rotation) + u64::from(c.rotation.is_some()),
+            t + widths(&c.translation),
+        )
+    })
 }
 
 fn main() {
     let e_sin = fast_sin_error();
     println!("FastSinR's largest error on the principal range: {e_sin:.3e}");
     println!();
-    println!("| clip | rotation error | droppable frames | lower bound | metaforce rules | ours | bound / metaforce | ours / metaforce |");
-    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
+    println!("| clip | rotation error | droppable frames | lower bound | metaforce rules | ours | bound / metaforce | ours / metaforce | ours / bound |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for name in motion::clip_names() {
         let a = motion::clip(&name);
         let base = motion::baseline(&a);
-        let same = motion::budget_at_baseline(&name, &base);
+        let same = motion::budget_at_baseline(&name, &a, &base);
         let theta = same.max_rotation_error_deg;
         let ours = encode_v2(&a, &same, None).expect("encodes");
+        let (our_rot, our_trans) = our_bits(&ours.anim);
         let dropped = droppable_frames(&a, theta, same.max_translation_error);
         let mf = base.report.bytes as f64;
+        let ours_bytes = ours.report.bytes as f64;
         // With frames that might be left out, the every-frame bound says nothing.
-        let (bound_cell, ratio_cell) = if dropped == 0 {
-            let (bytes, rot_div, bits) = bound(&a, theta, e_sin, ours.report.bits_per_key);
+        let (bound_cell, ratio_cells) = if dropped == 0 {
+            let (tracks, translated) = translation_tracks(&a, same.max_translation_error);
+            let (trans_bits, mult) = translation_bound(&tracks);
+            let (bytes, rot_div, rot_bits) = bound(
+                &a,
+                theta,
+                e_sin,
+                ours.report.bits_per_key,
+                (trans_bits, &translated),
+            );
             let at = if rot_div == 0 {
                 "no rotDiv beats our file".to_string()
             } else {
                 format!("rotDiv {rot_div}")
             };
             (
-                format!("{bytes} B ({at}, {bits} bits/key)"),
-                format!("{:.3}", bytes as f64 / mf),
+                format!(
+                    "{bytes} B ({at}, transMult {mult:.4e}; {rot_bits} + {trans_bits} bits/key)"
+                ),
+                format!(
+                    "{:.3} | {:.3} | {:.3}",
+                    bytes as f64 / mf,
+                    ours_bytes / mf,
+                    ours_bytes / bytes as f64
+                ),
             )
         } else {
-            ("—".to_string(), "—".to_string())
+            ("—".to_string(), format!("— | {:.3} | —", ours_bytes / mf))
         };
         println!(
-            "| {name} | {theta:.4}° | {dropped} of {} | {bound_cell} | {} B | {} B | {ratio_cell} | {:.3} |",
+            "| {name} | {theta:.4}° | {dropped} of {} | {bound_cell} | {} B | {} B ({our_rot} + {our_trans} bits/key) | {ratio_cells} |",
             a.frames.len(),
             base.report.bytes,
             ours.report.bytes,
-            ours.report.bytes as f64 / mf,
         );
     }
 }
@@ -471,5 +709,48 @@ mod tests {
         }
         // At rotDiv 10 one step is 18° of rotation: no triple is within 0.1°.
         assert!(key_tubes(q, theta, chord, fast_sin_error(), 10).is_none());
+    }
+
+    #[test]
+    fn a_translation_tube_holds_every_integer_that_fits_somewhere_in_its_interval() {
+        let (t, tol) = (0.3712, 0.0005);
+        // One multiplier: exactly the integers within the tolerance.
+        let m = 0.001;
+        let tube = translation_tube(t, tol, m, m);
+        for v in -500i64..=500 {
+            let inside = tube.iter().any(|&(a, b)| a <= v && v <= b);
+            assert_eq!((v as f64 * m - t).abs() <= tol, inside, "v = {v}");
+        }
+        // An interval: every integer that fits at any multiplier of it.
+        let (m1, m2) = (0.001, 0.00103);
+        let tube = translation_tube(t, tol, m1, m2);
+        for v in -500i64..=500 {
+            let fits = (0..=1000).any(|i| {
+                let m = m1 + (m2 - m1) * f64::from(i) / 1000.0;
+                (v as f64 * m - t).abs() <= tol
+            });
+            if fits {
+                assert!(tube.iter().any(|&(a, b)| a <= v && v <= b), "v = {v}");
+            }
+        }
+        // A value within the tolerance of 0 may be stored as 0 at any multiplier.
+        assert!(translation_tube(0.0002, tol, 5.0, 6.0).contains(&(0, 0)));
+    }
+
+    #[test]
+    fn the_translation_bound_takes_the_best_multiplier_of_either_sign() {
+        let track = |target: Vec<f64>| Track {
+            tol: vec![0.0005; target.len()],
+            target,
+        };
+        // A ramp of 0.01 a key: at −0.01 every delta is −1, which one bit holds ({−1, 0}); at
+        // +0.01 the deltas are +1 and need two. A constant 0.2 costs nothing at −0.01 (−20).
+        let ramp = track((0..50).map(|k| 0.01 * f64::from(k)).collect());
+        let still = track(vec![0.2; 50]);
+        let (bits, mult) = translation_bound(&[ramp, still]);
+        assert_eq!(bits, 1);
+        assert!((mult + 0.01).abs() < 1e-5, "{mult}");
+        // Nothing away from 0: no bits, no multiplier.
+        assert_eq!(translation_bound(&[track(vec![0.0001; 10])]), (0, 0.0));
     }
 }

@@ -4,7 +4,8 @@
 //! Per clip: our bytes and errors at the default budget, metaforce's rules (`--baseline`), and
 //! ours at the baseline's rotation error with a translation error of at most the smaller of the
 //! baseline's and the default budget, with the size ratio. Errors are measured on the engine's
-//! decode sampled at every original frame.
+//! decode sampled at every original frame; translations at the default budget as Euclidean
+//! distances (the default measure), the others per component (the README's measure).
 //!
 //! The budget "at the baseline's error" is the smaller of the baseline's error as this crate
 //! measures it and the figure `tests-data/motion/README.md` gives for the clip (measured by the
@@ -14,7 +15,7 @@
 #[path = "../benches/common/motion.rs"]
 mod motion;
 
-use retro_anim::encode::{encode_v2, floor, EncodeOptions, Encoded};
+use retro_anim::encode::{encode_v2, floor, measure, EncodeOptions, Encoded, VectorNorm};
 use std::time::Instant;
 
 fn run(a: &retro_anim::Animation, opts: &EncodeOptions) -> (Encoded, f64) {
@@ -24,7 +25,7 @@ fn run(a: &retro_anim::Animation, opts: &EncodeOptions) -> (Encoded, f64) {
 }
 
 fn main() {
-    println!("| clip | bones × frames | ours at 0.05° / 0.0005 | metaforce rules | ours at the baseline's error | ratio |");
+    println!("| clip | bones × frames | ours at 0.05° / 0.0005 (Euclidean) | metaforce rules (translation per component) | ours at the baseline's error (translation per component) | ratio |");
     println!("| --- | --- | --- | --- | --- | --- |");
     for name in motion::clip_names() {
         let a = motion::clip(&name);
@@ -34,7 +35,7 @@ fn main() {
         let (ours, t_ours, note) = match encode_v2(&a, &default, None) {
             Ok(e) => (e, t.elapsed().as_secs_f64(), String::new()),
             Err(_) => {
-                let fl = floor(&a).expect("floor");
+                let fl = floor(&a, VectorNorm::Euclidean).expect("floor");
                 let at = EncodeOptions {
                     max_rotation_error_deg: fl.rotation_deg,
                     ..default
@@ -47,10 +48,11 @@ fn main() {
                 (e, t, note)
             }
         };
-        let base = motion::baseline(&a);
+        let mut base = motion::baseline(&a);
         let readme = motion::readme_rotation_error_deg(&name);
-        let same = motion::budget_at_baseline(&name, &base);
+        let same = motion::budget_at_baseline(&name, &a, &base);
         let (at, t_at) = run(&a, &same);
+        base.report = measure(&a, &base.anim, None, VectorNorm::Component).expect("measures");
         let r = |e: &Encoded| {
             format!(
                 "{} B, {} of {} frames, {} bits/key, {:.4}° / {:.6}",

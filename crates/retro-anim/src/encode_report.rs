@@ -1,6 +1,6 @@
 //! How `retroanim encode` (and the Python package) print an [`EncodeReport`].
 
-use crate::encode::EncodeReport;
+use crate::encode::{EncodeReport, VectorNorm};
 use core::fmt::Write as _;
 
 impl EncodeReport {
@@ -23,13 +23,18 @@ impl EncodeReport {
             "  rotation error: max {:.5}°, mean {:.5}°",
             self.max_rotation_error_deg, self.mean_rotation_error_deg
         );
+        // The default measure goes unnamed.
+        let norm = match self.vector_norm {
+            VectorNorm::Euclidean => "",
+            VectorNorm::Component => " (largest component)",
+        };
         let _ = writeln!(
             s,
-            "  translation error: max {:.7}, mean {:.7}",
+            "  translation error{norm}: max {:.7}, mean {:.7}",
             self.max_translation_error, self.mean_translation_error
         );
         if let (Some(max), Some(mean)) = (self.max_scale_error, self.mean_scale_error) {
-            let _ = writeln!(s, "  scale error: max {max:.7}, mean {mean:.7}");
+            let _ = writeln!(s, "  scale error{norm}: max {max:.7}, mean {mean:.7}");
         }
         if let Some(m) = self.max_model_position_error {
             let _ = writeln!(s, "  model-space joint position error: max {m:.7}");
@@ -66,6 +71,7 @@ mod json_form {
         #[serde(skip_serializing_if = "Option::is_none")]
         mean_scale_error: Option<f64>,
         max_model_position_error: Option<f64>,
+        vector_norm: &'static str,
         notes: crate::json::Inline<&'a [String]>,
     }
 
@@ -90,6 +96,7 @@ mod json_form {
                 max_scale_error: self.max_scale_error,
                 mean_scale_error: self.mean_scale_error,
                 max_model_position_error: self.max_model_position_error,
+                vector_norm: self.vector_norm.name(),
                 notes: crate::json::Inline(&self.notes),
             })
         }

@@ -57,6 +57,7 @@ pub mod encode {
     pub use crate::anim::v0::encode::encode_v0;
     pub use crate::anim::v2::encode::{
         encode_v2, floor, measure, rotation_error_deg, EncodeOptions, EncodeReport, Encoded, Floor,
+        VectorNorm,
     };
 }
 mod encode_report;

@@ -2,7 +2,7 @@
 //! the budget, and every output passes the engine-rule checks.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
-use retro_anim::encode::{encode_v0, encode_v2, measure, EncodeOptions};
+use retro_anim::encode::{encode_v0, encode_v2, measure, EncodeOptions, VectorNorm};
 use retro_anim::verify::{verify, Severity};
 use retro_anim::{Anim, Animation, Channel, DecodeMode};
 use std::path::PathBuf;
@@ -116,6 +116,7 @@ fn vectors_reencode_within_budget_and_game_safe() {
             &a,
             &Anim::parse(&e.bytes, retro_anim::Game::Mp1).unwrap(),
             None,
+            VectorNorm::Euclidean,
         )
         .unwrap();
         assert_eq!(

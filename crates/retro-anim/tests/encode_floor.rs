@@ -8,15 +8,18 @@
 mod motion;
 
 use proptest::prelude::*;
-use retro_anim::encode::{encode_v2, floor, rotation_error_deg, EncodeOptions, Encoded};
+use retro_anim::encode::{
+    encode_v2, floor, rotation_error_deg, EncodeOptions, Encoded, VectorNorm,
+};
 use retro_anim::sample::{sample, Interpolation};
 use retro_anim::verify::{verify, Severity};
 use retro_anim::{Anim, Animation, Channel, DecodeMode};
 use test_support::axis_angle;
 
-/// The largest rotation (°) and translation errors of an encoded file, measured here from the
-/// bytes with the public decoder and sampler (independently of the encoder's own report).
-fn engine_errors(original: &Animation, bytes: &[u8]) -> (f64, f64) {
+/// The largest rotation (°) and translation errors of an encoded file (the translation's in
+/// `norm`), measured here from the bytes with the public decoder and sampler (independently of
+/// the encoder's own report).
+fn engine_errors(original: &Animation, bytes: &[u8], norm: VectorNorm) -> (f64, f64) {
     let dec = Anim::parse(bytes, retro_anim::Game::Mp1)
         .unwrap()
         .decode(DecodeMode::Engine)
@@ -29,10 +32,11 @@ fn engine_errors(original: &Animation, bytes: &[u8]) -> (f64, f64) {
             r = r.max(rotation_error_deg(s.rotation, c.rotations[fi]));
             if let Some(tr) = &c.translations {
                 let have = s.translation.unwrap();
-                let d: f64 = (0..3)
-                    .map(|j| (f64::from(have[j]) - f64::from(tr[fi][j])).powi(2))
-                    .sum();
-                t = t.max(d.sqrt());
+                let d = (0..3).map(|j| (f64::from(have[j]) - f64::from(tr[fi][j])).abs());
+                t = t.max(match norm {
+                    VectorNorm::Euclidean => d.map(|x| x * x).sum::<f64>().sqrt(),
+                    VectorNorm::Component => d.fold(0.0, f64::max),
+                });
             }
         }
     }
@@ -41,7 +45,7 @@ fn engine_errors(original: &Animation, bytes: &[u8]) -> (f64, f64) {
 
 /// Checks one encode: within budget by the independent measurement, game-safe, byte-exact.
 fn check(a: &Animation, e: &Encoded, br: f64, bt: f64, what: &str) {
-    let (r, t) = engine_errors(a, &e.bytes);
+    let (r, t) = engine_errors(a, &e.bytes, e.report.vector_norm);
     assert!(r <= br && t <= bt, "{what}: {r}° / {t} above {br}° / {bt}");
     let anim = Anim::parse(&e.bytes, retro_anim::Game::Mp1).unwrap();
     assert_eq!(anim.write(), e.bytes, "{what}: rewrite");
@@ -186,11 +190,13 @@ fn clip(s: &Spec) -> Animation {
 proptest! {
     #![proptest_config(ProptestConfig { cases: test_support::proptest_cases(24), ..ProptestConfig::default() })]
 
-    /// At the floor, a little above it, and at a loose budget: always encoded, never above.
+    /// At the floor, a little above it, and at a loose budget: always encoded, never above,
+    /// with translations measured either way.
     #[test]
-    fn budgets_at_or_above_the_floor_are_met(s in spec(), over in 0.0f64..2.0, loose in 0.02f64..2.0) {
+    fn budgets_at_or_above_the_floor_are_met(s in spec(), over in 0.0f64..2.0, loose in 0.02f64..2.0, component in any::<bool>()) {
         let a = clip(&s);
-        let fl = floor(&a).unwrap();
+        let norm = if component { VectorNorm::Component } else { VectorNorm::Euclidean };
+        let fl = floor(&a, norm).unwrap();
         prop_assert!(fl.rotation_deg.is_finite() && fl.translation.is_finite());
         for (br, bt) in [
             (fl.rotation_deg, fl.translation),
@@ -200,11 +206,14 @@ proptest! {
             let opts = EncodeOptions {
                 max_rotation_error_deg: br,
                 max_translation_error: bt,
+                vector_norm: norm,
                 ..Default::default()
             };
             let e = encode_v2(&a, &opts, None);
-            prop_assert!(e.is_ok(), "{:?} at {}° / {} (floor {})", e.err(), br, bt, fl);
-            check(&a, &e.unwrap(), br, bt, "random clip");
+            prop_assert!(e.is_ok(), "{:?} at {}° / {} {:?} (floor {})", e.err(), br, bt, norm, fl);
+            let e = e.unwrap();
+            prop_assert_eq!(e.report.vector_norm, norm);
+            check(&a, &e, br, bt, "random clip");
         }
         // Below the floor: refused, naming the floor.
         if fl.rotation_deg > 1e-6 {
@@ -259,6 +268,36 @@ fn motion_clips_at_the_default_budget() {
     }
 }
 
+/// Measured per component (the motion README's measure), the same translation budget leaves
+/// each component √3 times the room it has as a distance: the walk at the baseline's error
+/// comes out smaller, and within the budget by that measure.
+#[test]
+fn a_per_component_budget_gives_a_smaller_file_within_it() {
+    let name = "walk24x120";
+    let a = motion::clip(name);
+    let base = motion::baseline(&a);
+    let component = motion::budget_at_baseline(name, &a, &base);
+    assert_eq!(component.vector_norm, VectorNorm::Component);
+    let euclidean = EncodeOptions {
+        vector_norm: VectorNorm::Euclidean,
+        ..component.clone()
+    };
+    let (br, bt) = (
+        component.max_rotation_error_deg,
+        component.max_translation_error,
+    );
+    let c = encode_v2(&a, &component, None).unwrap();
+    let e = encode_v2(&a, &euclidean, None).unwrap();
+    check(&a, &c, br, bt, "per component");
+    check(&a, &e, br, bt, "as a distance");
+    assert!(
+        c.report.bytes < e.report.bytes,
+        "{} B per component, {} B as a distance",
+        c.report.bytes,
+        e.report.bytes
+    );
+}
+
 /// On the idle clip one bone near 180° (bone 13, |w| down to 0.0017) fits the divisor grid's
 /// steps of 1.25 first at 20,747, but fits at about half that too, where the other bones need
 /// only 5,658: the scan below the grid's first fit must find such a divisor (it takes the file
@@ -279,7 +318,7 @@ fn a_coarser_divisor_than_the_grids_first_fit_is_found() {
 fn the_sweep_meets_the_default_budget_below_its_every_frame_floor() {
     let opts = EncodeOptions::default();
     let (a, e) = default_encode("sweep180x300");
-    let fl = floor(&a).unwrap();
+    let fl = floor(&a, VectorNorm::Euclidean).unwrap();
     assert!(fl.rotation_deg > opts.max_rotation_error_deg, "floor {fl}");
     assert!(
         e.report.frames_kept < e.report.frames_total,

@@ -7,7 +7,9 @@
 
 use proptest::prelude::*;
 use retro_anim::anim::AnimV2;
-use retro_anim::encode::{encode_v0, encode_v2, floor, rotation_error_deg, EncodeOptions, Encoded};
+use retro_anim::encode::{
+    encode_v0, encode_v2, floor, rotation_error_deg, EncodeOptions, Encoded, VectorNorm,
+};
 use retro_anim::sample::{sample, Interpolation};
 use retro_anim::verify::{verify, Severity};
 use retro_anim::{Anim, Animation, Channel, DecodeMode, Game};
@@ -286,7 +288,7 @@ fn scale_budget_is_honoured_and_refused_below_the_floor() {
         }],
         ..Animation::default()
     };
-    let fl = floor(&a).unwrap();
+    let fl = floor(&a, VectorNorm::Euclidean).unwrap();
     assert!(fl.scale_multiplier.is_some() && fl.scale > 0.0, "{fl}");
     for budget in [fl.scale, 0.01, 0.1] {
         let opts = EncodeOptions {
@@ -432,7 +434,7 @@ proptest! {
     #[test]
     fn mp2_budgets_at_or_above_the_floor_are_met(s in spec(), over in 0.0f64..2.0, loose in 0.02f64..2.0) {
         let a = clip(&s);
-        let fl = floor(&a).unwrap();
+        let fl = floor(&a, VectorNorm::Euclidean).unwrap();
         for (br, bt, bs) in [
             (fl.rotation_deg, fl.translation, fl.scale),
             (fl.rotation_deg * (1.0 + over), fl.translation * (1.0 + over), fl.scale * (1.0 + over)),

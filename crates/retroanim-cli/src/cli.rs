@@ -255,6 +255,25 @@ impl VersionArg {
     }
 }
 
+/// `--vector-norm` of the encoders: how translation and scale errors are measured.
+#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq, Default)]
+pub enum NormArg {
+    /// The Euclidean distance.
+    #[default]
+    Euclidean,
+    /// The largest per-component difference (how metaforce comparisons measure).
+    Component,
+}
+
+impl From<NormArg> for retro_anim::encode::VectorNorm {
+    fn from(n: NormArg) -> Self {
+        match n {
+            NormArg::Euclidean => retro_anim::encode::VectorNorm::Euclidean,
+            NormArg::Component => retro_anim::encode::VectorNorm::Component,
+        }
+    }
+}
+
 /// `--force`: allow an output to replace an input.
 #[derive(Args, Debug, Clone, Copy, Default)]
 pub struct ForceFlag {

@@ -277,6 +277,29 @@ fn dump_edit_encode_verify() {
     );
     let v = run(&["verify", anim.to_str().unwrap()]);
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+    assert_eq!(report["vector_norm"], "euclidean");
+    // Translations measured per component: within the budget by that measure, no larger here.
+    let per = dir.join("per_component.anim");
+    let enc = run(&[
+        "encode",
+        json.to_str().unwrap(),
+        "-o",
+        per.to_str().unwrap(),
+        "--vector-norm",
+        "component",
+        "--json",
+    ]);
+    assert!(
+        enc.status.success(),
+        "{}",
+        String::from_utf8_lossy(&enc.stderr)
+    );
+    let per_report: serde_json::Value = serde_json::from_slice(&enc.stdout).unwrap();
+    assert_eq!(per_report["vector_norm"], "component");
+    assert!(per_report["max_translation_error"].as_f64().unwrap() <= 0.0005);
+    assert!(per_report["bytes"].as_u64().unwrap() <= report["bytes"].as_u64().unwrap());
+    let v = run(&["verify", per.to_str().unwrap()]);
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
     // Version 0 as well.
     let v0 = dir.join("out0.anim");
     let enc = run(&[

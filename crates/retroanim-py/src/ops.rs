@@ -14,7 +14,7 @@ use pyo3::pybacked::PyBackedBytes;
 use pyo3::types::{PyBytes, PyDict, PyString};
 use retro_anim::cinf::Cinf;
 use retro_anim::detect::{detect, Hints};
-use retro_anim::encode::{encode_v0, encode_v2, EncodeOptions, EncodeReport, Encoded};
+use retro_anim::encode::{encode_v0, encode_v2, EncodeOptions, EncodeReport, Encoded, VectorNorm};
 use retro_anim::file::{AnyFile, VerifyOptions};
 use retro_anim::pose::{pose_document, PoseArrays, PoseDocument, PoseOptions, PoseRequest, Rig};
 use retro_anim::{Animation, DecodeMode};
@@ -311,6 +311,15 @@ impl Budget {
     }
 }
 
+/// The norm named by ``vector_norm``.
+fn norm(name: &str) -> PyResult<VectorNorm> {
+    VectorNorm::from_name(name).ok_or_else(|| {
+        value_error(format!(
+            "vector_norm must be \"euclidean\" or \"component\", not {name:?}"
+        ))
+    })
+}
+
 /// The encoder's report as a dict (the members of ``retroanim encode --json`` but ``output``).
 fn report_dict<'py>(py: Python<'py>, r: &EncodeReport) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -325,6 +334,7 @@ fn report_dict<'py>(py: Python<'py>, r: &EncodeReport) -> PyResult<Bound<'py, Py
     d.set_item("max_translation_error", r.max_translation_error)?;
     d.set_item("mean_translation_error", r.mean_translation_error)?;
     d.set_item("max_model_position_error", r.max_model_position_error)?;
+    d.set_item("vector_norm", r.vector_norm.name())?;
     d.set_item("notes", r.notes.clone())?;
     Ok(d)
 }
@@ -349,13 +359,15 @@ enum EncodeInput<'py> {
 /// ``(bytes, report)`` where ``report`` is a dict: ``bytes``,
 /// ``frames_kept``, ``frames_total``, ``bits_per_key``, ``rotation_divisor``,
 /// ``translation_multiplier``, ``max_rotation_error_deg``, ``mean_rotation_error_deg``,
-/// ``max_translation_error``, ``mean_translation_error``, ``max_model_position_error`` and
-/// ``notes``.
+/// ``max_translation_error``, ``mean_translation_error``, ``max_model_position_error``,
+/// ``vector_norm`` and ``notes``. ``vector_norm`` says how translation and scale errors are
+/// measured: ``"euclidean"`` (the distance) or ``"component"`` (the largest per-component
+/// difference, as metaforce comparisons measure; looser, so smaller files).
 #[pyfunction]
 #[pyo3(signature = (
     animation, *, skeleton = None, version = 2, max_rotation_error = 0.05,
     max_translation_error = 0.0005, max_scale_error = 0.0005, max_position_error = None,
-    keep_all_frames = false, baseline = false, min_bits = 0
+    keep_all_frames = false, baseline = false, min_bits = 0, vector_norm = "euclidean"
 ))]
 #[allow(clippy::too_many_arguments)]
 fn encode<'py>(
@@ -370,6 +382,7 @@ fn encode<'py>(
     keep_all_frames: bool,
     baseline: bool,
     min_bits: u8,
+    vector_norm: &str,
 ) -> PyResult<(Bound<'py, PyBytes>, Bound<'py, PyDict>)> {
     let options = EncodeOptions {
         max_rotation_error_deg: max_rotation_error,
@@ -378,6 +391,7 @@ fn encode<'py>(
         keep_all_frames,
         baseline,
         max_position_error,
+        vector_norm: norm(vector_norm)?,
     };
     let budget = Budget::new(version, options, min_bits, skeleton.is_some())?;
     let a = match animation {
@@ -619,7 +633,7 @@ fn read_gltf(
     data, skeleton, *, animation = None, fps = None, map = None, keep_z_up = false,
     buffers = None, looping = false, evnt = None, version = 2, max_rotation_error = 0.05,
     max_translation_error = 0.0005, max_scale_error = 0.0005, max_position_error = None,
-    keep_all_frames = false, min_bits = 0
+    keep_all_frames = false, min_bits = 0, vector_norm = "euclidean"
 ))]
 #[allow(clippy::too_many_arguments)]
 fn import_gltf<'py>(
@@ -640,6 +654,7 @@ fn import_gltf<'py>(
     max_position_error: Option<f64>,
     keep_all_frames: bool,
     min_bits: u8,
+    vector_norm: &str,
 ) -> PyResult<Bound<'py, PyBytes>> {
     let options = EncodeOptions {
         max_rotation_error_deg: max_rotation_error,
@@ -647,6 +662,7 @@ fn import_gltf<'py>(
         max_scale_error,
         keep_all_frames,
         max_position_error,
+        vector_norm: norm(vector_norm)?,
         ..EncodeOptions::default()
     };
     let budget = Budget::new(version, options, min_bits, true)?;

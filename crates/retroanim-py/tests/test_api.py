@@ -74,9 +74,9 @@ def quat_angle_deg(a, b):
     return np.degrees(4 * np.arctan2(np.linalg.norm(a - b, axis=-1), np.linalg.norm(a + b, axis=-1)))
 
 
-def measured_errors(original, data):
-    """Largest rotation (degrees) and translation error of the encoded file, sampled as the
-    engine samples it at every original key's time, against the original keys."""
+def measured_errors(original, data, norm="euclidean"):
+    """Largest rotation (degrees) and translation error (in ``norm``) of the encoded file,
+    sampled as the engine samples it at every original key's time, against the original keys."""
     encoded = ra.Anim.from_bytes(data)
     times = (original.frames * np.float32(original.interval)).astype(np.float32)
     p = ra.pose(encoded, None, times)
@@ -86,7 +86,8 @@ def measured_errors(original, data):
         j = col[bone]
         rot = max(rot, quat_angle_deg(original.rotations[c], p.rotations[:, j]).max())
         if original.has_translation[c]:
-            d = np.linalg.norm(original.translations[c].astype(np.float64) - p.translations[:, j], axis=-1)
+            diff = original.translations[c].astype(np.float64) - p.translations[:, j]
+            d = np.linalg.norm(diff, axis=-1) if norm == "euclidean" else np.abs(diff).max(axis=-1)
             tr = max(tr, d.max())
     return rot, tr
 
@@ -146,6 +147,30 @@ def test_encode_from_curves_dicts_and_text_agree(cli, tmp_path):
     cli_report = json.loads(r.stdout)
     assert cli_report.pop("output") == str(out)
     assert cli_report == report
+
+
+def test_encode_measures_translations_per_component_when_asked(cli, tmp_path):
+    a = curves(10, 40, seed=5)
+    budget = 0.002
+    data, report = ra.encode(a, max_translation_error=budget, vector_norm="component")
+    assert report["vector_norm"] == "component"
+    assert report["max_translation_error"] <= budget
+    _, tr = measured_errors(a, data, norm="component")
+    assert tr <= budget + 1e-6
+    # Each component gets the whole budget instead of budget/√3: no larger a file here.
+    euclidean, e_report = ra.encode(a, max_translation_error=budget)
+    assert e_report["vector_norm"] == "euclidean"
+    assert len(data) <= len(euclidean)
+    src = tmp_path / "curves.json"
+    src.write_text(a.to_json())
+    out = tmp_path / "curves.anim"
+    r = cli("encode", src, "-o", out, "--max-translation-error", str(budget), "--vector-norm", "component", "--json")
+    assert out.read_bytes() == data
+    cli_report = json.loads(r.stdout)
+    assert cli_report.pop("output") == str(out)
+    assert cli_report == report
+    with pytest.raises(ValueError, match="vector_norm"):
+        ra.encode(a, vector_norm="manhattan")
 
 
 def test_encode_version0_keeps_the_floats():

@@ -1,7 +1,7 @@
 //! Reads the motion clips of `tests-data/motion/` (the canonical JSON that `retroanim dump`
 //! prints), for the encoder's test, benchmark and bench command.
 
-use retro_anim::encode::{EncodeOptions, Encoded};
+use retro_anim::encode::{EncodeOptions, Encoded, VectorNorm};
 use retro_anim::{Animation, Channel};
 use serde_json::Value;
 use std::path::PathBuf;
@@ -53,19 +53,21 @@ pub fn baseline(a: &Animation) -> Encoded {
 /// The budget "at the baseline's error" for clip `name`, whose baseline encode is `base`: its
 /// rotation error (the smaller of our measure and the README's figure, so that a file within
 /// it is within the baseline's error by either account) and its translation error, capped at
-/// the default budget (the baseline's translations wrap on hardware).
+/// the default budget (the baseline's translations wrap on hardware). Translations are
+/// measured as the README measures them: the largest per-component difference.
 #[allow(dead_code)]
-pub fn budget_at_baseline(name: &str, base: &Encoded) -> EncodeOptions {
+pub fn budget_at_baseline(name: &str, a: &Animation, base: &Encoded) -> EncodeOptions {
     let default = EncodeOptions::default();
+    let base_translation = retro_anim::encode::measure(a, &base.anim, None, VectorNorm::Component)
+        .expect("the baseline measures")
+        .max_translation_error;
     EncodeOptions {
         max_rotation_error_deg: base
             .report
             .max_rotation_error_deg
             .min(readme_rotation_error_deg(name).unwrap_or(f64::INFINITY)),
-        max_translation_error: base
-            .report
-            .max_translation_error
-            .min(default.max_translation_error),
+        max_translation_error: base_translation.min(default.max_translation_error),
+        vector_norm: VectorNorm::Component,
         ..default
     }
 }

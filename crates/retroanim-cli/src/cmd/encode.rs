@@ -1,6 +1,6 @@
 //! `retroanim encode` and `retroanim recompress`.
 
-use crate::cli::{ForceFlag, GameFlag, VersionArg};
+use crate::cli::{ForceFlag, GameFlag, NormArg, VersionArg};
 use crate::io::{check_not_input, emit, load_cinf, load_decoded, read, write_atomic};
 use anyhow::{bail, Context, Result};
 use retro_anim::cinf::Cinf;
@@ -29,6 +29,10 @@ pub struct BudgetFlags {
     /// per-channel budgets are tightened until every joint stays within it.
     #[arg(long, requires = "skeleton")]
     pub max_position_error: Option<f64>,
+    /// How translation and scale errors are measured: the distance, or the largest
+    /// per-component difference (looser by up to √3, so smaller files at the same number).
+    #[arg(long, value_enum, default_value = "euclidean")]
+    pub vector_norm: NormArg,
     /// Keep every frame (no frame dropping through the bitmap).
     #[arg(long)]
     pub keep_all_frames: bool,
@@ -47,6 +51,7 @@ impl BudgetFlags {
             keep_all_frames: self.keep_all_frames,
             baseline,
             max_position_error: self.max_position_error,
+            vector_norm: self.vector_norm.into(),
         }
     }
 

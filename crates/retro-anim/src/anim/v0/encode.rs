@@ -2,7 +2,7 @@
 
 use crate::anim::v0::AnimV0;
 use crate::anim::v2::encode::prepare::{continuous_hemispheres, prepare};
-use crate::anim::v2::encode::{finish, Encoded};
+use crate::anim::v2::encode::{finish, Encoded, VectorNorm};
 use crate::anim::{Anim, CharAnimTime};
 use crate::animation::Animation;
 use crate::cinf::Cinf;
@@ -108,5 +108,5 @@ pub fn encode_v0(input: &Animation, skeleton: Option<&Cinf>) -> Result<Encoded> 
         evnt_id,
         trailing: Vec::new(),
     };
-    finish(&a, Anim::V0(v0), notes, skeleton)
+    finish(&a, Anim::V0(v0), notes, skeleton, VectorNorm::Euclidean)
 }

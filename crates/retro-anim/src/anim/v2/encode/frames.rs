@@ -2,9 +2,9 @@
 //! frame may go when the engine's blend of its neighbours reproduces it.
 
 use super::build::duration_for;
-use super::measure::{rotation_error_deg, translation_error, Walker};
+use super::measure::{rotation_error_deg, Walker};
 use super::prepare::dot;
-use super::Budget;
+use super::{Budget, VectorNorm};
 use crate::animation::{Animation, Channel};
 use crate::math::{lerp_engine, slerp_engine, Vec3};
 
@@ -40,7 +40,7 @@ fn segment_ok(a: &Animation, i: usize, j: usize, b: Budget) -> bool {
             let t = blend_t(a.frames[f], p, n, a.interval);
             rotation_error_deg(slerp_engine(ra, rb, t), c.rotations[f]) <= b.rot
                 && vecs.iter().all(|&(o, bv)| {
-                    o.is_none_or(|o| translation_error(lerp_engine(o[i], o[j], t), o[f]) <= bv)
+                    o.is_none_or(|o| b.norm.distance(lerp_engine(o[i], o[j], t), o[f]) <= bv)
                 })
         })
     })
@@ -83,8 +83,13 @@ pub(crate) fn select_frames(a: &Animation, b: Budget) -> Vec<usize> {
 }
 
 /// Per channel and stored segment, the largest error of the blend of the exact keys:
-/// `[rotation°, translation, scale]`, indexed by the segment's first stored key.
-pub(crate) fn segment_errors(a: &Animation, kept: &[usize]) -> Vec<Vec<[f64; 3]>> {
+/// `[rotation°, translation, scale]` (the last two in `norm`), indexed by the segment's first
+/// stored key.
+pub(crate) fn segment_errors(
+    a: &Animation,
+    kept: &[usize],
+    norm: VectorNorm,
+) -> Vec<Vec<[f64; 3]>> {
     a.channels
         .iter()
         .map(|c| {
@@ -101,8 +106,8 @@ pub(crate) fn segment_errors(a: &Animation, kept: &[usize]) -> Vec<Vec<[f64; 3]>
                         ));
                         for (slot, o) in [(1, &c.translations), (2, &c.scales)] {
                             if let Some(o) = o {
-                                e[slot] = e[slot]
-                                    .max(translation_error(lerp_engine(o[i], o[j], t), o[f]));
+                                e[slot] =
+                                    e[slot].max(norm.distance(lerp_engine(o[i], o[j], t), o[f]));
                             }
                         }
                     }

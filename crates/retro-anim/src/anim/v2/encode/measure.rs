@@ -1,12 +1,12 @@
 //! How close an encoded file is to its input, as the engine decodes and samples it at every
 //! original frame.
 
-use super::EncodeReport;
+use super::{EncodeReport, VectorNorm};
 use crate::anim::{Anim, DecodeMode};
 use crate::animation::{Animation, Channel};
 use crate::cinf::Cinf;
 use crate::error::{Error, Result};
-use crate::math::{Quat, Vec3};
+use crate::math::Quat;
 use crate::pose::{pose, PoseMode};
 use crate::sample::{sample_channel, Interpolation, KeyPair};
 
@@ -40,15 +40,6 @@ pub fn rotation_error_deg(shown: Quat, want: Quat) -> f64 {
         sum += (x + y) * (x + y);
     }
     4.0 * diff.sqrt().atan2(sum.sqrt()).to_degrees()
-}
-
-/// Euclidean distance between two translations.
-pub(crate) fn translation_error(a: Vec3, b: Vec3) -> f64 {
-    a.iter()
-        .zip(&b)
-        .map(|(x, y)| (f64::from(*x) - f64::from(*y)).powi(2))
-        .sum::<f64>()
-        .sqrt()
 }
 
 /// The engine's time → key mapping of version 2 (spec §4.3) for non-decreasing times: the walk
@@ -145,19 +136,22 @@ impl Tally {
     }
 }
 
-/// Measures an encoded file against the original keys, as the engine decodes and samples it.
+/// Measures an encoded file against the original keys, as the engine decodes and samples it,
+/// with translation and scale errors in `norm`.
 pub fn measure(
     original: &Animation,
     encoded: &Anim,
     skeleton: Option<&Cinf>,
+    norm: VectorNorm,
 ) -> Result<EncodeReport> {
-    measure_detail(original, encoded, skeleton).map(|m| m.report)
+    measure_detail(original, encoded, skeleton, norm).map(|m| m.report)
 }
 
 pub(crate) fn measure_detail(
     original: &Animation,
     encoded: &Anim,
     skeleton: Option<&Cinf>,
+    norm: VectorNorm,
 ) -> Result<Measured> {
     let dec = encoded.decode(DecodeMode::Engine)?;
     let mut index = [usize::MAX; 256];
@@ -198,14 +192,11 @@ pub(crate) fn measure_detail(
             let at = (c.bone_id, f);
             rot.add(rotation_error_deg(s.rotation, c.rotations[fi]), at);
             if let Some(t) = &c.translations {
-                trans.add(
-                    translation_error(s.translation.unwrap_or([0.0; 3]), t[fi]),
-                    at,
-                );
+                trans.add(norm.distance(s.translation.unwrap_or([0.0; 3]), t[fi]), at);
             }
             if let Some(t) = &c.scales {
                 // Without a scale block the engine's scale is 1.
-                scale.add(translation_error(s.scale.unwrap_or([1.0; 3]), t[fi]), at);
+                scale.add(norm.distance(s.scale.unwrap_or([1.0; 3]), t[fi]), at);
             }
         }
         if let (Some(cinf), Some(m)) = (skeleton, max_m.as_mut()) {
@@ -214,7 +205,9 @@ pub(crate) fn measure_detail(
                 let want = pose_at_key(original, cinf, fi, mode);
                 let have = pose(&dec, cinf, ts, mode, Interpolation::Engine);
                 for (a, b) in want.iter().zip(&have) {
-                    *m = m.max(translation_error(a.model_translation, b.model_translation));
+                    *m = m.max(
+                        VectorNorm::Euclidean.distance(a.model_translation, b.model_translation),
+                    );
                 }
             }
         }
@@ -246,6 +239,7 @@ pub(crate) fn measure_detail(
             rotation_divisor: rd,
             translation_multiplier: tm,
             scale_multiplier: sm,
+            vector_norm: norm,
             notes: Vec::new(),
         },
         worst_rotation: rot.at,

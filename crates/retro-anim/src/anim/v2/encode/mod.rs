@@ -42,10 +42,11 @@ use prepare::prepare;
 pub struct EncodeOptions {
     /// Largest rotation error allowed at any original frame, in degrees.
     pub max_rotation_error_deg: f64,
-    /// Largest translation error allowed at any original frame, in model units.
+    /// Largest translation error allowed at any original frame, in model units (measured in
+    /// [`EncodeOptions::vector_norm`]).
     pub max_translation_error: f64,
-    /// Largest scale error allowed at any original frame (MP2 scale channels; Euclidean over
-    /// the three factors).
+    /// Largest scale error allowed at any original frame (MP2 scale channels; over the three
+    /// factors).
     pub max_scale_error: f64,
     /// Keep every frame instead of dropping the ones interpolation reproduces.
     pub keep_all_frames: bool,
@@ -54,6 +55,54 @@ pub struct EncodeOptions {
     /// Largest model-space joint position error (needs a skeleton): per-bone errors add up down
     /// a chain, so the per-channel budgets are tightened until every joint is within this.
     pub max_position_error: Option<f64>,
+    /// How translation and scale errors are measured, for the budgets and the report.
+    pub vector_norm: VectorNorm,
+}
+
+/// How the distance between two translations (or two scales) is measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum VectorNorm {
+    /// The Euclidean distance.
+    #[default]
+    Euclidean,
+    /// The largest per-component difference: the measure of metaforce comparisons, looser than
+    /// the Euclidean one by up to √3, so the same budget gives smaller files.
+    Component,
+}
+
+impl VectorNorm {
+    /// The distance between `a` and `b`.
+    pub fn distance(self, a: crate::math::Vec3, b: crate::math::Vec3) -> f64 {
+        let d = a.iter().zip(&b).map(|(x, y)| f64::from(*x) - f64::from(*y));
+        match self {
+            VectorNorm::Euclidean => d.map(|v| v * v).sum::<f64>().sqrt(),
+            VectorNorm::Component => d.map(f64::abs).fold(0.0, f64::max),
+        }
+    }
+
+    /// The half-width of the largest axis-aligned box around a point whose every point is
+    /// within `budget`.
+    pub(crate) fn box_half_width(self, budget: f64) -> f64 {
+        match self {
+            VectorNorm::Euclidean => budget / 3f64.sqrt(),
+            VectorNorm::Component => budget,
+        }
+    }
+
+    /// The lowercase name the CLI and the Python package use.
+    pub fn name(self) -> &'static str {
+        match self {
+            VectorNorm::Euclidean => "euclidean",
+            VectorNorm::Component => "component",
+        }
+    }
+
+    /// The norm of a [`name`](Self::name).
+    pub fn from_name(name: &str) -> Option<VectorNorm> {
+        [VectorNorm::Euclidean, VectorNorm::Component]
+            .into_iter()
+            .find(|n| n.name() == name)
+    }
 }
 
 impl Default for EncodeOptions {
@@ -65,6 +114,7 @@ impl Default for EncodeOptions {
             keep_all_frames: false,
             baseline: false,
             max_position_error: None,
+            vector_norm: VectorNorm::Euclidean,
         }
     }
 }
@@ -76,11 +126,12 @@ pub struct EncodeReport {
     pub max_rotation_error_deg: f64,
     /// Mean rotation error in degrees (over every channel and original frame).
     pub mean_rotation_error_deg: f64,
-    /// Largest translation error (Euclidean distance, model units).
+    /// Largest translation error (model units, in [`EncodeReport::vector_norm`]).
     pub max_translation_error: f64,
     /// Mean translation error.
     pub mean_translation_error: f64,
-    /// Largest scale error (Euclidean over the three factors), when a channel has scale (MP2).
+    /// Largest scale error (over the three factors, in [`EncodeReport::vector_norm`]), when a
+    /// channel has scale (MP2).
     pub max_scale_error: Option<f64>,
     /// Mean scale error, when a channel has scale.
     pub mean_scale_error: Option<f64>,
@@ -101,6 +152,8 @@ pub struct EncodeReport {
     pub translation_multiplier: Option<f32>,
     /// The scale multiplier chosen (MP2 version 2).
     pub scale_multiplier: Option<f32>,
+    /// How the translation and scale errors are measured.
+    pub vector_norm: VectorNorm,
     /// Notes about changes the encoder had to make (added bone 3, resampling, ...).
     pub notes: Vec<String>,
 }
@@ -185,6 +238,8 @@ pub(crate) struct Budget {
     pub(crate) trans: f64,
     /// Scale factor.
     pub(crate) scale: f64,
+    /// How translation and scale errors are measured.
+    pub(crate) norm: VectorNorm,
 }
 
 impl Budget {
@@ -193,6 +248,7 @@ impl Budget {
             rot: opts.max_rotation_error_deg,
             trans: opts.max_translation_error,
             scale: opts.max_scale_error,
+            norm: opts.vector_norm,
         }
     }
 
@@ -235,6 +291,7 @@ fn realise(
     looping: bool,
     evnt_id: u32,
     skeleton: Option<&Cinf>,
+    norm: VectorNorm,
 ) -> Result<(Encoded, measure::Measured)> {
     let frames: Vec<u32> = c.kept.iter().map(|&i| a.frames[i]).collect();
     let v2 = build_v2(
@@ -252,7 +309,7 @@ fn realise(
         },
     )?;
     let anim = Anim::V2(v2);
-    let m = measure_detail(a, &anim, skeleton)?;
+    let m = measure_detail(a, &anim, skeleton, norm)?;
     let bytes = anim.write();
     Ok((
         Encoded {
@@ -264,16 +321,16 @@ fn realise(
     ))
 }
 
-/// The format's floor for `input` (see [`Floor`]).
-pub fn floor(input: &Animation) -> Result<Floor> {
+/// The format's floor for `input` (see [`Floor`]), with translation and scale errors in `norm`.
+pub fn floor(input: &Animation, norm: VectorNorm) -> Result<Floor> {
     let mut notes = Vec::new();
     let a = prepare(input, &mut notes)?;
-    floor_of(&a).map(|(f, _)| f)
+    floor_of(&a, norm).map(|(f, _)| f)
 }
 
-fn floor_of(a: &Animation) -> Result<(Floor, search::Candidate)> {
+fn floor_of(a: &Animation, norm: VectorNorm) -> Result<(Floor, search::Candidate)> {
     let c = search::floor_candidate(a);
-    let (_, m) = realise(a, &c, false, 0, None)?;
+    let (_, m) = realise(a, &c, false, 0, None, norm)?;
     Ok((
         Floor {
             rotation_deg: m.report.max_rotation_error_deg,
@@ -311,7 +368,7 @@ pub fn encode_v2(
     // Model-space error shrinks roughly in proportion to the channel budgets: scale them down
     // by the overshoot until every joint fits, never below the floor.
     let mut notes = Vec::new();
-    let fl = floor(input)?;
+    let fl = floor(input, opts.vector_norm)?;
     let _ = prepare(input, &mut notes)?;
     let mut scaled = opts.clone();
     for attempt in 0..12 {
@@ -363,7 +420,7 @@ fn encode_v2_within(
             ));
         }
         let anim = Anim::V2(baseline::encode_baseline(&a, looping, evnt)?);
-        return finish(&a, anim, notes, skeleton);
+        return finish(&a, anim, notes, skeleton, opts.vector_norm);
     }
     let b = Budget::of(opts);
     if !(b.rot >= 0.0 && b.trans >= 0.0 && b.scale >= 0.0) {
@@ -372,16 +429,16 @@ fn encode_v2_within(
         ));
     }
     if let Some(c) = search::search(&a, b, opts.keep_all_frames) {
-        let (mut e, _) = realise(&a, &c, looping, evnt, skeleton)?;
+        let (mut e, _) = realise(&a, &c, looping, evnt, skeleton, b.norm)?;
         if b.admits(&e.report) {
             e.report.notes = notes;
             return Ok(e);
         }
     }
     // Nothing smaller fits: the finest encoding does whenever the budget is at or above it.
-    let (fl, c) = floor_of(&a)?;
+    let (fl, c) = floor_of(&a, b.norm)?;
     if b.at_least(&fl) {
-        let (mut e, _) = realise(&a, &c, looping, evnt, skeleton)?;
+        let (mut e, _) = realise(&a, &c, looping, evnt, skeleton, b.norm)?;
         if b.admits(&e.report) {
             e.report.notes = notes;
             return Ok(e);
@@ -390,7 +447,7 @@ fn encode_v2_within(
     // Below it, a file that leaves out the frames that set the floor may still fit.
     if !opts.keep_all_frames {
         if let Some(c) = search::search_below_floor(&a, b) {
-            let (mut e, _) = realise(&a, &c, looping, evnt, skeleton)?;
+            let (mut e, _) = realise(&a, &c, looping, evnt, skeleton, b.norm)?;
             if b.admits(&e.report) {
                 e.report.notes = notes;
                 return Ok(e);
@@ -419,8 +476,9 @@ pub(crate) fn finish(
     anim: Anim,
     notes: Vec<String>,
     skeleton: Option<&Cinf>,
+    norm: VectorNorm,
 ) -> Result<Encoded> {
-    let mut report = measure(original, &anim, skeleton)?;
+    let mut report = measure(original, &anim, skeleton, norm)?;
     report.notes = notes;
     let bytes = anim.write();
     Ok(Encoded {

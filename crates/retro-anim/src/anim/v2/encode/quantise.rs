@@ -3,6 +3,7 @@
 //! delta (the bit width of every key of the component) is smallest.
 
 use super::prepare::dot;
+use super::VectorNorm;
 use crate::anim::v2::dequantise_rotation;
 use crate::math::{fast_sin_r, sqrt_f, Quat, Vec3};
 
@@ -400,10 +401,15 @@ pub(crate) fn decode_translation(v: [i32; 3], mult: f32) -> Vec3 {
     v.map(|x| x as f32 * mult)
 }
 
-/// The integer box of a translation key whose every point is within `budget` (Euclidean) of
-/// `t`: each component within budget/√3. `None` when the box holds no integer.
-pub(crate) fn translation_tube(t: Vec3, mult: f32, budget: f64) -> Option<[(i32, i32); 3]> {
-    let d = budget / 3f64.sqrt();
+/// The integer box of a translation key whose every point is within `budget` (in `norm`) of
+/// `t`. `None` when the box holds no integer.
+pub(crate) fn translation_tube(
+    t: Vec3,
+    mult: f32,
+    budget: f64,
+    norm: VectorNorm,
+) -> Option<[(i32, i32); 3]> {
+    let d = norm.box_half_width(budget);
     let m = f64::from(mult);
     let mut out = [(0, 0); 3];
     for (o, &c) in out.iter_mut().zip(&t) {
@@ -497,6 +503,50 @@ pub(crate) fn engine_w(k: f32, v: [i32; 3]) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every point of a translation tube is within the budget in its norm, and the per-component
+    /// tube is the wider one: √3 times, up to the integer grid.
+    #[test]
+    fn translation_tubes_hold_points_within_the_budget_in_their_norm() {
+        let (t, mult, budget) = ([0.0123f32, -0.5, 2.0], 1e-4f32, 0.002);
+        for norm in [VectorNorm::Euclidean, VectorNorm::Component] {
+            let tube = translation_tube(t, mult, budget, norm).unwrap();
+            let corner = |pick: [bool; 3]| -> Vec3 {
+                core::array::from_fn(|j| {
+                    let (lo, hi) = tube[j];
+                    (if pick[j] { hi } else { lo }) as f32 * mult
+                })
+            };
+            for bits in 0..8 {
+                let c = corner([bits & 1 != 0, bits & 2 != 0, bits & 4 != 0]);
+                assert!(
+                    norm.distance(c, t) <= budget * (1.0 + 1e-5),
+                    "{norm:?} {c:?}"
+                );
+            }
+        }
+        let e = translation_tube(t, mult, budget, VectorNorm::Euclidean).unwrap();
+        let c = translation_tube(t, mult, budget, VectorNorm::Component).unwrap();
+        for j in 0..3 {
+            let (we, wc) = (e[j].1 - e[j].0, c[j].1 - c[j].0);
+            assert!(
+                (f64::from(wc) / f64::from(we) - 3f64.sqrt()).abs() < 0.05,
+                "{we} {wc}"
+            );
+        }
+        assert_eq!(
+            VectorNorm::Component.distance([1.0, -2.0, 0.5], [0.0; 3]),
+            2.0
+        );
+        assert_eq!(
+            VectorNorm::Euclidean.distance([3.0, 0.0, -4.0], [0.0; 3]),
+            5.0
+        );
+        for n in [VectorNorm::Euclidean, VectorNorm::Component] {
+            assert_eq!(VectorNorm::from_name(n.name()), Some(n));
+        }
+        assert_eq!(VectorNorm::from_name("manhattan"), None);
+    }
 
     #[test]
     fn path_stays_in_tubes_and_minimises_width() {

@@ -12,7 +12,7 @@ use super::solve::{
     a_hard_key_fails, quantise_all, quantise_channels, search_target, solve_rotation, solve_vector,
     RotQuant, Target,
 };
-use super::Budget;
+use super::{Budget, VectorNorm};
 use crate::animation::{Animation, Channel};
 use crate::game::Game;
 use crate::math::{with_fma, Vec3};
@@ -49,10 +49,10 @@ fn rot_div_grid(budget_deg: f64, r_max: u32) -> Vec<u32> {
     out
 }
 
-/// Multipliers worth trying: from the one whose rounding uses the whole budget down by factors
-/// of 1.25, never below what keeps s16.
-fn mult_grid(budget: f64, m_min: f32) -> Vec<f32> {
-    let hi = 2.0 * budget / 3f64.sqrt();
+/// Multipliers worth trying: from the one whose rounding uses the whole budget (in `norm`) down
+/// by factors of 1.25, never below what keeps s16.
+fn mult_grid(budget: f64, norm: VectorNorm, m_min: f32) -> Vec<f32> {
+    let hi = 2.0 * norm.box_half_width(budget);
     let mut out = Vec::new();
     let mut m = hi;
     while m >= f64::from(m_min) && m >= hi / 40.0 {
@@ -90,6 +90,7 @@ fn key_sets(a: &Animation, b: Budget, keep_all: bool) -> Vec<Vec<usize>> {
                         rot: b.rot * sr,
                         trans: b.trans * sv,
                         scale: b.scale * sv,
+                        norm: b.norm,
                     },
                 )
             })
@@ -132,7 +133,7 @@ fn solve_rotations(
 fn solve_vectors(
     a: &Animation,
     slot: usize,
-    budget: f64,
+    (budget, norm): (f64, VectorNorm),
     m_min: Option<f32>,
     kept: &[usize],
     plan: &[(usize, f32)],
@@ -149,7 +150,7 @@ fn solve_vectors(
     }
     let mut best: Option<(u64, f32, VecKeys)> = None;
     let mut worse = 0;
-    for mult in mult_grid(budget, m_min) {
+    for mult in mult_grid(budget, norm, m_min) {
         let mut bits = 0u64;
         let mut keys = Vec::with_capacity(a.channels.len());
         let mut ok = true;
@@ -158,7 +159,7 @@ fn solve_vectors(
                 keys.push(None);
                 continue;
             };
-            match solve_vector(t, slot, mult, kept, plan, cs, budget) {
+            match solve_vector(t, slot, mult, kept, plan, cs, (budget, norm)) {
                 Some((kk, b)) => {
                     bits += b;
                     keys.push(Some(kk));
@@ -258,7 +259,7 @@ fn search_over(a: &Animation, b: Budget, keep_all: bool, which: Divisors) -> Opt
     }
     let prepared: Vec<SetPlan> = sets
         .par_iter()
-        .map(|kept| with_fma(|| (segment_errors(a, kept), sample_plan(a, kept))))
+        .map(|kept| with_fma(|| (segment_errors(a, kept, b.norm), sample_plan(a, kept))))
         .collect();
     // Rotation: per key set, the divisor with the fewest bits. Divisors are quantised once for
     // every set, coarsest first (channels in parallel), and given up at the first key above
@@ -376,8 +377,8 @@ fn search_over(a: &Animation, b: Budget, keep_all: bool, which: Divisors) -> Opt
         .map(|((kept, (seg, plan)), rot)| {
             let (_, rot_div, (_, rkeys)) = rot?;
             with_fma(|| {
-                let trans = solve_vectors(a, 1, b.trans, m_min, kept, plan, seg)?;
-                let scale = solve_vectors(a, 2, b.scale, s_min, kept, plan, seg)?;
+                let trans = solve_vectors(a, 1, (b.trans, b.norm), m_min, kept, plan, seg)?;
+                let scale = solve_vectors(a, 2, (b.scale, b.norm), s_min, kept, plan, seg)?;
                 Some(assemble(a, a.game, kept, rot_div, rkeys, trans, scale))
             })
         })

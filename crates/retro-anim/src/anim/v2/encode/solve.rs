@@ -3,12 +3,13 @@
 //! shrunk where the blend between stored keys misses the budget.
 
 use super::frames::sample_plan;
-use super::measure::{rotation_error_deg, translation_error};
+use super::measure::rotation_error_deg;
 use super::prepare::dot;
 use super::quantise::{
     decode_rotation, decode_translation, quantise_rotation, quantise_translation, rot_step,
     rotation_tube, solve_path, translation_tube, QRot, ROT_MAX,
 };
+use super::VectorNorm;
 use crate::animation::Animation;
 use crate::math::{lerp_engine, run_fma, slerp_engine, with_fma, FmaKernel, Quat, Vec3};
 use rayon::prelude::*;
@@ -310,7 +311,7 @@ pub(crate) fn solve_rotation(
 }
 
 /// The smallest-width integers of one vector track (translation or scale, `slot` 1 or 2) at
-/// the stored keys, at multiplier `mult`.
+/// the stored keys, at multiplier `mult`, within `budget` in `norm`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_vector(
     t: &[Vec3],
@@ -319,7 +320,7 @@ pub(crate) fn solve_vector(
     kept: &[usize],
     plan: &[(usize, f32)],
     seg: &[[f64; 3]],
-    budget: f64,
+    (budget, norm): (f64, VectorNorm),
 ) -> Option<(Vec<[i32; 3]>, u64)> {
     let m = kept.len();
     if m < 2 {
@@ -332,7 +333,7 @@ pub(crate) fn solve_vector(
     if kept
         .iter()
         .zip(&best)
-        .any(|(&i, &b)| translation_error(decode_translation(b, mult), t[i]) > budget)
+        .any(|(&i, &b)| norm.distance(decode_translation(b, mult), t[i]) > budget)
     {
         return None;
     }
@@ -345,7 +346,7 @@ pub(crate) fn solve_vector(
         let tubes: Vec<Option<[(i32, i32); 3]>> = (0..m)
             .map(|i| {
                 (scale[i] > 0.0)
-                    .then(|| translation_tube(t[kept[i]], mult, allow[i] * scale[i]))
+                    .then(|| translation_tube(t[kept[i]], mult, allow[i] * scale[i], norm))
                     .flatten()
             })
             .collect();
@@ -363,7 +364,7 @@ pub(crate) fn solve_vector(
         let mut bad = vec![false; m];
         let mut any = false;
         for (&(j, tt), &want) in plan.iter().zip(t) {
-            if translation_error(lerp_engine(dec[j], dec[j + 1], tt), want) > budget {
+            if norm.distance(lerp_engine(dec[j], dec[j + 1], tt), want) > budget {
                 bad[j] = true;
                 bad[j + 1] = true;
                 any = true;
