@@ -1,6 +1,7 @@
 #![no_main]
 //! Any bytes as the canonical JSON that `retroanim encode` reads (`Animation::from_json`), then
-//! encoded for its game as version 2 at the default budget and at a loose one, and as version 0.
+//! encoded for its game as version 2 at the default budget and at a loose one (translations and
+//! scales measured per component), and as version 0.
 //! Nothing may panic; whatever the encoder writes must parse back as that game, rewrite byte
 //! for byte and pass `verify` without errors.
 //!
@@ -8,7 +9,7 @@
 //! proportional to the frames the clip asks for (that is the job), and the fuzzer's time is
 //! better spent on shapes than on lengths (the benches cover those).
 use libfuzzer_sys::fuzz_target;
-use retro_anim::encode::{encode_v0, encode_v2, EncodeOptions, Encoded};
+use retro_anim::encode::{encode_v0, encode_v2, EncodeOptions, Encoded, VectorNorm};
 use retro_anim::verify::{verify, Severity};
 use retro_anim::{Anim, Animation};
 
@@ -37,6 +38,8 @@ fuzz_target!(|data: &[u8]| {
         max_rotation_error_deg: 2.0,
         max_translation_error: 0.05,
         max_scale_error: 0.05,
+        // The other measure: per component.
+        vector_norm: VectorNorm::Component,
         ..EncodeOptions::default()
     };
     for opts in [EncodeOptions::default(), loose] {
