@@ -3,6 +3,7 @@
 use crate::cmd;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use retro_anim::detect::Format;
+use retro_anim::encode::VectorNorm;
 use retro_anim::pose::PoseMode;
 use retro_anim::sample::Interpolation;
 use retro_anim::{DecodeMode, Game};
@@ -255,22 +256,21 @@ impl VersionArg {
     }
 }
 
-/// `--vector-norm` of the encoders: how translation and scale errors are measured.
-#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq, Default)]
-pub enum NormArg {
-    /// The Euclidean distance.
-    #[default]
-    Euclidean,
-    /// The largest per-component difference (how metaforce comparisons measure).
-    Component,
-}
+/// `--vector-norm` of the encoders: how translation and scale errors are measured; its values
+/// are the norms' names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NormArg(pub VectorNorm);
 
-impl From<NormArg> for retro_anim::encode::VectorNorm {
-    fn from(n: NormArg) -> Self {
-        match n {
-            NormArg::Euclidean => retro_anim::encode::VectorNorm::Euclidean,
-            NormArg::Component => retro_anim::encode::VectorNorm::Component,
-        }
+const NORM_ARGS: [NormArg; VectorNorm::ALL.len()] =
+    [NormArg(VectorNorm::ALL[0]), NormArg(VectorNorm::ALL[1])];
+
+impl ValueEnum for NormArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        &NORM_ARGS
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.0.name()).help(self.0.description()))
     }
 }
 

@@ -29,8 +29,7 @@ pub struct BudgetFlags {
     /// per-channel budgets are tightened until every joint stays within it.
     #[arg(long, requires = "skeleton")]
     pub max_position_error: Option<f64>,
-    /// How translation and scale errors are measured: the distance, or the largest
-    /// per-component difference (looser by up to √3, so smaller files at the same number).
+    /// How translation and scale errors are measured.
     #[arg(long, value_enum, default_value = "euclidean")]
     pub vector_norm: NormArg,
     /// Keep every frame (no frame dropping through the bitmap).
@@ -51,7 +50,7 @@ impl BudgetFlags {
             keep_all_frames: self.keep_all_frames,
             baseline,
             max_position_error: self.max_position_error,
-            vector_norm: self.vector_norm.into(),
+            vector_norm: self.vector_norm.0,
         }
     }
 

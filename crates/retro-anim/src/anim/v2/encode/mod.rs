@@ -71,6 +71,9 @@ pub enum VectorNorm {
 }
 
 impl VectorNorm {
+    /// Every norm, the default first.
+    pub const ALL: [VectorNorm; 2] = [VectorNorm::Euclidean, VectorNorm::Component];
+
     /// The distance between `a` and `b`.
     pub fn distance(self, a: crate::math::Vec3, b: crate::math::Vec3) -> f64 {
         let d = a.iter().zip(&b).map(|(x, y)| f64::from(*x) - f64::from(*y));
@@ -97,11 +100,19 @@ impl VectorNorm {
         }
     }
 
+    /// One line on what the norm measures, for help texts.
+    pub fn description(self) -> &'static str {
+        match self {
+            VectorNorm::Euclidean => "the distance",
+            VectorNorm::Component => {
+                "the largest per-component difference (as metaforce comparisons measure; looser, so smaller files)"
+            }
+        }
+    }
+
     /// The norm of a [`name`](Self::name).
     pub fn from_name(name: &str) -> Option<VectorNorm> {
-        [VectorNorm::Euclidean, VectorNorm::Component]
-            .into_iter()
-            .find(|n| n.name() == name)
+        VectorNorm::ALL.into_iter().find(|n| n.name() == name)
     }
 }
 
