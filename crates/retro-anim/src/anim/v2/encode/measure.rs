@@ -1,12 +1,12 @@
 //! How close an encoded file is to its input, as the engine decodes and samples it at every
 //! original frame.
 
-use super::{EncodeReport, VectorNorm};
+use super::EncodeReport;
 use crate::anim::{Anim, DecodeMode};
 use crate::animation::{Animation, Channel};
 use crate::cinf::Cinf;
 use crate::error::{Error, Result};
-use crate::math::Quat;
+use crate::math::{Quat, Vec3};
 use crate::pose::{pose, PoseMode};
 use crate::sample::{sample_channel, Interpolation, KeyPair};
 
@@ -40,6 +40,63 @@ pub fn rotation_error_deg(shown: Quat, want: Quat) -> f64 {
         sum += (x + y) * (x + y);
     }
     4.0 * diff.sqrt().atan2(sum.sqrt()).to_degrees()
+}
+
+/// How the distance between two translations (or two scales) is measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum VectorNorm {
+    /// The Euclidean distance.
+    #[default]
+    Euclidean,
+    /// The largest per-component difference: the measure of metaforce comparisons, looser than
+    /// the Euclidean one by up to √3, so the same budget gives smaller files.
+    Component,
+}
+
+impl VectorNorm {
+    /// Every norm, the default first.
+    pub const ALL: [VectorNorm; 2] = [VectorNorm::Euclidean, VectorNorm::Component];
+
+    /// The distance between `a` and `b`.
+    pub fn distance(self, a: Vec3, b: Vec3) -> f64 {
+        let d = a.iter().zip(&b).map(|(x, y)| f64::from(*x) - f64::from(*y));
+        match self {
+            VectorNorm::Euclidean => d.map(|v| v * v).sum::<f64>().sqrt(),
+            VectorNorm::Component => d.map(f64::abs).fold(0.0, f64::max),
+        }
+    }
+
+    /// The half-width of the largest axis-aligned box around a point whose every point is
+    /// within `budget`.
+    pub(crate) fn box_half_width(self, budget: f64) -> f64 {
+        match self {
+            VectorNorm::Euclidean => budget / 3f64.sqrt(),
+            VectorNorm::Component => budget,
+        }
+    }
+
+    /// The lowercase name the CLI and the Python package use.
+    pub fn name(self) -> &'static str {
+        match self {
+            VectorNorm::Euclidean => "euclidean",
+            VectorNorm::Component => "component",
+        }
+    }
+
+    /// One line on what the norm measures, for help texts.
+    pub fn description(self) -> &'static str {
+        match self {
+            VectorNorm::Euclidean => "the distance",
+            VectorNorm::Component => {
+                "the largest per-component difference (as metaforce comparisons measure; looser, so smaller files)"
+            }
+        }
+    }
+
+    /// The norm of a [`name`](Self::name).
+    pub fn from_name(name: &str) -> Option<VectorNorm> {
+        VectorNorm::ALL.into_iter().find(|n| n.name() == name)
+    }
 }
 
 /// The engine's time → key mapping of version 2 (spec §4.3) for non-decreasing times: the walk

@@ -26,7 +26,7 @@ mod quantise;
 mod search;
 mod solve;
 
-pub use measure::{measure, rotation_error_deg};
+pub use measure::{measure, rotation_error_deg, VectorNorm};
 
 use crate::anim::Anim;
 use crate::animation::Animation;
@@ -57,63 +57,6 @@ pub struct EncodeOptions {
     pub max_position_error: Option<f64>,
     /// How translation and scale errors are measured, for the budgets and the report.
     pub vector_norm: VectorNorm,
-}
-
-/// How the distance between two translations (or two scales) is measured.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum VectorNorm {
-    /// The Euclidean distance.
-    #[default]
-    Euclidean,
-    /// The largest per-component difference: the measure of metaforce comparisons, looser than
-    /// the Euclidean one by up to √3, so the same budget gives smaller files.
-    Component,
-}
-
-impl VectorNorm {
-    /// Every norm, the default first.
-    pub const ALL: [VectorNorm; 2] = [VectorNorm::Euclidean, VectorNorm::Component];
-
-    /// The distance between `a` and `b`.
-    pub fn distance(self, a: crate::math::Vec3, b: crate::math::Vec3) -> f64 {
-        let d = a.iter().zip(&b).map(|(x, y)| f64::from(*x) - f64::from(*y));
-        match self {
-            VectorNorm::Euclidean => d.map(|v| v * v).sum::<f64>().sqrt(),
-            VectorNorm::Component => d.map(f64::abs).fold(0.0, f64::max),
-        }
-    }
-
-    /// The half-width of the largest axis-aligned box around a point whose every point is
-    /// within `budget`.
-    pub(crate) fn box_half_width(self, budget: f64) -> f64 {
-        match self {
-            VectorNorm::Euclidean => budget / 3f64.sqrt(),
-            VectorNorm::Component => budget,
-        }
-    }
-
-    /// The lowercase name the CLI and the Python package use.
-    pub fn name(self) -> &'static str {
-        match self {
-            VectorNorm::Euclidean => "euclidean",
-            VectorNorm::Component => "component",
-        }
-    }
-
-    /// One line on what the norm measures, for help texts.
-    pub fn description(self) -> &'static str {
-        match self {
-            VectorNorm::Euclidean => "the distance",
-            VectorNorm::Component => {
-                "the largest per-component difference (as metaforce comparisons measure; looser, so smaller files)"
-            }
-        }
-    }
-
-    /// The norm of a [`name`](Self::name).
-    pub fn from_name(name: &str) -> Option<VectorNorm> {
-        VectorNorm::ALL.into_iter().find(|n| n.name() == name)
-    }
 }
 
 impl Default for EncodeOptions {
