@@ -9,9 +9,9 @@
 //! for the data (its floor, see [`floor`]) is always a fallback, so a budget at or above the
 //! floor is never refused.
 //!
-//! The stages live in their own modules: input cleanup (`prepare`), integers and tubes
-//! (`quantise`), frame selection (`frames`), the search (`search`), file assembly (`build`),
-//! measurement (`measure`) and metaforce's rules (`baseline`). The input's game decides the
+//! The stages live in their own modules: input cleanup (`prepare`), integers (`quantise`),
+//! error tubes and paths (`tube`), frame selection (`frames`), the search (`search`), file
+//! assembly (`build`), measurement (`measure`) and metaforce's rules (`baseline`). The input's game decides the
 //! layout: MP1 (bone 3 the root, an EVNT id) or MP2 (spec §9.1: channel i describes bone i,
 //! bone 0 the root, scale channels as `s16 × scaleMult`, no rotation block where every stored key
 //! is the identity).
@@ -25,6 +25,7 @@ pub(crate) mod prepare;
 mod quantise;
 mod search;
 mod solve;
+mod tube;
 
 pub use measure::{measure, rotation_error_deg, VectorNorm};
 

@@ -1,9 +1,7 @@
-//! Integers for keys: the engine-in-the-loop rotation quantiser (spec §14.3), the translation
-//! quantiser, the error tube around each key, and the path through the tubes whose largest
-//! delta (the bit width of every key of the component) is smallest.
+//! Integers for keys: the engine-in-the-loop rotation quantiser (spec §14.3) and the
+//! translation quantiser. The room around them is in `tube`.
 
 use super::prepare::dot;
-use super::VectorNorm;
 use crate::anim::v2::dequantise_rotation;
 use crate::math::{fast_sin_r, sqrt_f, Quat, Vec3};
 
@@ -344,47 +342,6 @@ fn half_turn(s: &mut Scorer, q: Quat, k: f32, centre: [i32; 3], target_deg: f64)
     }
 }
 
-/// How far (in LSBs, the same for x, y and z) the integers of a key may move while its error
-/// grows by at most `slack_deg`: the first-order change of the decode is Σ δⱼ·Jⱼ, largest at a
-/// corner of the box. Near 180° (small w) no freedom is given.
-pub(crate) fn rotation_tube(decoded: Quat, v: [i32; 3], k: f32, slack_deg: f64) -> i32 {
-    let w = f64::from(decoded[0]).abs();
-    if w < 0.05 || slack_deg <= 0.0 {
-        return 0;
-    }
-    let kd = f64::from(k);
-    // ∂q/∂vⱼ = k·cos(k·vⱼ)·(eⱼ − xⱼ/w · e_w), with the decode's own sign of w.
-    let sw = f64::from(decoded[0]);
-    let cols: [[f64; 4]; 3] = core::array::from_fn(|j| {
-        let s = kd * (kd * f64::from(v[j])).cos();
-        let mut c = [0.0; 4];
-        c[j + 1] = s;
-        c[0] = -s * f64::from(decoded[j + 1]) / sw;
-        c
-    });
-    let mut worst = 0.0f64;
-    for signs in [
-        [1.0, 1.0, 1.0],
-        [1.0, 1.0, -1.0],
-        [1.0, -1.0, 1.0],
-        [1.0, -1.0, -1.0],
-    ] {
-        let mut s = [0.0f64; 4];
-        for (col, sg) in cols.iter().zip(signs) {
-            for (x, c) in s.iter_mut().zip(col) {
-                *x += sg * c;
-            }
-        }
-        worst = worst.max(s.iter().map(|x| x * x).sum::<f64>().sqrt());
-    }
-    if worst <= 0.0 {
-        return 0;
-    }
-    // Rotation angle = 2·|Δq| for small changes.
-    let h = slack_deg.to_radians() / (2.0 * worst);
-    h.clamp(0.0, 4096.0) as i32
-}
-
 /// The integers of a translation at multiplier `mult`, rounded and clamped to s16.
 #[inline]
 pub(crate) fn quantise_translation(t: Vec3, mult: f32) -> [i32; 3] {
@@ -401,180 +358,9 @@ pub(crate) fn decode_translation(v: [i32; 3], mult: f32) -> Vec3 {
     v.map(|x| x as f32 * mult)
 }
 
-/// The integer box of a translation key whose every point is within `budget` (in `norm`) of
-/// `t`. `None` when the box holds no integer.
-pub(crate) fn translation_tube(
-    t: Vec3,
-    mult: f32,
-    budget: f64,
-    norm: VectorNorm,
-) -> Option<[(i32, i32); 3]> {
-    let d = norm.box_half_width(budget);
-    let m = f64::from(mult);
-    let mut out = [(0, 0); 3];
-    for (o, &c) in out.iter_mut().zip(&t) {
-        let c = f64::from(c);
-        let lo = ((c - d) / m).ceil().max(-32768.0);
-        let hi = ((c + d) / m).floor().min(32767.0);
-        if lo > hi {
-            return None;
-        }
-        *o = (lo as i32, hi as i32);
-    }
-    Some(out)
-}
-
-/// The delta range a width allows: `[−2^(b−1), 2^(b−1) − 1]`, and {0} for width 0.
-#[inline]
-pub(crate) fn delta_range(bits: u8) -> (i64, i64) {
-    if bits == 0 {
-        (0, 0)
-    } else {
-        let h = 1i64 << (bits - 1);
-        (-h, h - 1)
-    }
-}
-
-/// Widest delta a component may need: 17 bits hold any difference of two s16 values.
-pub(crate) const MAX_BITS: u8 = 17;
-
-/// Chooses one integer per key inside `[lo, hi]` so that the bit width (of the largest delta)
-/// is smallest, preferring `pref` where there is a choice. Returns the width and fills `out`.
-/// Every tube must contain its `pref`.
-pub(crate) fn solve_path(lo: &[i32], hi: &[i32], pref: &[i32], out: &mut Vec<i32>) -> u8 {
-    let m = lo.len();
-    out.clear();
-    if m == 0 {
-        return 0;
-    }
-    let mut reach: Vec<(i64, i64)> = Vec::with_capacity(m);
-    let feasible = |bits: u8, reach: &mut Vec<(i64, i64)>| -> bool {
-        let (dmin, dmax) = delta_range(bits);
-        reach.clear();
-        let mut r = (i64::from(lo[0]), i64::from(hi[0]));
-        reach.push(r);
-        for i in 1..m {
-            let a = i64::from(lo[i]).max(r.0 + dmin);
-            let b = i64::from(hi[i]).min(r.1 + dmax);
-            if a > b {
-                return false;
-            }
-            r = (a, b);
-            reach.push(r);
-        }
-        true
-    };
-    // The smallest feasible width, by bisection (feasibility is monotone in the width).
-    let (mut lo_b, mut hi_b) = (0u8, MAX_BITS);
-    while lo_b < hi_b {
-        let mid = (lo_b + hi_b) / 2;
-        if feasible(mid, &mut reach) {
-            hi_b = mid;
-        } else {
-            lo_b = mid + 1;
-        }
-    }
-    let bits = lo_b;
-    let ok = feasible(bits, &mut reach);
-    debug_assert!(ok);
-    let (dmin, dmax) = delta_range(bits);
-    out.resize(m, 0);
-    let mut v = i64::from(pref[m - 1]).clamp(reach[m - 1].0, reach[m - 1].1);
-    out[m - 1] = v as i32;
-    for i in (0..m - 1).rev() {
-        let a = reach[i].0.max(v - dmax);
-        let b = reach[i].1.min(v - dmin);
-        v = i64::from(pref[i]).clamp(a, b.max(a));
-        out[i] = v as i32;
-    }
-    bits
-}
-
-/// The engine's w for integers `v` (used to test a path's decode cheaply).
-#[allow(dead_code)]
-#[inline]
-pub(crate) fn engine_w(k: f32, v: [i32; 3]) -> f32 {
-    let x = fast_sin_r(k * v[0] as f32);
-    let y = fast_sin_r(k * v[1] as f32);
-    let z = fast_sin_r(k * v[2] as f32);
-    sqrt_f((1.0 - (x * x + y * y + z * z)).max(0.0))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Every point of a translation tube is within the budget in its norm, and the per-component
-    /// tube is the wider one: √3 times, up to the integer grid.
-    #[test]
-    fn translation_tubes_hold_points_within_the_budget_in_their_norm() {
-        let (t, mult, budget) = ([0.0123f32, -0.5, 2.0], 1e-4f32, 0.002);
-        for norm in [VectorNorm::Euclidean, VectorNorm::Component] {
-            let tube = translation_tube(t, mult, budget, norm).unwrap();
-            let corner = |pick: [bool; 3]| -> Vec3 {
-                core::array::from_fn(|j| {
-                    let (lo, hi) = tube[j];
-                    (if pick[j] { hi } else { lo }) as f32 * mult
-                })
-            };
-            for bits in 0..8 {
-                let c = corner([bits & 1 != 0, bits & 2 != 0, bits & 4 != 0]);
-                assert!(
-                    norm.distance(c, t) <= budget * (1.0 + 1e-5),
-                    "{norm:?} {c:?}"
-                );
-            }
-        }
-        let e = translation_tube(t, mult, budget, VectorNorm::Euclidean).unwrap();
-        let c = translation_tube(t, mult, budget, VectorNorm::Component).unwrap();
-        for j in 0..3 {
-            let (we, wc) = (e[j].1 - e[j].0, c[j].1 - c[j].0);
-            assert!(
-                (f64::from(wc) / f64::from(we) - 3f64.sqrt()).abs() < 0.05,
-                "{we} {wc}"
-            );
-        }
-        assert_eq!(
-            VectorNorm::Component.distance([1.0, -2.0, 0.5], [0.0; 3]),
-            2.0
-        );
-        assert_eq!(
-            VectorNorm::Euclidean.distance([3.0, 0.0, -4.0], [0.0; 3]),
-            5.0
-        );
-        for n in [VectorNorm::Euclidean, VectorNorm::Component] {
-            assert_eq!(VectorNorm::from_name(n.name()), Some(n));
-        }
-        assert_eq!(VectorNorm::from_name("manhattan"), None);
-    }
-
-    #[test]
-    fn path_stays_in_tubes_and_minimises_width() {
-        // A noisy ramp: the tube absorbs the noise, so deltas of 1 suffice (2 bits).
-        let ideal: Vec<i32> = (0..50)
-            .map(|i| i + if i % 2 == 0 { 3 } else { -3 })
-            .collect();
-        let lo: Vec<i32> = ideal.iter().map(|v| v - 3).collect();
-        let hi: Vec<i32> = ideal.iter().map(|v| v + 3).collect();
-        let mut out = Vec::new();
-        let bits = solve_path(&lo, &hi, &ideal, &mut out);
-        assert_eq!(bits, 2);
-        let (dmin, dmax) = delta_range(bits);
-        for i in 0..out.len() {
-            assert!(lo[i] <= out[i] && out[i] <= hi[i]);
-            if i > 0 {
-                let d = i64::from(out[i] - out[i - 1]);
-                assert!(dmin <= d && d <= dmax);
-            }
-        }
-        // Without a tube the noise costs 4 bits.
-        let bits = solve_path(&ideal, &ideal, &ideal, &mut out);
-        assert_eq!(bits, 4);
-        assert_eq!(out, ideal);
-        // A constant inside every tube: width 0.
-        let bits = solve_path(&[0, 2, 1], &[5, 3, 4], &[0, 2, 1], &mut out);
-        assert_eq!((bits, out.as_slice()), (0, &[2, 2, 2][..]));
-    }
 
     #[test]
     fn half_turn_keys_are_found() {

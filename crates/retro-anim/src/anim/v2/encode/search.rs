@@ -148,21 +148,23 @@ fn solve_vectors(
             _ => c.scales.as_deref(),
         }
     }
-    let mut best: Option<(u64, f32, VecKeys)> = None;
+    // Per channel, its keys and their bits.
+    type Tracks = Vec<Option<(Vec<[i32; 3]>, u64)>>;
+    let mut best: Option<(u64, f32, Tracks)> = None;
     let mut worse = 0;
     for mult in mult_grid(budget, norm, m_min) {
         let mut bits = 0u64;
-        let mut keys = Vec::with_capacity(a.channels.len());
+        let mut keys: Tracks = Vec::with_capacity(a.channels.len());
         let mut ok = true;
         for (c, cs) in a.channels.iter().zip(seg) {
             let Some(t) = track(c, slot) else {
                 keys.push(None);
                 continue;
             };
-            match solve_vector(t, slot, mult, kept, plan, cs, (budget, norm)) {
-                Some((kk, b)) => {
-                    bits += b;
-                    keys.push(Some(kk));
+            match solve_vector(t, slot, mult, kept, plan, cs, (budget, norm), false) {
+                Some(kb) => {
+                    bits += kb.1;
+                    keys.push(Some(kb));
                 }
                 None => {
                     ok = false;
@@ -183,7 +185,22 @@ fn solve_vectors(
             }
         }
     }
-    best.map(|(_, m, k)| (m, k))
+    let (_, mult, mut keys) = best?;
+    // At the chosen multiplier, a Euclidean budget's room may go unevenly to x, y and z (too
+    // costly to try at every multiplier of the grid).
+    if norm == VectorNorm::Euclidean {
+        for ((c, cs), k) in a.channels.iter().zip(seg).zip(keys.iter_mut()) {
+            let (Some(t), Some(old)) = (track(c, slot), k.as_mut()) else {
+                continue;
+            };
+            if let Some(kb) = solve_vector(t, slot, mult, kept, plan, cs, (budget, norm), true) {
+                if kb.1 < old.1 {
+                    *old = kb;
+                }
+            }
+        }
+    }
+    Some((mult, keys.into_iter().map(|k| k.map(|kb| kb.0)).collect()))
 }
 
 /// Assembles a candidate from its parts, with its exact size.

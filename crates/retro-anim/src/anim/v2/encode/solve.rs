@@ -6,9 +6,10 @@ use super::frames::sample_plan;
 use super::measure::rotation_error_deg;
 use super::prepare::dot;
 use super::quantise::{
-    decode_rotation, decode_translation, quantise_rotation, quantise_translation, rot_step,
-    rotation_tube, solve_path, translation_tube, QRot, ROT_MAX,
+    decode_rotation, decode_translation, quantise_rotation, quantise_translation, rot_step, QRot,
+    ROT_MAX,
 };
+use super::tube::{solve_path, split_room, translation_box, Paths, RotationRoom};
 use super::VectorNorm;
 use crate::animation::Animation;
 use crate::math::{lerp_engine, run_fma, slerp_engine, with_fma, FmaKernel, Quat, Vec3};
@@ -222,12 +223,48 @@ pub(crate) fn solve_rotation(
         return None;
     }
     let allow = allowances(seg, m, budget, 0);
-    let mut h: Vec<i32> = (0..m)
+    let centre: Vec<[i32; 3]> = kept.iter().map(|&key| q.best[key].v).collect();
+    let rooms: Vec<Option<RotationRoom>> = (0..m)
         .map(|i| {
             let key = kept[i];
-            rotation_tube(q.dec[key], q.best[key].v, k, (allow[i] - q.err[key]) * 0.95)
+            RotationRoom::new(c.rotations[key], q.dec[key], centre[i], k, allow[i] * 0.95)
         })
         .collect();
+    // Component j's integers at key i for half-widths `half(i)`, drawn `s` of the way to the
+    // exact rotation.
+    let range = |i: usize, j: usize, half: f64, s: f64| {
+        rooms[i].map_or((centre[i][j], centre[i][j]), |r| {
+            r.range(centre[i][j], j, half, s)
+        })
+    };
+    let mut paths = Paths::default();
+    let boxes_bits = |h: &[[f64; 3]], paths: &mut Paths| -> u32 {
+        (0..3)
+            .map(|j| u32::from(paths.width(&centre, j, ROT_MAX, |i| range(i, j, h[i][j], 1.0))))
+            .sum()
+    };
+    let mut h: Vec<[f64; 3]> = rooms
+        .iter()
+        .map(|r| r.map_or([0.0; 3], |r| r.cube()))
+        .collect();
+    // A cube spends the room evenly; one wide component may put it to better use.
+    let split = split_room(|j, u| {
+        paths.width(&centre, j, ROT_MAX, |i| {
+            range(i, j, rooms[i].map_or(0.0, |r| r.share(j, u)), 1.0)
+        })
+    });
+    if let Some(u) = split {
+        let hs: Vec<[f64; 3]> = rooms
+            .iter()
+            .map(|r| r.map_or([0.0; 3], |r| r.split(u)))
+            .collect();
+        if boxes_bits(&hs, &mut paths) < boxes_bits(&h, &mut paths) {
+            h = hs;
+        }
+    }
+    // How far each key's box is drawn towards the exact rotation (halved where the blend
+    // misses the budget; 0 is the key's own integers).
+    let mut s = vec![1.0f64; m];
     let mut pinned: Vec<Option<QRot>> = vec![None; m];
     let (mut lo, mut hi, mut pref) = (vec![0; m], vec![0; m], vec![0; m]);
     let mut vals: [Vec<i32>; 3] = Default::default();
@@ -240,12 +277,13 @@ pub(crate) fn solve_rotation(
         let mut bits = 1u64;
         for (j, out) in vals.iter_mut().enumerate() {
             for i in 0..m {
-                let b = pinned[i].unwrap_or(q.best[kept[i]]);
-                let v = b.v[j];
-                let hh = if pinned[i].is_some() { 0 } else { h[i] };
-                lo[i] = (v - hh).max(-ROT_MAX);
-                hi[i] = (v + hh).min(ROT_MAX);
-                pref[i] = v;
+                (lo[i], hi[i]) = match pinned[i] {
+                    Some(p) => (p.v[j], p.v[j]),
+                    None => range(i, j, h[i][j], s[i]),
+                };
+                lo[i] = lo[i].max(-ROT_MAX);
+                hi[i] = hi[i].min(ROT_MAX);
+                pref[i] = pinned[i].map_or(centre[i][j], |p| p.v[j]);
             }
             bits += u64::from(solve_path(&lo, &hi, &pref, out));
         }
@@ -273,8 +311,8 @@ pub(crate) fn solve_rotation(
                 pinned[i] = Some(p);
                 keys[i] = p;
                 dec[i] = d;
-            } else if h[i - 1] > 0 {
-                h[i - 1] = 0;
+            } else if s[i - 1] > 0.0 {
+                s[i - 1] = 0.0;
             } else {
                 return None;
             }
@@ -298,8 +336,8 @@ pub(crate) fn solve_rotation(
         }
         let mut shrunk = false;
         for i in 0..m {
-            if bad[i] && h[i] > 0 && pinned[i].is_none() {
-                h[i] /= 2;
+            if bad[i] && s[i] > 0.0 && pinned[i].is_none() {
+                s[i] = if s[i] < 0.05 { 0.0 } else { s[i] * 0.5 };
                 shrunk = true;
             }
         }
@@ -311,7 +349,8 @@ pub(crate) fn solve_rotation(
 }
 
 /// The smallest-width integers of one vector track (translation or scale, `slot` 1 or 2) at
-/// the stored keys, at multiplier `mult`, within `budget` in `norm`.
+/// the stored keys, at multiplier `mult`, within `budget` in `norm`. With `split`, a Euclidean
+/// budget's room may be split unevenly between x, y and z (see [`split_room`]).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_vector(
     t: &[Vec3],
@@ -321,6 +360,7 @@ pub(crate) fn solve_vector(
     plan: &[(usize, f32)],
     seg: &[[f64; 3]],
     (budget, norm): (f64, VectorNorm),
+    split: bool,
 ) -> Option<(Vec<[i32; 3]>, u64)> {
     let m = kept.len();
     if m < 2 {
@@ -339,23 +379,36 @@ pub(crate) fn solve_vector(
     }
     let allow = allowances(seg, m, budget, slot);
     let mut scale = vec![0.95f64; m];
+    // Each component's share of a key's room: all of it per component; in a Euclidean budget
+    // the cube's, or a split that gives a wide component more.
+    let mut shares = [norm.box_half_width(1.0); 3];
+    if split && norm == VectorNorm::Euclidean {
+        let mut paths = Paths::default();
+        let split = split_room(|j, u| {
+            paths.width(&best, j, i32::MAX, |i| {
+                let half = [u * allow[i] * scale[i]; 3];
+                translation_box(t[kept[i]], mult, half, best[i])[j]
+            })
+        });
+        if let Some(u) = split {
+            shares = u;
+        }
+    }
     let (mut lo, mut hi, mut pref) = (vec![0; m], vec![0; m], vec![0; m]);
     let mut vals: [Vec<i32>; 3] = Default::default();
     let mut dec = Vec::with_capacity(m);
     for _ in 0..REPAIR_ROUNDS {
-        let tubes: Vec<Option<[(i32, i32); 3]>> = (0..m)
+        let tubes: Vec<[(i32, i32); 3]> = (0..m)
             .map(|i| {
-                (scale[i] > 0.0)
-                    .then(|| translation_tube(t[kept[i]], mult, allow[i] * scale[i], norm))
-                    .flatten()
+                let half = shares.map(|u| u * allow[i] * scale[i]);
+                translation_box(t[kept[i]], mult, half, best[i])
             })
             .collect();
         let mut bits = 0u64;
         for (j, out) in vals.iter_mut().enumerate() {
             for i in 0..m {
-                let b = best[i][j];
-                (lo[i], hi[i]) = tubes[i].map_or((b, b), |tb| tb[j]);
-                pref[i] = b;
+                (lo[i], hi[i]) = tubes[i][j];
+                pref[i] = best[i][j];
             }
             bits += u64::from(solve_path(&lo, &hi, &pref, out));
         }
