@@ -1,6 +1,7 @@
 //! One channel's integers at one divisor or multiplier: every key quantised on its own, then
-//! the path through each key's error tube whose widest delta is smallest, with the tubes
-//! shrunk where the blend between stored keys misses the budget.
+//! the path through each key's error tube (see `tube`) whose widest delta is smallest, with the
+//! tubes shrunk back towards the key's own integers where the blend between stored keys misses
+//! the budget.
 
 use super::frames::sample_plan;
 use super::measure::rotation_error_deg;
