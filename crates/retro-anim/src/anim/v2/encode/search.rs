@@ -17,6 +17,7 @@ use crate::animation::{Animation, Channel};
 use crate::game::Game;
 use crate::math::{with_fma, Vec3};
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// Divisors tried between the coarsest grid divisor that fits and the one below it.
 const REFINE_TRIES: u32 = 24;
@@ -102,14 +103,18 @@ fn key_sets(a: &Animation, b: Budget, keep_all: bool) -> Vec<Vec<usize>> {
     sets
 }
 
-/// One key set's rotation keys for every channel at one divisor, and their bits.
-type RotKeys = (u64, Vec<Vec<QRot>>);
+/// One key set's rotation keys for every channel at one divisor, with each channel's bits, and
+/// their total.
+type RotKeys = (u64, Vec<(Vec<QRot>, u64)>);
+/// A key set's best divisor so far: its bits, its quantisation and its keys.
+type BestRot = Option<(u64, Arc<RotQuant>, RotKeys)>;
 /// Per channel, the integers of one kind of vector track (`None` where it has none).
 type VecKeys = Vec<Option<Vec<[i32; 3]>>>;
 /// Per key set: the segment errors of the exact keys and the sample plan.
 type SetPlan = (Vec<Vec<[f64; 3]>>, Vec<(usize, f32)>);
 
-/// Every channel's rotation at `rq` for the stored keys `kept`, if all fit the budget.
+/// Every channel's rotation at `rq` for the stored keys `kept`, if all fit the budget (cubic
+/// rooms: see [`split_rotations`]).
 fn solve_rotations(
     a: &Animation,
     rq: &RotQuant,
@@ -118,14 +123,42 @@ fn solve_rotations(
     seg: &[Vec<[f64; 3]>],
     budget: f64,
 ) -> Option<RotKeys> {
-    let mut bits = 0u64;
-    let mut keys = Vec::with_capacity(a.channels.len());
-    for (ci, (cq, cs)) in rq.channels.iter().zip(seg).enumerate() {
-        let (kk, b) = solve_rotation(a, ci, cq, rq.k, kept, plan, cs, budget)?;
-        bits += b;
-        keys.push(kk);
-    }
-    Some((bits, keys))
+    // Channels in parallel too: key sets differ in size, and a few sets on their own leave
+    // cores idle.
+    let keys: Vec<(Vec<QRot>, u64)> = rq
+        .channels
+        .par_iter()
+        .zip(seg)
+        .enumerate()
+        .map(|(ci, (cq, cs))| {
+            with_fma(|| solve_rotation(a, ci, cq, rq.k, kept, plan, cs, budget, false))
+        })
+        .collect::<Option<_>>()?;
+    Some((keys.iter().map(|k| k.1).sum(), keys))
+}
+
+/// At a key set's chosen divisor, each channel re-solved with its rooms split unevenly between
+/// x, y and z where that has fewer bits (too costly to try at every divisor of the search).
+fn split_rotations(
+    a: &Animation,
+    rq: &RotQuant,
+    kept: &[usize],
+    plan: &[(usize, f32)],
+    seg: &[Vec<[f64; 3]>],
+    budget: f64,
+    keys: &mut [(Vec<QRot>, u64)],
+) {
+    rq.channels
+        .par_iter()
+        .zip(seg)
+        .zip(keys)
+        .enumerate()
+        .for_each(|(ci, ((cq, cs), old))| {
+            let kb = with_fma(|| solve_rotation(a, ci, cq, rq.k, kept, plan, cs, budget, true));
+            if let Some(kb) = kb.filter(|kb| kb.1 < old.1) {
+                *old = kb;
+            }
+        });
 }
 
 /// One key set's integers for the vector tracks of one kind (`slot` 1 translation, 2 scale)
@@ -281,52 +314,55 @@ fn search_over(a: &Animation, b: Budget, keep_all: bool, which: Divisors) -> Opt
     // Rotation: per key set, the divisor with the fewest bits. Divisors are quantised once for
     // every set, coarsest first (channels in parallel), and given up at the first key above
     // the budget; a set stops looking after three divisors that do not beat its best.
-    let mut best_r: Vec<Option<(u64, u32, RotKeys)>> =
-        std::iter::repeat_with(|| None).take(sets.len()).collect();
+    let mut best_r: Vec<BestRot> = std::iter::repeat_with(|| None).take(sets.len()).collect();
     let mut worse = vec![0usize; sets.len()];
     // One divisor for every live set: `None` when some key every set stores is above the
     // budget, else whether some set found an encoding at it.
     // Keys that made a divisor fail (channel, key): a divisor is first tried on them alone.
     let mut hard: Vec<(usize, usize)> = Vec::new();
-    let try_div = |r: u32,
-                   worse: &mut [usize],
-                   best_r: &mut [Option<(u64, u32, RotKeys)>],
-                   hard: &mut Vec<(usize, usize)>| {
-        let rq = quantise_channels(a, r, b.rot, &droppable, search_target(b.rot));
-        if !rq.channels.iter().all(|c| c.err.len() == a.frames.len()) {
-            if let Some(at) = rq.failed_key().filter(|at| !hard.contains(at)) {
-                hard.push(at);
+    let try_div =
+        |r: u32, worse: &mut [usize], best_r: &mut [BestRot], hard: &mut Vec<(usize, usize)>| {
+            let rq = Arc::new(quantise_channels(
+                a,
+                r,
+                b.rot,
+                &droppable,
+                search_target(b.rot),
+            ));
+            if !rq.channels.iter().all(|c| c.err.len() == a.frames.len()) {
+                if let Some(at) = rq.failed_key().filter(|at| !hard.contains(at)) {
+                    hard.push(at);
+                }
+                return None;
             }
-            return None;
-        }
-        let found: Vec<Option<RotKeys>> = sets
-            .par_iter()
-            .zip(&prepared)
-            .zip(&*worse)
-            .map(|((kept, (seg, plan)), &w)| {
-                (w < 3)
-                    .then(|| with_fma(|| solve_rotations(a, &rq, kept, plan, seg, b.rot)))
-                    .flatten()
-            })
-            .collect();
-        let mut any = false;
-        for ((slot, w), f) in best_r.iter_mut().zip(worse.iter_mut()).zip(found) {
-            let Some((bits, keys)) = f else {
-                if slot.is_some() {
+            let found: Vec<Option<RotKeys>> = sets
+                .par_iter()
+                .zip(&prepared)
+                .zip(&*worse)
+                .map(|((kept, (seg, plan)), &w)| {
+                    (w < 3)
+                        .then(|| solve_rotations(a, &rq, kept, plan, seg, b.rot))
+                        .flatten()
+                })
+                .collect();
+            let mut any = false;
+            for ((slot, w), f) in best_r.iter_mut().zip(worse.iter_mut()).zip(found) {
+                let Some((bits, keys)) = f else {
+                    if slot.is_some() {
+                        *w += 1;
+                    }
+                    continue;
+                };
+                any = true;
+                if slot.as_ref().is_none_or(|s| bits < s.0) {
+                    *slot = Some((bits, Arc::clone(&rq), (bits, keys)));
+                    *w = 0;
+                } else {
                     *w += 1;
                 }
-                continue;
-            };
-            any = true;
-            if slot.as_ref().is_none_or(|s| bits < s.0) {
-                *slot = Some((bits, r, (bits, keys)));
-                *w = 0;
-            } else {
-                *w += 1;
             }
-        }
-        Some(any)
-    };
+            Some(any)
+        };
     let mut coarsest: Option<usize> = None;
     let mut misses = 0;
     for (gi, &r) in grid.iter().enumerate() {
@@ -392,11 +428,13 @@ fn search_over(a: &Animation, b: Budget, keep_all: bool, which: Divisors) -> Opt
         .zip(&prepared)
         .zip(best_r)
         .map(|((kept, (seg, plan)), rot)| {
-            let (_, rot_div, (_, rkeys)) = rot?;
+            let (_, rq, (_, mut rkeys)) = rot?;
             with_fma(|| {
+                split_rotations(a, &rq, kept, plan, seg, b.rot, &mut rkeys);
+                let rkeys = rkeys.into_iter().map(|k| k.0).collect();
                 let trans = solve_vectors(a, 1, (b.trans, b.norm), m_min, kept, plan, seg)?;
                 let scale = solve_vectors(a, 2, (b.scale, b.norm), s_min, kept, plan, seg)?;
-                Some(assemble(a, a.game, kept, rot_div, rkeys, trans, scale))
+                Some(assemble(a, a.game, kept, rq.rot_div, rkeys, trans, scale))
             })
         })
         .collect();

@@ -203,7 +203,8 @@ pub(crate) fn search_target(budget: f64) -> Target {
 }
 
 /// The smallest-width rotation integers of one channel at the stored keys `kept`, such that
-/// the engine's decode and blend stay within `budget` at every original frame.
+/// the engine's decode and blend stay within `budget` at every original frame. With `split`,
+/// each key's room may be split unevenly between x, y and z (see [`split_room`]).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_rotation(
     a: &Animation,
@@ -214,6 +215,7 @@ pub(crate) fn solve_rotation(
     plan: &[(usize, f32)],
     seg: &[[f64; 3]],
     budget: f64,
+    split: bool,
 ) -> Option<(Vec<QRot>, u64)> {
     let c = &a.channels[ci];
     let m = kept.len();
@@ -249,11 +251,15 @@ pub(crate) fn solve_rotation(
         .map(|r| r.map_or([0.0; 3], |r| r.cube()))
         .collect();
     // A cube spends the room evenly; one wide component may put it to better use.
-    let split = split_room(|j, u| {
-        paths.width(&centre, j, ROT_MAX, |i| {
-            range(i, j, rooms[i].map_or(0.0, |r| r.share(j, u)), 1.0)
+    let split = split
+        .then(|| {
+            split_room(|j, u| {
+                paths.width(&centre, j, ROT_MAX, |i| {
+                    range(i, j, rooms[i].map_or(0.0, |r| r.share(j, u)), 1.0)
+                })
+            })
         })
-    });
+        .flatten();
     if let Some(u) = split {
         let hs: Vec<[f64; 3]> = rooms
             .iter()
