@@ -112,28 +112,32 @@ type BestRot = Option<(u64, Arc<RotQuant>, RotKeys)>;
 type VecKeys = Vec<Option<Vec<[i32; 3]>>>;
 /// Per key set: the segment errors of the exact keys and the sample plan.
 type SetPlan = (Vec<Vec<[f64; 3]>>, Vec<(usize, f32)>);
+/// One key set as the solvers take it: stored keys, sample plan, segment errors.
+type SetRef<'a> = (&'a [usize], &'a [(usize, f32)], &'a [Vec<[f64; 3]>]);
 
-/// Every channel's rotation at `rq` for the stored keys `kept`, if all fit the budget (cubic
-/// rooms: see [`split_rotations`]).
-fn solve_rotations(
-    a: &Animation,
-    rq: &RotQuant,
-    kept: &[usize],
-    plan: &[(usize, f32)],
-    seg: &[Vec<[f64; 3]>],
+/// Each channel's rotation at `rq` for the stored keys `kept`, in parallel (key sets differ in
+/// size, and a few sets on their own leave cores idle); `None` where one does not fit.
+fn solve_channels<'a>(
+    a: &'a Animation,
+    rq: &'a RotQuant,
+    (kept, plan, seg): SetRef<'a>,
     budget: f64,
-) -> Option<RotKeys> {
-    // Channels in parallel too: key sets differ in size, and a few sets on their own leave
-    // cores idle.
-    let keys: Vec<(Vec<QRot>, u64)> = rq
-        .channels
+    split: bool,
+) -> impl IndexedParallelIterator<Item = Option<(Vec<QRot>, u64)>> + 'a {
+    rq.channels
         .par_iter()
         .zip(seg)
         .enumerate()
-        .map(|(ci, (cq, cs))| {
-            with_fma(|| solve_rotation(a, ci, cq, rq.k, kept, plan, cs, budget, false))
+        .map(move |(ci, (cq, cs))| {
+            with_fma(|| solve_rotation(a, ci, cq, rq.k, kept, plan, cs, budget, split))
         })
-        .collect::<Option<_>>()?;
+}
+
+/// Every channel's rotation at `rq` for the stored keys `kept`, if all fit the budget (cubic
+/// rooms: see [`split_rotations`]).
+fn solve_rotations(a: &Animation, rq: &RotQuant, set: SetRef, budget: f64) -> Option<RotKeys> {
+    let keys: Vec<(Vec<QRot>, u64)> =
+        solve_channels(a, rq, set, budget, false).collect::<Option<_>>()?;
     Some((keys.iter().map(|k| k.1).sum(), keys))
 }
 
@@ -142,19 +146,13 @@ fn solve_rotations(
 fn split_rotations(
     a: &Animation,
     rq: &RotQuant,
-    kept: &[usize],
-    plan: &[(usize, f32)],
-    seg: &[Vec<[f64; 3]>],
+    set: SetRef,
     budget: f64,
     keys: &mut [(Vec<QRot>, u64)],
 ) {
-    rq.channels
-        .par_iter()
-        .zip(seg)
+    solve_channels(a, rq, set, budget, true)
         .zip(keys)
-        .enumerate()
-        .for_each(|(ci, ((cq, cs), old))| {
-            let kb = with_fma(|| solve_rotation(a, ci, cq, rq.k, kept, plan, cs, budget, true));
+        .for_each(|(kb, old)| {
             if let Some(kb) = kb.filter(|kb| kb.1 < old.1) {
                 *old = kb;
             }
@@ -341,7 +339,7 @@ fn search_over(a: &Animation, b: Budget, keep_all: bool, which: Divisors) -> Opt
                 .zip(&*worse)
                 .map(|((kept, (seg, plan)), &w)| {
                     (w < 3)
-                        .then(|| solve_rotations(a, &rq, kept, plan, seg, b.rot))
+                        .then(|| solve_rotations(a, &rq, (kept, plan, seg), b.rot))
                         .flatten()
                 })
                 .collect();
@@ -430,7 +428,7 @@ fn search_over(a: &Animation, b: Budget, keep_all: bool, which: Divisors) -> Opt
         .map(|((kept, (seg, plan)), rot)| {
             let (_, rq, (_, mut rkeys)) = rot?;
             with_fma(|| {
-                split_rotations(a, &rq, kept, plan, seg, b.rot, &mut rkeys);
+                split_rotations(a, &rq, (kept, plan, seg), b.rot, &mut rkeys);
                 let rkeys = rkeys.into_iter().map(|k| k.0).collect();
                 let trans = solve_vectors(a, 1, (b.trans, b.norm), m_min, kept, plan, seg)?;
                 let scale = solve_vectors(a, 2, (b.scale, b.norm), s_min, kept, plan, seg)?;
