@@ -19,6 +19,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Rounds of tube shrinking before a candidate is given up.
 const REPAIR_ROUNDS: usize = 16;
+/// Passes over x, y and z that widen one component's tubes to the room's slices.
+const DESCENT_ROUNDS: usize = 3;
 
 /// Every key of one channel quantised at one divisor (best integers, no freedom).
 pub(crate) struct ChanRot {
@@ -203,8 +205,10 @@ pub(crate) fn search_target(budget: f64) -> Target {
 }
 
 /// The smallest-width rotation integers of one channel at the stored keys `kept`, such that
-/// the engine's decode and blend stay within `budget` at every original frame. With `split`,
-/// each key's room may be split unevenly between x, y and z (see [`split_room`]).
+/// the engine's decode and blend stay within `budget` at every original frame. With `refine`,
+/// each key's room may be split unevenly between x, y and z (see [`split_room`]), and each
+/// component's tubes are then widened to the slices of the room through the other two's
+/// integers where that narrows its path.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_rotation(
     a: &Animation,
@@ -215,7 +219,7 @@ pub(crate) fn solve_rotation(
     plan: &[(usize, f32)],
     seg: &[[f64; 3]],
     budget: f64,
-    split: bool,
+    refine: bool,
 ) -> Option<(Vec<QRot>, u64)> {
     let c = &a.channels[ci];
     let m = kept.len();
@@ -251,7 +255,7 @@ pub(crate) fn solve_rotation(
         .map(|r| r.map_or([0.0; 3], |r| r.cube()))
         .collect();
     // A cube spends the room evenly; one wide component may put it to better use.
-    let split = split
+    let split = refine
         .then(|| {
             split_room(|j, u| {
                 paths.width(&centre, j, ROT_MAX, |i| {
@@ -280,8 +284,8 @@ pub(crate) fn solve_rotation(
     let Target::Fixed(target) = search_target(budget) else {
         return None;
     };
+    let mut widths = [0u8; 3];
     for _ in 0..REPAIR_ROUNDS {
-        let mut bits = 1u64;
         for (j, out) in vals.iter_mut().enumerate() {
             for i in 0..m {
                 (lo[i], hi[i]) = match pinned[i] {
@@ -292,8 +296,37 @@ pub(crate) fn solve_rotation(
                 hi[i] = hi[i].min(ROT_MAX);
                 pref[i] = pinned[i].map_or(centre[i][j], |p| p.v[j]);
             }
-            bits += u64::from(solve_path(&lo, &hi, &pref, out));
+            widths[j] = solve_path(&lo, &hi, &pref, out);
         }
+        if refine {
+            // Each component in turn through the room's slices at the other two's integers.
+            let mut path = Vec::with_capacity(m);
+            for _ in 0..DESCENT_ROUNDS {
+                let mut gained = false;
+                for j in 0..3 {
+                    for i in 0..m {
+                        let at = [vals[0][i], vals[1][i], vals[2][i]];
+                        (lo[i], hi[i]) = match (pinned[i], rooms[i]) {
+                            (None, Some(r)) if s[i] >= 1.0 => r.slice(centre[i], at, j),
+                            _ => (at[j], at[j]),
+                        };
+                        lo[i] = lo[i].max(-ROT_MAX);
+                        hi[i] = hi[i].min(ROT_MAX);
+                        pref[i] = at[j];
+                    }
+                    let w = solve_path(&lo, &hi, &pref, &mut path);
+                    if w < widths[j] {
+                        widths[j] = w;
+                        core::mem::swap(&mut vals[j], &mut path);
+                        gained = true;
+                    }
+                }
+                if !gained {
+                    break;
+                }
+            }
+        }
+        let bits = 1 + widths.iter().map(|&w| u64::from(w)).sum::<u64>();
         keys.clear();
         dec.clear();
         for i in 0..m {

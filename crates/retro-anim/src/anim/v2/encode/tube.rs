@@ -156,6 +156,33 @@ impl RotationRoom {
         self.fit(h)
     }
 
+    /// Component `j`'s integers that keep the key within the room (to first order) while the
+    /// other two stay at `at`: the slice of the room through `at`, for the key's own integers
+    /// `v`. It always holds `at[j]`, and is wider than a box's side where the other two use
+    /// less than their share.
+    pub(crate) fn slice(&self, v: [i32; 3], at: [i32; 3], j: usize) -> (i32, i32) {
+        let dotp = |a: &[f64; 4], b: &[f64; 4]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let mut u = [0.0f64; 4];
+        for o in (0..3).filter(|&o| o != j) {
+            let d = f64::from(at[o]) - f64::from(v[o]) - self.offset[o];
+            for (x, c) in u.iter_mut().zip(&self.cols[o]) {
+                *x += c * d;
+            }
+        }
+        let c = &self.cols[j];
+        let (a, b) = (dotp(c, c), dotp(&u, c));
+        let disc = b * b - a * (dotp(&u, &u) - self.room * self.room);
+        if a <= 0.0 || disc < 0.0 {
+            return (at[j], at[j]);
+        }
+        let r = disc.sqrt();
+        let mid = f64::from(v[j]) + self.offset[j];
+        let t = |x: f64| (x / a).clamp(-ROT_TUBE_MAX, ROT_TUBE_MAX);
+        let lo = (mid + t(-b - r)).ceil();
+        let hi = (mid + t(-b + r)).floor();
+        ((lo as i32).min(at[j]), (hi as i32).max(at[j]))
+    }
+
     /// Component `j`'s integers for key integer `v` and half-width `half`, with the box drawn
     /// `s` of the way from the key's integers (0) to the exact rotation (1) and shrunk by `s`:
     /// every such box is within the room to first order, and at 0 it is the key alone.
@@ -503,6 +530,30 @@ mod tests {
         }
         let h = room.split([0.9, 0.3, 0.3162]);
         assert!(h[0] > 2.0 * h[1] && h[0] > 2.0 * h[2], "{h:?}");
+        // A slice holds the cube's side through any point of the cube (the cube is inside the
+        // room), and through the key's own integers it is wider (the other two use almost none
+        // of the room); the ends of every slice stay within the budget.
+        let corner: [i32; 3] = core::array::from_fn(|j| room.range(v[j], j, cube[j], 1.0).1);
+        for (at, wider) in [(v, true), (corner, false)] {
+            for j in 0..3 {
+                let (lo, hi) = room.slice(v, at, j);
+                let side = room.range(v[j], j, cube[j], 1.0);
+                assert!(lo <= at[j] && at[j] <= hi, "{at:?} {j}: {lo}..{hi}");
+                assert!(
+                    lo <= side.0 && side.1 <= hi,
+                    "{at:?} {j}: {lo}..{hi} {side:?}"
+                );
+                if wider {
+                    assert!(hi - lo > side.1 - side.0 + 2, "{j}: {lo}..{hi} {side:?}");
+                }
+                for x in [lo, hi] {
+                    let mut c = at;
+                    c[j] = x;
+                    let e = rotation_error_deg(decode_rotation(k, c, false), exact);
+                    assert!(e <= budget * 1.01, "{at:?} {j} {c:?}: {e}");
+                }
+            }
+        }
         // No room near 180°, nor when the key's own error uses the budget.
         let half = decode_rotation(k, [ROT_HALF, 0, 0], false);
         assert!(RotationRoom::new(half, half, [ROT_HALF, 0, 0], k, 1.0).is_none());
