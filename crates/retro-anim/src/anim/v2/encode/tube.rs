@@ -1,7 +1,7 @@
 //! Error tubes: how far each stored key's integers may move while its error stays within what
 //! the budget leaves it (as a box, or as a slice through the other components), how that room
-//! is split between x, y and z, and the path through the
-//! tubes whose largest delta (the bit width of every key of the component) is smallest.
+//! is split between x, y and z, and the path through the tubes whose largest delta (the bit
+//! width of every key of the component) is smallest.
 
 use crate::math::{Quat, Vec3};
 
