@@ -17,6 +17,11 @@ fn run(args: &[&str]) -> Output {
         .expect("run retroanim")
 }
 
+/// The stdout of a run that must succeed (the test fails with both streams otherwise).
+fn ok(args: &[&str]) -> String {
+    test_support::stdout_of(&run(args))
+}
+
 fn cases() -> Vec<serde_json::Value> {
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(data("manifest.json")).unwrap()).unwrap();
@@ -250,10 +255,10 @@ fn tempdir(tag: &str) -> PathBuf {
 fn dump_edit_encode_verify() {
     let dir = tempdir("encode");
     let json = dir.join("in.json");
-    let out = run(&["dump", data("v2_mf_gaps.anim").to_str().unwrap()]);
-    std::fs::write(&json, &out.stdout).unwrap();
+    let text = ok(&["dump", data("v2_mf_gaps.anim").to_str().unwrap()]);
+    std::fs::write(&json, text).unwrap();
     let anim = dir.join("out.anim");
-    let enc = run(&[
+    let enc = ok(&[
         "encode",
         json.to_str().unwrap(),
         "-o",
@@ -262,12 +267,7 @@ fn dump_edit_encode_verify() {
         data("v2_mf_gaps.cinf").to_str().unwrap(),
         "--json",
     ]);
-    assert!(
-        enc.status.success(),
-        "{}",
-        String::from_utf8_lossy(&enc.stderr)
-    );
-    let report: serde_json::Value = serde_json::from_slice(&enc.stdout).unwrap();
+    let report: serde_json::Value = serde_json::from_str(&enc).unwrap();
     assert!(report["max_rotation_error_deg"].as_f64().unwrap() <= 0.05);
     assert!(report["max_translation_error"].as_f64().unwrap() <= 0.0005);
     assert!(report["max_model_position_error"].as_f64().is_some());
@@ -275,12 +275,11 @@ fn dump_edit_encode_verify() {
         report["bytes"].as_u64().unwrap(),
         std::fs::metadata(&anim).unwrap().len()
     );
-    let v = run(&["verify", anim.to_str().unwrap()]);
-    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+    ok(&["verify", anim.to_str().unwrap()]);
     assert_eq!(report["vector_norm"], "euclidean");
     // Translations measured per component: within the budget by that measure, no larger here.
     let per = dir.join("per_component.anim");
-    let enc = run(&[
+    let enc = ok(&[
         "encode",
         json.to_str().unwrap(),
         "-o",
@@ -289,20 +288,14 @@ fn dump_edit_encode_verify() {
         "component",
         "--json",
     ]);
-    assert!(
-        enc.status.success(),
-        "{}",
-        String::from_utf8_lossy(&enc.stderr)
-    );
-    let per_report: serde_json::Value = serde_json::from_slice(&enc.stdout).unwrap();
+    let per_report: serde_json::Value = serde_json::from_str(&enc).unwrap();
     assert_eq!(per_report["vector_norm"], "component");
     assert!(per_report["max_translation_error"].as_f64().unwrap() <= 0.0005);
     assert!(per_report["bytes"].as_u64().unwrap() <= report["bytes"].as_u64().unwrap());
-    let v = run(&["verify", per.to_str().unwrap()]);
-    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+    ok(&["verify", per.to_str().unwrap()]);
     // Version 0 as well.
     let v0 = dir.join("out0.anim");
-    let enc = run(&[
+    ok(&[
         "encode",
         json.to_str().unwrap(),
         "-o",
@@ -310,13 +303,7 @@ fn dump_edit_encode_verify() {
         "--version",
         "0",
     ]);
-    assert!(
-        enc.status.success(),
-        "{}",
-        String::from_utf8_lossy(&enc.stderr)
-    );
-    let v = run(&["verify", v0.to_str().unwrap()]);
-    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+    ok(&["verify", v0.to_str().unwrap()]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
