@@ -11,6 +11,11 @@ const ROT_TUBE_MAX: f64 = 4096.0;
 /// Each component's share of the room in a cube: 1/√3 of a unit vector.
 pub(crate) const CUBE_SHARE: f64 = 0.577_350_269_189_625_8;
 
+/// The dot product of two changes of a quaternion.
+fn dot4(a: &[f64; 4], b: &[f64; 4]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
 /// The room one rotation key has, to first order: the change of its decode per LSB of each
 /// integer, where (in LSBs from the key's own integers) the exact rotation lies, and how far
 /// from it (as |Δq|) the decode may be. A tube is a box of integers around that point whose
@@ -55,11 +60,10 @@ impl RotationRoom {
             let x = f64::from(exact[i]);
             (if same { x } else { -x }) - f64::from(decoded[i])
         });
-        let dotp = |a: &[f64; 4], b: &[f64; 4]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         // Normal equations (JᵀJ)·δ = Jᵀe, by Cramer's rule.
         let g: [[f64; 3]; 3] =
-            core::array::from_fn(|r| core::array::from_fn(|c| dotp(&cols[r], &cols[c])));
-        let b: [f64; 3] = core::array::from_fn(|r| dotp(&cols[r], &e));
+            core::array::from_fn(|r| core::array::from_fn(|c| dot4(&cols[r], &cols[c])));
+        let b: [f64; 3] = core::array::from_fn(|r| dot4(&cols[r], &e));
         let det3 = |m: [[f64; 3]; 3]| {
             m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
                 - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
@@ -80,7 +84,7 @@ impl RotationRoom {
             core::array::from_fn(|i| e[i] - (0..3).map(|j| cols[j][i] * offset[j]).sum::<f64>());
         // Rotation angle = 2·|Δq| for small changes.
         let r = budget_deg.to_radians() / 2.0;
-        let room2 = r * r - dotp(&res, &res);
+        let room2 = r * r - dot4(&res, &res);
         let reach = (0..4)
             .map(|i| (0..3).map(|j| cols[j][i] * offset[j]).sum::<f64>().powi(2))
             .sum::<f64>();
@@ -162,7 +166,6 @@ impl RotationRoom {
     /// `v`. It always holds `at[j]`, and is wider than a box's side where the other two use
     /// less than their share.
     pub(crate) fn slice(&self, v: [i32; 3], at: [i32; 3], j: usize) -> (i32, i32) {
-        let dotp = |a: &[f64; 4], b: &[f64; 4]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         let mut u = [0.0f64; 4];
         for o in (0..3).filter(|&o| o != j) {
             let d = f64::from(at[o]) - f64::from(v[o]) - self.offset[o];
@@ -171,8 +174,8 @@ impl RotationRoom {
             }
         }
         let c = &self.cols[j];
-        let (a, b) = (dotp(c, c), dotp(&u, c));
-        let disc = b * b - a * (dotp(&u, &u) - self.room * self.room);
+        let (a, b) = (dot4(c, c), dot4(&u, c));
+        let disc = b * b - a * (dot4(&u, &u) - self.room * self.room);
         if a <= 0.0 || disc < 0.0 {
             return (at[j], at[j]);
         }
