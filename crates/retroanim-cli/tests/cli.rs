@@ -2,19 +2,19 @@
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
+use test_support::{manifest_cases, out_dir, vector};
 
 fn data(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests-data/vectors")
-        .join(name)
+    vector("vectors", name)
+}
+
+fn chars(name: &str) -> PathBuf {
+    vector("vectors-character", name)
 }
 
 fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_retroanim"))
-        .args(args)
-        .output()
-        .expect("run retroanim")
+    test_support::run_in(env!("CARGO_BIN_EXE_retroanim"), None, args)
 }
 
 /// The stdout of a run that must succeed (the test fails with both streams otherwise).
@@ -22,34 +22,56 @@ fn ok(args: &[&str]) -> String {
     test_support::stdout_of(&run(args))
 }
 
-fn cases() -> Vec<serde_json::Value> {
-    let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(data("manifest.json")).unwrap()).unwrap();
-    m["cases"].as_array().unwrap().clone()
+/// The stdout of a run that must succeed, parsed as JSON.
+fn ok_json(args: &[&str]) -> serde_json::Value {
+    let out = ok(args);
+    serde_json::from_str(&out).unwrap_or_else(|e| panic!("{args:?} printed no JSON ({e}): {out}"))
+}
+
+/// The error line of a run that must fail with exit status 1 and say why in one line on
+/// stderr.
+fn error_line(args: &[&str]) -> String {
+    let out = run(args);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    err
+}
+
+/// The stdout of a run that must fail with exit status 1: a report of what it found.
+fn failing_report(args: &[&str]) -> String {
+    let out = run(args);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// A file's text.
+fn text_of(path: &std::path::Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 #[test]
 fn dump_prints_the_vector_json_in_both_modes() {
     let mut checked = 0;
-    for c in cases() {
+    for c in manifest_cases("vectors") {
         if matches!(c["kind"].as_str(), Some("malformed") | Some("cinf")) {
             continue;
         }
         let input = data(c["files"]["input"].as_str().unwrap());
         for mode in ["engine", "precise"] {
-            let out = run(&["dump", input.to_str().unwrap(), "--decode", mode]);
-            assert!(
-                out.status.success(),
-                "{}",
-                String::from_utf8_lossy(&out.stderr)
-            );
-            let want = std::fs::read(data(c["files"][mode].as_str().unwrap())).unwrap();
-            assert_eq!(
-                String::from_utf8(out.stdout).unwrap(),
-                String::from_utf8(want).unwrap(),
-                "{} {mode}",
-                c["name"]
-            );
+            let out = ok(&["dump", input.to_str().unwrap(), "--decode", mode]);
+            let want = text_of(&data(c["files"][mode].as_str().unwrap()));
+            assert_eq!(out, want, "{} {mode}", c["name"]);
             checked += 1;
         }
     }
@@ -58,9 +80,8 @@ fn dump_prints_the_vector_json_in_both_modes() {
 
 #[test]
 fn dump_defaults_to_engine() {
-    let a = run(&["dump", data("v2_mf_smooth.anim").to_str().unwrap()]);
-    let want = std::fs::read(data("v2_mf_smooth.engine.json")).unwrap();
-    assert_eq!(a.stdout, want);
+    let a = ok(&["dump", data("v2_mf_smooth.anim").to_str().unwrap()]);
+    assert_eq!(a, text_of(&data("v2_mf_smooth.engine.json")));
 }
 
 #[test]
@@ -103,24 +124,17 @@ fn info_keeps_going_after_a_bad_file() {
 
 #[test]
 fn verify_passes_good_files_and_names_rule_and_offset_otherwise() {
-    let ok = run(&[
+    ok(&[
         "verify",
         data("v2_spec_example.anim").to_str().unwrap(),
         data("v2_mf_smooth.anim").to_str().unwrap(),
         data("v0_small.anim").to_str().unwrap(),
     ]);
-    assert!(
-        ok.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ok.stdout)
-    );
-    let bad = run(&[
+    let text = failing_report(&[
         "verify",
         data("v0_untranslated_first.anim").to_str().unwrap(),
         data("v2_spec_example.anim").to_str().unwrap(),
     ]);
-    assert_eq!(bad.status.code(), Some(1));
-    let text = String::from_utf8(bad.stdout).unwrap();
     assert!(
         text.contains("v0_untranslated_first.anim: error [root-motion] at 0x"),
         "{text}"
@@ -146,13 +160,7 @@ fn pose_command_matches_the_pose_vectors() {
             args.push(t.to_string());
         }
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        let out = run(&args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let got: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let got = ok_json(&args);
         assert_eq!(got["cinf"], expected["cinf"]);
         assert_eq!(got["model_space"], expected["model_space"]);
         assert_eq!(got["times"], expected["times"]);
@@ -196,7 +204,7 @@ fn pose_command_matches_the_pose_vectors() {
 
 #[test]
 fn pose_every_frame_and_baked_mode() {
-    let out = run(&[
+    let got = ok_json(&[
         "pose",
         data("v2_spec_example.anim").to_str().unwrap(),
         "--skeleton",
@@ -205,8 +213,6 @@ fn pose_every_frame_and_baked_mode() {
         "--mode",
         "baked",
     ]);
-    assert!(out.status.success());
-    let got: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     // Frames 0..=3 of a 4-slot bitmap.
     assert_eq!(got["samples"].as_array().unwrap().len(), 4);
     assert_eq!(got["model_space"], "baked (bone 3 posed)");
@@ -215,45 +221,31 @@ fn pose_every_frame_and_baked_mode() {
     assert_eq!(last["id"], 3);
     let y = last["model_translation"][1].as_f64().unwrap();
     assert!((y - 0.03).abs() < 1e-6, "{y}");
-    let none = run(&["pose", data("v2_spec_example.anim").to_str().unwrap()]);
-    assert_eq!(none.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&none.stderr).contains("--time"));
+    let none = error_line(&["pose", data("v2_spec_example.anim").to_str().unwrap()]);
+    assert!(none.contains("--time"), "{none}");
 }
 
 #[test]
 fn cinf_and_evnt_are_detected_by_content() {
-    let dir = std::env::temp_dir().join(format!("retroanim-detect-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = out_dir("cli-detect");
     let copy = dir.join("skeleton.bin");
     std::fs::copy(data("cinf_named.cinf"), &copy).unwrap();
-    let out = run(&["dump", copy.to_str().unwrap()]);
-    assert!(out.status.success());
-    assert_eq!(
-        out.stdout,
-        std::fs::read(data("cinf_named.cinf.json")).unwrap()
-    );
-    let info = run(&["info", copy.to_str().unwrap()]);
-    assert!(String::from_utf8_lossy(&info.stdout).contains("CINF skeleton, 384 bytes, 8 bones"));
-    let forced = run(&["info", "--type", "anim", copy.to_str().unwrap()]);
-    assert_eq!(forced.status.code(), Some(1));
+    let out = ok(&["dump", copy.to_str().unwrap()]);
+    assert_eq!(out, text_of(&data("cinf_named.cinf.json")));
+    let info = ok(&["info", copy.to_str().unwrap()]);
+    assert!(info.contains("CINF skeleton, 384 bytes, 8 bones"), "{info}");
+    let forced = error_line(&["info", "--type", "anim", copy.to_str().unwrap()]);
+    assert!(forced.contains("CINF"), "{forced}");
     // Every format's extension names it, in either case.
     for ty in ["cinf", "CINF"] {
-        let typed = run(&["dump", "--type", ty, copy.to_str().unwrap()]);
-        assert_eq!(typed.stdout, out.stdout, "--type {ty}");
+        let typed = ok(&["dump", "--type", ty, copy.to_str().unwrap()]);
+        assert_eq!(typed, out, "--type {ty}");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
-}
-
-fn tempdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("retroanim-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 #[test]
 fn dump_edit_encode_verify() {
-    let dir = tempdir("encode");
+    let dir = out_dir("cli-encode");
     let json = dir.join("in.json");
     let text = ok(&["dump", data("v2_mf_gaps.anim").to_str().unwrap()]);
     std::fs::write(&json, text).unwrap();
@@ -304,40 +296,35 @@ fn dump_edit_encode_verify() {
         "0",
     ]);
     ok(&["verify", v0.to_str().unwrap()]);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn recompress_refuses_to_overwrite_its_input_and_bad_input_writes_nothing() {
-    let dir = tempdir("recompress");
+    let dir = out_dir("cli-recompress");
     let input = dir.join("a.anim");
     std::fs::copy(data("v2_mf_smooth.anim"), &input).unwrap();
     let before = std::fs::read(&input).unwrap();
-    let r = run(&[
+    let r = error_line(&[
         "recompress",
         input.to_str().unwrap(),
         "-o",
         input.to_str().unwrap(),
     ]);
-    assert_eq!(r.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&r.stderr).contains("--force"));
+    assert!(r.contains("--force"), "{r}");
     assert_eq!(std::fs::read(&input).unwrap(), before);
-    let r = run(&[
+    ok(&[
         "recompress",
         input.to_str().unwrap(),
         "-o",
         input.to_str().unwrap(),
         "--force",
     ]);
-    assert!(r.status.success());
     assert_ne!(std::fs::read(&input).unwrap(), before);
 
     let bad = dir.join("bad.json");
     std::fs::write(&bad, r#"{"duration": 1, "interval": 0.0333, "frames": [0, 1], "bones": [{"id": 3, "rotation": [[1,0,0,0]], "translation": null}]}"#).unwrap();
     let out = dir.join("never.anim");
-    let r = run(&["encode", bad.to_str().unwrap(), "-o", out.to_str().unwrap()]);
-    assert_eq!(r.status.code(), Some(1));
-    assert_eq!(String::from_utf8_lossy(&r.stderr).lines().count(), 1);
+    error_line(&["encode", bad.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert!(!out.exists());
     // Nothing but the inputs is left in the directory (no temporary files either).
     let names: Vec<_> = std::fs::read_dir(&dir)
@@ -345,50 +332,34 @@ fn recompress_refuses_to_overwrite_its_input_and_bad_input_writes_nothing() {
         .map(|e| e.unwrap().file_name())
         .collect();
     assert_eq!(names.len(), 2, "{names:?}");
-    std::fs::remove_dir_all(&dir).unwrap();
-}
-
-fn chars(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests-data/vectors-character")
-        .join(name)
 }
 
 #[test]
 fn pak_list_json_matches_the_vector_listing() {
     for name in ["characters", "pak_spec_minimal"] {
-        let out = run(&[
+        let got = ok_json(&[
             "pak",
             "list",
             "--json",
             chars(&format!("{name}.pak")).to_str().unwrap(),
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let got: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-        let want: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(chars(&format!("{name}.pak.json"))).unwrap(),
-        )
-        .unwrap();
+        let want: serde_json::Value =
+            serde_json::from_str(&text_of(&chars(&format!("{name}.pak.json")))).unwrap();
         for key in ["header", "names", "resources"] {
             assert_eq!(got[key], want[key], "{name} {key}");
         }
-        let text = run(&[
+        ok(&[
             "pak",
             "list",
             chars(&format!("{name}.pak")).to_str().unwrap(),
         ]);
-        assert!(text.status.success());
     }
 }
 
 #[test]
 fn pak_extract_gives_the_loose_files_and_replace_round_trips() {
-    let dir = tempdir("pak");
-    let out = run(&[
+    let dir = out_dir("cli-pak");
+    ok(&[
         "pak",
         "extract",
         chars("characters.pak").to_str().unwrap(),
@@ -396,16 +367,10 @@ fn pak_extract_gives_the_loose_files_and_replace_round_trips() {
         dir.to_str().unwrap(),
         "-q",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let want: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(chars("characters.pak.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&text_of(&chars("characters.pak.json"))).unwrap();
     let listing: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("listing.json")).unwrap()).unwrap();
+        serde_json::from_str(&text_of(&dir.join("listing.json"))).unwrap();
     let files = want["files"].as_array().unwrap();
     assert_eq!(files.len(), 11);
     for f in files {
@@ -424,8 +389,8 @@ fn pak_extract_gives_the_loose_files_and_replace_round_trips() {
             .any(|l| l["id"] == f["id"]));
     }
     // --type filters.
-    let only = tempdir("pak-only");
-    let out = run(&[
+    let only = out_dir("cli-pak-only");
+    ok(&[
         "pak",
         "extract",
         chars("characters.pak").to_str().unwrap(),
@@ -434,13 +399,12 @@ fn pak_extract_gives_the_loose_files_and_replace_round_trips() {
         "--type",
         "anim,CINF",
     ]);
-    assert!(out.status.success());
     assert_eq!(std::fs::read_dir(&only).unwrap().count(), 4 + 2 + 1);
 
     // Replace an ANIM, then extract it again: the new file comes back exactly.
     let newpak = dir.join("new.pak");
     let replacement = data("v2_mf_gaps.anim");
-    let r = run(&[
+    ok(&[
         "pak",
         "replace",
         chars("characters.pak").to_str().unwrap(),
@@ -449,16 +413,14 @@ fn pak_extract_gives_the_loose_files_and_replace_round_trips() {
         "-o",
         newpak.to_str().unwrap(),
     ]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let again = tempdir("pak-again");
-    let out = run(&[
+    let again = out_dir("cli-pak-again");
+    ok(&[
         "pak",
         "extract",
         newpak.to_str().unwrap(),
         "-o",
         again.to_str().unwrap(),
     ]);
-    assert!(out.status.success());
     assert_eq!(
         std::fs::read(again.join("A1E00002.ANIM")).unwrap(),
         std::fs::read(&replacement).unwrap()
@@ -470,7 +432,7 @@ fn pak_extract_gives_the_loose_files_and_replace_round_trips() {
     );
     // A file that is not an ANIM is refused for an ANIM slot, and nothing is written.
     let refused = dir.join("refused.pak");
-    let r = run(&[
+    error_line(&[
         "pak",
         "replace",
         chars("characters.pak").to_str().unwrap(),
@@ -479,28 +441,20 @@ fn pak_extract_gives_the_loose_files_and_replace_round_trips() {
         "-o",
         refused.to_str().unwrap(),
     ]);
-    assert_eq!(r.status.code(), Some(1));
     assert!(!refused.exists());
-    for d in [dir, only, again] {
-        std::fs::remove_dir_all(d).unwrap();
-    }
 }
 
 #[test]
 fn bad_paks_fail_with_one_line() {
     for name in ["bad_pak_truncated.pak", "bad_pak_huge_count.pak"] {
-        let out = run(&["pak", "list", chars(name).to_str().unwrap()]);
-        assert_eq!(out.status.code(), Some(1), "{name}");
-        let err = String::from_utf8(out.stderr).unwrap();
-        assert_eq!(err.lines().count(), 1, "{err}");
+        let err = error_line(&["pak", "list", chars(name).to_str().unwrap()]);
+        assert!(err.contains(name), "{err}");
     }
 }
 
 #[test]
 fn stats_over_a_pak() {
-    let out = run(&["stats", "--json", chars("characters.pak").to_str().unwrap()]);
-    assert!(out.status.success());
-    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let s = ok_json(&["stats", "--json", chars("characters.pak").to_str().unwrap()]);
     assert_eq!(s["anims"], 4);
     assert_eq!(s["by_version"]["0"], 2);
     assert_eq!(s["by_version"]["2"], 2);
@@ -520,17 +474,11 @@ fn character_formats_dump_to_their_vectors_and_verify() {
         ("characters.ancs", "characters.ancs.json"),
         ("ancs_spec_minimal.ancs", "ancs_spec_minimal.ancs.json"),
     ] {
-        let out = run(&["dump", chars(file).to_str().unwrap()]);
-        assert!(
-            out.status.success(),
-            "{file}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        assert_eq!(out.stdout, std::fs::read(chars(json)).unwrap(), "{file}");
-        let info = run(&["info", chars(file).to_str().unwrap()]);
-        assert!(info.status.success(), "{file}");
+        let out = ok(&["dump", chars(file).to_str().unwrap()]);
+        assert_eq!(out, text_of(&chars(json)), "{file}");
+        ok(&["info", chars(file).to_str().unwrap()]);
     }
-    let v = run(&[
+    ok(&[
         "verify",
         chars("humanoid.cskr").to_str().unwrap(),
         chars("humanoid.cmdl").to_str().unwrap(),
@@ -539,28 +487,23 @@ fn character_formats_dump_to_their_vectors_and_verify() {
         "--skeleton",
         chars("humanoid.cinf").to_str().unwrap(),
     ]);
-    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
     // A PAK is checked resource by resource: the humanoid's walk (v0_bone_order) has keys in
     // opposite hemispheres, reported at its table entry with its id and inner offset.
-    let v = run(&["verify", chars("characters.pak").to_str().unwrap()]);
-    assert_eq!(v.status.code(), Some(1));
-    let text = String::from_utf8(v.stdout).unwrap();
+    let text = failing_report(&["verify", chars("characters.pak").to_str().unwrap()]);
     assert!(
         text.contains("error [hemisphere] at 0xBB: ANIM 0xA1E00001 at its byte 0xB0"),
         "{text}"
     );
     assert_eq!(text.lines().count(), 3, "{text}");
     // The drone's skin names bones the humanoid skeleton lacks.
-    let v = run(&[
+    let v = failing_report(&[
         "verify",
         chars("drone.cskr").to_str().unwrap(),
         "--skeleton",
         chars("humanoid.cinf").to_str().unwrap(),
     ]);
-    assert_eq!(v.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&v.stdout).contains("error [bone-missing] at 0x"));
-    let info = run(&["info", chars("characters.ancs").to_str().unwrap()]);
-    let text = String::from_utf8(info.stdout).unwrap();
+    assert!(v.contains("error [bone-missing] at 0x"), "{v}");
+    let text = ok(&["info", chars("characters.ancs").to_str().unwrap()]);
     assert!(
         text.contains("\"Humanoid\"") && text.contains("WalkWave") && text.contains("Blend"),
         "{text}"
@@ -576,7 +519,7 @@ fn decoded(path: &std::path::Path) -> retro_anim::Animation {
 
 #[test]
 fn export_then_import_reproduces_the_keys() {
-    let dir = tempdir("gltf-roundtrip");
+    let dir = out_dir("cli-gltf-roundtrip");
     for (name, version) in [
         ("v0_bone_order", "0"),
         ("v0_small", "0"),
@@ -587,7 +530,7 @@ fn export_then_import_reproduces_the_keys() {
         let glb = dir.join(format!("{name}.glb"));
         let back = dir.join(format!("{name}.anim"));
         let cinf = data(&format!("{name}.cinf"));
-        let e = run(&[
+        ok(&[
             "export-gltf",
             data(&format!("{name}.anim")).to_str().unwrap(),
             "--skeleton",
@@ -595,12 +538,7 @@ fn export_then_import_reproduces_the_keys() {
             "-o",
             glb.to_str().unwrap(),
         ]);
-        assert!(
-            e.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&e.stderr)
-        );
-        let i = run(&[
+        ok(&[
             "import-gltf",
             glb.to_str().unwrap(),
             "--skeleton",
@@ -610,12 +548,8 @@ fn export_then_import_reproduces_the_keys() {
             "--version",
             version,
         ]);
-        assert!(
-            i.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&i.stderr)
-        );
-        let v = run(&[
+        // Game-safe: the rewritten file verifies against its skeleton.
+        ok(&[
             "verify",
             back.to_str().unwrap(),
             "--skeleton",
@@ -667,23 +601,15 @@ fn export_then_import_reproduces_the_keys() {
                 }
             }
         }
-        // Game-safe unless the original itself breaks hemisphere continuity (v0_bone_order
-        // has opposite-hemisphere keys, which a v0 keeps as stored... after the encoder's fix).
-        assert!(
-            v.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&v.stdout)
-        );
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn encode_takes_a_gltf_animation() {
-    let dir = tempdir("encode-gltf");
+    let dir = out_dir("cli-encode-gltf");
     let glb = dir.join("a.glb");
     let cinf = data("v2_mf_smooth.cinf");
-    let e = run(&[
+    ok(&[
         "export-gltf",
         data("v2_mf_smooth.anim").to_str().unwrap(),
         "--skeleton",
@@ -691,12 +617,10 @@ fn encode_takes_a_gltf_animation() {
         "-o",
         glb.to_str().unwrap(),
     ]);
-    assert!(e.status.success(), "{}", String::from_utf8_lossy(&e.stderr));
     let out = dir.join("a.anim");
-    let no_skeleton = run(&["encode", glb.to_str().unwrap(), "-o", out.to_str().unwrap()]);
-    assert_eq!(no_skeleton.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&no_skeleton.stderr).contains("--skeleton"));
-    let r = run(&[
+    let no_skeleton = error_line(&["encode", glb.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert!(no_skeleton.contains("--skeleton"), "{no_skeleton}");
+    ok(&[
         "encode",
         glb.to_str().unwrap(),
         "-o",
@@ -704,16 +628,13 @@ fn encode_takes_a_gltf_animation() {
         "--skeleton",
         cinf.to_str().unwrap(),
     ]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let v = run(&["verify", out.to_str().unwrap()]);
-    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
-    std::fs::remove_dir_all(&dir).unwrap();
+    ok(&["verify", out.to_str().unwrap()]);
 }
 
 #[test]
 fn evnt_files_dump_info_and_verify() {
     use retro_anim::evnt::{BoolPoi, Evnt, PoiBase};
-    let dir = tempdir("evnt");
+    let dir = out_dir("cli-evnt");
     let e = Evnt {
         version: 2,
         bool_pois: vec![BoolPoi {
@@ -728,29 +649,24 @@ fn evnt_files_dump_info_and_verify() {
     };
     let path = dir.join("events.evnt");
     std::fs::write(&path, e.write()).unwrap();
-    let out = run(&["dump", path.to_str().unwrap()]);
-    assert!(out.status.success());
-    assert_eq!(String::from_utf8(out.stdout).unwrap(), e.to_json());
-    let info = run(&["info", path.to_str().unwrap()]);
-    let text = String::from_utf8(info.stdout).unwrap();
+    assert_eq!(ok(&["dump", path.to_str().unwrap()]), e.to_json());
+    let text = ok(&["info", path.to_str().unwrap()]);
     assert!(
         text.contains("EVNT version 2") && text.contains("Loop"),
         "{text}"
     );
-    assert!(run(&["verify", path.to_str().unwrap()]).status.success());
-    std::fs::remove_dir_all(&dir).unwrap();
+    ok(&["verify", path.to_str().unwrap()]);
 }
 
 #[test]
 fn info_json_prints_the_dump_form() {
-    let out = run(&["info", "--json", chars("drone.cmdl").to_str().unwrap()]);
-    assert!(out.status.success());
-    assert_eq!(out.stdout, std::fs::read(chars("drone.cmdl.json")).unwrap());
+    let out = ok(&["info", "--json", chars("drone.cmdl").to_str().unwrap()]);
+    assert_eq!(out, text_of(&chars("drone.cmdl.json")));
 }
 
 #[test]
 fn import_gltf_bad_input_writes_nothing() {
-    let dir = tempdir("import-bad");
+    let dir = out_dir("cli-import-bad");
     let cinf = data("v2_mf_smooth.cinf");
     let out = dir.join("never.anim");
     let cases = [
@@ -764,7 +680,7 @@ fn import_gltf_bad_input_writes_nothing() {
     for (name, text, why) in cases {
         let f = dir.join(name);
         std::fs::write(&f, text).unwrap();
-        let r = run(&[
+        let err = error_line(&[
             "import-gltf",
             f.to_str().unwrap(),
             "--skeleton",
@@ -772,13 +688,9 @@ fn import_gltf_bad_input_writes_nothing() {
             "-o",
             out.to_str().unwrap(),
         ]);
-        assert_eq!(r.status.code(), Some(1), "{name}");
-        let err = String::from_utf8_lossy(&r.stderr);
-        assert_eq!(err.lines().count(), 1, "{err}");
         assert!(err.contains(why), "{name}: {err}");
         assert!(!out.exists(), "{name} wrote a file");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -787,12 +699,10 @@ fn info_on_a_file_it_cannot_decode_prints_what_it_read_and_fails() {
     let mut bytes = std::fs::read(data("v2_spec_example.anim")).unwrap();
     let bitmap = 0x34;
     bytes[bitmap + 3] |= 0x04; // frame 2
-    let dir = test_support::out_dir("info-undecodable");
+    let dir = out_dir("cli-info-undecodable");
     let f = dir.join("extra_key.anim");
     std::fs::write(&f, &bytes).unwrap();
-    let out = run(&["info", f.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(1));
-    let text = String::from_utf8(out.stdout).unwrap();
+    let text = failing_report(&["info", f.to_str().unwrap()]);
     assert!(text.contains("ANIM version 2"), "{text}");
     assert!(text.contains("cannot decode"), "{text}");
 }
@@ -804,10 +714,7 @@ fn a_file_of_another_format_is_named_for_what_it_is() {
         vec!["pose", cinf.to_str().unwrap(), "--time", "0"],
         vec!["dump", "--type", "anim", cinf.to_str().unwrap()],
     ] {
-        let out = run(&args);
-        assert_eq!(out.status.code(), Some(1), "{args:?}");
-        let err = String::from_utf8(out.stderr).unwrap();
-        assert_eq!(err.lines().count(), 1, "{err}");
+        let err = error_line(&args);
         assert!(
             err.contains("this is a CINF skeleton, not an ANIM animation"),
             "{err}"
@@ -815,7 +722,7 @@ fn a_file_of_another_format_is_named_for_what_it_is() {
     }
     // And an animation given as the skeleton.
     let anim = data("v2_spec_example.anim");
-    let out = run(&[
+    let err = error_line(&[
         "pose",
         anim.to_str().unwrap(),
         "--skeleton",
@@ -823,7 +730,6 @@ fn a_file_of_another_format_is_named_for_what_it_is() {
         "--time",
         "0",
     ]);
-    let err = String::from_utf8(out.stderr).unwrap();
     assert!(
         err.contains("this is an ANIM animation, not a CINF skeleton"),
         "{err}"
@@ -845,7 +751,7 @@ fn usage_errors_exit_2_and_help_exits_0() {
 #[test]
 fn export_gltf_overwrites_an_input_only_with_force() {
     // An animation saved under a .glb name, exported onto itself.
-    let dir = test_support::out_dir("export-force");
+    let dir = out_dir("cli-export-force");
     let glb = dir.join("walk.glb");
     let original = std::fs::read(data("v2_spec_example.anim")).unwrap();
     std::fs::write(&glb, &original).unwrap();
@@ -858,18 +764,11 @@ fn export_gltf_overwrites_an_input_only_with_force() {
         "-o",
         glb.to_str().unwrap(),
     ];
-    let refused = run(&args);
-    assert_eq!(refused.status.code(), Some(1));
-    let err = String::from_utf8(refused.stderr).unwrap();
+    let err = error_line(&args);
     assert!(err.contains("refusing to overwrite an input"), "{err}");
     assert_eq!(std::fs::read(&glb).unwrap(), original);
     let mut forced_args = args.to_vec();
     forced_args.push("--force");
-    let forced = run(&forced_args);
-    assert!(
-        forced.status.success(),
-        "{}",
-        String::from_utf8_lossy(&forced.stderr)
-    );
+    ok(&forced_args);
     assert_eq!(&std::fs::read(&glb).unwrap()[..4], b"glTF");
 }
