@@ -16,12 +16,12 @@ use retro_anim::{Anim, DecodeMode};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+mod common;
+
+use common::{ok, ok_json, out_dir};
+
 const TOLERANCE: f64 = 1e-4;
 const HEURISTICS: &str = "TEMPERANCE,BLENDER,FORTUNE";
-
-fn retroanim(args: &[&str]) -> String {
-    test_support::run_ok(env!("CARGO_BIN_EXE_retroanim"), args)
-}
 
 struct Case {
     anim: PathBuf,
@@ -34,9 +34,7 @@ struct Case {
 
 #[test]
 fn blender_imports_our_glb_and_poses_every_bone_like_retroanim_pose() {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("blender-import");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = out_dir("glb");
     let r = repo();
     // A smooth v2 clip (engine mode), a v2 clip with bitmap gaps, a walk with bone 3 root
     // motion exported as its own channel (baked mode), the gaps clip baked at every frame
@@ -98,7 +96,7 @@ fn blender_imports_our_glb_and_poses_every_bone_like_retroanim_pose() {
         if bake {
             args.push("--bake");
         }
-        retroanim(&args);
+        ok(&args);
         let bytes = std::fs::read(&anim).unwrap();
         let game = retro_anim::detect::detect_game(&bytes, retro_anim::detect::Format::Anim);
         let decoded = Anim::parse(&bytes, game)
@@ -165,7 +163,7 @@ fn blender_imports_our_glb_and_poses_every_bone_like_retroanim_pose() {
             args.push("--time");
             args.push(t);
         }
-        let posed: serde_json::Value = serde_json::from_str(&retroanim(&args)).unwrap();
+        let posed = ok_json(&args);
         for h in &heuristics {
             let res = results
                 .iter()
@@ -218,8 +216,7 @@ fn blender_imports_our_glb_and_poses_every_bone_like_retroanim_pose() {
 /// animated-scale rule exactly when scales are uniform, and bone 1's scale moves its children.
 fn uniform_scale_mp2(dir: &Path) -> PathBuf {
     let src = repo().join("tests-data/vectors-echoes/v2_scale.anim");
-    let mut doc: serde_json::Value =
-        serde_json::from_str(&retroanim(&["dump", src.to_str().unwrap()])).unwrap();
+    let mut doc = ok_json(&["dump", src.to_str().unwrap()]);
     assert_eq!(doc["game"], "mp2");
     let mut scaled = 0;
     for bone in doc["bones"].as_array_mut().unwrap() {
@@ -235,7 +232,7 @@ fn uniform_scale_mp2(dir: &Path) -> PathBuf {
     let json = dir.join("uniform_scale_mp2.json");
     std::fs::write(&json, serde_json::to_string(&doc).unwrap()).unwrap();
     let anim = dir.join("uniform_scale_mp2.anim");
-    retroanim(&[
+    ok(&[
         "encode",
         json.to_str().unwrap(),
         "-o",

@@ -22,8 +22,11 @@
 use serde_json::Value;
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 use test_support::repo;
+
+mod common;
+
+use common::{ok, ok_json, ok_with_stderr, out_dir};
 
 /// Blender's heads vs `retroanim pose` of the game-ready (version 2) result.
 const TOLERANCE_V2: f64 = 1e-3;
@@ -39,24 +42,6 @@ const TOLERANCE_V0: f64 = 1e-4;
 /// How far the edit must move the edited bone's head (the script adds 0.05 units to its
 /// location by default).
 const EDIT_MOVES_AT_LEAST: f64 = 0.02;
-
-fn run_retroanim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_retroanim"))
-        .args(args)
-        .output()
-        .expect("run retroanim")
-}
-
-fn retroanim(args: &[&str]) -> String {
-    let out = run_retroanim(args);
-    assert!(
-        out.status.success(),
-        "retroanim {args:?}: {}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
@@ -85,7 +70,7 @@ fn pose(anim: &Path, cinf: &Path, mode: &str, times: &[String]) -> HashMap<u64, 
         args.push("--time");
         args.push(t);
     }
-    let posed: Value = serde_json::from_str(&retroanim(&args)).unwrap();
+    let posed = ok_json(&args);
     let mut out: HashMap<u64, Vec<[f64; 3]>> = HashMap::new();
     for sample in posed["samples"].as_array().unwrap() {
         for b in sample["bones"].as_array().unwrap() {
@@ -133,38 +118,20 @@ fn import(job: &Job, dir: &Path, version: &str) -> (PathBuf, String) {
     if version == "2" {
         args.extend(["--max-position-error", V2_POSITION_BUDGET]);
     }
-    let o = run_retroanim(&args);
-    let (stdout, stderr) = (
-        String::from_utf8_lossy(&o.stdout).to_string(),
-        String::from_utf8_lossy(&o.stderr).to_string(),
-    );
-    assert!(
-        o.status.success(),
-        "{}: import-gltf of Blender's file failed:\n{stdout}{stderr}",
-        job.name
-    );
+    let (stdout, stderr) = ok_with_stderr(&args);
     // Every Blender bone matched a CINF bone by name, and every bone is driven.
     assert!(
         !stderr.contains("warning"),
         "{}: import-gltf warned:\n{stderr}",
         job.name
     );
-    let v = run_retroanim(&["verify", s(&out), "--skeleton", s(&job.cinf)]);
-    assert!(
-        v.status.success(),
-        "{}: verify of the v{version} result failed:\n{}{}",
-        job.name,
-        String::from_utf8_lossy(&v.stdout),
-        String::from_utf8_lossy(&v.stderr)
-    );
+    ok(&["verify", s(&out), "--skeleton", s(&job.cinf)]);
     (out, stdout)
 }
 
 #[test]
 fn blender_edits_and_reexports_and_import_gltf_poses_like_blender() {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("blender-roundtrip");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = out_dir("roundtrip");
     let r = repo();
     let vec = r.join("tests-data/vectors");
     let job = |name: &'static str,
@@ -220,7 +187,7 @@ fn blender_edits_and_reexports_and_import_gltf_poses_like_blender() {
         if j.mode == "engine" {
             args.push("--in-place");
         }
-        retroanim(&args);
+        ok(&args);
     }
 
     let Some(blender) = test_support::clients::blender("Blender round-trip check") else {

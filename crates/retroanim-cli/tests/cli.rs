@@ -1,64 +1,10 @@
 //! Runs the `retroanim` binary the way a user does.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
-use std::path::PathBuf;
-use std::process::Output;
-use test_support::{manifest_cases, out_dir, vector};
+mod common;
 
-fn data(name: &str) -> PathBuf {
-    vector("vectors", name)
-}
-
-fn chars(name: &str) -> PathBuf {
-    vector("vectors-character", name)
-}
-
-fn run(args: &[&str]) -> Output {
-    test_support::run_in(env!("CARGO_BIN_EXE_retroanim"), None, args)
-}
-
-/// The stdout of a run that must succeed (the test fails with both streams otherwise).
-fn ok(args: &[&str]) -> String {
-    test_support::stdout_of(&run(args))
-}
-
-/// The stdout of a run that must succeed, parsed as JSON.
-fn ok_json(args: &[&str]) -> serde_json::Value {
-    let out = ok(args);
-    serde_json::from_str(&out).unwrap_or_else(|e| panic!("{args:?} printed no JSON ({e}): {out}"))
-}
-
-/// The error line of a run that must fail with exit status 1 and say why in one line on
-/// stderr.
-fn error_line(args: &[&str]) -> String {
-    let out = run(args);
-    assert_eq!(
-        out.status.code(),
-        Some(1),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stdout)
-    );
-    let err = String::from_utf8(out.stderr).unwrap();
-    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
-    err
-}
-
-/// The stdout of a run that must fail with exit status 1: a report of what it found.
-fn failing_report(args: &[&str]) -> String {
-    let out = run(args);
-    assert_eq!(
-        out.status.code(),
-        Some(1),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
-
-/// A file's text.
-fn text_of(path: &std::path::Path) -> String {
-    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
+use common::{chars, data, error_line, failing_report, ok, ok_json, out_dir, run, text_of};
+use test_support::manifest_cases;
 
 #[test]
 fn dump_prints_the_vector_json_in_both_modes() {
@@ -159,7 +105,6 @@ fn pose_command_matches_the_pose_vectors() {
             args.push("--time".into());
             args.push(t.to_string());
         }
-        let args: Vec<&str> = args.iter().map(String::as_str).collect();
         let got = ok_json(&args);
         assert_eq!(got["cinf"], expected["cinf"]);
         assert_eq!(got["model_space"], expected["model_space"]);
@@ -227,7 +172,7 @@ fn pose_every_frame_and_baked_mode() {
 
 #[test]
 fn cinf_and_evnt_are_detected_by_content() {
-    let dir = out_dir("cli-detect");
+    let dir = out_dir("detect");
     let copy = dir.join("skeleton.bin");
     std::fs::copy(data("cinf_named.cinf"), &copy).unwrap();
     let out = ok(&["dump", copy.to_str().unwrap()]);
@@ -245,7 +190,7 @@ fn cinf_and_evnt_are_detected_by_content() {
 
 #[test]
 fn dump_edit_encode_verify() {
-    let dir = out_dir("cli-encode");
+    let dir = out_dir("encode");
     let json = dir.join("in.json");
     let text = ok(&["dump", data("v2_mf_gaps.anim").to_str().unwrap()]);
     std::fs::write(&json, text).unwrap();
@@ -300,7 +245,7 @@ fn dump_edit_encode_verify() {
 
 #[test]
 fn recompress_refuses_to_overwrite_its_input_and_bad_input_writes_nothing() {
-    let dir = out_dir("cli-recompress");
+    let dir = out_dir("recompress");
     let input = dir.join("a.anim");
     std::fs::copy(data("v2_mf_smooth.anim"), &input).unwrap();
     let before = std::fs::read(&input).unwrap();
@@ -358,7 +303,7 @@ fn pak_list_json_matches_the_vector_listing() {
 
 #[test]
 fn pak_extract_gives_the_loose_files_and_replace_round_trips() {
-    let dir = out_dir("cli-pak");
+    let dir = out_dir("pak");
     ok(&[
         "pak",
         "extract",
@@ -389,7 +334,7 @@ fn pak_extract_gives_the_loose_files_and_replace_round_trips() {
             .any(|l| l["id"] == f["id"]));
     }
     // --type filters.
-    let only = out_dir("cli-pak-only");
+    let only = out_dir("pak-only");
     ok(&[
         "pak",
         "extract",
@@ -413,7 +358,7 @@ fn pak_extract_gives_the_loose_files_and_replace_round_trips() {
         "-o",
         newpak.to_str().unwrap(),
     ]);
-    let again = out_dir("cli-pak-again");
+    let again = out_dir("pak-again");
     ok(&[
         "pak",
         "extract",
@@ -519,7 +464,7 @@ fn decoded(path: &std::path::Path) -> retro_anim::Animation {
 
 #[test]
 fn export_then_import_reproduces_the_keys() {
-    let dir = out_dir("cli-gltf-roundtrip");
+    let dir = out_dir("gltf-roundtrip");
     for (name, version) in [
         ("v0_bone_order", "0"),
         ("v0_small", "0"),
@@ -606,7 +551,7 @@ fn export_then_import_reproduces_the_keys() {
 
 #[test]
 fn encode_takes_a_gltf_animation() {
-    let dir = out_dir("cli-encode-gltf");
+    let dir = out_dir("encode-gltf");
     let glb = dir.join("a.glb");
     let cinf = data("v2_mf_smooth.cinf");
     ok(&[
@@ -634,7 +579,7 @@ fn encode_takes_a_gltf_animation() {
 #[test]
 fn evnt_files_dump_info_and_verify() {
     use retro_anim::evnt::{BoolPoi, Evnt, PoiBase};
-    let dir = out_dir("cli-evnt");
+    let dir = out_dir("evnt");
     let e = Evnt {
         version: 2,
         bool_pois: vec![BoolPoi {
@@ -666,7 +611,7 @@ fn info_json_prints_the_dump_form() {
 
 #[test]
 fn import_gltf_bad_input_writes_nothing() {
-    let dir = out_dir("cli-import-bad");
+    let dir = out_dir("import-bad");
     let cinf = data("v2_mf_smooth.cinf");
     let out = dir.join("never.anim");
     let cases = [
@@ -699,7 +644,7 @@ fn info_on_a_file_it_cannot_decode_prints_what_it_read_and_fails() {
     let mut bytes = std::fs::read(data("v2_spec_example.anim")).unwrap();
     let bitmap = 0x34;
     bytes[bitmap + 3] |= 0x04; // frame 2
-    let dir = out_dir("cli-info-undecodable");
+    let dir = out_dir("info-undecodable");
     let f = dir.join("extra_key.anim");
     std::fs::write(&f, &bytes).unwrap();
     let text = failing_report(&["info", f.to_str().unwrap()]);
@@ -751,7 +696,7 @@ fn usage_errors_exit_2_and_help_exits_0() {
 #[test]
 fn export_gltf_overwrites_an_input_only_with_force() {
     // An animation saved under a .glb name, exported onto itself.
-    let dir = out_dir("cli-export-force");
+    let dir = out_dir("export-force");
     let glb = dir.join("walk.glb");
     let original = std::fs::read(data("v2_spec_example.anim")).unwrap();
     std::fs::write(&glb, &original).unwrap();

@@ -8,18 +8,13 @@ use retro_anim::pak::Compression;
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::Output;
 use test_support::character_pak::character_pak;
 use test_support::disc::{convert, gamecube_iso, Image};
-use test_support::{out_dir, run_in, validator, vector_bytes};
+use test_support::{validator, vector_bytes};
 
-fn run(args: &[&str]) -> Output {
-    run_in(env!("CARGO_BIN_EXE_retroanim"), None, args)
-}
+mod common;
 
-fn ok(out: &Output) -> String {
-    test_support::stdout_of(out)
-}
+use common::{error_line, failing_report, ok, ok_json, out_dir, run};
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
@@ -91,7 +86,7 @@ fn json(bytes: &[u8]) -> Value {
 
 #[test]
 fn extract_on_a_disc_equals_extracting_each_pak_alone() {
-    let dir = out_dir("disc-extract");
+    let dir = out_dir("extract");
     let iso = write_disc(&dir, "test.iso", "RTST01", &disc_paks(), None);
     let rvz = write_disc(&dir, "test.rvz", "RTST01", &disc_paks(), Some(Image::Rvz));
     // One by one: each PAK as a file, extracted alone into the folder the disc layout names.
@@ -100,7 +95,7 @@ fn extract_on_a_disc_equals_extracting_each_pak_alone() {
         let f = dir.join(path.replace('/', "_"));
         std::fs::write(&f, &bytes).unwrap();
         let folder = alone.join(path.trim_end_matches(".pak"));
-        ok(&run(&["extract", s(&f), "-o", s(&folder), "-q"]));
+        ok(&["extract", s(&f), "-o", s(&folder), "-q"]);
     }
     let mut want = tree(&alone);
     // The PAK without characters gets no folder on the disc.
@@ -109,7 +104,7 @@ fn extract_on_a_disc_equals_extracting_each_pak_alone() {
     assert!(want.keys().all(|k| !k.starts_with("Worlds/")));
     for (disc, format) in [(&iso, "ISO"), (&rvz, "RVZ")] {
         let out = dir.join(format!("from-{format}"));
-        let stdout = ok(&run(&["extract", s(disc), "-o", s(&out), "-q"]));
+        let stdout = ok(&["extract", s(disc), "-o", s(&out), "-q"]);
         assert!(
             stdout.ends_with(&format!(
                 "extracted 4 characters and 7 animations from 3 PAKs to {}\n",
@@ -157,13 +152,13 @@ fn extract_on_a_disc_equals_extracting_each_pak_alone() {
 
 #[test]
 fn the_header_game_id_names_the_game() {
-    let dir = out_dir("disc-header-game");
+    let dir = out_dir("header-game");
     let paks = vec![(
         "MetroidCWP.pak",
         vector_bytes("vectors-echoes-character", "characters.pak"),
     )];
     let disc = write_disc(&dir, "echoes.iso", "G2ME01", &paks, None);
-    let info = ok(&run(&["info", s(&disc)]));
+    let info = ok(&["info", s(&disc)]);
     let first = info.lines().next().unwrap();
     assert_eq!(
         first,
@@ -174,7 +169,7 @@ fn the_header_game_id_names_the_game() {
         )
     );
     let out = dir.join("out");
-    ok(&run(&["extract", s(&disc), "-o", s(&out), "-q"]));
+    ok(&["extract", s(&disc), "-o", s(&out), "-q"]);
     let top = json(&std::fs::read(out.join("index.json")).unwrap());
     assert_eq!(top["disc"]["game"], "mp2");
     assert_eq!(top["paks"][0]["game"], "mp2");
@@ -183,22 +178,22 @@ fn the_header_game_id_names_the_game() {
 
 #[test]
 fn pak_list_and_extract_take_a_pak_inside_a_disc() {
-    let dir = out_dir("disc-pak");
+    let dir = out_dir("pak");
     let disc = write_disc(&dir, "test.iso", "RTST01", &disc_paks(), None);
     let d = s(&disc);
     for (path, bytes) in disc_paks() {
         let f = dir.join(path.replace('/', "_"));
         std::fs::write(&f, &bytes).unwrap();
         // The listing names the PAK `DISC:PATH`, the JSON is the same.
-        let from_disc = ok(&run(&["pak", "list", d, path]));
-        let from_file = ok(&run(&["pak", "list", s(&f)]));
+        let from_disc = ok(&["pak", "list", d, path]);
+        let from_file = ok(&["pak", "list", s(&f)]);
         assert_eq!(
             from_disc.replacen(&format!("{d}:{path}"), "X", 1),
             from_file.replacen(s(&f), "X", 1)
         );
         assert_eq!(
-            ok(&run(&["pak", "list", "--json", d, path])),
-            ok(&run(&["pak", "list", "--json", s(&f)]))
+            ok(&["pak", "list", "--json", d, path]),
+            ok(&["pak", "list", "--json", s(&f)])
         );
         let (a, b) = (
             dir.join(format!("x-{}", f.display().to_string().len())),
@@ -206,16 +201,14 @@ fn pak_list_and_extract_take_a_pak_inside_a_disc() {
         );
         let _ = std::fs::remove_dir_all(&a);
         let _ = std::fs::remove_dir_all(&b);
-        ok(&run(&["pak", "extract", d, path, "-o", s(&a), "-q"]));
-        ok(&run(&["pak", "extract", s(&f), "-o", s(&b), "-q"]));
+        ok(&["pak", "extract", d, path, "-o", s(&a), "-q"]);
+        ok(&["pak", "extract", s(&f), "-o", s(&b), "-q"]);
         assert_eq!(tree(&a), tree(&b), "{path}");
     }
     // By file name alone, any case.
-    assert!(
-        ok(&run(&["pak", "list", d, "lzo.PAK"])).starts_with(&format!("{d}:Worlds/Lzo.pak: PAK"))
-    );
+    assert!(ok(&["pak", "list", d, "lzo.PAK"]).starts_with(&format!("{d}:Worlds/Lzo.pak: PAK")));
     // The disc without a PAK name: its files.
-    let listing = ok(&run(&["pak", "list", d]));
+    let listing = ok(&["pak", "list", d]);
     let rows: Vec<&str> = listing.lines().skip(2).collect();
     assert_eq!(rows.len(), 4);
     assert!(
@@ -226,28 +219,25 @@ fn pak_list_and_extract_take_a_pak_inside_a_disc() {
         rows[1].ends_with("  opening.bnr") && !rows[1].contains('*'),
         "{listing}"
     );
-    let files = json(ok(&run(&["pak", "list", "--json", d])).as_bytes())["files"].clone();
+    let files = ok_json(&["pak", "list", "--json", d])["files"].clone();
     assert_eq!(files.as_array().unwrap().len(), 4);
     assert_eq!(files[3]["path"], "Worlds/Lzo.pak");
     // A name the disc does not have: the error lists its PAKs.
-    let out = run(&["pak", "list", d, "Metroid1.pak"]);
-    assert_eq!(out.status.code(), Some(1));
     assert_eq!(
-        String::from_utf8_lossy(&out.stderr),
+        error_line(&["pak", "list", d, "Metroid1.pak"]),
         format!("retroanim: {d}: no file \"Metroid1.pak\" on the disc (its PAKs: Prime1.pak, Echoes.pak, Worlds/Lzo.pak)\n")
     );
     // `pak extract` of a disc without a PAK name says what to add.
-    let out = run(&["pak", "extract", d, "-o", s(&dir.join("z"))]);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("name the PAK inside it"));
+    let err = error_line(&["pak", "extract", d, "-o", s(&dir.join("z"))]);
+    assert!(err.contains("name the PAK inside it"), "{err}");
 }
 
 #[test]
 fn info_verify_and_stats_go_pak_by_pak() {
-    let dir = out_dir("disc-info");
+    let dir = out_dir("info");
     let disc = write_disc(&dir, "test.iso", "RTST01", &disc_paks(), None);
     let d = s(&disc);
-    let info = ok(&run(&["info", d]));
+    let info = ok(&["info", d]);
     let lines: Vec<&str> = info.lines().collect();
     assert_eq!(lines.len(), 4, "{info}");
     assert!(lines[0].starts_with(&format!("{d}: GameCube disc (ISO), ")));
@@ -255,7 +245,7 @@ fn info_verify_and_stats_go_pak_by_pak() {
     for (line, (path, bytes)) in lines[1..].iter().zip(disc_paks()) {
         let f = dir.join(path.replace('/', "_"));
         std::fs::write(&f, &bytes).unwrap();
-        let alone = ok(&run(&["info", s(&f)]));
+        let alone = ok(&["info", s(&f)]);
         assert_eq!(
             line.to_string() + "\n",
             alone.replacen(s(&f), &format!("{d}:{path}"), 1)
@@ -269,24 +259,21 @@ fn info_verify_and_stats_go_pak_by_pak() {
     }
     // The MP2 CINFs of the vectors have no sentinel root parent: verify reports it, so the
     // disc fails like the PAK does.
-    assert_eq!(run(&["verify", d]).status.code(), Some(1));
-    let stats = json(ok(&run(&["stats", "--json", "-q", d])).as_bytes());
-    let one = |p: &str| json(ok(&run(&["stats", "--json", "-q", p])).as_bytes());
+    failing_report(&["verify", d]);
+    let stats = ok_json(&["stats", "--json", "-q", d]);
+    let one = |p: &str| ok_json(&["stats", "--json", "-q", p]);
     let files: Vec<PathBuf> = disc_paks()
         .iter()
         .map(|(p, _)| dir.join(p.replace('/', "_")))
         .collect();
-    let all = json(
-        ok(&run(&[
-            "stats",
-            "--json",
-            "-q",
-            s(&files[0]),
-            s(&files[1]),
-            s(&files[2]),
-        ]))
-        .as_bytes(),
-    );
+    let all = ok_json(&[
+        "stats",
+        "--json",
+        "-q",
+        s(&files[0]),
+        s(&files[1]),
+        s(&files[2]),
+    ]);
     assert_eq!(stats, all);
     assert_eq!(
         stats["anims"].as_u64(),
@@ -296,7 +283,7 @@ fn info_verify_and_stats_go_pak_by_pak() {
 
 #[test]
 fn a_bad_resource_or_pak_on_a_disc_is_reported_and_the_rest_extracts() {
-    let dir = out_dir("disc-bad");
+    let dir = out_dir("bad");
     // The MP1 characters with the drone's hover animation cut short, stored uncompressed.
     let hover = 0xA1E0_0003;
     let broken = character_pak(
@@ -355,24 +342,19 @@ fn a_bad_resource_or_pak_on_a_disc_is_reported_and_the_rest_extracts() {
         .unwrap()
         .starts_with("not a Metroid Prime PAK"));
     // A disc image together with PAKs is refused.
-    let r = run(&["extract", s(&disc), s(&dir.join("x.pak")), "-o", s(&out)]);
-    assert_eq!(r.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&r.stderr).contains("a disc image is extracted on its own"));
+    let err = error_line(&["extract", s(&disc), s(&dir.join("x.pak")), "-o", s(&out)]);
+    assert!(
+        err.contains("a disc image is extracted on its own"),
+        "{err}"
+    );
 }
 
 #[test]
 fn extract_previews_go_beside_each_paks_glbs() {
-    let dir = out_dir("disc-preview");
+    let dir = out_dir("preview");
     let disc = write_disc(&dir, "test.iso", "RTST01", &disc_paks(), None);
     let out = dir.join("out");
-    let stdout = ok(&run(&[
-        "extract",
-        s(&disc),
-        "-o",
-        s(&out),
-        "-q",
-        "--preview",
-    ]));
+    let stdout = ok(&["extract", s(&disc), "-o", s(&out), "-q", "--preview"]);
     let previews: Vec<&str> = stdout
         .lines()
         .find_map(|l| l.strip_prefix("previews: "))

@@ -13,7 +13,11 @@ use retro_anim::{Anim, DecodeMode, Game};
 use serde_json::Value;
 use std::collections::BTreeSet;
 use test_support::gltf_skin::{closest, max_diff, xyz};
-use test_support::{out_dir, repo, run_in, vector, vector_bytes};
+use test_support::{repo, vector, vector_bytes};
+
+mod common;
+
+use common::{ok, out_dir};
 
 const SET: &str = "vectors-echoes-character";
 /// Blender's f32 armature deformation after its own bind-pose reconstruction.
@@ -32,23 +36,14 @@ fn mode_of(extras: &Value) -> PoseMode {
 
 #[test]
 fn blender_skins_an_extracted_echoes_character_like_the_engine() {
-    let dir = out_dir("echoes-blender");
-    let out = run_in(
-        env!("CARGO_BIN_EXE_retroanim"),
-        None,
-        &[
-            "extract",
-            vector(SET, "characters.pak").to_str().unwrap(),
-            "-o",
-            dir.to_str().unwrap(),
-            "-q",
-        ],
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let dir = out_dir("extract");
+    ok(&[
+        "extract",
+        vector(SET, "characters.pak").to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+        "-q",
+    ]);
     let glb = dir.join("Warden.glb");
     let g = gltf::Gltf::open(&glb).unwrap();
     let modes: Vec<(String, PoseMode)> = g

@@ -5,19 +5,14 @@
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
 use serde_json::Value;
-use std::process::Output;
-use test_support::{manifest_cases, out_dir, run_in, validator, vector};
+use test_support::{manifest_cases, validator, vector};
+
+mod common;
+
+use common::{error_line, ok, ok_json, out_dir, run};
 
 const ANIMS: &str = "vectors-echoes";
 const CHARS: &str = "vectors-echoes-character";
-
-fn run(args: &[&str]) -> Output {
-    run_in(env!("CARGO_BIN_EXE_retroanim"), None, args)
-}
-
-fn ok(out: &Output) -> String {
-    test_support::stdout_of(out)
-}
 
 fn text(set: &str, name: &str) -> String {
     std::fs::read_to_string(vector(set, name)).unwrap()
@@ -56,7 +51,7 @@ fn dump_and_info_json_print_every_expected_form_exactly() {
                 forms.push((vec!["info", "--json", &input], f));
             }
             for (args, expected) in forms {
-                let got = ok(&run(&args));
+                let got = ok(&args);
                 assert_eq!(got, text(set, expected), "{set}: {args:?}");
                 checked += 1;
             }
@@ -69,9 +64,7 @@ fn dump_and_info_json_print_every_expected_form_exactly() {
 #[test]
 fn ancs_dumps_hold_the_expected_parse_and_character_summary() {
     for name in ["characters", "ancs_spec_minimal"] {
-        let got: Value =
-            serde_json::from_str(&ok(&run(&["dump", &path(CHARS, &format!("{name}.ancs"))])))
-                .unwrap();
+        let got = ok_json(&["dump", &path(CHARS, &format!("{name}.ancs"))]);
         let want: Value = serde_json::from_str(&text(CHARS, &format!("{name}.ancs.json"))).unwrap();
         assert_eq!(got, want, "{name}");
     }
@@ -81,7 +74,7 @@ fn ancs_dumps_hold_the_expected_parse_and_character_summary() {
 fn pak_listings_match_the_vectors() {
     for name in ["characters", "pak_spec_minimal", "pak_lzo"] {
         let pak = path(CHARS, &format!("{name}.pak"));
-        let got: Value = serde_json::from_str(&ok(&run(&["pak", "list", "--json", &pak]))).unwrap();
+        let got = ok_json(&["pak", "list", "--json", &pak]);
         let want: Value = serde_json::from_str(&text(CHARS, &format!("{name}.pak.json"))).unwrap();
         for key in ["header", "names", "resources"] {
             assert_eq!(got[key], want[key], "{name} {key}");
@@ -105,8 +98,7 @@ fn pose_gives_the_mp2_pose_vectors() {
             args.push("--time".into());
             args.push(t.to_string());
         }
-        let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        let got: Value = serde_json::from_str(&ok(&run(&args))).unwrap();
+        let got = ok_json(&args);
         let (gs, ws) = (
             got["samples"].as_array().unwrap(),
             expected["samples"].as_array().unwrap(),
@@ -150,7 +142,7 @@ fn malformed_files_are_one_error_line_with_the_offset() {
             if c["format"] == "pak" {
                 // The archive reads; the damaged resource fails when it is inflated, named by
                 // type and id (the description gives the id), and the rest is extracted.
-                let dir = out_dir(&format!("echoes-bad-{}", c["name"].as_str().unwrap()));
+                let dir = out_dir(&format!("bad-{}", c["name"].as_str().unwrap()));
                 let out = run(&["pak", "extract", &input, "-o", dir.to_str().unwrap(), "-q"]);
                 assert_eq!(out.status.code(), Some(1), "{input}");
                 let err = String::from_utf8_lossy(&out.stderr);
@@ -173,10 +165,7 @@ fn malformed_files_are_one_error_line_with_the_offset() {
                     "the other resources are extracted ({written} files)"
                 );
             } else {
-                let out = run(&["info", &input]);
-                assert_eq!(out.status.code(), Some(1), "{input}");
-                let err = String::from_utf8_lossy(&out.stderr);
-                assert_eq!(err.lines().count(), 1, "{err}");
+                let err = error_line(&["info", &input]);
                 assert!(err.contains("at byte 0x"), "{input}: {err}");
             }
             checked += 1;
@@ -187,15 +176,9 @@ fn malformed_files_are_one_error_line_with_the_offset() {
 
 #[test]
 fn extract_gives_the_expected_index_with_event_sets_and_valid_glbs() {
-    let dir = out_dir("echoes-extract");
+    let dir = out_dir("extract");
     let out = dir.to_str().unwrap();
-    ok(&run(&[
-        "extract",
-        &path(CHARS, "characters.pak"),
-        "-o",
-        out,
-        "-q",
-    ]));
+    ok(&["extract", &path(CHARS, "characters.pak"), "-o", out, "-q"]);
     let got: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("index.json")).unwrap()).unwrap();
     let want: Value = serde_json::from_str(&text(CHARS, "characters.pak.json")).unwrap();
@@ -241,20 +224,20 @@ fn skeletons_that_break_an_mp2_rule_are_still_read_as_mp2() {
     // root whatever its parent (§8.1, §9.3), so that is a warning, not an error.
     for name in ["warden.cinf", "mote.cinf"] {
         let p = path(CHARS, name);
-        let dump: Value = serde_json::from_str(&ok(&run(&["dump", &p]))).unwrap();
+        let dump = ok_json(&["dump", &p]);
         assert_eq!(dump["game"], "mp2", "{name}");
         assert_eq!(dump["bones"][0]["parent_id"], 0xFFFF_FFFFu32);
-        assert_eq!(ok(&run(&["verify", &p])), format!("{p}: ok\n"));
-        let v = ok(&run(&["verify", "-w", &p]));
+        assert_eq!(ok(&["verify", &p]), format!("{p}: ok\n"));
+        let v = ok(&["verify", "-w", &p]);
         assert!(v.contains("warning [root-parent] at 0x8"), "{v}");
     }
-    let out = run(&[
+    let out = ok(&[
         "verify",
         "--skeleton",
         &path(CHARS, "warden.cinf"),
         &path(CHARS, "warden_walk.anim"),
     ]);
-    assert!(ok(&out).ends_with("warden_walk.anim: ok\n"));
+    assert!(out.ends_with("warden_walk.anim: ok\n"), "{out}");
 }
 
 #[test]
@@ -272,10 +255,7 @@ fn a_skeleton_of_the_other_game_is_named_as_such() {
         ),
     ];
     for (anim, cinf, says) in cases {
-        let out = run(&["pose", &anim, "--skeleton", &cinf, "--time", "0"]);
-        assert_eq!(out.status.code(), Some(1));
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(err.lines().count(), 1, "{err}");
+        let err = error_line(&["pose", &anim, "--skeleton", &cinf, "--time", "0"]);
         assert!(
             err.contains(&format!("this is a CINF skeleton {says} (read as ")),
             "{err}"

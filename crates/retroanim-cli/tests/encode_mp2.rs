@@ -5,23 +5,13 @@
 
 use retro_anim::{Anim, DecodeMode, Game};
 use std::path::{Path, PathBuf};
-use std::process::Output;
-use test_support::{manifest_cases, out_dir, run_in, vector};
+use test_support::{manifest_cases, vector};
+
+mod common;
+
+use common::{error_line, ok, ok_json, out_dir};
 
 const SET: &str = "vectors-echoes";
-
-fn run(args: &[&str]) -> Output {
-    run_in(env!("CARGO_BIN_EXE_retroanim"), None, args)
-}
-
-fn ok(out: &Output, what: &str) -> String {
-    assert!(
-        out.status.success(),
-        "{what}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout.clone()).unwrap()
-}
 
 /// The well-formed ANIM inputs of the MP2 vectors.
 fn inputs() -> Vec<(String, PathBuf)> {
@@ -43,27 +33,23 @@ fn path(p: &Path) -> &str {
 
 #[test]
 fn recompress_game_mp2_writes_mp2_files_within_budget() {
-    let dir = out_dir("recompress-mp2");
+    let dir = out_dir("recompress");
     let inputs = inputs();
     assert!(inputs.len() >= 8);
     for (name, input) in &inputs {
         for version in ["2", "0"] {
             let out = dir.join(format!("{name}.v{version}.anim"));
-            let report = ok(
-                &run(&[
-                    "recompress",
-                    path(input),
-                    "-o",
-                    path(&out),
-                    "--game",
-                    "mp2",
-                    "--version",
-                    version,
-                    "--json",
-                ]),
-                name,
-            );
-            let r: serde_json::Value = serde_json::from_str(&report).unwrap();
+            let r = ok_json(&[
+                "recompress",
+                path(input),
+                "-o",
+                path(&out),
+                "--game",
+                "mp2",
+                "--version",
+                version,
+                "--json",
+            ]);
             assert!(
                 r["max_rotation_error_deg"].as_f64().unwrap() <= 0.05,
                 "{name}: {r}"
@@ -82,9 +68,9 @@ fn recompress_game_mp2_writes_mp2_files_within_budget() {
             assert_eq!(anim.game(), Game::Mp2);
             assert_eq!(anim.version().to_string(), version);
             assert_eq!(anim.write(), bytes, "{name}: rewrite");
-            ok(&run(&["verify", path(&out), "--game", "mp2"]), name);
+            ok(&["verify", path(&out), "--game", "mp2"]);
             if version == "2" {
-                ok(&run(&["verify", path(&out)]), name);
+                ok(&["verify", path(&out)]);
             }
             // Scale survives: every scaled bone of the input is scaled in the output.
             let want = Anim::parse(&std::fs::read(input).unwrap(), Game::Mp2)
@@ -106,34 +92,31 @@ fn recompress_game_mp2_writes_mp2_files_within_budget() {
 
 #[test]
 fn encode_of_an_mp2_dump_writes_mp2_and_the_scale_budget_is_a_flag() {
-    let dir = out_dir("encode-mp2");
+    let dir = out_dir("encode");
     let input = vector(SET, "v2_scale.anim");
     let json = dir.join("scale.json");
-    let text = ok(&run(&["dump", path(&input), "--game", "mp2"]), "dump");
+    let text = ok(&["dump", path(&input), "--game", "mp2"]);
     std::fs::write(&json, text).unwrap();
     let out = dir.join("scale.anim");
-    let report = ok(
-        &run(&[
-            "encode",
-            path(&json),
-            "-o",
-            path(&out),
-            "--max-scale-error",
-            "0.01",
-        ]),
+    let report = ok(&[
         "encode",
-    );
+        path(&json),
+        "-o",
+        path(&out),
+        "--max-scale-error",
+        "0.01",
+    ]);
     assert!(
         report.contains("scaleMult") && report.contains("scale error"),
         "{report}"
     );
     let bytes = std::fs::read(&out).unwrap();
     assert_eq!(Anim::parse(&bytes, Game::Mp2).unwrap().game(), Game::Mp2);
-    ok(&run(&["verify", path(&out), "--game", "mp2"]), "verify");
+    ok(&["verify", path(&out), "--game", "mp2"]);
     // A scale budget far below what 16 bits can hold for this clip is refused, naming the
     // floor, and nothing is written.
     let never = dir.join("never.anim");
-    let r = run(&[
+    let err = error_line(&[
         "encode",
         path(&json),
         "-o",
@@ -142,19 +125,14 @@ fn encode_of_an_mp2_dump_writes_mp2_and_the_scale_budget_is_a_flag() {
         "1e-9",
         "--keep-all-frames",
     ]);
-    assert_eq!(r.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&r.stderr);
     assert!(err.contains("floor") && err.contains("scale"), "{err}");
     assert!(!never.exists());
     // `--game mp1` on the same JSON writes Metroid Prime's layout instead (no scale).
     let mp1 = dir.join("mp1.anim");
-    ok(
-        &run(&["encode", path(&json), "-o", path(&mp1), "--game", "mp1"]),
-        "encode mp1",
-    );
+    ok(&["encode", path(&json), "-o", path(&mp1), "--game", "mp1"]);
     let a = Anim::parse(&std::fs::read(&mp1).unwrap(), Game::Mp1).unwrap();
     assert_eq!(a.game(), Game::Mp1);
-    ok(&run(&["verify", path(&mp1), "--game", "mp1"]), "verify mp1");
+    ok(&["verify", path(&mp1), "--game", "mp1"]);
 }
 
 /// Angle of the rotation between two quaternions (normalised first), in degrees, from the chord
@@ -185,38 +163,32 @@ fn dist(a: [f32; 3], b: [f32; 3]) -> f64 {
 /// default budgets of the original at every original key, rotations, translations and scales.
 #[test]
 fn import_gltf_on_an_mp2_skeleton_round_trips_an_echoes_clip_with_scale() {
-    let dir = out_dir("import-gltf-mp2");
+    let dir = out_dir("import-gltf");
     let (anim, cinf) = (vector(SET, "v2_scale.anim"), vector(SET, "v2_scale.cinf"));
     let glb = dir.join("scale.glb");
     let back = dir.join("scale.anim");
-    ok(
-        &run(&[
-            "export-gltf",
-            path(&anim),
-            "--skeleton",
-            path(&cinf),
-            "-o",
-            path(&glb),
-        ]),
-        "export",
-    );
-    ok(
-        &run(&[
-            "import-gltf",
-            path(&glb),
-            "--skeleton",
-            path(&cinf),
-            "-o",
-            path(&back),
-        ]),
-        "import",
-    );
+    ok(&[
+        "export-gltf",
+        path(&anim),
+        "--skeleton",
+        path(&cinf),
+        "-o",
+        path(&glb),
+    ]);
+    ok(&[
+        "import-gltf",
+        path(&glb),
+        "--skeleton",
+        path(&cinf),
+        "-o",
+        path(&back),
+    ]);
     let bytes = std::fs::read(&back).unwrap();
     assert_eq!(
         retro_anim::detect::detect_game(&bytes, retro_anim::detect::Format::Anim),
         Game::Mp2
     );
-    ok(&run(&["verify", path(&back)]), "verify");
+    ok(&["verify", path(&back)]);
     let want = Anim::parse(&std::fs::read(&anim).unwrap(), Game::Mp2)
         .unwrap()
         .decode(DecodeMode::Engine)

@@ -6,41 +6,12 @@ use test_support::validator;
 
 use retro_anim::evnt::{Evnt, Int32Poi, PoiBase};
 use retro_anim::CharAnimTime;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 use validator::assert_valid;
 
-fn vec_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests-data/vectors")
-        .join(name)
-}
+mod common;
 
-fn char_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests-data/vectors-character")
-        .join(name)
-}
-
-fn out_dir(test: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("cli-export")
-        .join(test);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_retroanim"))
-        .args(args)
-        .output()
-        .expect("run retroanim")
-}
-
-fn ok(out: &Output) -> String {
-    test_support::stdout_of(out)
-}
+use common::{chars, data, error_line, ok, out_dir, run};
 
 fn json_of(path: &Path) -> serde_json::Value {
     let g = gltf::Gltf::from_slice(&std::fs::read(path).unwrap()).unwrap();
@@ -57,8 +28,8 @@ fn no_temp_files(dir: &Path) {
 #[test]
 fn exports_in_every_mode_and_the_validator_accepts_them() {
     let d = out_dir("modes");
-    let anim = vec_path("v2_mf_smooth.anim");
-    let cinf = vec_path("v2_mf_smooth.cinf");
+    let anim = data("v2_mf_smooth.anim");
+    let cinf = data("v2_mf_smooth.cinf");
     let a = anim.to_str().unwrap();
     let c = cinf.to_str().unwrap();
     let evnt = Evnt {
@@ -99,7 +70,7 @@ fn exports_in_every_mode_and_the_validator_accepts_them() {
             out.to_str().unwrap(),
         ];
         args.extend(extra.iter().copied());
-        let stdout = ok(&run(&args));
+        let stdout = ok(&args);
         assert!(
             stdout.contains("8 joints, 1 animation(s), 30 key times"),
             "{stdout}"
@@ -108,17 +79,17 @@ fn exports_in_every_mode_and_the_validator_accepts_them() {
     }
     // Two animations in one file, on the humanoid.
     let both = d.join("both.glb");
-    ok(&run(&[
+    ok(&[
         "export-gltf",
-        char_path("humanoid_walk.anim").to_str().unwrap(),
-        char_path("humanoid_wave.anim").to_str().unwrap(),
+        chars("humanoid_walk.anim").to_str().unwrap(),
+        chars("humanoid_wave.anim").to_str().unwrap(),
         "--skeleton",
-        char_path("humanoid.cinf").to_str().unwrap(),
+        chars("humanoid.cinf").to_str().unwrap(),
         "--name",
         "walk",
         "-o",
         both.to_str().unwrap(),
-    ]));
+    ]);
     files.push(both.clone());
     assert!(
         d.join("keys.bin").exists(),
@@ -173,8 +144,8 @@ fn never_overwrites_an_input_and_replaces_outputs_atomically() {
     let d = out_dir("inputs");
     let anim = d.join("clip.anim");
     let cinf = d.join("clip.cinf");
-    std::fs::copy(vec_path("v2_spec_example.anim"), &anim).unwrap();
-    std::fs::copy(vec_path("v2_spec_example.cinf"), &cinf).unwrap();
+    std::fs::copy(data("v2_spec_example.anim"), &anim).unwrap();
+    std::fs::copy(data("v2_spec_example.cinf"), &cinf).unwrap();
     let before = std::fs::read(&anim).unwrap();
     // An input named as the output, directly or through a link.
     let link = d.join("link.glb");
@@ -182,7 +153,7 @@ fn never_overwrites_an_input_and_replaces_outputs_atomically() {
     let same_as_anim = d.join("clip.glb");
     std::fs::hard_link(&anim, &same_as_anim).unwrap();
     for out in [&link, &same_as_anim] {
-        let r = run(&[
+        let err = error_line(&[
             "export-gltf",
             anim.to_str().unwrap(),
             "--skeleton",
@@ -190,13 +161,13 @@ fn never_overwrites_an_input_and_replaces_outputs_atomically() {
             "-o",
             out.to_str().unwrap(),
         ]);
-        assert!(!r.status.success());
-        assert!(String::from_utf8_lossy(&r.stderr).contains("refusing to overwrite an input"));
+        assert!(err.contains("refusing to overwrite an input"), "{err}");
     }
     assert_eq!(std::fs::read(&anim).unwrap(), before);
     assert!(Path::new(&cinf).exists());
     // .gltf also protects the .bin it writes beside it.
-    let r = run(&[
+    // clip.gltf's buffer is clip.bin, not an input: fine.
+    ok(&[
         "export-gltf",
         anim.to_str().unwrap(),
         "--skeleton",
@@ -204,13 +175,12 @@ fn never_overwrites_an_input_and_replaces_outputs_atomically() {
         "-o",
         d.join("clip.gltf").to_str().unwrap(),
     ]);
-    // clip.gltf's buffer is clip.bin, not an input: fine.
-    ok(&r);
     assert_valid(&[d.join("clip.gltf")], &[]);
     let anim_bin = d.join("clip.bin");
     std::fs::remove_file(&anim_bin).unwrap();
     std::fs::hard_link(&anim, &anim_bin).unwrap();
-    let r = run(&[
+    // clip.bin is the ANIM now.
+    let err = error_line(&[
         "export-gltf",
         anim.to_str().unwrap(),
         "--skeleton",
@@ -218,19 +188,19 @@ fn never_overwrites_an_input_and_replaces_outputs_atomically() {
         "-o",
         d.join("clip.gltf").to_str().unwrap(),
     ]);
-    assert!(!r.status.success(), "clip.bin is the ANIM now");
+    assert!(err.contains("refusing to overwrite an input"), "{err}");
     assert_eq!(std::fs::read(&anim).unwrap(), before);
     // An existing non-input output is replaced whole.
     let out = d.join("new.glb");
     std::fs::write(&out, b"old contents").unwrap();
-    ok(&run(&[
+    ok(&[
         "export-gltf",
         anim.to_str().unwrap(),
         "--skeleton",
         cinf.to_str().unwrap(),
         "-o",
         out.to_str().unwrap(),
-    ]));
+    ]);
     assert_eq!(&std::fs::read(&out).unwrap()[..4], b"glTF");
     no_temp_files(&d);
     assert_valid(&[out], &[]);
@@ -239,8 +209,8 @@ fn never_overwrites_an_input_and_replaces_outputs_atomically() {
 #[test]
 fn usage_errors_are_reported() {
     let d = out_dir("usage");
-    let a = vec_path("v2_spec_example.anim");
-    let c = vec_path("v2_spec_example.cinf");
+    let a = data("v2_spec_example.anim");
+    let c = data("v2_spec_example.cinf");
     let cases: Vec<(Vec<String>, &str)> = vec![
         (
             vec!["-o".into(), d.join("x.fbx").display().to_string()],
@@ -266,25 +236,19 @@ fn usage_errors_are_reported() {
             c.display().to_string(),
         ];
         args.extend(extra);
-        let r = run(&args);
-        assert!(!r.status.success());
-        assert!(
-            String::from_utf8_lossy(&r.stderr).contains(msg),
-            "{}",
-            String::from_utf8_lossy(&r.stderr)
-        );
+        let err = error_line(&args);
+        assert!(err.contains(msg), "{err}");
     }
     // A malformed ANIM names the file.
-    let r = run(&[
+    let err = error_line(&[
         "export-gltf",
-        vec_path("bad_v0_truncated.anim").to_str().unwrap(),
+        data("bad_v0_truncated.anim").to_str().unwrap(),
         "--skeleton",
         c.to_str().unwrap(),
         "-o",
         d.join("bad.glb").to_str().unwrap(),
     ]);
-    assert!(!r.status.success());
-    assert!(String::from_utf8_lossy(&r.stderr).contains("bad_v0_truncated.anim"));
+    assert!(err.contains("bad_v0_truncated.anim"), "{err}");
     assert!(!d.join("bad.glb").exists());
     // The skeleton is required.
     let r = run(&["export-gltf", a.to_str().unwrap(), "-o", "x.glb"]);
@@ -294,10 +258,10 @@ fn usage_errors_are_reported() {
 #[test]
 fn preview_writes_a_gif_or_a_contact_sheet() {
     let d = out_dir("preview");
-    let anim = char_path("drone_hover.anim");
-    let cinf = char_path("drone.cinf");
+    let anim = chars("drone_hover.anim");
+    let cinf = chars("drone.cinf");
     let gif_path = d.join("hover.gif");
-    ok(&run(&[
+    ok(&[
         "preview",
         anim.to_str().unwrap(),
         "--skeleton",
@@ -308,7 +272,7 @@ fn preview_writes_a_gif_or_a_contact_sheet() {
         "48x40",
         "--view",
         "top",
-    ]));
+    ]);
     let bytes = std::fs::read(&gif_path).unwrap();
     let mut dec = gif::DecodeOptions::new().read_info(&bytes[..]).unwrap();
     assert_eq!((dec.width(), dec.height()), (48, 40));
@@ -318,7 +282,7 @@ fn preview_writes_a_gif_or_a_contact_sheet() {
     }
     assert_eq!(n, 30, "one frame per frame slot");
     let png_path = d.join("hover.png");
-    ok(&run(&[
+    ok(&[
         "preview",
         anim.to_str().unwrap(),
         "--skeleton",
@@ -331,7 +295,7 @@ fn preview_writes_a_gif_or_a_contact_sheet() {
         "4",
         "--mode",
         "baked",
-    ]));
+    ]);
     let pm = tiny_skia::Pixmap::decode_png(&std::fs::read(&png_path).unwrap()).unwrap();
     assert_eq!((pm.width(), pm.height()), (80, 60), "2×2 cells");
     for bad in [
@@ -350,7 +314,7 @@ fn preview_writes_a_gif_or_a_contact_sheet() {
         args.extend(bad);
         assert!(!run(&args).status.success());
     }
-    let r = run(&[
+    let err = error_line(&[
         "preview",
         anim.to_str().unwrap(),
         "--skeleton",
@@ -358,6 +322,6 @@ fn preview_writes_a_gif_or_a_contact_sheet() {
         "-o",
         d.join("x.jpg").to_str().unwrap(),
     ]);
-    assert!(String::from_utf8_lossy(&r.stderr).contains(".gif"));
+    assert!(err.contains(".gif"), "{err}");
     no_temp_files(&d);
 }

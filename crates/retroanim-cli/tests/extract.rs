@@ -8,30 +8,11 @@ use test_support::character_pak::character_pak;
 
 use retro_anim::pak::{Compression, Pak};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
-fn chars(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests-data/vectors-character")
-        .join(name)
-}
+mod common;
 
-fn out_dir(test: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("cli-extract")
-        .join(test);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_retroanim"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use common::{chars, failing_report, ok, ok_with_stderr, out_dir, run};
 
 fn json_file(p: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
@@ -47,18 +28,13 @@ fn glb_animation_names(p: &Path) -> Vec<String> {
 #[test]
 fn extract_reproduces_the_vector_index_with_valid_glbs() {
     let dir = out_dir("vector");
-    let out = run(&[
+    ok(&[
         "extract",
         chars("characters.pak").to_str().unwrap(),
         "-o",
         dir.to_str().unwrap(),
         "--quiet",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let got = json_file(&dir.join("index.json"));
     let want = json_file(&chars("characters.pak.json"));
     let gc = got["characters"].as_array().unwrap();
@@ -150,9 +126,7 @@ fn a_broken_resource_is_reported_and_the_rest_extracted() {
     );
 
     // `verify` on the archive names the broken resource and keeps checking the others.
-    let v = run(&["verify", pak.to_str().unwrap()]);
-    assert_eq!(v.status.code(), Some(1));
-    let text = String::from_utf8_lossy(&v.stdout);
+    let text = failing_report(&["verify", pak.to_str().unwrap()]);
     assert!(
         text.contains("error [resource-parse]") && text.contains("ANIM 0xA1E00003"),
         "{text}"
@@ -171,13 +145,12 @@ fn a_broken_resource_is_reported_and_the_rest_extracted() {
     );
     std::fs::write(&good, &bytes).unwrap();
     let out2 = dir.join("out2");
-    let r = run(&[
+    ok(&[
         "extract",
         good.to_str().unwrap(),
         "-o",
         out2.to_str().unwrap(),
     ]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_eq!(
         glb_animation_names(&out2.join("Drone.glb")),
         vec!["Hover", "Twitch"]
@@ -207,13 +180,12 @@ fn export_warnings_reach_the_index_and_stderr() {
     let pak = dir.join("w.pak");
     std::fs::write(&pak, bytes).unwrap();
     let out = dir.join("out");
-    let r = run(&[
+    let (_, stderr) = ok_with_stderr(&[
         "extract",
         pak.to_str().unwrap(),
         "-o",
         out.to_str().unwrap(),
     ]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let index = json_file(&out.join("index.json"));
     let warnings = index["warnings"].as_array().unwrap();
     assert!(!warnings.is_empty());
@@ -223,7 +195,7 @@ fn export_warnings_reach_the_index_and_stderr() {
             .all(|w| w.as_str().unwrap().starts_with("Humanoid: ")),
         "{warnings:?}"
     );
-    assert!(String::from_utf8_lossy(&r.stderr).contains("warning: Humanoid"));
+    assert!(stderr.contains("warning: Humanoid"), "{stderr}");
     assert_eq!(index["failures"], serde_json::json!([]));
     validator::assert_valid(&[out.join("Humanoid.glb")], &[]);
 }

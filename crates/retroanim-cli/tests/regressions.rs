@@ -3,25 +3,17 @@
 //! 101 (a panic). And a `.gltf` under a name with `#`, spaces and non-ASCII imports back.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
+use test_support::repo;
 
-fn repo(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(p)
-}
+mod common;
 
-fn out_dir(test: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("cli-regressions")
-        .join(test);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::{data, out_dir};
 
 /// Runs `retroanim`; a run that never ends is killed after a generous bound (a hang is the
-/// failure, not the time it takes).
+/// failure, not the time it takes). Local: `common::run` has no bound.
 fn run<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
     const BOUND: Duration = Duration::from_secs(20 * 60);
     let mut child = Command::new(env!("CARGO_BIN_EXE_retroanim"))
@@ -42,8 +34,10 @@ fn run<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
 }
 
 fn import_regression(name: &str, out: &Path) -> std::process::Output {
-    let cinf = repo("samples/v2_mf_smooth.cinf");
-    let input = repo("crates/retro-anim-gltf/tests/regressions").join(name);
+    let cinf = repo().join("samples/v2_mf_smooth.cinf");
+    let input = repo()
+        .join("crates/retro-anim-gltf/tests/regressions")
+        .join(name);
     run(&[
         "import-gltf".as_ref(),
         input.as_os_str(),
@@ -114,8 +108,8 @@ fn a_gltf_named_with_hash_spaces_and_non_ascii_round_trips() {
     let d = out_dir("names");
     let gltf = d.join("walk #1 ü.gltf");
     let back = d.join("walk #1 ü.anim");
-    let anim = repo("tests-data/vectors/v0_bone_order.anim");
-    let cinf = repo("tests-data/vectors/v0_bone_order.cinf");
+    let anim = data("v0_bone_order.anim");
+    let cinf = data("v0_bone_order.cinf");
     let e = run(&[
         "export-gltf".as_ref(),
         anim.as_os_str(),

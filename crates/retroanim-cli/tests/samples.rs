@@ -4,7 +4,11 @@
 //! command extracts GLBs and preview GIFs from it.
 
 use retro_anim::pak::Compression;
-use test_support::{character_pak::character_pak, golden, out_dir, repo, run_in};
+use test_support::{character_pak::character_pak, golden, repo};
+
+mod common;
+
+use common::{ok, out_dir};
 
 #[test]
 fn the_sample_archive_is_what_our_writer_builds() {
@@ -15,19 +19,14 @@ fn the_sample_archive_is_what_our_writer_builds() {
 #[test]
 fn the_readme_command_extracts_glbs_and_previews_and_says_where() {
     let out = out_dir("readme-sample");
-    let o = run_in(
-        env!("CARGO_BIN_EXE_retroanim"),
-        None,
-        &[
-            "extract",
-            "samples/characters.pak",
-            "-o",
-            out.to_str().unwrap(),
-            "--preview",
-        ],
-    );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let stdout = String::from_utf8(o.stdout).unwrap();
+    // In the repository root, as the README runs it.
+    let stdout = ok(&[
+        "extract",
+        "samples/characters.pak",
+        "-o",
+        out.to_str().unwrap(),
+        "--preview",
+    ]);
     for name in ["Humanoid", "Drone"] {
         for ext in ["glb", "gif"] {
             let f = out.join(format!("{name}.{ext}"));

@@ -30,46 +30,17 @@ use retro_anim::sample::{key_times, Interpolation};
 use retro_anim::{Anim, Animation, DecodeMode};
 use retro_anim_gltf::UpAxis;
 use serde_json::Value;
+use std::ffi::OsString;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
+mod common;
+
+use common::{chars, error_line, ok_with_stderr, out_dir, run};
 
 /// Against the vectors and the engine rule: f32 data through one more evaluation.
 const EXPORT_TOLERANCE: f64 = 1e-5;
 /// Blender's f32 armature deformation after its own bind-pose reconstruction.
 const BLENDER_TOLERANCE: f64 = 1e-4;
-
-fn chars(name: &str) -> PathBuf {
-    repo().join("tests-data/vectors-character").join(name)
-}
-
-fn out_dir(test: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("skinned-export")
-        .join(test);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_retroanim"))
-        .args(args)
-        .output()
-        .expect("run retroanim")
-}
-
-fn ok(out: &Output) -> (String, String) {
-    assert!(
-        out.status.success(),
-        "exit {:?}: {}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    (
-        String::from_utf8(out.stdout.clone()).unwrap(),
-        String::from_utf8(out.stderr.clone()).unwrap(),
-    )
-}
 
 /// The drone's skin with vertices bound to bone 3: rule 0 half to bone 3, rule 6 wholly, and
 /// rule 2 with a fourth weight the engine (and the export) ignores.
@@ -158,7 +129,7 @@ fn export_case(
     if bake {
         args.push("--bake".into());
     }
-    let (stdout, stderr) = ok(&run(&args));
+    let (stdout, stderr) = ok_with_stderr(&args);
     assert!(stdout.contains("skinned mesh of"), "{stdout}");
     for w in warnings {
         assert!(stderr.contains(w), "expected warning {w:?}: {stderr}");
@@ -522,24 +493,22 @@ fn blender_skins_our_characters_like_the_engine() {
 fn bad_skins_and_usage_are_reported() {
     let d = out_dir("errors");
     let anim = chars("humanoid_walk.anim");
-    let base = |cinf: &str, cskr: &Path, out: &str| -> Output {
-        run(&[
-            "export-gltf",
-            anim.to_str().unwrap(),
-            "--skeleton",
-            chars(cinf).to_str().unwrap(),
-            "--model",
-            chars("humanoid.cmdl").to_str().unwrap(),
-            "--skin",
-            cskr.to_str().unwrap(),
-            "-o",
-            d.join(out).to_str().unwrap(),
-        ])
+    let base = |cinf: &str, cskr: &Path, out: &str| -> Vec<OsString> {
+        vec![
+            "export-gltf".into(),
+            anim.clone().into(),
+            "--skeleton".into(),
+            chars(cinf).into(),
+            "--model".into(),
+            chars("humanoid.cmdl").into(),
+            "--skin".into(),
+            cskr.into(),
+            "-o".into(),
+            d.join(out).into(),
+        ]
     };
     // The humanoid's skin on the drone's skeleton: bone 11 is not there.
-    let r = base("drone.cinf", &chars("humanoid.cskr"), "wrong.glb");
-    assert!(!r.status.success());
-    let err = String::from_utf8_lossy(&r.stderr);
+    let err = error_line(&base("drone.cinf", &chars("humanoid.cskr"), "wrong.glb"));
     assert!(
         err.contains("bone 11 is not in the skeleton") && err.contains("at 0x"),
         "{err}"
@@ -554,12 +523,8 @@ fn bad_skins_and_usage_are_reported() {
     short.rules.truncate(3);
     let p = d.join("short.cskr");
     std::fs::write(&p, short.write()).unwrap();
-    let r = base("humanoid.cinf", &p, "short.glb");
-    let err = String::from_utf8_lossy(&r.stderr);
-    assert!(
-        !r.status.success() && err.contains("cover only positions 0..12"),
-        "{err}"
-    );
+    let err = error_line(&base("humanoid.cinf", &p, "short.glb"));
+    assert!(err.contains("cover only positions 0..12"), "{err}");
     // Weights that do not sum to 1 are normalised, with a warning.
     let mut loose = Cskr::parse(
         &std::fs::read(chars("humanoid.cskr")).unwrap(),
@@ -569,20 +534,15 @@ fn bad_skins_and_usage_are_reported() {
     loose.rules[1].weights[0].weight = 0.25;
     let p = d.join("loose.cskr");
     std::fs::write(&p, loose.write()).unwrap();
-    let r = base("humanoid.cinf", &p, "loose.glb");
-    let (_, err) = ok(&r);
+    let (_, err) = ok_with_stderr(&base("humanoid.cinf", &p, "loose.glb"));
     assert!(
         err.contains("do not sum to 1 (first: rule 1, sum 0.75)"),
         "{err}"
     );
     validator::assert_valid(&[d.join("loose.glb")], &[]);
     // A truncated CMDL names the file and the field.
-    let r = base_with_model(&d, &chars("bad_cmdl_truncated.cmdl"));
-    let err = String::from_utf8_lossy(&r.stderr);
-    assert!(
-        !r.status.success() && err.contains("bad_cmdl_truncated.cmdl"),
-        "{err}"
-    );
+    let err = error_line(&base_with_model(&d, &chars("bad_cmdl_truncated.cmdl")));
+    assert!(err.contains("bad_cmdl_truncated.cmdl"), "{err}");
     // --model needs --skin, and replaces the bone mesh (so --no-mesh makes no sense with it).
     for extra in [
         vec!["--model", "x.cmdl"],
@@ -603,19 +563,20 @@ fn bad_skins_and_usage_are_reported() {
     }
 }
 
-fn base_with_model(d: &Path, cmdl: &Path) -> Output {
-    run(&[
-        "export-gltf",
-        chars("humanoid_walk.anim").to_str().unwrap(),
-        "--skeleton",
-        chars("humanoid.cinf").to_str().unwrap(),
-        "--model",
-        cmdl.to_str().unwrap(),
-        "--skin",
-        chars("humanoid.cskr").to_str().unwrap(),
-        "-o",
-        d.join("bad_model.glb").to_str().unwrap(),
-    ])
+/// `export-gltf` of the humanoid's walk with `cmdl` as its model.
+fn base_with_model(d: &Path, cmdl: &Path) -> Vec<OsString> {
+    vec![
+        "export-gltf".into(),
+        chars("humanoid_walk.anim").into(),
+        "--skeleton".into(),
+        chars("humanoid.cinf").into(),
+        "--model".into(),
+        cmdl.into(),
+        "--skin".into(),
+        chars("humanoid.cskr").into(),
+        "-o".into(),
+        d.join("bad_model.glb").into(),
+    ]
 }
 
 fn glb_json(p: &Path) -> Value {
@@ -629,14 +590,14 @@ fn extract_uses_each_characters_model_and_falls_back_to_bones() {
     let d = out_dir("extract");
     let out = d.join("all");
     // In place: the vectors' skinned poses are the engine's, with bone 3 not posed.
-    let (_, stderr) = ok(&run(&[
+    let (_, stderr) = ok_with_stderr(&[
         "extract",
         chars("characters.pak").to_str().unwrap(),
         "-o",
         out.to_str().unwrap(),
         "--quiet",
         "--in-place",
-    ]));
+    ]);
     assert!(stderr.is_empty(), "{stderr}");
     let index: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("index.json")).unwrap()).unwrap();

@@ -13,15 +13,15 @@ use std::path::Path;
 use std::process::Command;
 use test_support::repo;
 
+mod common;
+
+use common::{ok, ok_json, out_dir};
+
 /// At keys: f32 data through two evaluations.
 const AT_KEYS: f64 = 1e-4;
 /// Between keys: three.js's exact slerp against the engine's FastSinR/FastArcCosR slerp (and
 /// its nlerp for keys closer than dot 0.95); measured below 1e-6 on these clips.
 const BETWEEN_KEYS: f64 = 1e-4;
-
-fn retroanim(args: &[&str]) -> String {
-    test_support::run_ok(env!("CARGO_BIN_EXE_retroanim"), args)
-}
 
 fn three(glb: &Path, times: &[String]) -> Option<serde_json::Value> {
     let what = "three.js check";
@@ -51,9 +51,7 @@ fn three(glb: &Path, times: &[String]) -> Option<serde_json::Value> {
 
 #[test]
 fn threejs_plays_our_glb_like_retroanim_pose() {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("threejs-import");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = out_dir("glb");
     let r = repo();
     let specs: [(&str, &str, &str, &[&str]); 4] = [
         (
@@ -98,7 +96,7 @@ fn threejs_plays_our_glb_like_retroanim_pose() {
             args.push("--in-place");
         }
         args.extend(extra.iter());
-        retroanim(&args);
+        ok(&args);
         let decoded = Anim::parse(&std::fs::read(&anim).unwrap(), retro_anim::Game::Mp1)
             .unwrap()
             .decode(DecodeMode::Engine)
@@ -133,7 +131,7 @@ fn threejs_plays_our_glb_like_retroanim_pose() {
                 pargs.push("--time");
                 pargs.push(t);
             }
-            let posed: serde_json::Value = serde_json::from_str(&retroanim(&pargs)).unwrap();
+            let posed = ok_json(&pargs);
             for (k, sample) in posed["samples"].as_array().unwrap().iter().enumerate() {
                 for b in sample["bones"].as_array().unwrap() {
                     let name = &name_of[&b["id"].as_u64().unwrap()];

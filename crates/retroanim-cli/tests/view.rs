@@ -4,16 +4,14 @@
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
-use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn chars(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests-data/vectors-character")
-        .join(name)
-}
+mod common;
 
+use common::{chars, error_line, run};
+
+/// `retroanim`, to spawn as a server (`common::run` waits for it to end).
 fn retroanim() -> Command {
     Command::new(env!("CARGO_BIN_EXE_retroanim"))
 }
@@ -128,21 +126,15 @@ fn loose_files_play_as_one_character_and_ctrl_c_stops_it() {
 
 #[test]
 fn bad_inputs_fail_with_the_usual_line() {
-    let run = |args: &[&str]| {
-        let out = retroanim().args(args).output().unwrap();
-        (
-            out.status.code(),
-            String::from_utf8_lossy(&out.stdout).into_owned(),
-            String::from_utf8_lossy(&out.stderr).into_owned(),
-        )
-    };
     // A broken archive: what `retroanim info` says about it.
     let bad = chars("bad_pak_truncated.pak");
     let bad = bad.to_str().unwrap();
-    let (code, out, err) = run(&["view", bad, "--no-open"]);
-    assert_eq!(code, Some(1));
-    assert!(out.is_empty(), "no URL: {out}");
-    let (_, _, info) = run(&["info", bad]);
+    let out = run(&["view", bad, "--no-open"]);
+    assert_eq!(out.status.code(), Some(1));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.is_empty(), "no URL: {stdout}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    let info = error_line(&["info", bad]);
     assert_eq!(err, info);
     assert!(
         err.starts_with(&format!("retroanim: {bad} (PAK): ")),
@@ -150,18 +142,16 @@ fn bad_inputs_fail_with_the_usual_line() {
     );
     // Animations without their skeleton.
     let anim = chars("humanoid_walk.anim");
-    let (code, _, err) = run(&["view", anim.to_str().unwrap(), "--no-open"]);
-    assert_eq!(code, Some(1));
+    let err = error_line(&["view", anim.to_str().unwrap(), "--no-open"]);
     assert!(err.contains("--skeleton"), "{err}");
     // A file that is not there.
-    let (code, _, err) = run(&["view", "no-such.pak", "--no-open"]);
-    assert_eq!(code, Some(1));
+    let err = error_line(&["view", "no-such.pak", "--no-open"]);
     assert!(
         err.starts_with("retroanim: no-such.pak: cannot read: "),
         "{err}"
     );
     // --model without --skin is a usage error.
-    let (code, _, _) = run(&[
+    let out = run(&[
         "view",
         anim.to_str().unwrap(),
         "--skeleton",
@@ -169,5 +159,5 @@ fn bad_inputs_fail_with_the_usual_line() {
         "--model",
         chars("humanoid.cmdl").to_str().unwrap(),
     ]);
-    assert_eq!(code, Some(2));
+    assert_eq!(out.status.code(), Some(2));
 }

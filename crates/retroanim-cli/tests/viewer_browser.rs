@@ -13,21 +13,17 @@
 use retro_anim::sample::key_times;
 use retro_anim::{Anim, DecodeMode};
 use std::io::{BufRead, BufReader, Read};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 use test_support::repo;
 
+mod common;
+
+use common::{chars, data, ok_json, out_dir};
+
 /// f32 data through two evaluations (three.js in the browser, the engine's posing).
 const TOLERANCE: f64 = 1e-4;
-
-fn chars(name: &str) -> PathBuf {
-    repo().join("tests-data/vectors-character").join(name)
-}
-
-fn retroanim(args: &[&str]) -> String {
-    test_support::run_ok(env!("CARGO_BIN_EXE_retroanim"), args)
-}
 
 /// One animation to check: where the page lists it and the loose files it equals.
 struct Clip {
@@ -88,7 +84,7 @@ fn pose(anim: &Path, cinf: &Path, times: &[f32], interpolation: &str) -> Vec<Vec
         args.push("--time");
         args.push(t);
     }
-    let v: serde_json::Value = serde_json::from_str(&retroanim(&args)).unwrap();
+    let v = ok_json(&args);
     v["samples"]
         .as_array()
         .unwrap()
@@ -255,9 +251,7 @@ fn coverage(png: &Path) -> (f64, f64, f64, usize) {
 
 #[test]
 fn the_viewer_plays_characters_like_retroanim_pose_in_chromium() {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer-browser");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = out_dir("glb");
     let (child, url) = start_viewer();
     assert!(
         url.starts_with("http://127.0.0.1:") && url.contains("/?token="),
@@ -282,7 +276,7 @@ fn the_viewer_plays_characters_like_retroanim_pose_in_chromium() {
             interval,
         ));
     }
-    let bad = repo().join("tests-data/vectors/bad_v0_truncated.anim");
+    let bad = data("bad_v0_truncated.anim");
     let screenshot = dir.join("page.png");
     let canvas = dir.join("canvas.png");
     let plan = serde_json::json!({

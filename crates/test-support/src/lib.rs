@@ -189,8 +189,8 @@ pub fn out_dir(test: &str) -> PathBuf {
 }
 
 /// Runs a program (the `retroanim` binary: pass `env!("CARGO_BIN_EXE_retroanim")`) with
-/// `args` in `cwd` (the repository root when `None`).
-pub fn run_in(bin: &str, cwd: Option<&Path>, args: &[&str]) -> Output {
+/// `args` (`&str`, `String`, `OsString`, …) in `cwd` (the repository root when `None`).
+pub fn run_in<S: AsRef<std::ffi::OsStr>>(bin: &str, cwd: Option<&Path>, args: &[S]) -> Output {
     Command::new(bin)
         .args(args)
         .current_dir(cwd.map_or_else(repo, Path::to_path_buf))
