@@ -1,6 +1,7 @@
 //! Integers for keys: the engine-in-the-loop rotation quantiser (spec §14.3) and the
 //! translation quantiser. The room around them is in `tube`.
 
+use super::measure::rotation_error_deg;
 use super::prepare::dot;
 use crate::anim::v2::dequantise_rotation;
 use crate::math::{fast_sin_r, sqrt_f, Quat, Vec3};
@@ -59,6 +60,10 @@ fn nearest(c: f32, k: f32) -> i32 {
     bv
 }
 
+/// Keys with |w| at most this go through the near-180° search ([`half_turn`]); above it the
+/// 27 neighbours of the nearest integers are scored.
+pub(crate) const HALF_TURN_W: f32 = 0.3;
+
 /// Rings of the near-180° search: its work per key is bounded by (2·R + 1)² pairs.
 const HALF_TURN_RINGS: i32 = 40;
 
@@ -82,6 +87,36 @@ pub(crate) fn quantise_rotation(
     next: Option<Quat>,
     target_deg: f64,
 ) -> (QRot, Quat) {
+    let (choice, decoded, _) = quantise_within(q, k, prev, next, target_deg, f64::INFINITY);
+    (choice, decoded)
+}
+
+/// Whether some integers put `q`'s engine decode within `limit_deg` (after a key whose decode
+/// and blend factor are `prev`), and the candidates that took to find out: [`quantise_rotation`]'s
+/// search, which near 180° also skips every candidate that cannot come within the limit, so
+/// that a key that fits nowhere is given up quickly.
+#[inline(always)]
+pub(crate) fn fits_within(
+    q: Quat,
+    k: f32,
+    prev: Option<(Quat, f32)>,
+    limit_deg: f64,
+) -> (bool, u64) {
+    let (_, d, work) = quantise_within(q, k, prev, None, limit_deg, limit_deg);
+    (rotation_error_deg(d, q) <= limit_deg, work)
+}
+
+/// [`quantise_rotation`], where near 180° candidates that cannot come within `give_up_deg`
+/// are not looked at (the best of the others is returned), and the candidates it scored.
+#[inline(always)]
+fn quantise_within(
+    q: Quat,
+    k: f32,
+    prev: Option<(Quat, f32)>,
+    next: Option<Quat>,
+    target_deg: f64,
+    give_up_deg: f64,
+) -> (QRot, Quat, u64) {
     let blend = prev.filter(|&(_, t)| t < f32::from_bits(0x3F7F_FF58));
     let prev = prev.map(|(p, _)| p);
     let neg = q[0] < 0.0;
@@ -95,9 +130,10 @@ pub(crate) fn quantise_rotation(
         best: (false, f64::NEG_INFINITY),
         choice: QRot { v: centre, neg },
         decoded: decode_rotation(k, centre, neg),
+        work: 0,
     };
     let sin = |v: i32| fast_sin_r(k * v as f32);
-    if w > 0.3 {
+    if w > HALF_TURN_W {
         let tab: [[f32; 3]; 3] =
             core::array::from_fn(|j| core::array::from_fn(|i| sin(centre[j] + i as i32 - 1)));
         for (dx, &x) in tab[0].iter().enumerate() {
@@ -114,10 +150,10 @@ pub(crate) fn quantise_rotation(
                 }
             }
         }
-        return (s.choice, s.decoded);
+        return (s.choice, s.decoded, s.work);
     }
-    half_turn(&mut s, q, k, centre, target_deg);
-    (s.choice, s.decoded)
+    half_turn(&mut s, q, k, centre, (target_deg, give_up_deg));
+    (s.choice, s.decoded, s.work)
 }
 
 /// A key as [`dist2`] compares with it: unit, and its own length (at least 1), which a decode
@@ -188,12 +224,15 @@ struct Scorer {
     best: (bool, f64),
     choice: QRot,
     decoded: Quat,
+    /// Candidates scored.
+    work: u64,
 }
 
 impl Scorer {
     /// Scores integers `v` whose FastSinR values are `s` with w's sign `sign`.
     #[inline(always)]
     fn consider(&mut self, v: [i32; 3], s: [f32; 3], sign: bool) {
+        self.work += 1;
         // The engine's w (spec §4.6): clamped to 0 when x² + y² + z² ≥ 1, which is the closest
         // the lattice gets to keys at exactly 180°.
         let ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
@@ -249,10 +288,16 @@ fn rising_sin(x: f64, k: f32) -> i32 {
 /// around their nearest integers, and the largest one is solved for the length that gives the
 /// key's w. Moving the two smaller components moves the decode away from the key by at least
 /// their own distance (`|d̂ − q̂|² ≥ (d̂₁ − q₁)² + (d̂₂ − q₂)²`), so a pair that cannot beat the
-/// best so far is skipped, and the search ends at the first ring where none can, at
-/// `target_deg`, or after [`HALF_TURN_RINGS`] rings.
+/// best so far (or come within `give_up_deg`) is skipped, and the search ends at the first ring
+/// where none can, at `target_deg`, or after [`HALF_TURN_RINGS`] rings.
 #[inline(always)]
-fn half_turn(s: &mut Scorer, q: Quat, k: f32, centre: [i32; 3], target_deg: f64) {
+fn half_turn(
+    s: &mut Scorer,
+    q: Quat,
+    k: f32,
+    centre: [i32; 3],
+    (target_deg, give_up_deg): (f64, f64),
+) {
     let neg = q[0] < 0.0;
     let w = q[0].abs();
     let sin = |v: i32| fast_sin_r(k * v as f32);
@@ -265,6 +310,11 @@ fn half_turn(s: &mut Scorer, q: Quat, k: f32, centre: [i32; 3], target_deg: f64)
     let target_ss = 1.0 - f64::from(w) * f64::from(w);
     let sb = if q[big + 1] < 0.0 { -1.0 } else { 1.0 };
     let good = -dist2_of_deg(target_deg);
+    let hopeless = if give_up_deg.is_finite() {
+        -dist2_of_deg(give_up_deg)
+    } else {
+        f64::NEG_INFINITY
+    };
     let inv_sum = 1.0 / (2.0 + 2.0 * f64::from(k)).powi(2);
     let (t1, t2) = (s.q64.0[o1 + 1], s.q64.0[o2 + 1]);
     let lo = |c: i32, r: i32| (c - r).max(-ROT_MAX);
@@ -295,7 +345,7 @@ fn half_turn(s: &mut Scorer, q: Quat, k: f32, centre: [i32; 3], target_deg: f64)
                 let far = sq(fa + t1) + sq(fb + t2);
                 let bound = -near.min(far) * inv_sum;
                 ring_best = ring_best.max(bound);
-                if s.best.0 && bound <= s.best.1 {
+                if bound < hopeless || (s.best.0 && bound <= s.best.1) {
                     return;
                 }
                 let left = 1.0 - fa * fa - fb * fb;
@@ -336,7 +386,7 @@ fn half_turn(s: &mut Scorer, q: Quat, k: f32, centre: [i32; 3], target_deg: f64)
             }
         }
         // Farther rings lie farther from the key's two smaller components.
-        if r > 0 && s.best.0 && ring_best <= s.best.1 {
+        if r > 0 && (ring_best < hopeless || (s.best.0 && ring_best <= s.best.1)) {
             return;
         }
     }
@@ -382,5 +432,50 @@ mod tests {
             let e = super::super::measure::rotation_error_deg(shown, next);
             assert!(e < 0.05, "{i}: {e}");
         }
+    }
+
+    #[test]
+    fn giving_up_early_never_changes_whether_a_key_fits() {
+        // Keys within 35° of 180° (the near-180° search), at divisors and limits where some
+        // fit and some do not: the pruned search says "fits" exactly when the full one's best
+        // is within the limit, and scores no more candidates.
+        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut fit, mut missed) = (0, 0);
+        for _ in 0..400 {
+            let axis = [rnd() - 0.5, rnd() - 0.5, rnd() - 0.5];
+            let n = axis.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let half = (180.0 - 35.0 * rnd()).to_radians() / 2.0;
+            let q = [
+                half.cos() as f32,
+                (half.sin() * axis[0] / n) as f32,
+                (half.sin() * axis[1] / n) as f32,
+                (half.sin() * axis[2] / n) as f32,
+            ];
+            let k = rot_step(200 + (rnd() * 30_000.0) as u32);
+            let limit = 0.002 + 0.08 * rnd();
+            let (fits, work) = fits_within(q, k, None, limit);
+            let (_, _, full) = quantise_within(q, k, None, None, limit, f64::INFINITY);
+            let (_, d) = quantise_rotation(q, k, None, None, limit);
+            let best = super::super::measure::rotation_error_deg(d, q);
+            assert_eq!(
+                fits,
+                best <= limit,
+                "{q:?} at k {k}, limit {limit}: best {best}"
+            );
+            assert!(work <= full, "{work} > {full}");
+            if fits {
+                fit += 1;
+            } else {
+                missed += 1;
+            }
+        }
+        // Both verdicts are exercised.
+        assert!(fit > 40 && missed > 40, "{fit} fit, {missed} do not");
     }
 }

@@ -7,7 +7,7 @@
 use super::build::{file_bytes, ChannelInts};
 use super::frames::{sample_plan, segment_errors, select_frames};
 use super::limits::{max_rot_div, min_scale_mult, min_trans_mult, NO_SCALE_MULT};
-use super::quantise::{quantise_translation, rot_step, QRot};
+use super::quantise::{quantise_translation, rot_step, QRot, HALF_TURN_W};
 use super::solve::{
     a_hard_key_fails, quantise_all, quantise_channels, search_target, solve_rotation, solve_vector,
     RotQuant, Target,
@@ -402,14 +402,21 @@ fn search_over(a: &Animation, b: Budget, keep_all: bool, which: Divisors) -> Opt
             r += stride;
         }
         // Coarser divisors than the grid's first fit can fit too (a key near 180° fits at
-        // some divisors and not at their neighbours): a fine scan below it, coarsest first,
-        // each divisor tried on the keys that broke earlier ones alone before a full pass.
-        let mut passes = 0;
-        for r in coarse_scan(grid[0], chosen) {
-            if passes >= COARSE_PASSES {
+        // some divisors and not at their neighbours, often at one divisor alone): every
+        // divisor below it, coarsest first, each tried alone on the keys near 180° and those
+        // that broke earlier divisors before a full pass. The candidates those tries score are
+        // bounded in proportion to the keys.
+        seed_hard_keys(a, &droppable, &mut hard);
+        let keys: usize = a.channels.iter().map(|c| c.rotations.len()).sum();
+        let cap = SCAN_WORK_PER_KEY
+            .saturating_mul(keys as u64)
+            .max(SCAN_WORK_MIN);
+        let (mut passes, mut work) = (0, 0);
+        for r in dense_scan(grid[0], chosen) {
+            if passes >= COARSE_PASSES || work >= cap {
                 break;
             }
-            if a_hard_key_fails(a, &hard, rot_step(r), b.rot, |_, _| None) {
+            if a_hard_key_fails(a, &hard, (rot_step(r), b.rot), |_, _| None, &mut work) {
                 continue;
             }
             passes += 1;
@@ -445,25 +452,45 @@ fn search_over(a: &Animation, b: Budget, keep_all: bool, which: Divisors) -> Opt
 /// Full passes the scan below the grid's first fit may make.
 const COARSE_PASSES: usize = 16;
 /// Divisors that scan tries at most.
-const COARSE_TRIES: usize = 384;
+const COARSE_TRIES: usize = 8192;
+/// Keys near 180° that scan tries every divisor on first.
+const SEED_KEYS: usize = 64;
+/// Candidates that scan's tries on single keys may score, per key of the clip...
+const SCAN_WORK_PER_KEY: u64 = 200;
+/// ...and at least.
+const SCAN_WORK_MIN: u64 = 250_000;
 
-/// The divisors from `lo` up to (not including) `hi` in steps of 0.4 %, at most
-/// [`COARSE_TRIES`] of them (evenly thinned when there are more).
-fn coarse_scan(lo: u32, hi: u32) -> Vec<u32> {
-    let mut out = Vec::new();
-    let mut r = f64::from(lo);
-    while r < f64::from(hi) {
-        let d = r as u32;
-        if out.last() != Some(&d) && d < hi {
-            out.push(d);
-        }
-        r *= 1.004;
-    }
-    if out.len() > COARSE_TRIES {
-        let step = out.len().div_ceil(COARSE_TRIES);
-        out = out.into_iter().step_by(step).collect();
-    }
-    out
+/// Every divisor from `lo` up to (not including) `hi`, at most [`COARSE_TRIES`] of them
+/// (evenly thinned when there are more).
+fn dense_scan(lo: u32, hi: u32) -> Vec<u32> {
+    let step = (hi.saturating_sub(lo) as usize)
+        .div_ceil(COARSE_TRIES)
+        .max(1);
+    (lo..hi).step_by(step).collect()
+}
+
+/// Adds to `hard` the keys whose fit jumps most with the divisor: those the near-180° search
+/// places (|w| at most [`HALF_TURN_W`]), smallest |w| first, at most [`SEED_KEYS`]. Keys at
+/// frames some key set leaves out are not added: such a set may fit where they do not.
+fn seed_hard_keys(a: &Animation, droppable: &[bool], hard: &mut Vec<(usize, usize)>) {
+    let mut near: Vec<(f32, (usize, usize))> = a
+        .channels
+        .iter()
+        .enumerate()
+        .flat_map(|(ci, c)| {
+            c.rotations.iter().enumerate().filter_map(move |(key, q)| {
+                if droppable.get(key).copied().unwrap_or(true) {
+                    return None;
+                }
+                let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+                let w = q[0].abs() / n;
+                (w <= HALF_TURN_W).then_some((w, (ci, key)))
+            })
+        })
+        .filter(|(_, at)| !hard.contains(at))
+        .collect();
+    near.sort_by(|x, y| x.0.total_cmp(&y.0));
+    hard.extend(near.into_iter().take(SEED_KEYS).map(|(_, at)| at));
 }
 
 /// How much finer than the best so far a divisor's floor must be to be worth a full pass.
@@ -509,7 +536,7 @@ pub(crate) fn floor_candidate(a: &Animation) -> Candidate {
         let b = &best;
         let prev =
             |ci: usize, key: usize| key.checked_sub(1).map(|p| (b.channels[ci].dec[p], 1.0f32));
-        if a_hard_key_fails(a, &hard, rot_step(r), limit, prev) {
+        if a_hard_key_fails(a, &hard, (rot_step(r), limit), prev, &mut 0) {
             continue;
         }
         passes += 1;

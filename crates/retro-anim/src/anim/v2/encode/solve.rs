@@ -7,8 +7,8 @@ use super::frames::sample_plan;
 use super::measure::rotation_error_deg;
 use super::prepare::dot;
 use super::quantise::{
-    decode_rotation, decode_translation, quantise_rotation, quantise_translation, rot_step, QRot,
-    ROT_MAX,
+    decode_rotation, decode_translation, fits_within, quantise_rotation, quantise_translation,
+    rot_step, QRot, ROT_MAX,
 };
 use super::tube::{solve_path, split_room, translation_box, Paths, RotationRoom};
 use super::VectorNorm;
@@ -52,18 +52,19 @@ impl RotQuant {
 
 /// Whether one of the `hard` keys (channel, key), quantised alone at step `k` with `prev` as
 /// its predecessor's decode, is above `limit`: a cheap test that rules a divisor out before
-/// a full pass.
+/// a full pass. The candidates it scores are added to `work`.
 pub(super) fn a_hard_key_fails(
     a: &Animation,
     hard: &[(usize, usize)],
-    k: f32,
-    limit: f64,
+    (k, limit): (f32, f64),
     prev: impl Fn(usize, usize) -> Option<(Quat, f32)>,
+    work: &mut u64,
 ) -> bool {
     hard.iter().any(|&(ci, key)| {
         let q = a.channels[ci].rotations[key];
-        let (_, d) = with_fma(|| quantise_rotation(q, k, prev(ci, key), None, limit));
-        rotation_error_deg(d, q) > limit
+        let (fits, w) = with_fma(|| fits_within(q, k, prev(ci, key), limit));
+        *work += w;
+        !fits
     })
 }
 
