@@ -1,6 +1,6 @@
 //! A lower bound on the size of any version 2 file that holds a motion clip within a rotation
 //! error, next to metaforce's bytes and ours (issue #12's size target):
-//! `cargo run --release -p retro-anim --example encoder_bound`.
+//! `cargo run --release -p retro-anim --example encoder_bound [-- <folder of clips>]`.
 //!
 //! The bound covers every file that stores the clip's frames as its keys, at the clip's frame
 //! rate, with rotation integers in the decoder's principal range (|v| ≤ rotDiv, `v = rotDiv`
@@ -586,6 +586,7 @@ fn our_bits(anim: &Anim) -> (u64, u64) {
 }
 
 fn main() {
+    motion::use_dir_from_args();
     let e_sin = fast_sin_error();
     println!("FastSinR's largest error on the principal range: {e_sin:.3e}");
     println!();

@@ -1,5 +1,5 @@
 //! The encoder's size-versus-error table on the motion clips (BENCHMARKS.md):
-//! `cargo run --release -p retro-anim --example encoder_table`.
+//! `cargo run --release -p retro-anim --example encoder_table [-- <folder of clips>]`.
 //!
 //! Per clip: our bytes and errors at the default budget, metaforce's rules (`--baseline`), and
 //! ours at the baseline's rotation error with a translation error of at most the smaller of the
@@ -25,6 +25,7 @@ fn run(a: &retro_anim::Animation, opts: &EncodeOptions) -> (Encoded, f64) {
 }
 
 fn main() {
+    motion::use_dir_from_args();
     println!("| clip | bones × frames | ours at 0.05° / 0.0005 (Euclidean) | metaforce rules (translation per component) | ours at the baseline's error (translation per component) | ratio |");
     println!("| --- | --- | --- | --- | --- | --- |");
     for name in motion::clip_names() {

@@ -1,28 +1,60 @@
 //! Reads the motion clips of `tests-data/motion/` (the canonical JSON that `retroanim dump`
-//! prints), for the encoder's test, benchmark and bench command.
+//! prints), for the encoder's test, benchmark and bench commands. The bench commands take
+//! another folder of clips as their argument ([`use_dir_from_args`]: its `manifest.json`, or
+//! else every `.json` file in it), so that they measure any clip set the same way.
 
 use retro_anim::encode::{EncodeOptions, Encoded, VectorNorm};
 use retro_anim::{Animation, Channel};
 use serde_json::Value;
 use std::path::PathBuf;
+use std::sync::OnceLock;
 
-/// The folder of the motion clips.
+static DIR: OnceLock<PathBuf> = OnceLock::new();
+
+/// Reads the clips from the folder given as the program's first argument, if any (for the bench
+/// commands: `cargo run --release -p retro-anim --example encoder_table -- <folder>`).
 #[allow(dead_code)]
-pub fn motion_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests-data/motion")
+pub fn use_dir_from_args() {
+    if let Some(d) = std::env::args_os().nth(1) {
+        let _ = DIR.set(PathBuf::from(d));
+    }
 }
 
-/// The clip names listed in the folder's manifest.
+/// The folder of the motion clips: the repository's, unless a bench command was given another.
+#[allow(dead_code)]
+pub fn motion_dir() -> PathBuf {
+    DIR.get().cloned().unwrap_or_else(|| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests-data/motion")
+    })
+}
+
+/// The clip names of `dir`: those its `manifest.json` lists, or else its `.json` files' stems.
+#[allow(dead_code)]
+pub fn clip_names_in(dir: &std::path::Path) -> Vec<String> {
+    if let Ok(text) = std::fs::read_to_string(dir.join("manifest.json")) {
+        let v: Value = serde_json::from_str(&text).expect("manifest is JSON");
+        return v["cases"]
+            .as_array()
+            .expect("cases")
+            .iter()
+            .map(|c| c["name"].as_str().expect("name").to_string())
+            .collect();
+    }
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .filter_map(|e| {
+            let p = e.ok()?.path();
+            (p.extension()? == "json").then(|| p.file_stem()?.to_str().map(String::from))?
+        })
+        .collect();
+    names.sort();
+    names
+}
+
+/// The clip names of [`motion_dir`].
 #[allow(dead_code)]
 pub fn clip_names() -> Vec<String> {
-    let text = std::fs::read_to_string(motion_dir().join("manifest.json")).expect("manifest");
-    let v: Value = serde_json::from_str(&text).expect("manifest is JSON");
-    v["cases"]
-        .as_array()
-        .expect("cases")
-        .iter()
-        .map(|c| c["name"].as_str().expect("name").to_string())
-        .collect()
+    clip_names_in(&motion_dir())
 }
 
 /// The README's figure for the baseline's largest rotation error on `clip` (its table's
