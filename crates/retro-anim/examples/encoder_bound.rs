@@ -1,6 +1,6 @@
 //! A lower bound on the size of any version 2 file that holds a motion clip within a rotation
 //! error, next to metaforce's bytes and ours (issue #12's size target):
-//! `cargo run --release -p retro-anim --example encoder_bound [-- <folder of clips>]`.
+//! `cargo run --release -p retro-anim --example encoder_bound [-- [<folder of clips>] [--stretch]]`.
 //!
 //! The bound covers every file that stores the clip's frames as its keys, at the clip's frame
 //! rate, with rotation integers in the decoder's principal range (|v| ≤ rotDiv, `v = rotDiv`
@@ -16,6 +16,12 @@
 //!   |w| is within the chord are left free, because a decode with w = 0 may point anywhere
 //!   after normalising. A first pass with the per-component boxes alone skips the rotDivs that
 //!   cannot win.
+//! - With `--stretch`, rotations are measured as the encoder measures them
+//!   (`rotation_error_deg`): a decode longer than 1 (w clamped to 0 near 180°) counts its
+//!   length, since the engine scales everything below the bone by it. Then no key is free, and
+//!   each component's box is 2·tan(θ/4)/(1 − tan(θ/4)) wide on either side, which holds every
+//!   decode within θ by that measure, however long. That is a bound for files within the budget
+//!   as the encoder counts it, not as the README does.
 //! - The per-component widths are the least that any integer path through those tubes needs
 //!   (exact, by interval propagation, with the 16-bit wrap), for every rotDiv from 1 to 32767,
 //!   and the file takes the best rotDiv. The scan skips a rotDiv once it cannot beat our own
@@ -45,12 +51,52 @@ mod motion;
 use rayon::prelude::*;
 use retro_anim::anim::v2::KeyBlock;
 use retro_anim::encode::encode_v2;
-use retro_anim::math::{fast_sin_r, slerp_engine};
+use retro_anim::encode::rotation_error_deg;
+use retro_anim::math::{fast_sin_r, slerp_engine, sqrt_f};
 use retro_anim::{Anim, Animation};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// An integer interval, inclusive.
 type Span = (i64, i64);
+
+/// How a key's rotation error is measured.
+#[derive(Clone, Copy)]
+struct Rule {
+    /// The budget, radians.
+    theta: f64,
+    /// How far each component of a decode within the budget can be from the key's (or its
+    /// negation's).
+    half: f64,
+    /// With `--stretch`: the encoder's own measure, where a decode longer than 1 (w clamped
+    /// to 0) counts its length; else the README's, which normalises the decode.
+    stretch: bool,
+}
+
+impl Rule {
+    fn new(theta_deg: f64, stretch: bool) -> Rule {
+        let theta = theta_deg.to_radians();
+        // Unit against unit: the chord. Longer than 1 (only with the stretch counted): the
+        // decode d has |d − q| ≤ t·|d + q| with t = tan(θ/4), so |d| ≤ (1 + t)/(1 − t) and
+        // |d − q| ≤ 2t/(1 − t).
+        let t = (theta / 4.0).tan();
+        let half = if stretch {
+            2.0 * t / (1.0 - t)
+        } else {
+            2.0 * (theta / 4.0).sin()
+        };
+        Rule {
+            theta,
+            half,
+            stretch,
+        }
+    }
+
+    /// Keys the README's measure leaves free: a decode with w clamped to 0 has any length, so
+    /// after normalising its integers may lie anywhere along its direction.
+    fn free(&self, q: [f64; 4]) -> bool {
+        !self.stretch && q[0].abs() <= self.half + 1e-6
+    }
+}
 
 /// FastSinR's largest error against `sin` on the principal range, plus float slack.
 fn fast_sin_error() -> f64 {
@@ -170,16 +216,16 @@ fn least_width(tubes: &[Vec<Span>]) -> Option<u32> {
 }
 
 /// The tubes of one component for one rotDiv.
-fn tubes(rots: &[[f64; 4]], comp: usize, chord: f64, e_sin: f64, rot_div: i64) -> Vec<Vec<Span>> {
+fn tubes(rots: &[[f64; 4]], comp: usize, rule: Rule, e_sin: f64, rot_div: i64) -> Vec<Vec<Span>> {
     let k = std::f32::consts::FRAC_PI_2 / rot_div as f32;
     rots.iter()
-        .map(|q| {
-            if q[0].abs() <= chord + 1e-6 {
+        .map(|&q| {
+            if rule.free(q) {
                 return vec![(-rot_div, rot_div)];
             }
             let spans = [1.0, -1.0]
                 .into_iter()
-                .filter_map(|s| preimage(s * q[comp], chord, e_sin, k, rot_div))
+                .filter_map(|s| preimage(s * q[comp], rule.half, e_sin, k, rot_div))
                 .collect();
             normalise(spans)
         })
@@ -194,23 +240,19 @@ const MAX_TRIPLES: i64 = 200_000;
 /// sign, every triple of the per-component tubes is decoded as the engine does (w from the
 /// three, its sign bit free) and kept if the rotation is within θ; each component's tube is the
 /// span of the kept triples' values. None if no triple is within θ (this rotDiv cannot hold the
-/// key). Keys whose |w| is within the chord stay free, as in [`tubes`].
-fn key_tubes(
-    q: [f64; 4],
-    theta: f64,
-    chord: f64,
-    e_sin: f64,
-    rot_div: i64,
-) -> Option<[Vec<Span>; 3]> {
+/// key). Keys the README's measure leaves free stay free, as in [`tubes`].
+fn key_tubes(q: [f64; 4], rule: Rule, e_sin: f64, rot_div: i64) -> Option<[Vec<Span>; 3]> {
     let free = || vec![(-rot_div, rot_div)];
-    if q[0].abs() <= chord + 1e-6 {
+    if rule.free(q) {
         return Some([free(), free(), free()]);
     }
+    let q32 = q.map(|v| v as f32);
+    let theta_deg = rule.theta.to_degrees();
     let k = std::f32::consts::FRAC_PI_2 / rot_div as f32;
     let mut out: [Vec<Span>; 3] = Default::default();
     for s in [1.0, -1.0] {
         let boxes: Option<Vec<Span>> = (1..4)
-            .map(|i| preimage(s * q[i], chord, e_sin, k, rot_div))
+            .map(|i| preimage(s * q[i], rule.half, e_sin, k, rot_div))
             .collect();
         let Some(boxes) = boxes else { continue };
         let count: i64 = boxes.iter().map(|b| b.1 - b.0 + 1).product();
@@ -228,12 +270,23 @@ fn key_tubes(
                 let dy = decode(y);
                 for z in boxes[2].0..=boxes[2].1 {
                     let dz = decode(z);
-                    let ss = dx * dx + dy * dy + dz * dz;
-                    let w = (1.0 - ss).max(0.0).sqrt().copysign(s * q[0]);
-                    let n = (w * w + ss).sqrt();
-                    let d = [w / n, dx / n, dy / n, dz / n];
-                    // The slack covers the engine's f32 square root against this f64 one.
-                    if angle(d, q) <= theta + 1e-6 {
+                    let within = if rule.stretch {
+                        // As the engine decodes (f32, w clamped to 0 when x² + y² + z² ≥ 1)
+                        // and as the encoder measures; the sign of w is free.
+                        let (fx, fy, fz) = (dx as f32, dy as f32, dz as f32);
+                        let w = sqrt_f((1.0 - (fx * fx + fy * fy + fz * fz)).max(0.0));
+                        [w, -w]
+                            .iter()
+                            .any(|&w| rotation_error_deg([w, fx, fy, fz], q32) <= theta_deg + 1e-6)
+                    } else {
+                        let ss = dx * dx + dy * dy + dz * dz;
+                        let w = (1.0 - ss).max(0.0).sqrt().copysign(s * q[0]);
+                        let n = (w * w + ss).sqrt();
+                        let d = [w / n, dx / n, dy / n, dz / n];
+                        // The slack covers the engine's f32 square root against this f64 one.
+                        angle(d, q) <= rule.theta + 1e-6
+                    };
+                    if within {
                         for (h, v) in hull.iter_mut().zip([x, y, z]) {
                             *h = Some(h.map_or((v, v), |(a, b)| (a.min(v), b.max(v))));
                         }
@@ -490,13 +543,12 @@ fn translation_tracks(a: &Animation, budget: f64) -> (Vec<Track>, Vec<usize>) {
 /// whose translations need at least `trans_bits` per key on the channels `translated`.
 fn bound(
     a: &Animation,
-    theta_deg: f64,
+    rule: Rule,
     e_sin: f64,
     cutoff: u64,
     (trans_bits, translated): (u64, &[usize]),
 ) -> (u64, i64, u64) {
-    let theta = theta_deg.to_radians();
-    let chord = 2.0 * (theta / 4.0).sin();
+    let theta = rule.theta;
     let channels: Vec<Vec<[f64; 4]>> = (0..a.channels.len())
         .map(|c| unit_rotations(a, c))
         .collect();
@@ -520,7 +572,7 @@ fn bound(
             let per_key: Vec<[Vec<Span>; 3]> = if exact {
                 channels[c]
                     .iter()
-                    .map(|&q| key_tubes(q, theta, chord, e_sin, rot_div))
+                    .map(|&q| key_tubes(q, rule, e_sin, rot_div))
                     .collect::<Option<_>>()?
             } else {
                 Vec::new()
@@ -529,7 +581,7 @@ fn bound(
                 let t = if exact {
                     per_key.iter().map(|k| k[comp - 1].clone()).collect()
                 } else {
-                    tubes(&channels[c], comp, chord, e_sin, rot_div)
+                    tubes(&channels[c], comp, rule, e_sin, rot_div)
                 };
                 bits += u64::from(least_width(&t)?);
             }
@@ -587,8 +639,17 @@ fn our_bits(anim: &Anim) -> (u64, u64) {
 
 fn main() {
     motion::use_dir_from_args();
+    let stretch = std::env::args().any(|a| a == "--stretch");
     let e_sin = fast_sin_error();
     println!("FastSinR's largest error on the principal range: {e_sin:.3e}");
+    println!(
+        "Rotations measured {}.",
+        if stretch {
+            "as the encoder measures them (a decode longer than 1 counts its length)"
+        } else {
+            "as the motion README does (the decode normalised)"
+        }
+    );
     println!();
     println!("| clip | rotation error | droppable frames | lower bound | metaforce rules | ours | bound / metaforce | ours / metaforce | ours / bound |");
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
@@ -608,7 +669,7 @@ fn main() {
             let (trans_bits, mult) = translation_bound(&tracks);
             let (bytes, rot_div, rot_bits) = bound(
                 &a,
-                theta,
+                Rule::new(theta, stretch),
                 e_sin,
                 ours.report.bits_per_key,
                 (trans_bits, &translated),
@@ -693,9 +754,8 @@ mod tests {
         let half = 10f64.to_radians();
         let q = [half.cos(), half.sin(), 0.0, 0.0];
         let rot_div = 4000;
-        let theta = 0.1f64.to_radians();
-        let chord = 2.0 * (theta / 4.0).sin();
-        let [x, y, z] = key_tubes(q, theta, chord, fast_sin_error(), rot_div).expect("fits");
+        let rule = Rule::new(0.1, false);
+        let [x, y, z] = key_tubes(q, rule, fast_sin_error(), rot_div).expect("fits");
         let want = (half / (std::f64::consts::FRAC_PI_2 / rot_div as f64)).round() as i64;
         assert!(
             x.iter().any(|&(a, b)| a <= want && want <= b),
@@ -709,7 +769,14 @@ mod tests {
             );
         }
         // At rotDiv 10 one step is 18° of rotation: no triple is within 0.1°.
-        assert!(key_tubes(q, theta, chord, fast_sin_error(), 10).is_none());
+        assert!(key_tubes(q, rule, fast_sin_error(), 10).is_none());
+        // The encoder's measure gives the same tubes for a key far from 180°.
+        let stretch = Rule::new(0.1, true);
+        let same = key_tubes(q, stretch, fast_sin_error(), rot_div).expect("fits");
+        assert_eq!(
+            same,
+            key_tubes(q, rule, fast_sin_error(), rot_div).expect("fits")
+        );
     }
 
     #[test]

@@ -11,11 +11,15 @@ use std::sync::OnceLock;
 
 static DIR: OnceLock<PathBuf> = OnceLock::new();
 
-/// Reads the clips from the folder given as the program's first argument, if any (for the bench
-/// commands: `cargo run --release -p retro-anim --example encoder_table -- <folder>`).
+/// Reads the clips from the folder given as the program's first argument that is not a flag,
+/// if any (for the bench commands: `cargo run --release -p retro-anim --example encoder_table
+/// -- <folder>`).
 #[allow(dead_code)]
 pub fn use_dir_from_args() {
-    if let Some(d) = std::env::args_os().nth(1) {
+    let folder = std::env::args_os()
+        .skip(1)
+        .find(|a| !a.to_string_lossy().starts_with("--"));
+    if let Some(d) = folder {
         let _ = DIR.set(PathBuf::from(d));
     }
 }
