@@ -74,9 +74,9 @@ pub fn ok_json<S: AsRef<OsStr>>(args: &[S]) -> serde_json::Value {
         .unwrap_or_else(|e| panic!("{} printed no JSON ({e}): {out}", command_line(args)))
 }
 
-/// The error line (with its newline) of a run that must fail with exit status 1 and say why
-/// in one line on stderr.
-pub fn error_line<S: AsRef<OsStr>>(args: &[S]) -> String {
+/// The output of a run that must fail with exit status 1 (the test fails with the command and
+/// both streams otherwise).
+fn failed<S: AsRef<OsStr>>(args: &[S]) -> Output {
     let out = run(args);
     assert_eq!(
         out.status.code(),
@@ -86,22 +86,20 @@ pub fn error_line<S: AsRef<OsStr>>(args: &[S]) -> String {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    let err = String::from_utf8(out.stderr).expect("stderr is UTF-8");
+    out
+}
+
+/// The error line (with its newline) of a run that must fail with exit status 1 and say why
+/// in one line on stderr.
+pub fn error_line<S: AsRef<OsStr>>(args: &[S]) -> String {
+    let err = String::from_utf8(failed(args).stderr).expect("stderr is UTF-8");
     assert_eq!(err.lines().count(), 1, "{}: {err}", command_line(args));
     err
 }
 
 /// The stdout of a run that must fail with exit status 1: a report of what it found.
 pub fn failing_report<S: AsRef<OsStr>>(args: &[S]) -> String {
-    let out = run(args);
-    assert_eq!(
-        out.status.code(),
-        Some(1),
-        "{}: {}",
-        command_line(args),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).expect("stdout is UTF-8")
+    String::from_utf8(failed(args).stdout).expect("stdout is UTF-8")
 }
 
 /// A file's text.
