@@ -780,6 +780,27 @@ mod tests {
     }
 
     #[test]
+    fn a_key_at_half_a_turn_is_free_only_when_the_decode_is_normalised() {
+        // 180° about (0.6, 0.8, 0): w = 0. Normalised, any length along the axis would do, so
+        // the key is left free; counting the stretch, each component stays near the axis's.
+        let q = [0.0, 0.6, 0.8, 0.0];
+        let rot_div = 4000i64;
+        let readme = key_tubes(q, Rule::new(0.5, false), fast_sin_error(), rot_div).expect("fits");
+        assert!(readme.iter().all(|t| t == &vec![(-rot_div, rot_div)]));
+        let engine = key_tubes(q, Rule::new(0.5, true), fast_sin_error(), rot_div).expect("fits");
+        let k = std::f64::consts::FRAC_PI_2 / rot_div as f64;
+        for (t, c) in engine.iter().zip([0.6f64, 0.8, 0.0]) {
+            let want = (c.asin() / k).round() as i64;
+            // Either sign of the key: within a few dozen steps of ±the component, never free.
+            assert!(
+                t.iter().all(|&(a, b)| b - a < 100)
+                    && t.iter().any(|&(a, b)| a <= want && want <= b),
+                "{t:?} {want}"
+            );
+        }
+    }
+
+    #[test]
     fn a_translation_tube_holds_every_integer_that_fits_somewhere_in_its_interval() {
         let (t, tol) = (0.3712, 0.0005);
         // One multiplier: exactly the integers within the tolerance.

@@ -462,7 +462,7 @@ mod tests {
             let (fits, work) = fits_within(q, k, None, limit);
             let (_, _, full) = quantise_within(q, k, None, None, limit, f64::INFINITY);
             let (_, d) = quantise_rotation(q, k, None, None, limit);
-            let best = super::super::measure::rotation_error_deg(d, q);
+            let best = rotation_error_deg(d, q);
             assert_eq!(
                 fits,
                 best <= limit,
