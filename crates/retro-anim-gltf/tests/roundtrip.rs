@@ -15,15 +15,6 @@ use retro_anim_gltf::characters::{
 };
 use retro_anim_gltf::import::{folder_loader, import, ImportOptions, Pick};
 use retro_anim_gltf::{export, AnimationSource, ExportOptions};
-use std::path::{Path, PathBuf};
-
-fn data(dir: &str, name: &str) -> Vec<u8> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests-data")
-        .join(dir)
-        .join(name);
-    std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
 
 /// Every shared vector that comes with its skeleton.
 const CASES: &[(&str, &str, &str)] = test_support::MP1_SKELETON_CASES;
@@ -124,11 +115,11 @@ fn assert_reproduces(label: &str, anim: &Animation, back: &Animation) {
 fn default_export_then_import_keeps_every_channel_and_root_motion() {
     let mut root_motion_checked = 0;
     for &(set, a, c) in CASES {
-        let anim = Anim::parse(&data(set, a), Game::Mp1)
+        let anim = Anim::parse(&test_support::vector_bytes(set, a), Game::Mp1)
             .unwrap()
             .decode(DecodeMode::Engine)
             .unwrap();
-        let cinf = Cinf::parse(&data(set, c), Game::Mp1).unwrap();
+        let cinf = Cinf::parse(&test_support::vector_bytes(set, c), Game::Mp1).unwrap();
         if anim.channel(anim.game.root_bone()).is_some() {
             root_motion_checked += 1;
         }
@@ -152,7 +143,11 @@ fn default_export_then_import_keeps_every_channel_and_root_motion() {
 
 #[test]
 fn extracted_characters_import_back_with_every_channel() {
-    let pak = Pak::parse(&data("vectors-character", "characters.pak"), Game::Mp1).unwrap();
+    let pak = Pak::parse(
+        &test_support::vector_bytes("vectors-character", "characters.pak"),
+        Game::Mp1,
+    )
+    .unwrap();
     let set = ResourceSet::from_paks(vec![("characters.pak".into(), pak)]);
     let list = list_characters(&set);
     assert_eq!(list.characters.len(), 2);
@@ -174,22 +169,20 @@ fn extracted_characters_import_back_with_every_channel() {
     assert_eq!(clips_checked, 4);
 }
 
-fn out_dir(test: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("gltf-roundtrip")
-        .join(test);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 #[test]
 fn a_gltf_named_with_hash_spaces_and_non_ascii_imports_back() {
-    let anim = Anim::parse(&data("vectors", "v0_bone_order.anim"), Game::Mp1)
-        .unwrap()
-        .decode(DecodeMode::Engine)
-        .unwrap();
-    let cinf = Cinf::parse(&data("vectors", "v0_bone_order.cinf"), Game::Mp1).unwrap();
+    let anim = Anim::parse(
+        &test_support::vector_bytes("vectors", "v0_bone_order.anim"),
+        Game::Mp1,
+    )
+    .unwrap()
+    .decode(DecodeMode::Engine)
+    .unwrap();
+    let cinf = Cinf::parse(
+        &test_support::vector_bytes("vectors", "v0_bone_order.cinf"),
+        Game::Mp1,
+    )
+    .unwrap();
     let src = AnimationSource {
         name: "walk".into(),
         source: "walk.anim".into(),
@@ -198,7 +191,7 @@ fn a_gltf_named_with_hash_spaces_and_non_ascii_imports_back() {
         events: None,
     };
     let doc = export(&cinf, &[src], &ExportOptions::default()).unwrap();
-    let dir = out_dir("names");
+    let dir = test_support::out_dir("roundtrip-names");
     let gltf_path = dir.join("walk #1 ü.gltf");
     let (text, bin) = doc.to_gltf("walk #1 ü.bin").unwrap();
     std::fs::write(&gltf_path, &text).unwrap();

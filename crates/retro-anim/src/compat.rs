@@ -141,13 +141,8 @@ mod tests {
     /// Rotations about one axis (the other components constant, so 0 bits wide), a
     /// translation on bone 3 that moves along x only.
     fn one_axis_motion(seed: u64, bones: usize, keys: usize) -> crate::Animation {
-        let mut x = seed | 1;
-        let mut rnd = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f32 / (1u64 << 53) as f32
-        };
+        let mut rng = test_support::XorShift::new(seed);
+        let mut rnd = move || rng.unit() as f32;
         let channels = (0..bones)
             .map(|b| {
                 let speed = rnd() * 0.5;

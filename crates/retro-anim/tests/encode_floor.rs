@@ -103,13 +103,8 @@ fn spec() -> impl Strategy<Value = Spec> {
 
 /// A clip from a spec: bone 3 walks (its translation), the other bones follow their tracks.
 fn clip(s: &Spec) -> Animation {
-    let mut seed = s.seed | 1;
-    let mut rnd = move || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    let mut rng = test_support::XorShift::new(s.seed);
+    let mut rnd = move || rng.unit() - 0.5;
     let n = s.frames as usize;
     let mut channels = vec![Channel {
         scale_ints: None,

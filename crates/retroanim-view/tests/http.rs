@@ -6,20 +6,12 @@
 use retroanim_view::{Inputs, NamedFile, Viewer, ViewerOptions};
 use std::io::{Read, Write};
 use std::net::TcpStream;
-use std::path::{Path, PathBuf};
 use std::time::Duration;
-
-fn data(dir: &str, name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests-data")
-        .join(dir)
-        .join(name)
-}
 
 fn file(dir: &str, name: &str) -> NamedFile {
     NamedFile {
         name: name.into(),
-        bytes: std::fs::read(data(dir, name)).unwrap(),
+        bytes: test_support::vector_bytes(dir, name),
     }
 }
 
@@ -403,7 +395,7 @@ fn the_api_lists_builds_and_parses_uploads() {
     assert_eq!(names, ["Hover"]);
 
     // A malformed ANIM: 400 and the line `retroanim info` prints for it (after "retroanim: ").
-    let bad = std::fs::read(data("vectors", "bad_v0_truncated.anim")).unwrap();
+    let bad = test_support::vector_bytes("vectors", "bad_v0_truncated.anim");
     let a = request(
         v.port(),
         "POST",
@@ -426,7 +418,7 @@ fn the_api_lists_builds_and_parses_uploads() {
 
     // Loose files make one more character, named after the skeleton.
     for name in ["humanoid.cinf", "humanoid_wave.anim"] {
-        let bytes = std::fs::read(data("vectors-character", name)).unwrap();
+        let bytes = test_support::vector_bytes("vectors-character", name);
         let a = request(
             v.port(),
             "POST",

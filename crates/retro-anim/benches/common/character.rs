@@ -8,13 +8,8 @@ use test_support::axis_angle;
 
 /// `bones` channels (ids 3, 4, ...) × `frames` keyed frames at 30 fps.
 pub fn character(bones: u32, frames: u32) -> Animation {
-    let mut seed = 0x9E37_79B9_7F4A_7C15u64;
-    let mut noise = move || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.2
-    };
+    let mut rng = test_support::XorShift::new(0x9E37_79B9_7F4A_7C15);
+    let mut noise = move || (rng.unit() - 0.5) * 0.2;
     let channels = (0..bones)
         .map(|b| {
             let ph = f64::from(b) * 0.7;

@@ -7,13 +7,8 @@ use retro_anim::Anim;
 
 /// Builds `bones` channels (bone ids 3, 4, ...) × `keys` keys after frame 0, every frame kept.
 pub fn synthetic_v2(bones: u32, keys: u16) -> Anim {
-    let mut seed = 0x2545_F491_4F6C_DD1Du64;
-    let mut rnd = move || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        seed
-    };
+    let mut rng = test_support::XorShift::new(0x2545_F491_4F6C_DD1D);
+    let mut rnd = move || rng.next_u64();
     let k = u32::from(keys);
     let rot_bits = 8u8;
     let trans_bits = 6u8;

@@ -439,13 +439,8 @@ mod tests {
         // Keys within 35° of 180° (the near-180° search), at divisors and limits where some
         // fit and some do not: the pruned search says "fits" exactly when the full one's best
         // is within the limit, and scores no more candidates.
-        let mut seed = 0x2545_F491_4F6C_DD1Du64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = test_support::XorShift::new(0x2545_F491_4F6C_DD1D);
+        let mut rnd = move || rng.unit();
         let (mut fit, mut missed) = (0, 0);
         for _ in 0..400 {
             let axis = [rnd() - 0.5, rnd() - 0.5, rnd() - 0.5];
