@@ -34,12 +34,11 @@ This script is separate from check_import.py (bone heads only), which other test
 import json
 import os
 import sys
-import traceback
 
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from retroanim_blender import activate, import_file, parse_file_times, patch_numpy, set_time  # noqa: E402
+from retroanim_blender import activate, import_file, run_checks, set_time  # noqa: E402
 
 
 def meshes():
@@ -102,18 +101,4 @@ def run(path, heuristic, times):
         }), flush=True)
 
 
-def main():
-    patch_numpy("check_skinned")
-    heuristics, jobs = parse_file_times(sys.argv)
-    for path, times in jobs:
-        for h in heuristics:
-            run(path, h, times)
-
-
-try:
-    main()
-except SystemExit:
-    raise
-except Exception:
-    traceback.print_exc()
-    sys.exit(1)
+run_checks("check_skinned", run)

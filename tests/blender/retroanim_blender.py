@@ -5,6 +5,8 @@ and importing them the way a modder would."""
 import json
 import math
 import struct
+import sys
+import traceback
 
 import bpy
 
@@ -113,3 +115,27 @@ def import_file(path, heuristic):
     addon = [m for m in addon_utils.modules() if m.__name__ == "io_scene_gltf2"]
     version = ".".join(map(str, addon[0].bl_info["version"])) if addon else "?"
     return doc, fps, armature(), version
+
+
+def run_main(main):
+    """Runs a script's `main`: an uncaught error prints its traceback and exits 1, since Blender
+    itself exits 0 after a script that failed."""
+    try:
+        main()
+    except SystemExit:
+        raise
+    except Exception:
+        traceback.print_exc()
+        sys.exit(1)
+
+
+def run_checks(tag, run):
+    """`run(path, heuristic, times)` for every file and bone heuristic of the command line
+    (`parse_file_times`), under `run_main`."""
+    def main():
+        patch_numpy(tag)
+        heuristics, jobs = parse_file_times(sys.argv)
+        for path, times in jobs:
+            for h in heuristics:
+                run(path, h, times)
+    run_main(main)

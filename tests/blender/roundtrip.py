@@ -60,13 +60,12 @@ import json
 import math
 import os
 import sys
-import traceback
 
 import bpy
 from mathutils import Quaternion, Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from retroanim_blender import armature, file_fps, gltf_json, patch_numpy  # noqa: E402
+from retroanim_blender import armature, file_fps, gltf_json, patch_numpy, run_main  # noqa: E402
 
 
 def vector(text):
@@ -262,10 +261,4 @@ def main():
         run(job)
 
 
-try:
-    main()
-except SystemExit:
-    raise
-except Exception:
-    traceback.print_exc()
-    sys.exit(1)
+run_main(main)
