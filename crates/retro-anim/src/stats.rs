@@ -2,6 +2,8 @@
 //! widths, bitmap density, sizes, and which scratch-size rule each file follows (spec §17 Q1).
 
 use crate::anim::Anim;
+use crate::detect::Format;
+use crate::file::parse_as_game;
 use crate::game::Game;
 use crate::pak::{FourCC, Pak};
 use core::fmt::Write as _;
@@ -27,7 +29,7 @@ pub struct AnimStats {
     rot_div: BTreeMap<u32, u64>,
 }
 
-/// An ANIM resource of an archive that could not be read (it counts as unreadable).
+/// An ANIM resource of an archive that could not be read or parsed (it counts as unreadable).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StatsFailure {
     /// The resource id.
@@ -37,11 +39,15 @@ pub struct StatsFailure {
 }
 
 impl AnimStats {
-    /// Counts one ANIM file of `game` (unreadable ones too).
-    pub fn add(&mut self, bytes: &[u8], game: Game) {
-        let Ok(a) = Anim::parse(bytes, game) else {
-            self.broken += 1;
-            return;
+    /// Counts one ANIM file of `game`. One that does not parse counts as unreadable, and its
+    /// error is returned (saying so when it is another game's ANIM or another format).
+    pub fn add(&mut self, bytes: &[u8], game: Game) -> crate::Result<()> {
+        let a = match parse_as_game(bytes, Format::Anim, game, Anim::parse) {
+            Ok(a) => a,
+            Err(e) => {
+                self.broken += 1;
+                return Err(e);
+            }
         };
         self.anims += 1;
         *self.by_version.entry(a.version()).or_default() += 1;
@@ -85,10 +91,11 @@ impl AnimStats {
                 *self.scratch_rule.entry(rule).or_default() += 1;
             }
         }
+        Ok(())
     }
 
-    /// Counts every ANIM of an archive (inflated in parallel), returning the ones whose data
-    /// could not be read.
+    /// Counts every ANIM of an archive (inflated in parallel), returning the ones that could
+    /// not be inflated or parsed.
     pub fn add_pak(&mut self, pak: &Pak, progress: &(dyn Fn() + Sync)) -> Vec<StatsFailure> {
         let anim = FourCC(*b"ANIM");
         let datas: Vec<_> = (0..pak.resources().len())
@@ -102,15 +109,18 @@ impl AnimStats {
             .collect();
         let mut failures = Vec::new();
         for (i, d) in datas {
-            match d {
+            let added = match d {
                 Ok(d) => self.add(&d, pak.game()),
                 Err(error) => {
                     self.broken += 1;
-                    failures.push(StatsFailure {
-                        id: pak.resources()[i].id,
-                        error,
-                    });
+                    Err(error)
                 }
+            };
+            if let Err(error) = added {
+                failures.push(StatsFailure {
+                    id: pak.resources()[i].id,
+                    error,
+                });
             }
         }
         failures

@@ -89,7 +89,7 @@ pub fn run() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             let _ = std::io::stdout().flush();
-            eprintln!("retroanim: {}", retro_anim::error::chain(e.as_ref()));
+            eprintln!("retroanim: {}", crate::io::chain(e.as_ref()));
             ExitCode::from(crate::exit::FAILED)
         }
     }

@@ -124,7 +124,7 @@ pub struct Loaded {
 }
 
 /// How errors name a file: its path, with the format unless it is an ANIM (the common case).
-fn label(path: &Path, format: Format) -> String {
+pub fn label(path: &Path, format: Format) -> String {
     match format {
         Format::Anim => path.display().to_string(),
         f => format!("{} ({f})", path.display()),
@@ -204,17 +204,8 @@ pub fn load_evnt(path: &Path) -> Result<retro_anim::evnt::Evnt> {
     })
 }
 
-/// An error and its causes on one line, `outer: cause: root` (as `{:#}` prints an anyhow error).
-pub fn chain(e: &(dyn std::error::Error + 'static)) -> String {
-    let mut s = e.to_string();
-    let mut cur = e.source();
-    while let Some(c) = cur {
-        s.push_str(": ");
-        s.push_str(&c.to_string());
-        cur = c.source();
-    }
-    s
-}
+/// An error and its causes on one line, each cause once, as every front end prints them.
+pub use retro_anim::error::chain;
 
 /// Whether `path` is a GameCube disc image (by its content: a container magic or a disc
 /// header), not a game file.

@@ -408,6 +408,30 @@ fn stats_over_a_pak() {
 }
 
 #[test]
+fn stats_name_a_loose_file_that_does_not_parse_and_fail() {
+    let (good, bad) = (data("v2_spec_example.anim"), data("bad_v0_truncated.anim"));
+    let out = run(&[
+        "stats",
+        "--json",
+        good.to_str().unwrap(),
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with(&format!("retroanim: {}: ", bad.display())) && err.contains("at byte 0x"),
+        "{err}"
+    );
+    // The good one is still counted, the bad one as unreadable.
+    let st: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        (st["anims"].as_u64(), st["unreadable"].as_u64()),
+        (Some(1), Some(1))
+    );
+}
+
+#[test]
 fn character_formats_dump_to_their_vectors_and_verify() {
     for (file, json) in [
         ("humanoid.cmdl", "humanoid.cmdl.json"),
@@ -658,12 +682,16 @@ fn a_file_of_another_format_is_named_for_what_it_is() {
     for args in [
         vec!["pose", cinf.to_str().unwrap(), "--time", "0"],
         vec!["dump", "--type", "anim", cinf.to_str().unwrap()],
+        vec!["info", "--type", "anim", cinf.to_str().unwrap()],
+        vec!["stats", "-q", cinf.to_str().unwrap()],
     ] {
         let err = error_line(&args);
         assert!(
             err.contains("this is a CINF skeleton, not an ANIM animation"),
             "{err}"
         );
+        // The cause is quoted once, not again after the message that quotes it.
+        assert_eq!(err.matches("unknown ANIM version").count(), 1, "{err}");
     }
     // And an animation given as the skeleton.
     let anim = data("v2_spec_example.anim");

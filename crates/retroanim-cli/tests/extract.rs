@@ -136,6 +136,18 @@ fn a_broken_resource_is_reported_and_the_rest_extracted() {
         "the other resources are still checked: {text}"
     );
 
+    // `stats` counts it as unreadable, names it on stderr and fails; the others are counted.
+    let out = run(&["stats", "--json", "-q", pak.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("ANIM 0xA1E00003"), "{err}");
+    let st: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        (st["anims"].as_u64(), st["unreadable"].as_u64()),
+        (Some(3), Some(1))
+    );
+
     // The same archive intact extracts cleanly, and rewrites byte for byte.
     let good = dir.join("good.pak");
     let bytes = synthetic_pak(false);

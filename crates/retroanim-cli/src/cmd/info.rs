@@ -3,7 +3,7 @@
 
 use crate::cli::InputFlags;
 use crate::exit::status;
-use crate::io::{emit, is_disc, load, open_disc};
+use crate::io::{chain, emit, is_disc, load, open_disc};
 use anyhow::Result;
 use retro_anim::DecodeMode;
 use std::path::PathBuf;
@@ -46,7 +46,7 @@ pub fn run(args: &InfoArgs) -> Result<ExitCode> {
             }
             Err(e) => {
                 failed += 1;
-                eprintln!("retroanim: {e:#}");
+                eprintln!("retroanim: {}", chain(e.as_ref()));
             }
         }
     }
@@ -59,7 +59,7 @@ fn disc(path: &std::path::Path, args: &InfoArgs) -> Result<usize> {
     let d = match open_disc(path) {
         Ok(d) => d,
         Err(e) => {
-            eprintln!("retroanim: {e:#}");
+            eprintln!("retroanim: {}", chain(e.as_ref()));
             return Ok(1);
         }
     };

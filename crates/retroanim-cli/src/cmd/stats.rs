@@ -3,9 +3,9 @@
 
 use crate::cli::GameFlag;
 use crate::exit::status;
-use crate::io::{emit, is_disc, open_disc, progress, read};
+use crate::io::{chain, emit, is_disc, label, open_disc, progress, read};
 use anyhow::Result;
-use retro_anim::detect::{detect_game, Format};
+use retro_anim::detect::{detect, detect_game, Format, Hints};
 use retro_anim::pak::Pak;
 use retro_anim::stats::AnimStats;
 use std::path::PathBuf;
@@ -45,13 +45,14 @@ pub fn run(args: &StatsArgs) -> Result<ExitCode> {
                         &|| pb.inc(1),
                     );
                     pb.finish_and_clear();
+                    failed += problems.len();
                     for m in &problems {
                         eprintln!("retroanim: {m}");
                     }
                 }
                 Err(e) => {
                     failed += 1;
-                    eprintln!("retroanim: {e:#}");
+                    eprintln!("retroanim: {}", chain(e.as_ref()));
                 }
             }
             continue;
@@ -60,18 +61,28 @@ pub fn run(args: &StatsArgs) -> Result<ExitCode> {
             Ok(b) => b,
             Err(e) => {
                 failed += 1;
-                eprintln!("retroanim: {e:#}");
+                eprintln!("retroanim: {}", chain(e.as_ref()));
                 continue;
             }
         };
-        let pak_game = args
-            .game
-            .game()
-            .unwrap_or_else(|| detect_game(&bytes, Format::Pak));
-        match Pak::parse(&bytes, pak_game) {
-            Ok(pak) => {
+        // An archive (by name or content), else a loose file counted as an ANIM.
+        let found = detect(
+            &bytes,
+            &Hints {
+                format: None,
+                game: args.game.game(),
+                extension: path.extension().and_then(|e| e.to_str()),
+            },
+        );
+        let format = match found.format {
+            Format::Pak => Format::Pak,
+            _ => Format::Anim,
+        };
+        let counted = if format == Format::Pak {
+            Pak::parse(&bytes, found.game).map(|pak| {
                 let pb = progress(pak.resources().len() as u64, args.quiet, "reading");
                 for f in st.add_pak(&pak, &|| pb.inc(1)) {
+                    failed += 1;
                     eprintln!(
                         "retroanim: {}: ANIM 0x{:08X}: {}",
                         path.display(),
@@ -80,15 +91,18 @@ pub fn run(args: &StatsArgs) -> Result<ExitCode> {
                     );
                 }
                 pb.finish_and_clear();
-            }
-            // A loose file: count it if it is an ANIM.
-            Err(_) => {
-                let game = args
-                    .game
-                    .game()
-                    .unwrap_or_else(|| detect_game(&bytes, Format::Anim));
-                st.add(&bytes, game);
-            }
+            })
+        } else {
+            let game = args
+                .game
+                .game()
+                .unwrap_or_else(|| detect_game(&bytes, Format::Anim));
+            st.add(&bytes, game)
+        };
+        if let Err(e) = counted {
+            failed += 1;
+            let e = anyhow::Error::new(e).context(label(path, format));
+            eprintln!("retroanim: {}", chain(e.as_ref()));
         }
     }
     emit(&if args.json {

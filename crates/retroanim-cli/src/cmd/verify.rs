@@ -3,7 +3,7 @@
 
 use crate::cli::InputFlags;
 use crate::exit::status;
-use crate::io::{emit, is_disc, load_cinf, open_disc};
+use crate::io::{chain, emit, is_disc, load_cinf, open_disc};
 use anyhow::Result;
 use retro_anim::check::Finding;
 use retro_anim::detect::{detect, Hints};
@@ -54,7 +54,7 @@ pub fn run(args: &VerifyArgs) -> Result<ExitCode> {
                 }
                 Err(e) => {
                     failed += 1;
-                    let _ = writeln!(out, "{p}: error [disc] {e:#}");
+                    let _ = writeln!(out, "{p}: error [disc] {}", chain(e.as_ref()));
                 }
             }
             continue;
