@@ -707,6 +707,29 @@ fn a_file_of_another_format_is_named_for_what_it_is() {
         err.contains("this is an ANIM animation, not a CINF skeleton"),
         "{err}"
     );
+    // Game files given to `encode`, which takes the JSON that `dump` prints (or a glTF).
+    let out = out_dir("another-format").join("out.anim");
+    let err = error_line(&[
+        "encode",
+        anim.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("this is an ANIM animation") && err.contains("retroanim recompress"),
+        "{err}"
+    );
+    let err = error_line(&[
+        "encode",
+        cinf.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("this is a CINF skeleton, not the JSON"),
+        "{err}"
+    );
+    assert!(!out.exists());
 }
 
 #[test]

@@ -4,6 +4,7 @@ use crate::cli::{ForceFlag, GameFlag, NormArg, VersionArg};
 use crate::io::{check_not_input, emit, load_cinf, load_decoded, read, write_atomic};
 use anyhow::{bail, Context, Result};
 use retro_anim::cinf::Cinf;
+use retro_anim::detect::Format;
 use retro_anim::encode::{encode_v0, encode_v2, EncodeOptions, Encoded};
 use retro_anim::{Animation, DecodeMode};
 use std::path::{Path, PathBuf};
@@ -164,10 +165,28 @@ pub fn encode(args: &EncodeArgs) -> Result<ExitCode> {
         let anim = animation_from_gltf(args, &bytes)?;
         return encode_and_write(&anim, &args.flags, &args.input);
     }
-    let text = String::from_utf8(bytes)
-        .with_context(|| format!("{}: not UTF-8 text", args.input.display()))?;
-    let mut anim =
-        Animation::from_json(&text).with_context(|| format!("{}", args.input.display()))?;
+    let parsed = std::str::from_utf8(&bytes)
+        .with_context(|| format!("{}: not UTF-8 text", args.input.display()))
+        .and_then(|text| {
+            Animation::from_json(text).with_context(|| format!("{}", args.input.display()))
+        });
+    let mut anim = match parsed {
+        Ok(anim) => anim,
+        // A game file handed over by mistake: say what it is and what to run instead.
+        Err(e) => match retro_anim::detect::detect_format(&bytes) {
+            Some(Format::Anim) => bail!(
+                "{}: this is an ANIM animation, not the JSON that `retroanim dump` prints; \
+                 `retroanim recompress` re-encodes an ANIM",
+                args.input.display()
+            ),
+            Some(f) => bail!(
+                "{}: this is {}, not the JSON that `retroanim dump` prints or a glTF file",
+                args.input.display(),
+                f.description()
+            ),
+            None => return Err(e),
+        },
+    };
     // `--game` picks the layout to write; without it the JSON's own "game" does.
     if let Some(game) = args.flags.game.game() {
         anim.game = game;
