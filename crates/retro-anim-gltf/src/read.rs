@@ -87,7 +87,13 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<gltf::Gltf, ImportError> {
         (Cow::Borrowed(bytes), None)
     };
     let root: json::Root = contained("glTF JSON", || {
-        json::deserialize::from_slice(&json_bytes).map_err(|e| ImportError::Gltf(e.to_string()))
+        json::deserialize::from_slice(&json_bytes).map_err(|e| {
+            // Not JSON: say so when it is a game file handed over by mistake.
+            match retro_anim::detect::detect_format(bytes) {
+                Some(found) => ImportError::GameFile(found),
+                None => ImportError::Gltf(e.to_string()),
+            }
+        })
     })?;
     // gltf-json's validation indexes the POSITION accessor before checking it exists.
     for (m, mesh) in root.meshes.iter().enumerate() {

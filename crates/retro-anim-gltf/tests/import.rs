@@ -372,6 +372,11 @@ fn bad_input_gives_clear_errors() {
         import(b"hello", &no_files, &cinf, &opts),
         Err(ImportError::Gltf(_))
     ));
+    // A game file given by mistake is named for what it is.
+    let anim = test_support::vector_bytes("vectors", "v2_spec_example.anim");
+    let e = import(&anim, &no_files, &cinf, &opts).unwrap_err();
+    assert_eq!(e, ImportError::GameFile(retro_anim::detect::Format::Anim));
+    assert_eq!(e.to_string(), "this is an ANIM animation, not a glTF file");
     // No animation.
     let d = Doc::new();
     let none = d.finish(json!([{"name": "Root"}]), Value::Null, json!([]));

@@ -35,6 +35,8 @@ use tracks::{continuous, read_tracks};
 pub enum ImportError {
     /// The file is not glTF/GLB the reader accepts.
     Gltf(String),
+    /// The file is one of the game's own formats (an ANIM given where a glTF was wanted).
+    GameFile(retro_anim::detect::Format),
     /// A buffer could not be loaded.
     Buffer(String),
     /// The file has no animation (or not the one asked for).
@@ -60,6 +62,9 @@ impl fmt::Display for ImportError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ImportError::Gltf(s) => write!(f, "not a readable glTF file: {s}"),
+            ImportError::GameFile(found) => {
+                write!(f, "this is {}, not a glTF file", found.description())
+            }
             ImportError::Buffer(s) => write!(f, "cannot load buffer: {s}"),
             ImportError::NoAnimation(s)
             | ImportError::NoMatchingJoints(s)
