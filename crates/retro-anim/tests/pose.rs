@@ -166,6 +166,29 @@ fn root_motion_of_the_spec_example() {
     assert!(root_motion(&none, 0.0, step, Interpolation::Engine).is_none());
 }
 
+#[test]
+fn a_pose_document_needs_a_time_and_finite_times() {
+    use retro_anim::pose::{pose_document, PoseRequest};
+    let bytes = vector_bytes("vectors", "v2_spec_example.anim");
+    let anim = Anim::parse(&bytes, Game::Mp1)
+        .unwrap()
+        .decode(DecodeMode::Engine)
+        .unwrap();
+    let at = |times: Vec<f32>| {
+        let request = PoseRequest {
+            times,
+            ..PoseRequest::default()
+        };
+        pose_document(&anim, None, &request)
+    };
+    assert_eq!(at(vec![0.05]).unwrap().times, [0.05]);
+    for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+        let e = at(vec![0.0, bad]).unwrap_err();
+        assert!(e.to_string().contains("is not a finite number"), "{e}");
+    }
+    assert!(at(Vec::new()).is_err());
+}
+
 // ---------------------------------------------------------------------------------------------
 // Properties of sampling and posing
 

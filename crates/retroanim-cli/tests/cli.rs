@@ -733,6 +733,27 @@ fn a_file_of_another_format_is_named_for_what_it_is() {
 }
 
 #[test]
+fn pose_refuses_a_time_that_is_not_a_number() {
+    let (anim, cinf) = (data("v2_spec_example.anim"), data("v2_spec_example.cinf"));
+    for t in ["NaN", "inf"] {
+        let err = error_line(&[
+            "pose",
+            anim.to_str().unwrap(),
+            "--skeleton",
+            cinf.to_str().unwrap(),
+            "--time",
+            t,
+        ]);
+        assert!(err.contains("is not a finite number of seconds"), "{err}");
+    }
+    let err = error_line(&["pose", anim.to_str().unwrap()]);
+    assert!(
+        err.contains("give at least one --time or --every-frame"),
+        "{err}"
+    );
+}
+
+#[test]
 fn usage_errors_exit_2_and_help_exits_0() {
     let out = run(&["encode", "x.json", "-o", "y.anim", "--version", "1"]);
     assert_eq!(out.status.code(), Some(2));

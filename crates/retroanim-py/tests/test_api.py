@@ -375,6 +375,8 @@ def test_arguments_and_errors():
     assert ra.Anim.from_bytes(bytearray(data)).to_bytes() == data
     with pytest.raises(TypeError):
         ra.Anim.from_bytes("not bytes")
+    with pytest.raises(ValueError, match="not a finite number"):
+        ra.pose(ra.Anim.from_bytes(data), None, [0.0, float("nan")])
     findings = ra.verify(read("vectors", "bad_v0_truncated.anim"))
     assert [(f.severity, f.rule, f.offset) for f in findings] == [("error", "parse", 0x8C)]
     assert issubclass(ra.FormatError, ValueError) and issubclass(ra.InternalError, RuntimeError)

@@ -40,7 +40,7 @@ pub struct PoseDocument {
 }
 
 /// Samples `anim` at the requested times: model space on `rig` when given, local values in
-/// channel order otherwise. Fails when no time is requested.
+/// channel order otherwise. Fails when no time is requested, or a time is NaN or infinite.
 pub fn pose_document(
     anim: &Animation,
     rig: Option<&Rig>,
@@ -54,6 +54,11 @@ pub fn pose_document(
         return Err(Error::InvalidInput(
             "give at least one time (or every frame)".into(),
         ));
+    }
+    if let Some(t) = times.iter().find(|t| !t.is_finite()) {
+        return Err(Error::InvalidInput(format!(
+            "time {t} is not a finite number of seconds"
+        )));
     }
     let samples = times
         .iter()

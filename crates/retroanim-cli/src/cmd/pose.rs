@@ -51,8 +51,10 @@ pub fn run(args: &PoseArgs) -> Result<ExitCode> {
         },
         skeleton_name: args.skeleton.as_deref().map(file_name),
     };
-    let doc = pose_document(&anim, rig.as_ref(), &request)
-        .map_err(|_| anyhow::anyhow!("give at least one --time or --every-frame"))?;
+    if request.times.is_empty() && !request.every_frame {
+        anyhow::bail!("give at least one --time or --every-frame");
+    }
+    let doc = pose_document(&anim, rig.as_ref(), &request)?;
     emit(&doc.to_json())?;
     Ok(ExitCode::SUCCESS)
 }
