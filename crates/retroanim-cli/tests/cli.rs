@@ -763,6 +763,21 @@ fn usage_errors_exit_2_and_help_exits_0() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("Exit status"));
     let out = run(&["info", "--game", "mp3", "x.anim"]);
     assert_eq!(out.status.code(), Some(2));
+    // A resource type is four characters; a shorter one is not ignored (that extracted all).
+    let pak = chars("characters.pak");
+    let dir = out_dir("bad-type");
+    let out = run(&[
+        "pak",
+        "extract",
+        pak.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+        "--type",
+        "ANIM,FOO",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("\"FOO\" is not a resource type"));
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
 }
 
 #[test]

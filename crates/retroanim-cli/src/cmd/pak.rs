@@ -51,9 +51,9 @@ pub enum PakCommand {
         /// Output directory (created if missing).
         #[arg(short, long)]
         output: PathBuf,
-        /// Only these types, comma-separated (e.g. ANIM,CINF).
-        #[arg(long = "type", value_delimiter = ',')]
-        types: Vec<String>,
+        /// Only these types, comma-separated (e.g. ANIM,CINF; any case).
+        #[arg(long = "type", value_delimiter = ',', value_parser = resource_type)]
+        types: Vec<FourCC>,
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
@@ -120,13 +120,7 @@ pub fn run(cmd: &PakCommand) -> Result<ExitCode> {
             std::fs::create_dir_all(output)
                 .with_context(|| format!("{}: cannot create", output.display()))?;
             let opts = ExtractOptions {
-                types: types
-                    .iter()
-                    .filter_map(|t| {
-                        let t = t.trim().to_ascii_uppercase();
-                        <[u8; 4]>::try_from(t.as_bytes()).ok().map(FourCC)
-                    })
-                    .collect(),
+                types: types.clone(),
             };
             let pb = progress(archive.resources().len() as u64, *quiet, "extracting");
             let report = archive.extract(
@@ -190,5 +184,16 @@ pub fn run(cmd: &PakCommand) -> Result<ExitCode> {
             ))?;
             Ok(ExitCode::SUCCESS)
         }
+    }
+}
+
+/// A `--type` value: four ASCII characters, upper-cased as the games spell their types.
+fn resource_type(s: &str) -> Result<FourCC, String> {
+    let t = s.trim().to_ascii_uppercase();
+    match <[u8; 4]>::try_from(t.as_bytes()) {
+        Ok(b) if b.is_ascii() => Ok(FourCC(b)),
+        _ => Err(format!(
+            "\"{s}\" is not a resource type: four characters, such as ANIM or CINF"
+        )),
     }
 }
