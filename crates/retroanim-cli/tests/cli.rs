@@ -776,7 +776,7 @@ fn usage_errors_exit_2_and_help_exits_0() {
         "ANIM,FOO",
     ]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("\"FOO\" is not a resource type"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("\"FOO\" is not four characters"));
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
 }
 

@@ -83,11 +83,7 @@ pub fn compression(s: &str) -> PyResult<Compression> {
 
 /// A four-character resource type such as `"ANIM"`.
 pub fn fourcc(s: &str) -> PyResult<retro_anim::pak::FourCC> {
-    let b: [u8; 4] = s
-        .as_bytes()
-        .try_into()
-        .map_err(|_| value_error(format!("resource type {s:?} is not four characters")))?;
-    Ok(retro_anim::pak::FourCC(b))
+    s.parse().map_err(crate::errors::to_py)
 }
 
 /// `obj` as a C-contiguous numpy array of `T` (`numpy.ascontiguousarray(obj, dtype)`), with

@@ -290,6 +290,8 @@ def test_archives_build_edit_and_decode():
     with pytest.raises(IndexError):
         pak[3]
     assert pak.find(2).type == "CINF" and pak.find(2, "ANIM") is None
+    with pytest.raises(ValueError, match="not four characters"):
+        pak.find(2, "ANI")
     assert pak.find_name("WALK").id == 1 and pak[0].name == "walk"
     assert isinstance(pak.find(2).parse(), ra.Cinf)
     with pytest.raises(ra.FormatError, match="ANIM 0x00000003"):

@@ -89,6 +89,17 @@ impl fmt::Display for FourCC {
     }
 }
 
+impl std::str::FromStr for FourCC {
+    type Err = Error;
+
+    /// Exactly four bytes of text, as written (`"ANIM"`).
+    fn from_str(s: &str) -> Result<Self> {
+        <[u8; 4]>::try_from(s.as_bytes())
+            .map(FourCC)
+            .map_err(|_| Error::InvalidInput(format!("resource type {s:?} is not four characters")))
+    }
+}
+
 impl fmt::Debug for FourCC {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "FourCC({:?})", self.as_str())

@@ -187,13 +187,10 @@ pub fn run(cmd: &PakCommand) -> Result<ExitCode> {
     }
 }
 
-/// A `--type` value: four ASCII characters, upper-cased as the games spell their types.
+/// A `--type` value, upper-cased as the games spell their types.
 fn resource_type(s: &str) -> Result<FourCC, String> {
-    let t = s.trim().to_ascii_uppercase();
-    match <[u8; 4]>::try_from(t.as_bytes()) {
-        Ok(b) if b.is_ascii() => Ok(FourCC(b)),
-        _ => Err(format!(
-            "\"{s}\" is not a resource type: four characters, such as ANIM or CINF"
-        )),
-    }
+    s.trim()
+        .to_ascii_uppercase()
+        .parse()
+        .map_err(|e: retro_anim::Error| e.to_string())
 }
