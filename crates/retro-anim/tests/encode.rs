@@ -4,7 +4,7 @@
 
 use retro_anim::encode::{encode_v0, encode_v2, measure, EncodeOptions, VectorNorm};
 use retro_anim::verify::{verify, Severity};
-use retro_anim::{Anim, Animation, Channel, DecodeMode};
+use retro_anim::{Anim, Animation, Channel, Cinf, DecodeMode};
 use std::path::PathBuf;
 use test_support::axis_angle;
 
@@ -350,6 +350,50 @@ fn edge_cases() {
     let mut nan = two.clone();
     nan.channels[1].rotations[0][0] = f32::NAN;
     assert!(encode_v2(&nan, &EncodeOptions::default(), None).is_err());
+}
+
+#[test]
+fn budgets_that_are_not_finite_or_negative_are_refused_by_name() {
+    // An infinite translation budget once sent the search into an allocation the machine could
+    // not hold; every budget is checked before any work.
+    let a = vector("v2_spec_example.anim");
+    let cinf = Cinf::parse(
+        &test_support::vector_bytes("vectors", "v2_spec_example.cinf"),
+        retro_anim::Game::Mp1,
+    )
+    .unwrap();
+    type Set = fn(&mut EncodeOptions, f64);
+    let set: [(&str, Set); 3] = [
+        ("rotation", |o, v| o.max_rotation_error_deg = v),
+        ("translation", |o, v| o.max_translation_error = v),
+        ("scale", |o, v| o.max_scale_error = v),
+    ];
+    for (name, set) in set {
+        for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.01] {
+            let mut o = EncodeOptions::default();
+            set(&mut o, v);
+            let e = encode_v2(&a, &o, None).unwrap_err().to_string();
+            assert!(
+                e.contains(&format!("the {name} error budget is {v}")),
+                "{e}"
+            );
+        }
+    }
+    for p in [f64::NAN, f64::INFINITY, 0.0, -1.0] {
+        let o = EncodeOptions {
+            max_position_error: Some(p),
+            ..EncodeOptions::default()
+        };
+        let e = encode_v2(&a, &o, Some(&cinf)).unwrap_err().to_string();
+        assert!(e.contains(&format!("the position budget is {p}")), "{e}");
+    }
+    // Large finite budgets are fine: the coarsest file there is.
+    let o = EncodeOptions {
+        max_rotation_error_deg: 1e30,
+        max_translation_error: 1e30,
+        ..EncodeOptions::default()
+    };
+    assert_game_safe(&encode_v2(&a, &o, None).unwrap().bytes, "coarse");
 }
 
 #[test]

@@ -233,6 +233,8 @@ def test_encode_rejects_what_it_cannot_do():
         ra.encode(smooth, max_rotation_error=0.001)
     with pytest.raises(ValueError, match="version"):
         ra.encode(smooth, version=1)
+    with pytest.raises(ValueError, match="translation error budget is inf"):
+        ra.encode(smooth, max_translation_error=float("inf"))
     with pytest.raises(ra.FormatError) as info:
         ra.encode('{"duration": 1.0')
     assert info.value.kind == "json"

@@ -305,21 +305,40 @@ fn floor_of(a: &Animation, norm: VectorNorm) -> Result<(Floor, search::Candidate
     ))
 }
 
+/// Refuses budgets the search cannot work with: each must be a finite number, not negative
+/// (the position budget above 0).
+fn check_budgets(opts: &EncodeOptions) -> Result<()> {
+    let budgets = [
+        ("rotation", opts.max_rotation_error_deg),
+        ("translation", opts.max_translation_error),
+        ("scale", opts.max_scale_error),
+    ];
+    for (name, v) in budgets {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(Error::InvalidInput(format!(
+                "the {name} error budget is {v}; it must be a finite number, 0 or more"
+            )));
+        }
+    }
+    match opts.max_position_error {
+        Some(p) if !(p.is_finite() && p > 0.0) => Err(Error::InvalidInput(format!(
+            "the position budget is {p}; it must be a finite number above 0"
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// Encodes a game-safe version 2 file within the budgets of `opts`.
 pub fn encode_v2(
     input: &Animation,
     opts: &EncodeOptions,
     skeleton: Option<&Cinf>,
 ) -> Result<Encoded> {
+    check_budgets(opts)?;
     let (Some(limit), Some(cinf), false) = (opts.max_position_error, skeleton, opts.baseline)
     else {
         return encode_v2_within(input, opts, skeleton);
     };
-    if limit.is_nan() || limit <= 0.0 {
-        return Err(Error::InvalidInput(
-            "the position budget must be positive".into(),
-        ));
-    }
     // Model-space error shrinks roughly in proportion to the channel budgets: scale them down
     // by the overshoot until every joint fits, never below the floor.
     let mut notes = Vec::new();
@@ -378,11 +397,6 @@ fn encode_v2_within(
         return finish(&a, anim, notes, skeleton, opts.vector_norm);
     }
     let b = Budget::of(opts);
-    if !(b.rot >= 0.0 && b.trans >= 0.0 && b.scale >= 0.0) {
-        return Err(Error::InvalidInput(
-            "error budgets must not be negative".into(),
-        ));
-    }
     if let Some(c) = search::search(&a, b, opts.keep_all_frames) {
         let (mut e, _) = realise(&a, &c, looping, evnt, skeleton, b.norm)?;
         if b.admits(&e.report) {
