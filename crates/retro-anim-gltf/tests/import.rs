@@ -405,6 +405,16 @@ fn bad_input_gives_clear_errors() {
         ..Default::default()
     };
     assert!(import(&strangers, &no_files, &cinf, &renamed).is_ok());
+    // A frame rate the encoder cannot use.
+    for fps in [0.0, -30.0, f64::NAN, 5000.0] {
+        let o = ImportOptions {
+            fps: Some(fps),
+            ..renamed.clone()
+        };
+        let e = import(&strangers, &no_files, &cinf, &o).unwrap_err();
+        assert!(matches!(e, ImportError::Invalid(_)), "{e}");
+        assert!(e.to_string().contains("above 0 and at most 1000"), "{e}");
+    }
     // NaN keys.
     let mut d = Doc::new();
     let t = d.floats(&[0.0, 1.0], "SCALAR");

@@ -271,7 +271,9 @@ fn key_interval(fps: Option<f64>, extras: &serde_json::Value) -> Result<f32, Imp
     match (fps, from_extras) {
         (Some(fps), _) => {
             if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
-                return Err(ImportError::Invalid(format!("{fps} frames per second")));
+                return Err(ImportError::Invalid(format!(
+                    "{fps} frames per second: the rate must be above 0 and at most 1000"
+                )));
             }
             Ok((1.0 / fps) as f32)
         }
