@@ -67,7 +67,7 @@ pub(crate) fn prepare(input: &Animation, notes: &mut Vec<String>) -> Result<Anim
     }
     if let Some(&last) = input.frames.last().filter(|&&f| f > MAX_FRAME) {
         return Err(Error::InvalidInput(format!(
-            "the last key is at frame {last}; version 2 encoding is limited to frame {MAX_FRAME}"
+            "the last key is at frame {last}; the encoder is limited to frame {MAX_FRAME}"
         )));
     }
     let k = input.frames.len();
