@@ -341,6 +341,25 @@ fn a_bad_resource_or_pak_on_a_disc_is_reported_and_the_rest_extracts() {
         .as_str()
         .unwrap()
         .starts_with("not a Metroid Prime PAK"));
+    // `stats` names both problems and fails, and still counts the readable ANIMs (the
+    // Echoes PAK's and the broken PAK's three good ones).
+    let r = run(&["stats", "--json", "-q", s(&disc)]);
+    assert_eq!(r.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(err.lines().count(), 2, "{err}");
+    assert!(
+        err.contains(&format!("Broken.pak: ANIM 0x{hover:08X}")),
+        "{err}"
+    );
+    assert!(
+        err.contains("NotAPak.pak: not a Metroid Prime PAK"),
+        "{err}"
+    );
+    let st = json(&r.stdout);
+    assert_eq!(
+        (st["anims"].as_u64(), st["unreadable"].as_u64()),
+        (Some(3 + 3), Some(1))
+    );
     // A disc image together with PAKs is refused.
     let err = error_line(&["extract", s(&disc), s(&dir.join("x.pak")), "-o", s(&out)]);
     assert!(
