@@ -397,6 +397,93 @@ fn budgets_that_are_not_finite_or_negative_are_refused_by_name() {
 }
 
 #[test]
+fn a_duration_past_the_last_key_holds_the_last_pose() {
+    // Two keys a frame apart, in a clip the user says lasts 5 s.
+    let turn = axis_angle([0.0, 0.0, 1.0], 40.0);
+    let clip = |duration: f32| Animation {
+        format_version: 2,
+        duration,
+        interval: 1.0 / 30.0,
+        root_bone_id: 3,
+        evnt_id: 0,
+        looping: Some(false),
+        frames: vec![0, 1],
+        channels: vec![Channel {
+            scale_ints: None,
+            scales: None,
+            bone_id: 3,
+            rotations: vec![[1.0, 0.0, 0.0, 0.0], turn],
+            translations: Some(vec![[0.0; 3], [0.0, 0.5, 0.0]]),
+            rotation_ints: None,
+            translation_ints: None,
+        }],
+        game: retro_anim::Game::Mp1,
+    };
+    let decode = |bytes: &[u8]| {
+        Anim::parse(bytes, retro_anim::Game::Mp1)
+            .unwrap()
+            .decode(DecodeMode::Engine)
+            .unwrap()
+    };
+    let v2 = encode_v2(&clip(5.0), &EncodeOptions::default(), None).unwrap();
+    let v0 = encode_v0(&clip(5.0), None).unwrap();
+    for (what, e) in [("v2", &v2), ("v0", &v0)] {
+        assert_game_safe(&e.bytes, what);
+        let back = decode(&e.bytes);
+        // The engine ends at slot round(duration / interval) = 150, and holds the pose to it.
+        assert_eq!(back.frames.last(), Some(&150), "{what}");
+        assert!(
+            (back.duration - 5.0).abs() < 1e-5,
+            "{what}: {}",
+            back.duration
+        );
+        let at = |t: f32| {
+            retro_anim::sample::sample(&back, t, retro_anim::sample::Interpolation::Engine)
+        };
+        let (late, end) = (at(3.0), at(5.0));
+        assert!(
+            retro_anim::encode::rotation_error_deg(late[0].rotation, turn) < 0.05,
+            "{what}"
+        );
+        assert!(
+            retro_anim::encode::rotation_error_deg(end[0].rotation, turn) < 0.05,
+            "{what}"
+        );
+        let y = late[0].translation.unwrap()[1];
+        assert!((y - 0.5).abs() <= 0.0005, "{what}: {y}");
+        assert!(
+            e.report
+                .notes
+                .iter()
+                .any(|n| n.contains("held to the duration (5 s, frame 150)")),
+            "{what}: {:?}",
+            e.report.notes
+        );
+    }
+    // A duration that ends before the last key: the keys are kept, and a note says so.
+    let e = encode_v2(&clip(0.0), &EncodeOptions::default(), None).unwrap();
+    assert_eq!(decode(&e.bytes).frames.last(), Some(&1));
+    assert!(e
+        .report
+        .notes
+        .iter()
+        .any(|n| n.contains("ends before the last key")));
+    // One that is no number is ignored, with a note; one past the encoder's reach is refused.
+    let e = encode_v2(&clip(f32::NAN), &EncodeOptions::default(), None).unwrap();
+    assert_eq!(decode(&e.bytes).frames.last(), Some(&1));
+    assert!(e
+        .report
+        .notes
+        .iter()
+        .any(|n| n.contains("duration NaN ignored")));
+    let e = encode_v2(&clip(1e30), &EncodeOptions::default(), None).unwrap_err();
+    assert!(
+        e.to_string().contains("the encoder is limited to frame"),
+        "{e}"
+    );
+}
+
+#[test]
 fn version0_encode_then_decode_is_exact() {
     for name in [
         "v0_medium.anim",

@@ -41,6 +41,24 @@ pub(crate) fn continuous_hemispheres(rotations: &mut [Quat]) {
     }
 }
 
+/// Adds a key at `frame` (after the last) that repeats every channel's last key.
+fn hold_last_key(a: &mut Animation, frame: u32) {
+    a.frames.push(frame);
+    for c in &mut a.channels {
+        if let Some(&r) = c.rotations.last() {
+            c.rotations.push(r);
+        }
+        for t in [c.translations.as_mut(), c.scales.as_mut()]
+            .into_iter()
+            .flatten()
+        {
+            if let Some(&v) = t.last() {
+                t.push(v);
+            }
+        }
+    }
+}
+
 /// Checks and normalises the input; `notes` collects what had to change.
 pub(crate) fn prepare(input: &Animation, notes: &mut Vec<String>) -> Result<Animation> {
     if input.frames.is_empty() {
@@ -70,26 +88,42 @@ pub(crate) fn prepare(input: &Animation, notes: &mut Vec<String>) -> Result<Anim
             "the last key is at frame {last}; the encoder is limited to frame {MAX_FRAME}"
         )));
     }
-    let k = input.frames.len();
     let mut seen = [false; 100];
     let mut a = input.clone();
-    if k == 1 {
-        // A still pose: version 2 needs a key after frame 0, so hold the pose for one frame.
-        a.frames.push(1);
-        a.duration = a.interval;
-        for c in &mut a.channels {
-            if let Some(&r) = c.rotations.first() {
-                c.rotations.push(r);
-            }
-            for t in [c.translations.as_mut(), c.scales.as_mut()]
-                .into_iter()
-                .flatten()
-            {
-                if let Some(&v) = t.first() {
-                    t.push(v);
-                }
-            }
+    let last = a.frames[a.frames.len() - 1];
+    // The engine plays a file to its last keyed slot (spec §4.3), so a duration past the last
+    // key is kept by holding the last pose there.
+    if input.duration.is_finite() && input.duration >= 0.0 {
+        // The slot the engine ends at, in its f32 arithmetic (saturating when huge).
+        let end = (0.5f32 + input.duration / input.interval) as u32;
+        if end > MAX_FRAME {
+            return Err(Error::InvalidInput(format!(
+                "the duration ({} s) reaches frame {end}; the encoder is limited to frame {MAX_FRAME}",
+                input.duration
+            )));
         }
+        if end > last {
+            hold_last_key(&mut a, end);
+            notes.push(format!(
+                "the last key is held to the duration ({} s, frame {end})",
+                input.duration
+            ));
+        } else if end < last {
+            notes.push(format!(
+                "the duration ({} s) ends before the last key (frame {last}); the file runs to its last key",
+                input.duration
+            ));
+        }
+    } else {
+        notes.push(format!(
+            "duration {} ignored; the file runs to its last key",
+            input.duration
+        ));
+    }
+    if a.frames.len() == 1 {
+        // A still pose: version 2 needs a key after frame 0, so hold the pose for one frame.
+        hold_last_key(&mut a, 1);
+        a.duration = a.interval;
         notes.push("a single key: held for one frame (version 2 needs a key after frame 0)".into());
     }
     let k = a.frames.len();
