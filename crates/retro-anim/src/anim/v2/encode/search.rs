@@ -455,6 +455,8 @@ const COARSE_PASSES: usize = 16;
 const COARSE_TRIES: usize = 8192;
 /// Keys near 180° that scan tries every divisor on first.
 const SEED_KEYS: usize = 64;
+/// ...or one per this many keys of the clip, if more (long clips pass near 180° more often).
+const KEYS_PER_SEED: usize = 512;
 /// Candidates that scan's tries on single keys may score, per key of the clip...
 const SCAN_WORK_PER_KEY: u64 = 200;
 /// ...and at least.
@@ -490,7 +492,9 @@ fn seed_hard_keys(a: &Animation, droppable: &[bool], hard: &mut Vec<(usize, usiz
         .filter(|(_, at)| !hard.contains(at))
         .collect();
     near.sort_by(|x, y| x.0.total_cmp(&y.0));
-    hard.extend(near.into_iter().take(SEED_KEYS).map(|(_, at)| at));
+    let keys: usize = a.channels.iter().map(|c| c.rotations.len()).sum();
+    let seeds = SEED_KEYS.max(keys / KEYS_PER_SEED);
+    hard.extend(near.into_iter().take(seeds).map(|(_, at)| at));
 }
 
 /// How much finer than the best so far a divisor's floor must be to be worth a full pass.
