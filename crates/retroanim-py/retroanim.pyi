@@ -398,6 +398,14 @@ class Pose:
     def to_json(self) -> str:
         """The pose document ``retroanim pose`` prints."""
 
+class Stats:
+    """Statistics over many ANIMs, gathered by :func:`stats`."""
+
+    @property
+    def failures(self) -> list[tuple[int, Optional[int], str]]: ...
+    def to_json(self) -> str: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
 def parse(
     data: Buffer, format: Optional[FormatName] = None, game: Optional[Game] = None
 ) -> AnyFile: ...
@@ -420,6 +428,7 @@ def verify(
     game: Optional[Game] = None,
     skeleton: Optional[Cinf] = None,
 ) -> list[Finding]: ...
+def stats(files: Sequence[Buffer], game: Optional[Game] = None) -> Stats: ...
 def pose(
     anim: Union[Anim, Animation],
     skeleton: Optional[Cinf] = None,

@@ -107,6 +107,28 @@ pub enum Error {
 }
 
 impl Error {
+    /// The byte offset in the file that the error is about: the field's, or for a bitstream
+    /// overrun the byte holding the bit (within its big-endian 32-bit word). None for errors
+    /// that are not about a place in the bytes (JSON, the caller's input).
+    pub fn offset(&self) -> Option<usize> {
+        match self {
+            Error::UnexpectedEof { offset, .. }
+            | Error::CountTooLarge { offset, .. }
+            | Error::UnknownVersion { offset, .. }
+            | Error::BadValue { offset, .. }
+            | Error::Inconsistent { offset, .. } => Some(*offset),
+            Error::BitstreamOverrun {
+                bit_offset,
+                stream_offset,
+                ..
+            } => usize::try_from(bit_offset / 8)
+                .ok()
+                .and_then(|b| stream_offset.checked_add(b)),
+            Error::WrongFormat { source, .. } | Error::WrongGame { source, .. } => source.offset(),
+            Error::InvalidInput(_) | Error::Json { .. } => None,
+        }
+    }
+
     /// The same error with `what` (the structure it was read for, such as a PAK resource) put
     /// before its reason; errors without a reason are returned unchanged.
     pub(crate) fn within(self, what: &str) -> Error {
@@ -241,6 +263,31 @@ pub fn chain(e: &(dyn std::error::Error + 'static)) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn offset_is_the_fields_byte_or_the_byte_holding_the_bit() {
+        let eof = Error::UnexpectedEof {
+            field: "x",
+            offset: 0x6A,
+            needed: 4,
+            available: 1,
+        };
+        assert_eq!(eof.offset(), Some(0x6A));
+        let bits = Error::BitstreamOverrun {
+            bit_offset: 77,
+            stream_offset: 0x100,
+            key: 3,
+            channel: 1,
+        };
+        assert_eq!(bits.offset(), Some(0x100 + 9));
+        let wrapped = Error::WrongFormat {
+            expected: crate::detect::Format::Anim,
+            found: crate::detect::Format::Cinf,
+            source: Box::new(eof),
+        };
+        assert_eq!(wrapped.offset(), Some(0x6A));
+        assert_eq!(Error::InvalidInput("x".into()).offset(), None);
+    }
 
     #[test]
     fn chain_quotes_each_cause_once() {

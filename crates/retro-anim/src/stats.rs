@@ -2,7 +2,7 @@
 //! widths, bitmap density, sizes, and which scratch-size rule each file follows (spec §17 Q1).
 
 use crate::anim::Anim;
-use crate::detect::Format;
+use crate::detect::{detect, detect_game, Format, Hints};
 use crate::file::parse_as_game;
 use crate::game::Game;
 use crate::pak::{FourCC, Pak};
@@ -38,7 +38,45 @@ pub struct StatsFailure {
     pub error: crate::Error,
 }
 
+/// What [`AnimStats::add_file`] made of one file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FileOutcome {
+    /// How the file was read: [`Format::Pak`] for an archive, else [`Format::Anim`].
+    pub format: Format,
+    /// `Err` when the file itself could not be read as `format`; for an archive, the ANIMs in
+    /// it that could not be read.
+    pub result: crate::Result<Vec<StatsFailure>>,
+}
+
 impl AnimStats {
+    /// Counts a file given by its bytes: every ANIM of it when it is an archive (by `hints` or
+    /// its content), else the file as one loose ANIM. `progress` is called once per ANIM read.
+    pub fn add_file(
+        &mut self,
+        bytes: &[u8],
+        hints: &Hints<'_>,
+        progress: &(dyn Fn() + Sync),
+    ) -> FileOutcome {
+        let found = detect(bytes, hints);
+        if found.format == Format::Pak {
+            // An archive that does not parse holds no ANIM this can count.
+            let result = Pak::parse(bytes, found.game).map(|pak| self.add_pak(&pak, progress));
+            return FileOutcome {
+                format: Format::Pak,
+                result,
+            };
+        }
+        let game = hints
+            .game
+            .unwrap_or_else(|| detect_game(bytes, Format::Anim));
+        let result = self.add(bytes, game).map(|()| Vec::new());
+        progress();
+        FileOutcome {
+            format: Format::Anim,
+            result,
+        }
+    }
+
     /// Counts one ANIM file of `game`. One that does not parse counts as unreadable, and its
     /// error is returned (saying so when it is another game's ANIM or another format).
     pub fn add(&mut self, bytes: &[u8], game: Game) -> crate::Result<()> {

@@ -106,9 +106,14 @@ pub fn progress(len: u64, quiet: bool, what: &str) -> indicatif::ProgressBar {
         return indicatif::ProgressBar::hidden();
     }
     let pb = indicatif::ProgressBar::new(len);
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({elapsed})")
-    {
+    // Without a known total (a disc, or an archive before its table is read) a bar would
+    // read "5/0": count instead.
+    let template = if len == 0 {
+        "{spinner} {msg}: {pos} ({elapsed})"
+    } else {
+        "{msg} [{bar:40}] {pos}/{len} ({elapsed})"
+    };
+    if let Ok(style) = indicatif::ProgressStyle::with_template(template) {
         pb.set_style(style.progress_chars("=> "));
     }
     pb.set_message(what.to_string());

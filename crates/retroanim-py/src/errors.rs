@@ -38,53 +38,33 @@ struct Location {
 }
 
 fn locate(e: &Error) -> Location {
-    let at = |kind, field, offset| Location {
-        field: Some(field),
-        offset: Some(offset),
-        bit_offset: None,
+    let (field, kind) = match e {
+        Error::UnexpectedEof { field, .. } => (Some(*field), "eof"),
+        Error::CountTooLarge { field, .. } => (Some(*field), "count"),
+        Error::UnknownVersion { .. } => (Some("version"), "version"),
+        Error::BadValue { field, .. } => (Some(*field), "value"),
+        Error::Inconsistent { field, .. } => (Some(*field), "inconsistent"),
+        Error::BitstreamOverrun { .. } => (Some("bitstream"), "bitstream"),
+        Error::WrongFormat { found, source, .. } => {
+            return Location {
+                found_format: Some(found.name()),
+                ..locate(source)
+            }
+        }
+        Error::WrongGame { source, .. } => return locate(source),
+        Error::Json { .. } => (Some("JSON"), "json"),
+        _ => (None, "other"),
+    };
+    let bit_offset = match e {
+        Error::BitstreamOverrun { bit_offset, .. } => Some(*bit_offset),
+        _ => None,
+    };
+    Location {
+        field,
+        offset: e.offset(),
+        bit_offset,
         kind,
         found_format: None,
-    };
-    match e {
-        Error::UnexpectedEof { field, offset, .. } => at("eof", field, *offset),
-        Error::CountTooLarge { field, offset, .. } => at("count", field, *offset),
-        Error::UnknownVersion { offset, .. } => at("version", "version", *offset),
-        Error::BadValue { field, offset, .. } => at("value", field, *offset),
-        Error::Inconsistent { field, offset, .. } => at("inconsistent", field, *offset),
-        Error::BitstreamOverrun {
-            bit_offset,
-            stream_offset,
-            ..
-        } => Location {
-            field: Some("bitstream"),
-            // The byte holding the bit (the stream is big-endian 32-bit words, so this is the
-            // word's byte range, not the exact byte).
-            offset: usize::try_from(bit_offset / 8)
-                .ok()
-                .and_then(|b| stream_offset.checked_add(b)),
-            bit_offset: Some(*bit_offset),
-            kind: "bitstream",
-            found_format: None,
-        },
-        Error::WrongFormat { found, source, .. } => Location {
-            found_format: Some(found.name()),
-            ..locate(source)
-        },
-        Error::WrongGame { source, .. } => locate(source),
-        Error::Json { .. } => Location {
-            field: Some("JSON"),
-            offset: None,
-            bit_offset: None,
-            kind: "json",
-            found_format: None,
-        },
-        _ => Location {
-            field: None,
-            offset: None,
-            bit_offset: None,
-            kind: "other",
-            found_format: None,
-        },
     }
 }
 

@@ -9,6 +9,7 @@ mod errors;
 mod files;
 mod ops;
 mod pak;
+mod stats;
 
 use pyo3::prelude::*;
 
@@ -33,6 +34,8 @@ fn retroanim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<files::PyFinding>()?;
     m.add_class::<pak::PyPak>()?;
     m.add_class::<pak::PyResource>()?;
+    m.add_class::<stats::PyStats>()?;
+    m.add_function(wrap_pyfunction!(stats::stats, m)?)?;
     ops::register(m)?;
     Ok(())
 }

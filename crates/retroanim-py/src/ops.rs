@@ -1,5 +1,6 @@
 //! The module functions: what the CLI's commands do, one library call each: `parse`, `detect`,
-//! `dump`, `summary`, `verify`, `pose`, `encode`, `export_gltf`, `read_gltf`, `import_gltf`.
+//! `dump`, `summary`, `verify`, `pose`, `encode`, `export_gltf`, `read_gltf`, `import_gltf`
+//! (`stats` is in its own module).
 
 use crate::anim::{AnimArg, Flat, PyAnimation};
 use crate::args::{self, array, to_vec};
@@ -120,15 +121,7 @@ fn verify(
         match AnyFile::parse(&data, found.format, found.game) {
             Ok(file) => file.verify(&data, &VerifyOptions { skeleton: cinf }),
             Err(e) => {
-                let offset = match &e {
-                    retro_anim::Error::UnexpectedEof { offset, .. }
-                    | retro_anim::Error::CountTooLarge { offset, .. }
-                    | retro_anim::Error::UnknownVersion { offset, .. }
-                    | retro_anim::Error::BadValue { offset, .. }
-                    | retro_anim::Error::Inconsistent { offset, .. } => *offset,
-                    retro_anim::Error::BitstreamOverrun { stream_offset, .. } => *stream_offset,
-                    _ => 0,
-                };
+                let offset = e.offset().unwrap_or(0);
                 vec![retro_anim::Finding::error("parse", offset, e.to_string())]
             }
         }

@@ -318,6 +318,36 @@ def test_archives_build_edit_and_decode():
         ra.Pak.build([("ANIM", 1, walk, "lzo")])
 
 
+def test_stats_are_the_clis_and_name_what_they_could_not_read(cli, tmp_path):
+    walk = read("vectors", "v2_mf_smooth.anim")
+    broken = ra.Pak.build([("ANIM", 1, walk, "zlib"), ("ANIM", 3, walk[:60], "zlib")])
+    (tmp_path / "broken.pak").write_bytes(broken.to_bytes())
+    paths = [
+        DATA / "vectors-character" / "characters.pak",
+        DATA / "vectors-echoes-character" / "characters.pak",
+        DATA / "vectors" / "v2_spec_example.anim",
+        DATA / "vectors-echoes" / "v2_basic.anim",
+        DATA / "vectors" / "bad_v0_truncated.anim",
+        DATA / "vectors" / "cinf_named.cinf",
+        tmp_path / "broken.pak",
+    ]
+    st = ra.stats([p.read_bytes() for p in paths])
+    r = cli("stats", "--json", "-q", *paths, check=False)
+    assert r.returncode == 1
+    assert st.to_json() == r.stdout and st.to_dict() == json.loads(r.stdout)
+    assert str(st) == cli("stats", "-q", *paths, check=False).stdout
+    assert [f[:2] for f in st.failures] == [(4, None), (5, None), (6, 3)]
+    # The CLI names the same failures, each under its file (and ANIM id).
+    labels = [f"{paths[i]}: " + (f"ANIM 0x{rid:08X}: " if rid is not None else "") for i, rid, _ in st.failures]
+    assert r.stderr.splitlines() == [f"retroanim: {lab}{msg}" for lab, (_, _, msg) in zip(labels, st.failures)]
+    in_paks = sum(r.type == "ANIM" for p in paths[:2] for r in ra.Pak.from_bytes(p.read_bytes()))
+    d = st.to_dict()
+    assert (d["anims"], d["unreadable"]) == (in_paks + 2 + 1, 3)
+    assert "1 failures" in repr(ra.stats([read("vectors", "cinf_named.cinf")]))
+    with pytest.raises(ValueError, match="game"):
+        ra.stats([walk], game="mp3")
+
+
 def test_gltf_export_and_import_match_the_cli(cli, tmp_path):
     anim_path, cinf_path = DATA / "vectors" / "v2_mf_smooth.anim", DATA / "vectors" / "v2_mf_smooth.cinf"
     anim = ra.Anim.from_bytes(anim_path.read_bytes())

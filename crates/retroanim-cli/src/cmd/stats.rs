@@ -5,8 +5,7 @@ use crate::cli::GameFlag;
 use crate::exit::status;
 use crate::io::{chain, emit, is_disc, label, open_disc, progress, read};
 use anyhow::Result;
-use retro_anim::detect::{detect, detect_game, Format, Hints};
-use retro_anim::pak::Pak;
+use retro_anim::detect::Hints;
 use retro_anim::stats::AnimStats;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -35,7 +34,7 @@ pub fn run(args: &StatsArgs) -> Result<ExitCode> {
         if is_disc(path) {
             match open_disc(path) {
                 Ok(d) => {
-                    let pb = progress(0, args.quiet, "reading");
+                    let pb = progress(0, args.quiet, "ANIMs read");
                     let image = path.display().to_string();
                     let problems = retro_anim_disc::paks::disc_stats(
                         &d,
@@ -65,44 +64,29 @@ pub fn run(args: &StatsArgs) -> Result<ExitCode> {
                 continue;
             }
         };
-        // An archive (by name or content), else a loose file counted as an ANIM.
-        let found = detect(
-            &bytes,
-            &Hints {
-                format: None,
-                game: args.game.game(),
-                extension: path.extension().and_then(|e| e.to_str()),
-            },
-        );
-        let format = match found.format {
-            Format::Pak => Format::Pak,
-            _ => Format::Anim,
+        let pb = progress(0, args.quiet, "ANIMs read");
+        let hints = Hints {
+            format: None,
+            game: args.game.game(),
+            extension: path.extension().and_then(|e| e.to_str()),
         };
-        let counted = if format == Format::Pak {
-            Pak::parse(&bytes, found.game).map(|pak| {
-                let pb = progress(pak.resources().len() as u64, args.quiet, "reading");
-                for f in st.add_pak(&pak, &|| pb.inc(1)) {
-                    failed += 1;
-                    eprintln!(
-                        "retroanim: {}: ANIM 0x{:08X}: {}",
-                        path.display(),
-                        f.id,
-                        f.error
-                    );
+        let outcome = st.add_file(&bytes, &hints, &|| pb.inc(1));
+        pb.finish_and_clear();
+        match outcome.result {
+            Ok(failures) => {
+                failed += failures.len();
+                for f in failures {
+                    let e = anyhow::Error::new(f.error)
+                        .context(format!("ANIM 0x{:08X}", f.id))
+                        .context(path.display().to_string());
+                    eprintln!("retroanim: {}", chain(e.as_ref()));
                 }
-                pb.finish_and_clear();
-            })
-        } else {
-            let game = args
-                .game
-                .game()
-                .unwrap_or_else(|| detect_game(&bytes, Format::Anim));
-            st.add(&bytes, game)
-        };
-        if let Err(e) = counted {
-            failed += 1;
-            let e = anyhow::Error::new(e).context(label(path, format));
-            eprintln!("retroanim: {}", chain(e.as_ref()));
+            }
+            Err(e) => {
+                failed += 1;
+                let e = anyhow::Error::new(e).context(label(path, outcome.format));
+                eprintln!("retroanim: {}", chain(e.as_ref()));
+            }
         }
     }
     emit(&if args.json {
