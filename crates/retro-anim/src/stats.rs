@@ -77,6 +77,11 @@ impl AnimStats {
         }
     }
 
+    /// How many ANIMs were counted: `(read, unreadable)`.
+    pub fn counts(&self) -> (u64, u64) {
+        (self.anims, self.broken)
+    }
+
     /// Counts one ANIM file of `game`. One that does not parse counts as unreadable, and its
     /// error is returned (saying so when it is another game's ANIM or another format).
     pub fn add(&mut self, bytes: &[u8], game: Game) -> crate::Result<()> {
