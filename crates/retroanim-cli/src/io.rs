@@ -71,13 +71,30 @@ pub fn write_atomic(out: &Path, bytes: &[u8]) -> Result<()> {
     };
     let tmp = dir.join(format!(".{}.tmp-{}", file_name(out), std::process::id()));
     let result = (|| -> Result<()> {
-        let mut f = std::fs::File::create(&tmp)
-            .with_context(|| format!("{}: cannot create", tmp.display()))?;
+        // Errors name the output the user asked for; the temporary file comes second.
+        let mut f = std::fs::File::create(&tmp).with_context(|| {
+            format!(
+                "{}: cannot create (as {} first)",
+                out.display(),
+                tmp.display()
+            )
+        })?;
         f.write_all(bytes)
             .and_then(|_| f.sync_all())
-            .with_context(|| format!("{}: cannot write", tmp.display()))?;
-        std::fs::rename(&tmp, out)
-            .with_context(|| format!("{}: cannot rename to {}", tmp.display(), out.display()))
+            .with_context(|| {
+                format!(
+                    "{}: cannot write (as {} first)",
+                    out.display(),
+                    tmp.display()
+                )
+            })?;
+        std::fs::rename(&tmp, out).with_context(|| {
+            format!(
+                "{}: cannot replace it with {}",
+                out.display(),
+                tmp.display()
+            )
+        })
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);

@@ -804,3 +804,44 @@ fn export_gltf_overwrites_an_input_only_with_force() {
     ok(&forced_args);
     assert_eq!(&std::fs::read(&glb).unwrap()[..4], b"glTF");
 }
+
+/// Each command that writes a file prints lines about it, headed by its name, and one whose folder does not
+/// exist fails naming the output asked for (not only the temporary file beside it).
+#[test]
+fn writing_commands_print_whole_lines_and_name_an_output_they_cannot_create() {
+    let dir = out_dir("writing_commands");
+    let (anim, cinf) = (data("v2_mf_smooth.anim"), data("v2_mf_smooth.cinf"));
+    let json = dir.join("walk.json");
+    std::fs::write(&json, ok(&["dump", anim.to_str().unwrap()])).unwrap();
+    let skel = cinf.to_str().unwrap();
+    let commands: [(&str, Vec<&str>); 4] = [
+        (
+            "walk.glb",
+            vec!["export-gltf", "--skeleton", skel, anim.to_str().unwrap()],
+        ),
+        ("walk.anim", vec!["encode", json.to_str().unwrap()]),
+        ("again.anim", vec!["recompress", anim.to_str().unwrap()]),
+        (
+            "walk.gif",
+            vec!["preview", "--skeleton", skel, anim.to_str().unwrap()],
+        ),
+    ];
+    for (name, args) in commands {
+        let out = dir.join(name);
+        let mut with_out = args.clone();
+        with_out.extend(["-o", out.to_str().unwrap()]);
+        let printed = ok(&with_out);
+        assert!(printed.ends_with('\n'), "{}: {printed:?}", args[0]);
+        assert!(printed.starts_with(out.to_str().unwrap()), "{printed}");
+        assert!(out.is_file());
+        let missing = dir.join("no such folder").join(name);
+        let mut with_missing = args.clone();
+        with_missing.extend(["-o", missing.to_str().unwrap()]);
+        let err = error_line(&with_missing);
+        assert!(
+            err.starts_with(&format!("retroanim: {}: cannot create", missing.display())),
+            "{}: {err}",
+            args[0]
+        );
+    }
+}

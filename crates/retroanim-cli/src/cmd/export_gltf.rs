@@ -195,7 +195,7 @@ pub fn run(args: &ExportArgs) -> Result<ExitCode> {
         String::new()
     };
     crate::io::emit(&format!(
-        "{}: {} joints, {} animation(s), {} key times{}{}",
+        "{}: {} joints, {} animation(s), {} key times{}{}\n",
         args.output.display(),
         counts.joints,
         counts.animations,
