@@ -56,6 +56,14 @@ enum Command {
     View(cmd::view::ViewArgs),
 }
 
+/// A resource id argument: `0xA1E00001`, `A1E00001` (8 hex digits) or decimal; anything else is
+/// a usage error.
+pub fn resource_id(s: &str) -> Result<u32, String> {
+    retro_anim::pak::parse_id(s).ok_or_else(|| {
+        format!("{s:?} is not a resource id (hex like 0xA1E00001 or A1E00001, or decimal, at most 0xFFFFFFFF)")
+    })
+}
+
 /// Parses the command line (exiting with 2 on a usage error) and runs the command.
 pub fn run() -> ExitCode {
     let cli = match Cli::try_parse() {

@@ -778,6 +778,29 @@ fn usage_errors_exit_2_and_help_exits_0() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("\"FOO\" is not four characters"));
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    // So is a resource id that is not one (or does not fit 32 bits).
+    let anim = data("v2_spec_example.anim");
+    let new = dir.join("new.pak");
+    for id in ["0xZZ", "99999999999"] {
+        let p = pak.to_str().unwrap();
+        let replace = [
+            "pak",
+            "replace",
+            p,
+            id,
+            anim.to_str().unwrap(),
+            "-o",
+            new.to_str().unwrap(),
+        ];
+        let out = run(&replace);
+        assert_eq!(out.status.code(), Some(2), "{id}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(&format!("\"{id}\" is not a resource id")),
+            "{err}"
+        );
+    }
+    assert!(!new.exists());
 }
 
 #[test]

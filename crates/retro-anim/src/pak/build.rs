@@ -182,10 +182,12 @@ pub(crate) fn encode_block(
                 Game::Mp2
             };
             if wanted != game {
+                let name = |g| if g == Game::Mp1 { "zlib" } else { "LZO" };
                 return Err(Error::InvalidInput(format!(
-                    "{} PAKs compress with {}, not {compression:?}",
+                    "{} PAKs compress with {}, not {}",
                     game.title(),
-                    if game == Game::Mp1 { "zlib" } else { "LZO" }
+                    name(game),
+                    name(wanted)
                 )));
             }
             if NEVER_COMPRESSED.contains(&kind) {

@@ -4,7 +4,6 @@ use super::encode::BudgetFlags;
 use crate::cli::{ForceFlag, GameFlag};
 use crate::io::{check_not_input, emit, load_cinf, read, write_atomic};
 use anyhow::{Context, Result};
-use retro_anim::pak::parse_id;
 use retro_anim_gltf::import::{import, ImportOptions, Pick};
 use retro_anim_gltf::names::{unique_file_stems, RenameMap};
 use retro_anim_gltf::UpAxis;
@@ -38,8 +37,8 @@ pub struct ImportArgs {
     #[arg(long = "loop")]
     pub looping: bool,
     /// EVNT id to reference (hex like 0x1234ABCD, or decimal); default none (0).
-    #[arg(long)]
-    pub evnt: Option<String>,
+    #[arg(long, value_parser = crate::cli::resource_id)]
+    pub evnt: Option<u32>,
     /// Joint renames: a JSON object {"glTF joint name": "CINF bone name or id", ...}.
     #[arg(long)]
     pub map: Option<PathBuf>,
@@ -78,10 +77,6 @@ pub fn run(args: &ImportArgs) -> Result<ExitCode> {
     };
     let mut imported =
         import(&bytes, &load, &cinf, &opts).with_context(|| format!("{}", args.input.display()))?;
-    let evnt = match args.evnt.as_deref() {
-        Some(s) => Some(parse_id(s).with_context(|| format!("\"{s}\" is not a resource id"))?),
-        None => None,
-    };
     // Encode everything first, so that a failure writes nothing.
     let stems = unique_file_stems(imported.iter().map(|im| im.name.as_str()));
     let mut inputs: Vec<&Path> = vec![&args.input, &args.skeleton];
@@ -93,7 +88,7 @@ pub fn run(args: &ImportArgs) -> Result<ExitCode> {
         if args.looping {
             im.animation.looping = Some(true);
         }
-        if let Some(e) = evnt {
+        if let Some(e) = args.evnt {
             im.animation.evnt_id = e;
         }
         let mut encoded = args

@@ -8,7 +8,7 @@ use crate::io::{
     check_not_input, emit, is_disc, load_pak, load_pak_in, open_disc, progress, read, write_atomic,
 };
 use anyhow::{Context, Result};
-use retro_anim::pak::{parse_id, Compression, ExtractOptions, FourCC};
+use retro_anim::pak::{Compression, ExtractOptions, FourCC};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -65,7 +65,8 @@ pub enum PakCommand {
         /// The archive.
         pak: PathBuf,
         /// Resource id (hex like 0xA1E00001 or A1E00001, or decimal).
-        id: String,
+        #[arg(value_parser = crate::cli::resource_id)]
+        id: u32,
         /// The new resource file.
         file: PathBuf,
         /// The new archive.
@@ -163,7 +164,7 @@ pub fn run(cmd: &PakCommand) -> Result<ExitCode> {
         } => {
             check_not_input(output, &[pak, file], force.force)?;
             let archive = load_pak(pak, game.game())?;
-            let id = parse_id(id).with_context(|| format!("\"{id}\" is not a resource id"))?;
+            let id = *id;
             let data = read(file)?;
             let compression = match compression {
                 CompressionArg::Auto => Compression::Auto,
