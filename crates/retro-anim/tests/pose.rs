@@ -189,6 +189,47 @@ fn a_pose_document_needs_a_time_and_finite_times() {
     assert!(at(Vec::new()).is_err());
 }
 
+#[test]
+fn bones_the_skeleton_lacks_are_named_once_and_left_unposed() {
+    use retro_anim::pose::{pose_document, PoseRequest};
+    let anim = Anim::parse(&vector_bytes("vectors", "v2_mf_smooth.anim"), Game::Mp1)
+        .unwrap()
+        .decode(DecodeMode::Engine)
+        .unwrap();
+    let own = Cinf::parse(&vector_bytes("vectors", "v2_mf_smooth.cinf"), Game::Mp1).unwrap();
+    // The spec example's skeleton has bones 3 to 5 (the walk animates 3 to 10).
+    let small = Cinf::parse(&vector_bytes("vectors", "v2_spec_example.cinf"), Game::Mp1).unwrap();
+    let request = PoseRequest {
+        times: vec![0.0],
+        ..PoseRequest::default()
+    };
+    assert!(Rig::new(&own).unknown_bones(&anim).is_empty());
+    let own_doc = pose_document(&anim, Some(&Rig::new(&own)), &request).unwrap();
+    assert!(own_doc.notes.is_empty());
+    let small_rig = Rig::new(&small);
+    let missing: Vec<u32> = anim
+        .channels
+        .iter()
+        .map(|c| c.bone_id)
+        .filter(|&b| !small.bones.iter().any(|x| x.id == b))
+        .collect();
+    assert!(!missing.is_empty());
+    let mut doubled = anim.clone();
+    doubled.channels.extend(anim.channels.iter().cloned());
+    assert_eq!(small_rig.unknown_bones(&doubled), missing);
+    let doc = pose_document(&anim, Some(&small_rig), &request).unwrap();
+    assert_eq!(doc.notes.len(), missing.len());
+    for (n, b) in doc.notes.iter().zip(&missing) {
+        assert!(n.starts_with(&format!("bone {b} is animated")), "{n}");
+        assert!(doc.samples[0].1.iter().all(|p| p.id != *b));
+    }
+    // Without a skeleton nothing is missing.
+    assert!(pose_document(&anim, None, &request)
+        .unwrap()
+        .notes
+        .is_empty());
+}
+
 // ---------------------------------------------------------------------------------------------
 // Properties of sampling and posing
 

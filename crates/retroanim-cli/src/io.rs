@@ -102,6 +102,11 @@ pub fn write_atomic(out: &Path, bytes: &[u8]) -> Result<()> {
     result
 }
 
+/// Prints a warning (something left out or changed; the command still succeeds) on stderr.
+pub fn warn(what: impl core::fmt::Display) {
+    eprintln!("retroanim: warning: {what}");
+}
+
 /// Writes to stdout, treating a closed pipe (`| head`) as success.
 pub fn emit(text: &str) -> Result<()> {
     emit_with(|out| out.write_all(text.as_bytes()))

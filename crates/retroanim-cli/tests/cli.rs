@@ -753,6 +753,38 @@ fn pose_refuses_a_time_that_is_not_a_number() {
     );
 }
 
+/// Posing or previewing on a skeleton without some animated bones works, and warns once per
+/// bone, naming it (export-gltf does the same).
+#[test]
+fn pose_and_preview_warn_of_bones_the_skeleton_lacks() {
+    let (walk, small) = (data("v2_mf_smooth.anim"), data("v2_spec_example.cinf"));
+    let (w, s) = (walk.to_str().unwrap(), small.to_str().unwrap());
+    let gif = out_dir("missing-bones").join("walk.gif");
+    let runs = [
+        vec!["pose", w, "--skeleton", s, "--time", "0"],
+        vec!["preview", w, "--skeleton", s, "-o", gif.to_str().unwrap()],
+    ];
+    for args in runs {
+        let (_, err) = common::ok_with_stderr(&args);
+        let lines: Vec<&str> = err.lines().collect();
+        assert_eq!(lines.len(), 5, "{}: {err}", args[0]);
+        for (line, bone) in lines.iter().zip(6..=10) {
+            let want = format!("retroanim: warning: {w}: bone {bone} is animated but the skeleton");
+            assert!(line.starts_with(&want), "{}: {line}", args[0]);
+        }
+    }
+    let own = data("v2_mf_smooth.cinf");
+    let (_, err) = common::ok_with_stderr(&[
+        "pose",
+        w,
+        "--skeleton",
+        own.to_str().unwrap(),
+        "--time",
+        "0",
+    ]);
+    assert_eq!(err, "");
+}
+
 #[test]
 fn usage_errors_exit_2_and_help_exits_0() {
     let out = run(&["encode", "x.json", "-o", "y.anim", "--version", "1"]);

@@ -244,6 +244,7 @@ fn pose(
         let flat = PoseArrays::of(&doc);
         Ok((doc, flat))
     })?;
+    warn(py, &doc.notes)?;
     let (t, b) = (flat.times, flat.bones);
     let posed = doc.mode.is_some();
     let scaled = posed && doc.animated_scale;

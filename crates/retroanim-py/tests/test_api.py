@@ -103,6 +103,20 @@ def encodable():
     return out
 
 
+def test_pose_warns_of_bones_the_skeleton_lacks():
+    walk = ra.Anim.from_bytes(read("vectors", "v2_mf_smooth.anim"))
+    small = ra.Cinf.from_bytes(read("vectors", "v2_spec_example.cinf"))
+    with pytest.warns(UserWarning) as caught:
+        p = ra.pose(walk, small, 0.0)
+    assert [str(w.message).split(" is animated")[0] for w in caught] == [f"bone {b}" for b in range(6, 11)]
+    assert list(p.bone_ids) == [3, 4, 5]
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ra.pose(walk, ra.Cinf.from_bytes(read("vectors", "v2_mf_smooth.cinf")), 0.0)
+
+
 @pytest.mark.parametrize("name,budget", encodable())
 def test_encode_round_trips_within_budget(name, budget):
     if name == "curves":

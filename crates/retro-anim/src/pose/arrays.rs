@@ -98,6 +98,7 @@ mod tests {
                 .iter()
                 .map(|&t| (t, vec![bone(3, t, true), bone(4, t, false)]))
                 .collect(),
+            notes: vec![],
         };
         let a = PoseArrays::of(&doc);
         assert_eq!(

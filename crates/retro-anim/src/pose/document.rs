@@ -37,6 +37,8 @@ pub struct PoseDocument {
     pub animated_scale: bool,
     /// Per time, every bone (skeleton order with a rig, channel order without).
     pub samples: Vec<(f32, Vec<BonePose>)>,
+    /// What a front end should warn about: animated bones the skeleton lacks (not in the JSON).
+    pub notes: Vec<String>,
 }
 
 /// Samples `anim` at the requested times: model space on `rig` when given, local values in
@@ -89,6 +91,7 @@ pub fn pose_document(
         mode: rig.map(|_| request.options.mode),
         animated_scale: rig.is_some() && anim.channels.iter().any(|c| c.scales.is_some()),
         samples,
+        notes: rig.map(|r| r.unknown_bone_notes(anim)).unwrap_or_default(),
     })
 }
 

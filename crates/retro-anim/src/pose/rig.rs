@@ -182,6 +182,28 @@ impl Rig {
         self.index.contains_key(&id)
     }
 
+    /// The bones `anim` animates that the skeleton does not have, once each in channel order:
+    /// the engine ignores their channels, so posing does too.
+    pub fn unknown_bones(&self, anim: &Animation) -> Vec<u32> {
+        let mut out: Vec<u32> = Vec::new();
+        for c in &anim.channels {
+            if !self.has_bone(c.bone_id) && !out.contains(&c.bone_id) {
+                out.push(c.bone_id);
+            }
+        }
+        out
+    }
+
+    /// One note per bone of [`Rig::unknown_bones`], for a front end to show as a warning.
+    pub fn unknown_bone_notes(&self, anim: &Animation) -> Vec<String> {
+        self.unknown_bones(anim)
+            .into_iter()
+            .map(|b| {
+                format!("bone {b} is animated but the skeleton has no such bone; it is not posed")
+            })
+            .collect()
+    }
+
     /// Poses `anim` at `ts` seconds. Model-space values are computed in double precision from the
     /// f32 local values and rounded once, as the shared vectors are.
     pub fn pose(&self, anim: &Animation, ts: f32, opts: &PoseOptions) -> Vec<BonePose> {

@@ -176,7 +176,7 @@ pub fn run(args: &ExportArgs) -> Result<ExitCode> {
             }
         })?;
     for w in &doc.warnings {
-        eprintln!("retroanim: warning: {w}");
+        crate::io::warn(w);
     }
     if ext == "glb" {
         write_atomic(&args.output, &doc.to_glb()?)?;

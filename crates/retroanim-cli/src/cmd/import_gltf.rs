@@ -112,7 +112,7 @@ pub fn run(args: &ImportArgs) -> Result<ExitCode> {
     for (im, (out, encoded)) in imported.iter().zip(&outputs) {
         write_atomic(out, &encoded.bytes)?;
         for w in im.warnings() {
-            eprintln!("retroanim: warning: {w}");
+            crate::io::warn(w);
         }
         text.push_str(&args.budget.report(encoded, out));
     }

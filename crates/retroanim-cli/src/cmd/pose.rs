@@ -55,6 +55,9 @@ pub fn run(args: &PoseArgs) -> Result<ExitCode> {
         anyhow::bail!("give at least one --time or --every-frame");
     }
     let doc = pose_document(&anim, rig.as_ref(), &request)?;
+    for n in &doc.notes {
+        crate::io::warn(format_args!("{}: {n}", args.anim.display()));
+    }
     emit(&doc.to_json())?;
     Ok(ExitCode::SUCCESS)
 }

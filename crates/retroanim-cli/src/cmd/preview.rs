@@ -86,6 +86,9 @@ pub fn run(args: &PreviewArgs) -> Result<ExitCode> {
     )?;
     let anim = load_decoded(&args.anim, args.game.game(), args.decode.into())?;
     let cinf = load_cinf(&args.skeleton, Some(anim.game))?;
+    for n in retro_anim::pose::Rig::new(&cinf).unknown_bone_notes(&anim) {
+        crate::io::warn(format_args!("{}: {n}", args.anim.display()));
+    }
     let opts = PreviewOptions {
         view: match args.view {
             ViewArg::Front => View::Front,
