@@ -2,7 +2,7 @@
 //! `ValueError`) carrying the field and offset, bad arguments become `ValueError`, and a panic
 //! anywhere in a call becomes `retroanim.InternalError` instead of unwinding into Python.
 
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use retro_anim::Error;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -16,7 +16,8 @@ pyo3::create_exception!(
      Attributes: ``field`` (the field being read, e.g. ``\"resource count\"``), ``offset`` (its\n\
      byte offset in the file, or None), ``bit_offset`` (for a version 2 bitstream: the bit,\n\
      counted from the stream's first bit), ``kind`` (``\"eof\"``, ``\"count\"``, ``\"version\"``,\n\
-     ``\"value\"``, ``\"bitstream\"``, ``\"inconsistent\"``, ``\"json\"``) and ``found_format``\n\
+     ``\"value\"``, ``\"bitstream\"``, ``\"inconsistent\"``, ``\"json\"``,\n\
+     ``\"disc\"``) and ``found_format``\n\
      (the format the bytes do read as, when they are another format)."
 );
 
@@ -80,7 +81,11 @@ pub fn to_py_in(e: Error, prefix: &str) -> PyErr {
         return PyValueError::new_err(format!("{prefix}{e}"));
     }
     let loc = locate(&e);
-    let message = format!("{prefix}{}", chain(&e));
+    format_error(format!("{prefix}{}", chain(&e)), &loc)
+}
+
+/// A `FormatError` with `message` and the attributes of `loc`.
+fn format_error(message: String, loc: &Location) -> PyErr {
     Python::attach(|py| {
         let err = FormatError::new_err(message);
         let value = err.value(py);
@@ -97,6 +102,39 @@ pub fn to_py_in(e: Error, prefix: &str) -> PyErr {
             Err(e) => e,
         }
     })
+}
+
+/// The Python exception for a disc image error: `KeyError` for a file the disc does not have,
+/// `OSError` (`FileNotFoundError`, ...) when the image cannot be read, `FormatError` (kind
+/// ``"disc"``, with the field and disc offset when known) when it is not a GameCube disc or
+/// its tables are damaged.
+pub fn disc_to_py(e: &retro_anim_disc::DiscError) -> PyErr {
+    use retro_anim_disc::DiscError;
+    let message = chain(e);
+    // The image could not be read (no such file, no permission): the cause is an I/O error.
+    let mut cause = std::error::Error::source(e);
+    while let Some(c) = cause {
+        if let Some(io) = c.downcast_ref::<std::io::Error>() {
+            return PyErr::from(std::io::Error::new(io.kind(), message));
+        }
+        cause = c.source();
+    }
+    let (field, offset) = match e {
+        DiscError::NoSuchFile { .. } => return PyKeyError::new_err(message),
+        DiscError::BadField { field, offset, .. } => (Some(*field), usize::try_from(*offset).ok()),
+        DiscError::NotGameCube { .. } => (Some("disc magic"), Some(0x1C)),
+        _ => (None, None),
+    };
+    format_error(
+        message,
+        &Location {
+            field,
+            offset,
+            bit_offset: None,
+            kind: "disc",
+            found_format: None,
+        },
+    )
 }
 
 pub use retro_anim::error::chain;

@@ -5,6 +5,7 @@
 
 mod anim;
 mod args;
+mod disc;
 mod errors;
 mod files;
 mod ops;
@@ -14,7 +15,8 @@ mod stats;
 use pyo3::prelude::*;
 
 /// Metroid Prime animations from Python: read, decode (numpy), pose, encode, verify and convert
-/// ANIM, CINF, EVNT, CSKR, CMDL, ANCS and PAK files of Metroid Prime 1 and 2.
+/// ANIM, CINF, EVNT, CSKR, CMDL, ANCS and PAK files of Metroid Prime 1 and 2, and the PAKs of
+/// their GameCube disc images.
 #[pymodule]
 #[pyo3(name = "retroanim")]
 fn retroanim(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -35,6 +37,7 @@ fn retroanim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<pak::PyPak>()?;
     m.add_class::<pak::PyResource>()?;
     m.add_class::<stats::PyStats>()?;
+    m.add_class::<disc::PyDisc>()?;
     m.add_function(wrap_pyfunction!(stats::stats, m)?)?;
     ops::register(m)?;
     Ok(())

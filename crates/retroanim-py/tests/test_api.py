@@ -362,6 +362,50 @@ def test_stats_are_the_clis_and_name_what_they_could_not_read(cli, tmp_path):
         ra.stats([walk], game="mp3")
 
 
+def test_disc_images_list_read_and_open_their_paks(cli, tmp_path):
+    from gamecube_iso import gamecube_iso
+
+    mp1 = read("vectors-character", "characters.pak")
+    small = read("vectors-character", "pak_spec_minimal.pak")
+    files = [("opening.bnr", b"banner"), ("Metroid1.pak", mp1), ("Worlds/Small.pak", small)]
+    iso = gamecube_iso("GM8E01", "Metroid Prime", files)
+    path = tmp_path / "prime.iso"
+    path.write_bytes(iso)
+    for disc in (ra.Disc.open(path), ra.Disc.open(str(path)), ra.Disc.from_bytes(iso)):
+        assert (disc.game_id, disc.title, disc.game, disc.format) == ("GM8E01", "Metroid Prime", "mp1", "ISO")
+        assert disc.size == len(iso)
+        assert disc.files == ["opening.bnr", "Metroid1.pak", "Worlds/Small.pak"]
+        assert disc.paks == ["Metroid1.pak", "Worlds/Small.pak"]
+        assert disc.read("opening.bnr") == b"banner" and disc.read("/worlds/small.PAK") == small
+        assert "small.pak" in disc and "nothing.pak" not in disc
+        assert disc.pak("Metroid1.pak") == ra.Pak.from_bytes(mp1, game="mp1")
+        assert disc.to_json() == cli("info", "--json", path).stdout
+        assert "GM8E01" in repr(disc) and "2 PAKs" in repr(disc)
+    # The statistics of its PAKs are the CLI's over the disc.
+    d = ra.Disc.open(path)
+    st = ra.stats([d.read(p) for p in d.paks])
+    assert st.to_json() == cli("stats", "--json", "-q", path).stdout
+    # An Echoes disc: its archives are read as Echoes archives (LZO).
+    mp2 = read("vectors-echoes-character", "characters.pak")
+    echoes = ra.Disc.from_bytes(gamecube_iso("G2ME01", "Metroid Prime 2 Echoes", [("Metroid2.pak", mp2)]))
+    assert echoes.game == "mp2" and echoes.pak("metroid2.pak") == ra.Pak.from_bytes(mp2, game="mp2")
+    assert echoes.pak("Metroid2.pak", game="mp2").game == "mp2"
+    with pytest.raises(ValueError, match="game"):
+        echoes.pak("Metroid2.pak", game="mp4")
+    with pytest.raises(KeyError, match="Metroid1.pak"):
+        d.read("Metroid4.pak")
+    with pytest.raises(FileNotFoundError):
+        ra.Disc.open(tmp_path / "missing.iso")
+    with pytest.raises(ra.FormatError, match="cannot open as a disc image") as e:
+        ra.Disc.from_bytes(b"\0" * 0x8000)
+    assert e.value.kind == "disc"
+    broken = bytearray(iso)
+    struct.pack_into(">I", broken, 0x428, 0x7FFF_FFFF)  # an FST larger than the console's memory
+    with pytest.raises(ra.FormatError, match="FST size") as e:
+        ra.Disc.from_bytes(bytes(broken))
+    assert (e.value.field, e.value.offset) == ("FST size", 0x428)
+
+
 def test_gltf_export_and_import_match_the_cli(cli, tmp_path):
     anim_path, cinf_path = DATA / "vectors" / "v2_mf_smooth.anim", DATA / "vectors" / "v2_mf_smooth.cinf"
     anim = ra.Anim.from_bytes(anim_path.read_bytes())
