@@ -7,6 +7,7 @@ mod anim;
 mod args;
 mod disc;
 mod errors;
+mod extract;
 mod files;
 mod ops;
 mod pak;
@@ -38,6 +39,8 @@ fn retroanim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<pak::PyResource>()?;
     m.add_class::<stats::PyStats>()?;
     m.add_class::<disc::PyDisc>()?;
+    m.add_class::<extract::PyExtraction>()?;
+    m.add_function(wrap_pyfunction!(extract::extract_characters, m)?)?;
     m.add_function(wrap_pyfunction!(stats::stats, m)?)?;
     ops::register(m)?;
     Ok(())

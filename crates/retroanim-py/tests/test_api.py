@@ -406,6 +406,33 @@ def test_disc_images_list_read_and_open_their_paks(cli, tmp_path):
     assert (e.value.field, e.value.offset) == ("FST size", 0x428)
 
 
+@pytest.mark.parametrize("set_name", ["vectors-character", "vectors-echoes-character"])
+def test_extract_characters_is_the_clis(cli, tmp_path, set_name):
+    path = DATA / set_name / "characters.pak"
+    pak = ra.Pak.from_bytes(path.read_bytes())
+    for in_place in (False, True):
+        out = tmp_path / f"out-{in_place}"
+        cli("extract", "-q", "-o", out, path, *(["--in-place"] if in_place else []))
+        got = ra.extract_characters([pak], in_place=in_place)
+        written = {p.name: p.read_bytes() for p in out.iterdir() if p.suffix == ".glb"}
+        assert got.files == written and len(written) > 0
+        assert got.index_json == (out / "index.json").read_text()
+        assert got.index() == json.loads(got.index_json)
+        assert got.failures == got.index()["failures"] and got.warnings == got.index()["warnings"]
+    assert f"{len(got.files)} characters" in repr(got)
+    got = ra.extract_characters([pak])
+    # Without the skeleton a character cannot be exported: it is named, the others still made.
+    cinf = next(r for r in pak if r.type == "CINF")
+    broken = pak.replace(cinf.id, b"not a skeleton", "stored")
+    partial = ra.extract_characters([broken])
+    assert partial.failures and len(partial.files) < len(got.files)
+    # An archive given first wins for the resources it has: the good skeleton before the
+    # broken one (the second archive's characters come again, as NAME_2).
+    both = ra.extract_characters([pak, broken])
+    assert {n: both.files[n] for n in got.files} == got.files
+    assert ra.extract_characters([]).files == {}
+
+
 def test_gltf_export_and_import_match_the_cli(cli, tmp_path):
     anim_path, cinf_path = DATA / "vectors" / "v2_mf_smooth.anim", DATA / "vectors" / "v2_mf_smooth.cinf"
     anim = ra.Anim.from_bytes(anim_path.read_bytes())
