@@ -1,0 +1,138 @@
+//! `pose` and `preview`: the pose vectors, every frame, bad times, bones the skeleton lacks.
+
+use super::*;
+
+#[test]
+fn pose_command_matches_the_pose_vectors() {
+    for name in ["v2_spec_example", "v2_mf_gaps", "v0_bone_order"] {
+        let expected: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(data(&format!("{name}.pose.json"))).unwrap(),
+        )
+        .unwrap();
+        let mut args = vec![
+            "pose".to_string(),
+            data(&format!("{name}.anim")).to_str().unwrap().to_string(),
+            "--skeleton".into(),
+            data(&format!("{name}.cinf")).to_str().unwrap().to_string(),
+        ];
+        for t in expected["times"].as_array().unwrap() {
+            args.push("--time".into());
+            args.push(t.to_string());
+        }
+        let got = ok_json(&args);
+        assert_eq!(got["cinf"], expected["cinf"]);
+        assert_eq!(got["model_space"], expected["model_space"]);
+        assert_eq!(got["times"], expected["times"]);
+        let (gs, ws) = (
+            got["samples"].as_array().unwrap(),
+            expected["samples"].as_array().unwrap(),
+        );
+        assert_eq!(gs.len(), ws.len());
+        for (g, w) in gs.iter().zip(ws) {
+            let (gb, wb) = (
+                g["bones"].as_array().unwrap(),
+                w["bones"].as_array().unwrap(),
+            );
+            assert_eq!(gb.len(), wb.len());
+            for (g, w) in gb.iter().zip(wb) {
+                assert_eq!(g["id"], w["id"]);
+                for key in [
+                    "rotation",
+                    "translation",
+                    "model_rotation",
+                    "model_translation",
+                ] {
+                    if w[key].is_null() {
+                        assert!(g[key].is_null(), "{name} {key}");
+                        continue;
+                    }
+                    for (a, b) in g[key]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .zip(w[key].as_array().unwrap())
+                    {
+                        let d = (a.as_f64().unwrap() - b.as_f64().unwrap()).abs();
+                        assert!(d <= 1e-6, "{name} {key}: {a} vs {b}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn pose_every_frame_and_baked_mode() {
+    let got = ok_json(&[
+        "pose",
+        data("v2_spec_example.anim").to_str().unwrap(),
+        "--skeleton",
+        data("v2_spec_example.cinf").to_str().unwrap(),
+        "--every-frame",
+        "--mode",
+        "baked",
+    ]);
+    // Frames 0..=3 of a 4-slot bitmap.
+    assert_eq!(got["samples"].as_array().unwrap().len(), 4);
+    assert_eq!(got["model_space"], "baked (bone 3 posed)");
+    // Baked: bone 3's translation (0, 0.03, 0) at the last frame moves the root.
+    let last = &got["samples"][3]["bones"][0];
+    assert_eq!(last["id"], 3);
+    let y = last["model_translation"][1].as_f64().unwrap();
+    assert!((y - 0.03).abs() < 1e-6, "{y}");
+    let none = error_line(&["pose", data("v2_spec_example.anim").to_str().unwrap()]);
+    assert!(none.contains("--time"), "{none}");
+}
+
+#[test]
+fn pose_refuses_a_time_that_is_not_a_number() {
+    let (anim, cinf) = (data("v2_spec_example.anim"), data("v2_spec_example.cinf"));
+    for t in ["NaN", "inf"] {
+        let err = error_line(&[
+            "pose",
+            anim.to_str().unwrap(),
+            "--skeleton",
+            cinf.to_str().unwrap(),
+            "--time",
+            t,
+        ]);
+        assert!(err.contains("is not a finite number of seconds"), "{err}");
+    }
+    let err = error_line(&["pose", anim.to_str().unwrap()]);
+    assert!(
+        err.contains("give at least one --time or --every-frame"),
+        "{err}"
+    );
+}
+
+/// Posing or previewing on a skeleton without some animated bones works, and warns once per
+/// bone, naming it (export-gltf does the same).
+#[test]
+fn pose_and_preview_warn_of_bones_the_skeleton_lacks() {
+    let (walk, small) = (data("v2_mf_smooth.anim"), data("v2_spec_example.cinf"));
+    let (w, s) = (walk.to_str().unwrap(), small.to_str().unwrap());
+    let gif = out_dir("missing-bones").join("walk.gif");
+    let runs = [
+        vec!["pose", w, "--skeleton", s, "--time", "0"],
+        vec!["preview", w, "--skeleton", s, "-o", gif.to_str().unwrap()],
+    ];
+    for args in runs {
+        let (_, err) = common::ok_with_stderr(&args);
+        let lines: Vec<&str> = err.lines().collect();
+        assert_eq!(lines.len(), 5, "{}: {err}", args[0]);
+        for (line, bone) in lines.iter().zip(6..=10) {
+            let want = format!("retroanim: warning: {w}: bone {bone} is animated but the skeleton");
+            assert!(line.starts_with(&want), "{}: {line}", args[0]);
+        }
+    }
+    let own = data("v2_mf_smooth.cinf");
+    let (_, err) = common::ok_with_stderr(&[
+        "pose",
+        w,
+        "--skeleton",
+        own.to_str().unwrap(),
+        "--time",
+        "0",
+    ]);
+    assert_eq!(err, "");
+}
