@@ -96,6 +96,16 @@ pub fn load_pak<'a>(
     })
 }
 
+/// Every PAK of the disc, read but not parsed: `(IMAGE:PATH, bytes)` in file-system order (for
+/// a front end that parses them itself, such as the viewer). The first that cannot be read is
+/// the error.
+pub fn read_paks(disc: &Disc, image: &str) -> Result<Vec<(String, Vec<u8>)>, DiscError> {
+    disc.paks()
+        .into_iter()
+        .map(|f| Ok((label(image, f), disc.read(f)?)))
+        .collect()
+}
+
 /// Calls `each` with every PAK of the disc in file-system order (the label and the PAK, or
 /// why it could not be had), reading one at a time.
 pub fn for_each_pak<'a>(

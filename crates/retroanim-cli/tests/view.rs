@@ -43,30 +43,20 @@ impl Drop for Running {
     }
 }
 
-#[test]
-fn loose_files_play_as_one_character_and_ctrl_c_stops_it() {
+/// Starts `retroanim view --no-open ARGS`: the process, its port and token.
+fn start_view(args: &[&str]) -> (Running, u16, String) {
     let child = retroanim()
-        .args([
-            "view",
-            chars("humanoid_walk.anim").to_str().unwrap(),
-            chars("humanoid_wave.anim").to_str().unwrap(),
-            "--skeleton",
-            chars("humanoid.cinf").to_str().unwrap(),
-            "--model",
-            chars("humanoid.cmdl").to_str().unwrap(),
-            "--skin",
-            chars("humanoid.cskr").to_str().unwrap(),
-            "--no-open",
-        ])
+        .arg("view")
+        .args(args)
+        .arg("--no-open")
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     let mut running = Running(child);
-    let child = &mut running.0;
     let mut url = String::new();
-    BufReader::new(child.stdout.take().unwrap())
+    BufReader::new(running.0.stdout.take().unwrap())
         .read_line(&mut url)
         .unwrap();
     let rest = url
@@ -74,7 +64,22 @@ fn loose_files_play_as_one_character_and_ctrl_c_stops_it() {
         .strip_prefix("http://127.0.0.1:")
         .unwrap_or_else(|| panic!("first line: {url}"));
     let (port, token) = rest.split_once("/?token=").unwrap();
-    let port: u16 = port.parse().unwrap();
+    (running, port.parse().unwrap(), token.to_string())
+}
+
+#[test]
+fn loose_files_play_as_one_character_and_ctrl_c_stops_it() {
+    let (mut running, port, token) = start_view(&[
+        chars("humanoid_walk.anim").to_str().unwrap(),
+        chars("humanoid_wave.anim").to_str().unwrap(),
+        "--skeleton",
+        chars("humanoid.cinf").to_str().unwrap(),
+        "--model",
+        chars("humanoid.cmdl").to_str().unwrap(),
+        "--skin",
+        chars("humanoid.cskr").to_str().unwrap(),
+    ]);
+    let child = &mut running.0;
     let (status, body) = get(port, &format!("/api/characters?token={token}"));
     assert_eq!(status, 200);
     let list: serde_json::Value = serde_json::from_slice(&body).unwrap();
@@ -160,4 +165,27 @@ fn bad_inputs_fail_with_the_usual_line() {
         chars("humanoid.cmdl").to_str().unwrap(),
     ]);
     assert_eq!(out.status.code(), Some(2));
+}
+
+/// A disc image gives every PAK on it (named `DISC:PATH`), an archive is told by its content
+/// whatever its name, and each is read as its own game.
+#[test]
+fn disc_images_and_archives_of_both_games_are_viewed_together() {
+    let dir = common::out_dir("view-disc");
+    let echoes = test_support::vector_bytes("vectors-echoes-character", "characters.pak");
+    let iso = test_support::disc::gamecube_iso("G2ME01", "Echoes", &[("Metroid2.pak", &echoes)]);
+    let disc = dir.join("echoes.iso");
+    std::fs::write(&disc, iso).unwrap();
+    let renamed = dir.join("prime.bin");
+    std::fs::copy(chars("characters.pak"), &renamed).unwrap();
+    let (_running, port, token) = start_view(&[disc.to_str().unwrap(), renamed.to_str().unwrap()]);
+    let (status, body) = get(port, &format!("/api/characters?token={token}"));
+    assert_eq!(status, 200);
+    let list: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(list["failures"], serde_json::json!([]));
+    let cs = list["characters"].as_array().unwrap();
+    let names: Vec<&str> = cs.iter().map(|c| c["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["Warden", "Mote", "Humanoid", "Drone"]);
+    assert_eq!(cs[0]["archive"], format!("{}:Metroid2.pak", disc.display()));
+    assert_eq!(cs[2]["archive"], renamed.display().to_string());
 }

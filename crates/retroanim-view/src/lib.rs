@@ -98,6 +98,9 @@ pub struct Inputs {
     pub model: Option<NamedFile>,
     /// The loose character's skin rules (with `model`).
     pub skin: Option<NamedFile>,
+    /// The game every file (and upload) is read as; None (the default): the game each file's
+    /// bytes tell, so archives and files of both games can be viewed side by side.
+    pub game: Option<retro_anim::Game>,
 }
 
 /// Why the viewer could not start or stopped.

@@ -6,8 +6,9 @@ use rayon::prelude::*;
 use retro_anim::cinf::Cinf;
 use retro_anim::cmdl::Cmdl;
 use retro_anim::cskr::Cskr;
+use retro_anim::detect::{detect_game, Format};
 use retro_anim::pak::{FourCC, Pak};
-use retro_anim::{Anim, DecodeMode};
+use retro_anim::{Anim, DecodeMode, Game};
 use retro_anim_gltf::characters::{
     error_chain, export_character_glb, kind, list_characters, load_clips, AnimationInfo, Character,
     CharacterExport, CharacterExportOptions, Clip, FileNames, ResourceSet,
@@ -55,6 +56,16 @@ impl FileKind {
         }
     }
 
+    fn format(self) -> Format {
+        match self {
+            FileKind::Pak => Format::Pak,
+            FileKind::Anim => Format::Anim,
+            FileKind::Cinf => Format::Cinf,
+            FileKind::Cmdl => Format::Cmdl,
+            FileKind::Cskr => Format::Cskr,
+        }
+    }
+
     fn fourcc(self) -> FourCC {
         match self {
             FileKind::Pak => kind::ANCS,
@@ -96,37 +107,30 @@ impl std::error::Error for FileError {}
 /// A parsed file, ready to join the set.
 enum Parsed {
     Pak(Pak),
-    Loose(FileKind),
+    /// A loose file of this kind and game.
+    Loose(FileKind, Game),
 }
 
-/// Parses a file as `kind`: the whole check an upload gets before it is kept.
-fn check(file: &NamedFile, kind: FileKind) -> Result<Parsed, FileError> {
+/// Parses a file as `kind` of `game` (when the user named one, else the game its bytes tell):
+/// the whole check an upload gets before it is kept.
+fn check(file: &NamedFile, kind: FileKind, game: Option<Game>) -> Result<Parsed, FileError> {
     let err = |source| FileError {
         file: file.name.clone(),
         kind,
         source,
     };
     let b = &file.bytes;
+    let game = game.unwrap_or_else(|| detect_game(b, kind.format()));
     match kind {
-        FileKind::Pak => {
-            return Pak::parse(b, retro_anim::Game::Mp1)
-                .map(Parsed::Pak)
-                .map_err(err)
-        }
-        FileKind::Anim => Anim::parse(b, retro_anim::Game::Mp1)
+        FileKind::Pak => return Pak::parse(b, game).map(Parsed::Pak).map_err(err),
+        FileKind::Anim => Anim::parse(b, game)
             .and_then(|a| a.decode(DecodeMode::Engine).map(drop))
             .map_err(err)?,
-        FileKind::Cinf => Cinf::parse(b, retro_anim::Game::Mp1)
-            .map(drop)
-            .map_err(err)?,
-        FileKind::Cmdl => Cmdl::parse(b, retro_anim::Game::Mp1)
-            .map(drop)
-            .map_err(err)?,
-        FileKind::Cskr => Cskr::parse(b, retro_anim::Game::Mp1)
-            .map(drop)
-            .map_err(err)?,
+        FileKind::Cinf => Cinf::parse(b, game).map(drop).map_err(err)?,
+        FileKind::Cmdl => Cmdl::parse(b, game).map(drop).map_err(err)?,
+        FileKind::Cskr => Cskr::parse(b, game).map(drop).map_err(err)?,
     }
-    Ok(Parsed::Loose(kind))
+    Ok(Parsed::Loose(kind, game))
 }
 
 /// The loose files, as one character.
@@ -150,6 +154,8 @@ fn stem(name: &str) -> String {
 
 /// Everything loaded, with the character list derived from it.
 pub(crate) struct Library {
+    /// The game every file is read as ([`Inputs::game`]); None: each file's own.
+    game: Option<Game>,
     set: ResourceSet,
     loose: Loose,
     characters: Vec<Character>,
@@ -170,6 +176,7 @@ impl Library {
             return Err(ViewError::ModelWithoutSkin);
         }
         let mut lib = Library {
+            game: inputs.game,
             set: ResourceSet::new(),
             loose: Loose::default(),
             characters: Vec::new(),
@@ -186,7 +193,7 @@ impl Library {
             .chain(inputs.skin.map(|f| (f, FileKind::Cskr)))
             .chain(inputs.anims.into_iter().map(|f| (f, FileKind::Anim)));
         for (f, k) in files {
-            let parsed = check(&f, k).map_err(ViewError::File)?;
+            let parsed = check(&f, k, lib.game).map_err(ViewError::File)?;
             lib.insert(f, parsed);
         }
         lib.relist();
@@ -201,7 +208,7 @@ impl Library {
                 file.name
             )
         })?;
-        let parsed = check(&file, kind).map_err(|e| e.to_string())?;
+        let parsed = check(&file, kind, self.game).map_err(|e| e.to_string())?;
         self.insert(file, parsed);
         self.relist();
         Ok(kind)
@@ -210,9 +217,11 @@ impl Library {
     fn insert(&mut self, file: NamedFile, parsed: Parsed) {
         match parsed {
             Parsed::Pak(pak) => self.set.add_pak(file.name, pak),
-            Parsed::Loose(k) => {
+            Parsed::Loose(k, game) => {
                 let stem = stem(&file.name);
-                let id = self.set.add_file(k.fourcc(), file.name, file.bytes);
+                let id = self
+                    .set
+                    .add_file_as(k.fourcc(), file.name, file.bytes, game);
                 let l = &mut self.loose;
                 match k {
                     FileKind::Cinf => l.skeleton = Some((id, stem)),

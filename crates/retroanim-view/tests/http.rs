@@ -558,3 +558,79 @@ fn events_of_an_animation_reach_the_list() {
         serde_json::from_str(anim.extras().as_ref().unwrap().get()).unwrap();
     assert_eq!(extras["events"].as_array().unwrap().len(), 3, "{extras}");
 }
+
+/// Echoes archives and files are read as Echoes (LZO blocks, its ANIM and CINF layouts), side
+/// by side with Metroid Prime's; a game the user names is the one every file is read as.
+#[test]
+fn echoes_archives_and_uploads_are_read_as_echoes() {
+    let options = ViewerOptions {
+        open_browser: false,
+        max_upload: LIMIT,
+        ..ViewerOptions::default()
+    };
+    let both = Inputs {
+        paks: vec![
+            file("vectors-echoes-character", "characters.pak"),
+            file("vectors-character", "characters.pak"),
+        ],
+        ..Inputs::default()
+    };
+    let v = Viewer::start(&options, both).unwrap();
+    let host = format!("127.0.0.1:{}", v.port());
+    let list: serde_json::Value =
+        serde_json::from_slice(&get(&v, &api(&v, "api/characters")).body).unwrap();
+    assert_eq!(list["failures"], serde_json::json!([]));
+    let names: Vec<&str> = list["characters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["Warden", "Mote", "Humanoid", "Drone"]);
+    let warden = &list["characters"][0];
+    assert_eq!(warden["mesh"], "model");
+    let anim = &warden["animations"][0]["id"];
+    let g = get(&v, &api(&v, &format!("api/glb?character=0&anim={anim}")));
+    assert_eq!(g.status, 200, "{}", g.text());
+    assert!(
+        gltf::Gltf::from_slice(&g.body)
+            .unwrap()
+            .animations()
+            .count()
+            == 1
+    );
+
+    // Loose Echoes files (one-byte bone ids in the ANIM) make their own character.
+    for name in ["warden.cinf", "warden_walk.anim"] {
+        let bytes = test_support::vector_bytes("vectors-echoes-character", name);
+        let a = request(
+            v.port(),
+            "POST",
+            &api(&v, &format!("api/upload?name={name}")),
+            &host,
+            &bytes,
+        );
+        assert_eq!(a.status, 200, "{name}: {}", a.text());
+    }
+    let list: serde_json::Value =
+        serde_json::from_slice(&get(&v, &api(&v, "api/characters")).body).unwrap();
+    let loose = &list["characters"][4];
+    assert_eq!(loose["name"], "warden");
+    let id = &loose["animations"][0]["id"];
+    let g = get(&v, &api(&v, &format!("api/glb?character=4&anim={id}")));
+    assert_eq!(g.status, 200, "{}", g.text());
+    alive(&v);
+
+    // Told Metroid Prime, the Echoes archive's LZO blocks do not inflate: named, not hidden.
+    let forced = Inputs {
+        paks: vec![file("vectors-echoes-character", "characters.pak")],
+        game: Some(retro_anim::Game::Mp1),
+        ..Inputs::default()
+    };
+    let v = Viewer::start(&options, forced).unwrap();
+    let list: serde_json::Value =
+        serde_json::from_slice(&get(&v, &api(&v, "api/characters")).body).unwrap();
+    assert_eq!(list["characters"], serde_json::json!([]));
+    let failure = list["failures"][0].as_str().unwrap();
+    assert!(failure.contains("characters.pak: ANCS"), "{failure}");
+}

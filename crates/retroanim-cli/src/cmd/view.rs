@@ -1,15 +1,20 @@
 //! `retroanim view`: a local web viewer over the archives or loose files given
 //! ([`retroanim_view::serve`]).
 
-use anyhow::Result;
+use crate::cli::GameFlag;
+use crate::io::{is_disc, open_disc};
+use anyhow::{Context, Result};
+use retro_anim::detect::{detect, Format, Hints};
+use retro_anim_disc::paks::read_paks;
 use retroanim_view::{serve, Inputs, NamedFile, ViewerOptions};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Arguments of `retroanim view`.
 #[derive(clap::Args, Debug)]
 pub struct ViewArgs {
-    /// Game archives (.pak), or animations (ANIM) played on --skeleton.
+    /// Game archives (.pak), GameCube disc images (every PAK on them), or animations (ANIM)
+    /// played on --skeleton.
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// The skeleton (CINF) the animations play on.
@@ -30,25 +35,43 @@ pub struct ViewArgs {
     /// Largest file accepted by drag and drop, in MiB.
     #[arg(long, default_value_t = 1024)]
     pub max_upload_mib: u64,
-}
-
-fn is_pak(p: &Path) -> bool {
-    p.extension()
-        .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case("pak"))
+    #[command(flatten)]
+    pub game: GameFlag,
 }
 
 /// Runs `retroanim view` until Ctrl-C.
 pub fn run(args: &ViewArgs) -> Result<ExitCode> {
     let read = |p: &PathBuf| NamedFile::read(p);
     let opt = |p: &Option<PathBuf>| p.as_ref().map(read).transpose();
-    let (paks, anims): (Vec<&PathBuf>, Vec<&PathBuf>) = args.files.iter().partition(|p| is_pak(p));
-    let inputs = Inputs {
-        paks: paks.into_iter().map(read).collect::<Result<_, _>>()?,
-        anims: anims.into_iter().map(read).collect::<Result<_, _>>()?,
+    let mut inputs = Inputs {
         skeleton: opt(&args.skeleton)?,
         model: opt(&args.model)?,
         skin: opt(&args.skin)?,
+        game: args.game.game(),
+        ..Inputs::default()
     };
+    for path in &args.files {
+        if is_disc(path) {
+            let image = path.display().to_string();
+            let paks = read_paks(&open_disc(path)?, &image).with_context(|| image.clone())?;
+            inputs.paks.extend(
+                paks.into_iter()
+                    .map(|(name, bytes)| NamedFile { name, bytes }),
+            );
+            continue;
+        }
+        let file = read(path)?;
+        // An archive by its name or its content; anything else is an animation.
+        let hints = Hints {
+            extension: path.extension().and_then(|e| e.to_str()),
+            ..Hints::default()
+        };
+        if detect(&file.bytes, &hints).format == Format::Pak {
+            inputs.paks.push(file);
+        } else {
+            inputs.anims.push(file);
+        }
+    }
     let options = ViewerOptions {
         port: args.port,
         open_browser: !args.no_open,
