@@ -462,13 +462,14 @@ fn export_gltf<'py>(
     };
     let names = names.unwrap_or_default();
     let events = events.unwrap_or_default();
-    if names.len() > anims.len() || events.len() > anims.len() {
-        return Err(value_error(format!(
-            "{} names and {} event files for {} animations",
-            names.len(),
-            events.len(),
-            anims.len()
-        )));
+    // Each count is checked on its own, so the message names the one that is wrong.
+    for (what, n) in [("names", names.len()), ("events", events.len())] {
+        if n > anims.len() {
+            return Err(value_error(format!(
+                "{n} {what} for {} animations (they pair with the animations in order)",
+                anims.len()
+            )));
+        }
     }
     let decoded: Vec<Animation> = anims
         .iter()

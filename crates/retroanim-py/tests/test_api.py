@@ -499,6 +499,10 @@ def test_arguments_and_errors():
     findings = ra.verify(read("vectors", "bad_v0_truncated.anim"))
     assert [(f.severity, f.rule, f.offset) for f in findings] == [("error", "parse", 0x8C)]
     assert issubclass(ra.FormatError, ValueError) and issubclass(ra.InternalError, RuntimeError)
+    # Too many names (or events) for the animations: the message names which.
+    cinf = ra.Cinf.from_bytes(read("vectors", "v2_spec_example.cinf"))
+    with pytest.raises(ValueError, match="^2 names for 1 animations"):
+        ra.export_gltf([ra.Anim.from_bytes(data)], cinf, names=["a", "b"])
 
 
 def test_events_and_characters():
