@@ -96,11 +96,23 @@ pub fn load_pak<'a>(
     })
 }
 
-/// Every PAK of the disc, read but not parsed: `(IMAGE:PATH, bytes)` in file-system order (for
-/// a front end that parses them itself, such as the viewer). The first that cannot be read is
-/// the error.
-pub fn read_paks(disc: &Disc, image: &str) -> Result<Vec<(String, Vec<u8>)>, DiscError> {
-    disc.paks()
+/// PAKs of the disc, read but not parsed: `(IMAGE:PATH, bytes)` (for a front end that parses
+/// them itself, such as the viewer). With `only` empty, every PAK in file-system order; else
+/// the files named there ([`Disc::find`]), in that order. The first that cannot be found or
+/// read is the error.
+pub fn read_paks(
+    disc: &Disc,
+    image: &str,
+    only: &[String],
+) -> Result<Vec<(String, Vec<u8>)>, DiscError> {
+    let files = if only.is_empty() {
+        disc.paks()
+    } else {
+        only.iter()
+            .map(|n| disc.find(n))
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    files
         .into_iter()
         .map(|f| Ok((label(image, f), disc.read(f)?)))
         .collect()

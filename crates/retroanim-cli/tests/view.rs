@@ -188,4 +188,27 @@ fn disc_images_and_archives_of_both_games_are_viewed_together() {
     assert_eq!(names, ["Warden", "Mote", "Humanoid", "Drone"]);
     assert_eq!(cs[0]["archive"], format!("{}:Metroid2.pak", disc.display()));
     assert_eq!(cs[2]["archive"], renamed.display().to_string());
+    drop(_running);
+
+    // --pak picks PAKs of the disc by name; one it does not have fails naming its PAKs.
+    let d = disc.to_str().unwrap();
+    let (_running, port, token) = start_view(&[d, "--pak", "metroid2.PAK"]);
+    let (_, body) = get(port, &format!("/api/characters?token={token}"));
+    let list: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(list["characters"].as_array().unwrap().len(), 2);
+    let err = error_line(&["view", d, "--pak", "Metroid4.pak", "--no-open"]);
+    assert!(
+        err.contains("no file \"Metroid4.pak\" on the disc (its PAKs: Metroid2.pak)"),
+        "{err}"
+    );
+    // Without a disc image, --pak is a usage error.
+    let out = run(&[
+        "view",
+        renamed.to_str().unwrap(),
+        "--pak",
+        "x.pak",
+        "--no-open",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--pak names a PAK inside a disc image"));
 }

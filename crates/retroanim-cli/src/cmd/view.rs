@@ -35,12 +35,20 @@ pub struct ViewArgs {
     /// Largest file accepted by drag and drop, in MiB.
     #[arg(long, default_value_t = 1024)]
     pub max_upload_mib: u64,
+    /// With a disc image: only this PAK of it (file name or path on the disc; repeatable).
+    /// Without, every PAK on the disc is loaded.
+    #[arg(long = "pak", value_name = "NAME")]
+    pub paks: Vec<String>,
     #[command(flatten)]
     pub game: GameFlag,
 }
 
 /// Runs `retroanim view` until Ctrl-C.
 pub fn run(args: &ViewArgs) -> Result<ExitCode> {
+    if !args.paks.is_empty() && !args.files.iter().any(|p| is_disc(p)) {
+        eprintln!("retroanim: --pak names a PAK inside a disc image; give the disc image too");
+        return Ok(ExitCode::from(crate::exit::USAGE));
+    }
     let read = |p: &PathBuf| NamedFile::read(p);
     let opt = |p: &Option<PathBuf>| p.as_ref().map(read).transpose();
     let mut inputs = Inputs {
@@ -53,7 +61,8 @@ pub fn run(args: &ViewArgs) -> Result<ExitCode> {
     for path in &args.files {
         if is_disc(path) {
             let image = path.display().to_string();
-            let paks = read_paks(&open_disc(path)?, &image).with_context(|| image.clone())?;
+            let paks =
+                read_paks(&open_disc(path)?, &image, &args.paks).with_context(|| image.clone())?;
             inputs.paks.extend(
                 paks.into_iter()
                     .map(|(name, bytes)| NamedFile { name, bytes }),
