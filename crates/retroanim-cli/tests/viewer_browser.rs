@@ -3,7 +3,9 @@
 //! put every joint where `retroanim pose --mode baked` does (within 1e-4) at keyed and
 //! in-between times, show a model (a screenshot that is neither blank nor uniform), answer
 //! the keyboard, and show the CLI's own error line for a malformed file dropped on it; Ctrl-C
-//! stops the server with status 0. Without node, the npm packages or chromium the test fails
+//! stops the server with status 0. It serves a Metroid Prime and an Echoes archive side by side;
+//! the Echoes clips include version 2 with animated scale. Without node, the npm packages or
+//! chromium the test fails
 //! loudly: it is never skipped.
 //!
 //! `RETROANIM_UPDATE_SCREENSHOT=1` also copies the page's screenshot to
@@ -25,40 +27,76 @@ use common::{chars, data, ok_json, out_dir};
 /// f32 data through two evaluations (three.js in the browser, the engine's posing).
 const TOLERANCE: f64 = 1e-4;
 
-/// One animation to check: where the page lists it and the loose files it equals.
+/// One animation to check: where the page lists it and the loose files (of a vector set) it
+/// equals.
 struct Clip {
     character: usize,
     anim_id: u32,
+    set: &'static str,
     anim: &'static str,
     cinf: &'static str,
+    /// Also compared between keys. Not with animated scale: the file's scale is the bone's over
+    /// its parent's at each key, and glTF interpolates that ratio where the engine interpolates
+    /// both scales, so only the keys are exact.
+    between: bool,
 }
 
-const CLIPS: [Clip; 3] = [
+const MP1: &str = "vectors-character";
+const MP2: &str = "vectors-echoes-character";
+
+/// The page lists the MP1 archive's characters (Humanoid, Drone), then the Echoes archive's
+/// (Warden, Mote).
+const CLIPS: [Clip; 5] = [
     Clip {
         character: 1,
         anim_id: 0xA1E0_0003,
+        set: MP1,
         anim: "drone_hover.anim",
         cinf: "drone.cinf",
+        between: true,
     },
     // Keys at frames 0, 1, 3: frame 2 is a frame slot between keys.
     Clip {
         character: 0,
         anim_id: 0xA1E0_0002,
+        set: MP1,
         anim: "humanoid_wave.anim",
         cinf: "humanoid.cinf",
+        between: true,
+    },
+    // Echoes: version 2 with animated scale, and version 0.
+    Clip {
+        character: 2,
+        anim_id: 0xA1E2_0002,
+        set: MP2,
+        anim: "warden_turn.anim",
+        cinf: "warden.cinf",
+        between: false,
+    },
+    Clip {
+        character: 3,
+        anim_id: 0xA1E2_0003,
+        set: MP2,
+        anim: "mote_float.anim",
+        cinf: "mote.cinf",
+        between: true,
     },
     // Last: the one the screenshots show.
     Clip {
         character: 0,
         anim_id: 0xA1E0_0001,
+        set: MP1,
         anim: "humanoid_walk.anim",
         cinf: "humanoid.cinf",
+        between: true,
     },
 ];
 
 /// The keyed times, and the midpoints between keys (which include unkeyed frame slots).
 fn times(anim: &Path) -> (Vec<f32>, Vec<f32>, f32) {
-    let d = Anim::parse(&std::fs::read(anim).unwrap(), retro_anim::Game::Mp1)
+    let bytes = std::fs::read(anim).unwrap();
+    let game = retro_anim::detect::detect_game(&bytes, retro_anim::detect::Format::Anim);
+    let d = Anim::parse(&bytes, game)
         .unwrap()
         .decode(DecodeMode::Engine)
         .unwrap();
@@ -95,7 +133,12 @@ fn pose(anim: &Path, cinf: &Path, times: &[f32], interpolation: &str) -> Vec<Vec
                 .unwrap()
                 .iter()
                 .map(|b| {
-                    let m = &b["model_translation"];
+                    // With animated scale (Echoes) the joints sit where the parents' scale
+                    // puts them, as glTF's node scale does.
+                    let m = match &b["model_translation_scaled"] {
+                        serde_json::Value::Null => &b["model_translation"],
+                        scaled => scaled,
+                    };
                     (
                         b["id"].as_u64().unwrap(),
                         [0, 1, 2].map(|i| m[i].as_f64().unwrap()),
@@ -124,6 +167,9 @@ fn start_viewer() -> (Running, String) {
         .args([
             "view",
             chars("characters.pak").to_str().unwrap(),
+            test_support::vector(MP2, "characters.pak")
+                .to_str()
+                .unwrap(),
             "--no-open",
             "--port",
             "0",
@@ -261,11 +307,21 @@ fn the_viewer_plays_characters_like_retroanim_pose_in_chromium() {
     let mut plan_clips = Vec::new();
     let mut expect = Vec::new();
     for c in &CLIPS {
-        let (anim, cinf) = (chars(c.anim), chars(c.cinf));
-        let (keys, mids, interval) = times(&anim);
+        let (anim, cinf) = (
+            test_support::vector(c.set, c.anim),
+            test_support::vector(c.set, c.cinf),
+        );
+        let (keys, mut mids, interval) = times(&anim);
+        if !c.between {
+            mids.clear();
+        }
         let at_keys = pose(&anim, &cinf, &keys, "engine");
         // Between keys three.js slerps the short way: `--interpolation smooth`.
-        let between = pose(&anim, &cinf, &mids, "smooth");
+        let between = if mids.is_empty() {
+            Vec::new()
+        } else {
+            pose(&anim, &cinf, &mids, "smooth")
+        };
         let all: Vec<f32> = keys.iter().chain(&mids).copied().collect();
         plan_clips.push(serde_json::json!({
             "character": c.character, "anim": c.anim_id, "times": all,
