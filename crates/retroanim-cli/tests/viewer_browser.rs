@@ -5,8 +5,7 @@
 //! the keyboard, and show the CLI's own error line for a malformed file dropped on it; Ctrl-C
 //! stops the server with status 0. It serves a Metroid Prime and an Echoes archive side by side;
 //! the Echoes clips include version 2 with animated scale. Without node, the npm packages or
-//! chromium the test fails
-//! loudly: it is never skipped.
+//! chromium the test fails loudly: it is never skipped.
 //!
 //! `RETROANIM_UPDATE_SCREENSHOT=1` also copies the page's screenshot to
 //! `crates/retroanim-view/screenshot.png` (the README's; `tests/viewer/screenshot.sh`).
