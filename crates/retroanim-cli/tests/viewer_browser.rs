@@ -34,9 +34,8 @@ struct Clip {
     set: &'static str,
     anim: &'static str,
     cinf: &'static str,
-    /// Also compared between keys. Not with animated scale: the file's scale is the bone's over
-    /// its parent's at each key, and glTF interpolates that ratio where the engine interpolates
-    /// both scales, so only the keys are exact.
+    /// Also compared between keys (where three.js slerps and the engine's slerp of spec §5.4
+    /// may not).
     between: bool,
 }
 
@@ -63,7 +62,10 @@ const CLIPS: [Clip; 5] = [
         cinf: "humanoid.cinf",
         between: true,
     },
-    // Echoes: version 2 with animated scale, and version 0.
+    // Echoes: version 2 with animated scale, and version 0. The turn is compared at its keys
+    // only: bone 1's first two keys are so close that their f32 dot product rounds to 1, where
+    // the engine's slerp keeps the first key (spec §5.4) while three.js blends, and the
+    // Warden's long bones carry that 0.0003 rad to 0.003 units further down.
     Clip {
         character: 2,
         anim_id: 0xA1E2_0002,
