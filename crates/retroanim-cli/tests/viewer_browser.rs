@@ -3,9 +3,9 @@
 //! put every joint where `retroanim pose --mode baked` does (within 1e-4) at keyed and
 //! in-between times, show a model (a screenshot that is neither blank nor uniform), answer
 //! the keyboard, and show the CLI's own error line for a malformed file dropped on it; Ctrl-C
-//! stops the server with status 0. It serves a Metroid Prime and an Echoes archive side by side;
-//! the Echoes clips include version 2 with animated scale. Without node, the npm packages or
-//! chromium the test fails loudly: it is never skipped.
+//! stops the server with status 0. It serves a Metroid Prime and an Echoes archive side by side,
+//! and checks clips of both. Without node, the npm packages or chromium the test fails loudly: it
+//! is never skipped.
 //!
 //! `RETROANIM_UPDATE_SCREENSHOT=1` also copies the page's screenshot to
 //! `crates/retroanim-view/screenshot.png` (the README's; `tests/viewer/screenshot.sh`).
@@ -62,7 +62,7 @@ const CLIPS: [Clip; 5] = [
         cinf: "humanoid.cinf",
         between: true,
     },
-    // Echoes: version 2 with animated scale, and version 0. The turn is compared at its keys
+    // Echoes: version 2 and version 0. The turn is compared at its keys
     // only: bone 1's first two keys are so close that their f32 dot product rounds to 1, where
     // the engine's slerp keeps the first key (spec §5.4) while three.js blends, and the
     // Warden's long bones carry that 0.0003 rad to 0.003 units further down.
