@@ -2,7 +2,7 @@
 ANIM, CINF, EVNT, CSKR, CMDL, ANCS and PAK files of Metroid Prime 1 and 2."""
 
 import os
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import Any, Literal, Optional, Union
 
 import numpy as np
@@ -368,7 +368,10 @@ class Pak:
     def find_name(self, name: str) -> Optional[Resource]: ...
     def replace(self, id: int, data: Buffer, compression: Compression = "auto") -> Pak: ...
     def decode_anims(
-        self, mode: DecodeMode = "engine", errors: Literal["raise", "skip"] = "raise"
+        self,
+        mode: DecodeMode = "engine",
+        errors: Literal["raise", "skip"] = "raise",
+        progress: Optional[Callable[[int, int], object]] = None,
     ) -> dict[int, Animation]: ...
     def to_json(self) -> str:
         """What ``retroanim pak list --json`` prints."""
@@ -469,7 +472,11 @@ def verify(
     skeleton: Optional[Cinf] = None,
 ) -> list[Finding]: ...
 def stats(files: Sequence[Buffer], game: Optional[Game] = None) -> Stats: ...
-def extract_characters(paks: Sequence[Pak], in_place: bool = False) -> Extraction: ...
+def extract_characters(
+    paks: Sequence[Pak],
+    in_place: bool = False,
+    progress: Optional[Callable[[int, int], object]] = None,
+) -> Extraction: ...
 def pose(
     anim: Union[Anim, Animation],
     skeleton: Optional[Cinf] = None,

@@ -3,6 +3,7 @@
 use crate::anim::json_loads;
 use crate::errors::guarded;
 use crate::pak::PyPak;
+use crate::progress::Progress;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use retro_anim_gltf::characters::{
@@ -49,14 +50,18 @@ impl PyExtraction {
 /// archive winning, each read as its own game). ``in_place=True`` leaves out the root-motion
 /// bone's channel. A character that cannot be exported is listed in
 /// :attr:`Extraction.failures` instead of raising; the rest are still made, in parallel,
-/// without the GIL.
+/// without the GIL. ``progress``, when given, is called as ``progress(done, total)`` after each
+/// character (from the worker threads, with the GIL held); an exception it raises is raised
+/// when the work is done.
 #[pyfunction]
-#[pyo3(signature = (paks, in_place = false))]
+#[pyo3(signature = (paks, in_place = false, progress = None))]
 pub fn extract_characters(
     py: Python<'_>,
     paks: Vec<PyRef<'_, PyPak>>,
     in_place: bool,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<PyExtraction> {
+    let progress = Progress::new(progress);
     let archives: Vec<(String, retro_anim::pak::Pak)> = paks
         .iter()
         .enumerate()
@@ -69,7 +74,10 @@ pub fn extract_characters(
     let (glbs, report) = guarded(py, || {
         let set = ResourceSet::from_paks(archives);
         let glbs = Mutex::new(Vec::new());
-        let report = extract(&set, list_characters(&set), &options, &|| {}, &|c, glb| {
+        let characters = list_characters(&set);
+        progress.set_total(characters.characters.len());
+        let tick = || progress.tick();
+        let report = extract(&set, characters, &options, &tick, &|c, glb| {
             glbs.lock()
                 .unwrap_or_else(|p| p.into_inner())
                 .push((c.file_name.clone(), glb.to_vec()));
@@ -77,6 +85,7 @@ pub fn extract_characters(
         });
         (glbs.into_inner().unwrap_or_else(|p| p.into_inner()), report)
     })?;
+    progress.finish()?;
     let files = PyDict::new(py);
     // In the index's (character) order, not the order the threads finished in.
     let mut glbs = glbs;

@@ -11,6 +11,7 @@ mod extract;
 mod files;
 mod ops;
 mod pak;
+mod progress;
 mod stats;
 
 use pyo3::prelude::*;

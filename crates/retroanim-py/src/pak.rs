@@ -4,6 +4,7 @@ use crate::anim::{json_loads, Flat, PyAnim};
 use crate::args;
 use crate::errors::{guarded, run, to_py_in, value_error, GilTurns};
 use crate::files::{PyAncs, PyCinf, PyCmdl, PyCskr, PyEvnt, PyFinding};
+use crate::progress::Progress;
 use pyo3::exceptions::PyIndexError;
 use pyo3::prelude::*;
 use pyo3::pybacked::PyBackedBytes;
@@ -240,13 +241,16 @@ impl PyPak {
     /// Decodes every ANIM of the archive (in parallel, without the GIL) into a dict of
     /// resource id → :class:`Animation`. ``errors="raise"`` raises :class:`FormatError`
     /// (naming the resource) at the first ANIM that cannot be read; ``"skip"`` leaves such
-    /// ANIMs out. An id listed twice keeps its first entry.
-    #[pyo3(signature = (mode = "engine", errors = "raise"))]
+    /// ANIMs out. An id listed twice keeps its first entry. ``progress``, when given, is called
+    /// as ``progress(done, total)`` after each ANIM (from the worker threads, with the GIL
+    /// held); an exception it raises is raised when the work is done.
+    #[pyo3(signature = (mode = "engine", errors = "raise", progress = None))]
     fn decode_anims<'py>(
         &self,
         py: Python<'py>,
         mode: &str,
         errors: &str,
+        progress: Option<Py<PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let mode = args::decode_mode(mode)?;
         let skip = match errors {
@@ -258,11 +262,16 @@ impl PyPak {
                 )))
             }
         };
+        let progress = Progress::new(progress);
+        progress.set_total(retro_anim::batch::anim_resources(&self.inner).len());
         let found = guarded(py, || {
             retro_anim::batch::map_anims(&self.inner, mode, |r, a| {
-                (r, a.map(|a| Flat::new(&a, Some(mode))))
+                let flat = a.map(|a| Flat::new(&a, Some(mode)));
+                progress.tick();
+                (r, flat)
             })
         })?;
+        progress.finish()?;
         let out = PyDict::new(py);
         // Building the numpy arrays needs the GIL; on a large archive that would stall the
         // other Python threads for the whole loop.

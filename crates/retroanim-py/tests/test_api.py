@@ -433,6 +433,25 @@ def test_extract_characters_is_the_clis(cli, tmp_path, set_name):
     assert ra.extract_characters([]).files == {}
 
 
+def test_long_batch_calls_report_progress_and_raise_what_it_raises():
+    pak = ra.Pak.from_bytes(read("vectors-character", "characters.pak"))
+    anims = sum(r.type == "ANIM" for r in pak)
+    for call, total in (
+        (lambda p: pak.decode_anims(progress=p), anims),
+        (lambda p: ra.extract_characters([pak], progress=p), 2),
+    ):
+        seen = []
+        call(lambda done, n: seen.append((done, n)))
+        # Called once per item, from whichever thread finished it, counting up to the total.
+        assert sorted(seen) == [(i, total) for i in range(1, total + 1)]
+
+        def stop(done, n):
+            raise KeyError("stop here")
+
+        with pytest.raises(KeyError, match="stop here"):
+            call(stop)
+
+
 def test_gltf_export_and_import_match_the_cli(cli, tmp_path):
     anim_path, cinf_path = DATA / "vectors" / "v2_mf_smooth.anim", DATA / "vectors" / "v2_mf_smooth.cinf"
     anim = ra.Anim.from_bytes(anim_path.read_bytes())
