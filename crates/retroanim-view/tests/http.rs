@@ -98,6 +98,19 @@ fn api(v: &Viewer, rest: &str) -> String {
     format!("/t/{}/{rest}", v.token())
 }
 
+/// The character list the page gets.
+fn characters(v: &Viewer) -> serde_json::Value {
+    serde_json::from_slice(&get(v, &api(v, "api/characters")).body).unwrap()
+}
+
+/// Uploads a vector file under its own name, as a drop on the page does.
+fn upload_vector(v: &Viewer, set: &str, name: &str) -> Answer {
+    let bytes = test_support::vector_bytes(set, name);
+    let host = format!("127.0.0.1:{}", v.port());
+    let target = api(v, &format!("api/upload?name={name}"));
+    request(v.port(), "POST", &target, &host, &bytes)
+}
+
 /// Still serving: the page loads.
 fn alive(v: &Viewer) {
     let a = get(v, &format!("/?token={}", v.token()));
@@ -367,8 +380,7 @@ fn malformed_requests_do_not_stop_the_server() {
 fn the_api_lists_builds_and_parses_uploads() {
     let v = start();
     let host = format!("127.0.0.1:{}", v.port());
-    let list: serde_json::Value =
-        serde_json::from_slice(&get(&v, &api(&v, "api/characters")).body).unwrap();
+    let list = characters(&v);
     let cs = list["characters"].as_array().unwrap();
     assert_eq!(cs.len(), 2);
     assert_eq!(cs[0]["name"], "Humanoid");
@@ -418,18 +430,10 @@ fn the_api_lists_builds_and_parses_uploads() {
 
     // Loose files make one more character, named after the skeleton.
     for name in ["humanoid.cinf", "humanoid_wave.anim"] {
-        let bytes = test_support::vector_bytes("vectors-character", name);
-        let a = request(
-            v.port(),
-            "POST",
-            &api(&v, &format!("api/upload?name={name}")),
-            &host,
-            &bytes,
-        );
+        let a = upload_vector(&v, "vectors-character", name);
         assert_eq!(a.status, 200, "{name}: {}", a.text());
     }
-    let list: serde_json::Value =
-        serde_json::from_slice(&get(&v, &api(&v, "api/characters")).body).unwrap();
+    let list = characters(&v);
     let cs = list["characters"].as_array().unwrap();
     assert_eq!(cs.len(), 3);
     assert_eq!(cs[2]["name"], "humanoid");
@@ -518,8 +522,7 @@ fn events_of_an_animation_reach_the_list() {
         inputs,
     )
     .unwrap();
-    let list: serde_json::Value =
-        serde_json::from_slice(&get(&v, &api(&v, "api/characters")).body).unwrap();
+    let list = characters(&v);
     let c = &list["characters"][0];
     assert_eq!(c["name"], "humanoid");
     let a = &c["animations"][0];
@@ -576,9 +579,7 @@ fn echoes_archives_and_uploads_are_read_as_echoes() {
         ..Inputs::default()
     };
     let v = Viewer::start(&options, both).unwrap();
-    let host = format!("127.0.0.1:{}", v.port());
-    let list: serde_json::Value =
-        serde_json::from_slice(&get(&v, &api(&v, "api/characters")).body).unwrap();
+    let list = characters(&v);
     assert_eq!(list["failures"], serde_json::json!([]));
     let names: Vec<&str> = list["characters"]
         .as_array()
@@ -602,18 +603,10 @@ fn echoes_archives_and_uploads_are_read_as_echoes() {
 
     // Loose Echoes files (one-byte bone ids in the ANIM) make their own character.
     for name in ["warden.cinf", "warden_walk.anim"] {
-        let bytes = test_support::vector_bytes("vectors-echoes-character", name);
-        let a = request(
-            v.port(),
-            "POST",
-            &api(&v, &format!("api/upload?name={name}")),
-            &host,
-            &bytes,
-        );
+        let a = upload_vector(&v, "vectors-echoes-character", name);
         assert_eq!(a.status, 200, "{name}: {}", a.text());
     }
-    let list: serde_json::Value =
-        serde_json::from_slice(&get(&v, &api(&v, "api/characters")).body).unwrap();
+    let list = characters(&v);
     let loose = &list["characters"][4];
     assert_eq!(loose["name"], "warden");
     let id = &loose["animations"][0]["id"];
@@ -628,8 +621,7 @@ fn echoes_archives_and_uploads_are_read_as_echoes() {
         ..Inputs::default()
     };
     let v = Viewer::start(&options, forced).unwrap();
-    let list: serde_json::Value =
-        serde_json::from_slice(&get(&v, &api(&v, "api/characters")).body).unwrap();
+    let list = characters(&v);
     assert_eq!(list["characters"], serde_json::json!([]));
     let failure = list["failures"][0].as_str().unwrap();
     assert!(failure.contains("characters.pak: ANCS"), "{failure}");
