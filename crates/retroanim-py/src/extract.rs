@@ -9,6 +9,7 @@ use pyo3::types::{PyBytes, PyDict};
 use retro_anim_gltf::characters::{
     extract_characters as extract, list_characters, CharacterExportOptions, ResourceSet,
 };
+use std::collections::HashMap;
 use std::sync::Mutex;
 
 /// What :func:`extract_characters` made.
@@ -73,14 +74,14 @@ pub fn extract_characters(
     };
     let (glbs, report) = guarded(py, || {
         let set = ResourceSet::from_paks(archives);
-        let glbs = Mutex::new(Vec::new());
+        let glbs = Mutex::new(HashMap::new());
         let characters = list_characters(&set);
         progress.set_total(characters.characters.len());
         let tick = || progress.tick();
         let report = extract(&set, characters, &options, &tick, &|c, glb| {
             glbs.lock()
                 .unwrap_or_else(|p| p.into_inner())
-                .push((c.file_name.clone(), glb.to_vec()));
+                .insert(c.file_name.clone(), glb.to_vec());
             Ok(())
         });
         (glbs.into_inner().unwrap_or_else(|p| p.into_inner()), report)
@@ -89,19 +90,16 @@ pub fn extract_characters(
     let files = PyDict::new(py);
     // In the index's (character) order, not the order the threads finished in.
     let mut glbs = glbs;
-    glbs.sort_by_key(|(name, _)| {
-        report
-            .characters
-            .iter()
-            .position(|c| &c.character.file_name == name)
-    });
-    for (name, glb) in glbs {
-        files.set_item(name, PyBytes::new(py, &glb))?;
+    for c in &report.characters {
+        if let Some(glb) = glbs.remove(&c.character.file_name) {
+            files.set_item(&c.character.file_name, PyBytes::new(py, &glb))?;
+        }
     }
+    let index_json = report.index_json();
     Ok(PyExtraction {
         files: files.unbind(),
-        index_json: report.index_json(),
-        warnings: report.warnings.clone(),
+        index_json,
         failures: report.failures.iter().map(|f| f.to_string()).collect(),
+        warnings: report.warnings,
     })
 }
