@@ -99,32 +99,12 @@ fn pose_gives_the_mp2_pose_vectors() {
             args.push(t.to_string());
         }
         let got = ok_json(&args);
-        let (gs, ws) = (
-            got["samples"].as_array().unwrap(),
-            expected["samples"].as_array().unwrap(),
+        common::assert_pose_matches(
+            &got,
+            &expected,
+            &["model_rotation", "model_translation"],
+            pose,
         );
-        assert_eq!(gs.len(), ws.len());
-        for (g, w) in gs.iter().zip(ws) {
-            let (gb, wb) = (
-                g["bones"].as_array().unwrap(),
-                w["bones"].as_array().unwrap(),
-            );
-            assert_eq!(gb.len(), wb.len(), "{pose}");
-            for (g, w) in gb.iter().zip(wb) {
-                assert_eq!(g["id"], w["id"]);
-                for key in ["model_rotation", "model_translation"] {
-                    for (a, b) in g[key]
-                        .as_array()
-                        .unwrap()
-                        .iter()
-                        .zip(w[key].as_array().unwrap())
-                    {
-                        let d = (a.as_f64().unwrap() - b.as_f64().unwrap()).abs();
-                        assert!(d <= 1e-6, "{pose} {key}: {a} vs {b}");
-                    }
-                }
-            }
-        }
         checked += 1;
     }
     assert_eq!(checked, 5);

@@ -23,41 +23,17 @@ fn pose_command_matches_the_pose_vectors() {
         assert_eq!(got["cinf"], expected["cinf"]);
         assert_eq!(got["model_space"], expected["model_space"]);
         assert_eq!(got["times"], expected["times"]);
-        let (gs, ws) = (
-            got["samples"].as_array().unwrap(),
-            expected["samples"].as_array().unwrap(),
+        common::assert_pose_matches(
+            &got,
+            &expected,
+            &[
+                "rotation",
+                "translation",
+                "model_rotation",
+                "model_translation",
+            ],
+            name,
         );
-        assert_eq!(gs.len(), ws.len());
-        for (g, w) in gs.iter().zip(ws) {
-            let (gb, wb) = (
-                g["bones"].as_array().unwrap(),
-                w["bones"].as_array().unwrap(),
-            );
-            assert_eq!(gb.len(), wb.len());
-            for (g, w) in gb.iter().zip(wb) {
-                assert_eq!(g["id"], w["id"]);
-                for key in [
-                    "rotation",
-                    "translation",
-                    "model_rotation",
-                    "model_translation",
-                ] {
-                    if w[key].is_null() {
-                        assert!(g[key].is_null(), "{name} {key}");
-                        continue;
-                    }
-                    for (a, b) in g[key]
-                        .as_array()
-                        .unwrap()
-                        .iter()
-                        .zip(w[key].as_array().unwrap())
-                    {
-                        let d = (a.as_f64().unwrap() - b.as_f64().unwrap()).abs();
-                        assert!(d <= 1e-6, "{name} {key}: {a} vs {b}");
-                    }
-                }
-            }
-        }
     }
 }
 

@@ -106,3 +106,41 @@ pub fn failing_report<S: AsRef<OsStr>>(args: &[S]) -> String {
 pub fn text_of(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
+
+/// Checks `retroanim pose` output against a pose vector: the same samples and bones, and each
+/// of `keys` within 1e-6 (null where the vector has null). `what` names the vector in failures.
+pub fn assert_pose_matches(
+    got: &serde_json::Value,
+    want: &serde_json::Value,
+    keys: &[&str],
+    what: &str,
+) {
+    let (gs, ws) = (
+        got["samples"].as_array().expect("samples"),
+        want["samples"].as_array().expect("samples"),
+    );
+    assert_eq!(gs.len(), ws.len(), "{what}");
+    for (g, w) in gs.iter().zip(ws) {
+        let (gb, wb) = (
+            g["bones"].as_array().expect("bones"),
+            w["bones"].as_array().expect("bones"),
+        );
+        assert_eq!(gb.len(), wb.len(), "{what}");
+        for (g, w) in gb.iter().zip(wb) {
+            assert_eq!(g["id"], w["id"], "{what}");
+            for key in keys {
+                let Some(wv) = w[*key].as_array() else {
+                    assert!(g[*key].is_null(), "{what} {key}");
+                    continue;
+                };
+                let gv = g[*key]
+                    .as_array()
+                    .expect("an array where the vector has one");
+                for (a, b) in gv.iter().zip(wv) {
+                    let d = (a.as_f64().expect("number") - b.as_f64().expect("number")).abs();
+                    assert!(d <= 1e-6, "{what} {key}: {a} vs {b}");
+                }
+            }
+        }
+    }
+}
