@@ -66,7 +66,8 @@ pub mod skeleton;
 pub use axis::UpAxis;
 pub use character::{skinned_mesh, CharacterModel, SkinnedMesh, SkinnedPrimitive};
 pub use characters::{
-    export_character_glb, list_characters, CharacterExport, CharacterExportOptions, ResourceSet,
+    export_character_glb, list_characters, Character, CharacterExport, CharacterExportOptions,
+    LooseFiles, ResourceSet,
 };
 pub use counts::DocumentCounts;
 pub use error::ExportError;

@@ -7,7 +7,7 @@ use retro_anim::ancs::Ancs;
 use retro_anim::pak::{FourCC, Pak};
 use retro_anim_gltf::characters::{
     export_character_glb, extract_characters, kind, list_characters, Character, CharacterError,
-    CharacterExportOptions, Clip, MeshKind, ResourceSet,
+    CharacterExportOptions, Clip, LooseFiles, MeshKind, ResourceSet,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -133,27 +133,90 @@ fn loose_files_make_a_character_named_by_their_files() {
     assert_ne!(cinf, walk);
     assert!(set.contains(kind::ANIM, walk));
     assert_eq!(set.source_name(kind::ANIM, walk), "walk.anim");
-    let c = Character {
-        name: "humanoid".into(),
-        file_name: "humanoid.glb".into(),
-        skeleton: cinf,
-        model: cmdl,
-        skin: cskr,
-        animations: Vec::new(),
-        clips: vec![Clip {
-            name: "walk".into(),
-            anim: walk,
-            evnt: None,
-            event_set: None,
-        }],
-        archive: None,
-        animated_scale: true,
+    let files = LooseFiles {
+        skeleton: Some((cinf, "humanoid".into())),
+        model: Some(cmdl),
+        skin: Some(cskr),
+        anims: vec![(walk, "walk".into())],
     };
+    assert_eq!(files.name(), "humanoid");
+    let c = Character::from_loose(&files, "humanoid.glb".into());
+    assert_eq!(
+        c,
+        Character {
+            name: "humanoid".into(),
+            file_name: "humanoid.glb".into(),
+            skeleton: cinf,
+            model: cmdl,
+            skin: cskr,
+            animations: Vec::new(),
+            clips: vec![Clip {
+                name: "walk".into(),
+                anim: walk,
+                evnt: None,
+                event_set: None,
+            }],
+            archive: None,
+            animated_scale: true,
+        }
+    );
     let e = export_character_glb(&set, &c, &CharacterExportOptions::default());
     assert_eq!(e.mesh, MeshKind::Model);
     let glb = e.glb.unwrap();
     assert_eq!(animation_names(&glb), ["walk"]);
     assert_eq!(root_extras(&glb)["skeleton_source"], "humanoid.cinf");
+}
+
+#[test]
+fn files_of_another_game_than_the_skeleton_are_named() {
+    let echoes =
+        |name: &str| std::fs::read(chars("../vectors-echoes-character").join(name)).unwrap();
+    let mut set = ResourceSet::new();
+    let cinf = set.add_file(kind::CINF, "humanoid.cinf".into(), read("humanoid.cinf"));
+    let cmdl = set.add_file(kind::CMDL, "warden.cmdl".into(), echoes("warden.cmdl"));
+    let cskr = set.add_file(kind::CSKR, "humanoid.cskr".into(), read("humanoid.cskr"));
+    let walk = set.add_file(kind::ANIM, "walk.anim".into(), read("humanoid_walk.anim"));
+    let turn = set.add_file(kind::ANIM, "turn.anim".into(), echoes("warden_turn.anim"));
+    let mut files = LooseFiles {
+        skeleton: Some((cinf, "humanoid".into())),
+        model: Some(cmdl),
+        skin: Some(cskr),
+        anims: vec![(walk, "walk".into()), (turn, "turn".into())],
+    };
+    let e = export_character_glb(
+        &set,
+        &Character::from_loose(&files, "h.glb".into()),
+        &CharacterExportOptions::default(),
+    );
+    assert!(e.glb.is_ok());
+    let mixed: Vec<_> = e
+        .warnings
+        .iter()
+        .filter(|w| w.contains("neither game"))
+        .collect();
+    assert_eq!(
+        mixed,
+        [
+            "turn: turn.anim is a Metroid Prime 2: Echoes file, the skeleton \
+             (humanoid.cinf) a Metroid Prime one: neither game plays them together",
+            "humanoid: warden.cmdl is a Metroid Prime 2: Echoes file, the skeleton \
+             (humanoid.cinf) a Metroid Prime one: neither game plays them together",
+        ]
+    );
+    // One game throughout: no such note.
+    files.model = None;
+    files.anims.pop();
+    let e = export_character_glb(
+        &set,
+        &Character::from_loose(&files, "h.glb".into()),
+        &CharacterExportOptions::default(),
+    );
+    assert!(e.glb.is_ok());
+    assert!(
+        e.warnings.iter().all(|w| !w.contains("neither game")),
+        "{:?}",
+        e.warnings
+    );
 }
 
 /// The humanoid's skeleton and one clip as loose files, the clip naming events `evnt`.

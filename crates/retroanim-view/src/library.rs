@@ -11,7 +11,7 @@ use retro_anim::pak::{FourCC, Pak};
 use retro_anim::{Anim, DecodeMode, Game};
 use retro_anim_gltf::characters::{
     error_chain, export_character_glb, kind, list_characters, load_clips, AnimationInfo, Character,
-    CharacterExport, CharacterExportOptions, Clip, FileNames, ResourceSet,
+    CharacterExport, CharacterExportOptions, FileNames, LooseFiles, ResourceSet,
 };
 use serde_json::{json, Value};
 use std::fmt;
@@ -133,16 +133,6 @@ fn check(file: &NamedFile, kind: FileKind, game: Option<Game>) -> Result<Parsed,
     Ok(Parsed::Loose(kind, game))
 }
 
-/// The loose files, as one character.
-#[derive(Debug, Default)]
-struct Loose {
-    skeleton: Option<(u32, String)>,
-    model: Option<u32>,
-    skin: Option<u32>,
-    /// ANIM id, clip name.
-    anims: Vec<(u32, String)>,
-}
-
 /// A file's name without its folders and extension.
 fn stem(name: &str) -> String {
     let base = name.rsplit(['/', '\\']).next().unwrap_or(name);
@@ -157,7 +147,7 @@ pub(crate) struct Library {
     /// The game every file is read as ([`Inputs::game`]); None: each file's own.
     game: Option<Game>,
     set: ResourceSet,
-    loose: Loose,
+    loose: LooseFiles,
     characters: Vec<Character>,
     failures: Vec<String>,
     /// Bumped on every change, so the page knows its list is stale.
@@ -178,7 +168,7 @@ impl Library {
         let mut lib = Library {
             game: inputs.game,
             set: ResourceSet::new(),
-            loose: Loose::default(),
+            loose: LooseFiles::default(),
             characters: Vec::new(),
             failures: Vec::new(),
             generation: 0,
@@ -239,36 +229,14 @@ impl Library {
         let listed = list_characters(&self.set);
         self.failures = listed.failures.iter().map(|f| f.to_string()).collect();
         self.characters = listed.characters;
-        let l = &self.loose;
-        if l.skeleton.is_some() || !l.anims.is_empty() || l.model.is_some() || l.skin.is_some() {
-            let name = l
-                .skeleton
-                .as_ref()
-                .map_or_else(|| "loose files".to_string(), |(_, s)| s.clone());
+        if !self.loose.is_empty() {
             let mut names = FileNames::default();
             for c in &self.characters {
                 names.next(&c.name);
             }
-            self.characters.push(Character {
-                file_name: names.next(&name),
-                name,
-                skeleton: l.skeleton.as_ref().map_or(0, |(id, _)| *id),
-                model: l.model.unwrap_or(0),
-                skin: l.skin.unwrap_or(0),
-                animations: Vec::new(),
-                clips: l
-                    .anims
-                    .iter()
-                    .map(|(id, n)| Clip {
-                        name: n.clone(),
-                        anim: *id,
-                        evnt: None,
-                        event_set: None,
-                    })
-                    .collect(),
-                archive: None,
-                animated_scale: true,
-            });
+            let file_name = names.next(&self.loose.name());
+            self.characters
+                .push(Character::from_loose(&self.loose, file_name));
         }
         self.generation += 1;
         self.listing = None;

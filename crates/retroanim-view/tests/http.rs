@@ -612,6 +612,28 @@ fn echoes_archives_and_uploads_are_read_as_echoes() {
     let id = &loose["animations"][0]["id"];
     let g = get(&v, &api(&v, &format!("api/glb?character=4&anim={id}")));
     assert_eq!(g.status, 200, "{}", g.text());
+    assert_eq!(g.header("x-retroanim-problems"), Some("[]"));
+    // A Metroid Prime animation dropped beside them plays, and its GLB says the games differ.
+    let a = upload_vector(&v, "vectors-character", "humanoid_wave.anim");
+    assert_eq!(a.status, 200, "{}", a.text());
+    let list = characters(&v);
+    let wave = &list["characters"][4]["animations"][1];
+    assert_eq!(wave["name"], "humanoid_wave");
+    let g = get(
+        &v,
+        &api(&v, &format!("api/glb?character=4&anim={}", wave["id"])),
+    );
+    assert_eq!(g.status, 200, "{}", g.text());
+    let problems: Vec<String> =
+        serde_json::from_str(g.header("x-retroanim-problems").unwrap()).unwrap();
+    assert!(
+        problems.contains(
+            &"humanoid_wave: humanoid_wave.anim is a Metroid Prime file, the skeleton \
+              (warden.cinf) a Metroid Prime 2: Echoes one: neither game plays them together"
+                .to_string()
+        ),
+        "{problems:?}"
+    );
     alive(&v);
 
     // Told Metroid Prime, the Echoes archive's LZO blocks do not inflate: named, not hidden.

@@ -179,6 +179,65 @@ impl Character {
     }
 }
 
+/// Files that are in no archive, played as one character: the ids [`ResourceSet::add_file`]
+/// gave them, with the names their clips and the character take.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct LooseFiles {
+    /// The CINF's id and the character's name (its file's stem, say).
+    pub skeleton: Option<(u32, String)>,
+    /// The CMDL's id.
+    pub model: Option<u32>,
+    /// The CSKR's id.
+    pub skin: Option<u32>,
+    /// Each ANIM's id and clip name, in the order they are exported.
+    pub anims: Vec<(u32, String)>,
+}
+
+impl LooseFiles {
+    /// Whether no file is there.
+    pub fn is_empty(&self) -> bool {
+        self.skeleton.is_none()
+            && self.model.is_none()
+            && self.skin.is_none()
+            && self.anims.is_empty()
+    }
+
+    /// The character's name: the skeleton's, or `"loose files"` without one.
+    pub fn name(&self) -> String {
+        self.skeleton
+            .as_ref()
+            .map_or_else(|| "loose files".to_string(), |(_, s)| s.clone())
+    }
+}
+
+impl Character {
+    /// The loose files as one character, named [`LooseFiles::name`] (without a skeleton its
+    /// export fails, naming the missing CINF). Nothing says whether the engine applies scale
+    /// channels, so they are kept.
+    pub fn from_loose(files: &LooseFiles, file_name: String) -> Self {
+        Character {
+            name: files.name(),
+            file_name,
+            skeleton: files.skeleton.as_ref().map_or(0, |(id, _)| *id),
+            model: files.model.unwrap_or(0),
+            skin: files.skin.unwrap_or(0),
+            animations: Vec::new(),
+            clips: files
+                .anims
+                .iter()
+                .map(|(id, name)| Clip {
+                    name: name.clone(),
+                    anim: *id,
+                    evnt: None,
+                    event_set: None,
+                })
+                .collect(),
+            archive: None,
+            animated_scale: true,
+        }
+    }
+}
+
 /// The characters of a [`ResourceSet`] and the ANCS resources that could not be read.
 #[derive(Debug, Default)]
 pub struct CharacterSet {
