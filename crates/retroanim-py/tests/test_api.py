@@ -497,6 +497,27 @@ def test_skinned_character_export():
     assert doc["meshes"] and doc["skins"][0]["joints"]
 
 
+def test_export_names_files_of_another_game_than_the_skeleton():
+    s, e = "vectors-character", "vectors-echoes-character"
+    humanoid = ra.Cinf.from_bytes(read(s, "humanoid.cinf"))
+    with pytest.warns(UserWarning) as caught:
+        ra.export_gltf(
+            [ra.Anim.from_bytes(read(s, "humanoid_walk.anim")), ra.Anim.from_bytes(read(e, "warden_turn.anim"))],
+            humanoid,
+            names=["walk", "turn"],
+            model=ra.Cmdl.from_bytes(read(e, "warden.cmdl")),
+            skin=ra.Cskr.from_bytes(read(s, "humanoid.cskr")),
+        )
+    mixed = [str(w.message) for w in caught if "neither game" in str(w.message)]
+    echoes_on_prime = "is a Metroid Prime 2: Echoes file, the skeleton a Metroid Prime one: neither game plays them together"
+    assert mixed == [f"turn {echoes_on_prime}", f"model: the model {echoes_on_prime}"]
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ra.export_gltf(ra.Anim.from_bytes(read(s, "humanoid_walk.anim")), humanoid)
+
+
 def test_arguments_and_errors():
     data = read("vectors", "v2_spec_example.anim")
     with pytest.raises(ValueError, match="game"):

@@ -1,8 +1,6 @@
 //! One character's GLB: its skeleton, its model (or the bone mesh) and its clips.
 
-use super::{
-    kind, load_clips, AnimationInfo, Character, CharacterError, Failure, LoadedClip, ResourceSet,
-};
+use super::{kind, load_clips, AnimationInfo, Character, CharacterError, Failure, ResourceSet};
 use crate::{
     export_character, skinned_mesh, AnimationSource, CharacterModel, EventSource, ExportOptions,
     Sampling, UpAxis,
@@ -10,7 +8,7 @@ use crate::{
 use retro_anim::cinf::Cinf;
 use retro_anim::cmdl::Cmdl;
 use retro_anim::cskr::Cskr;
-use retro_anim::{DecodeMode, Game};
+use retro_anim::DecodeMode;
 
 /// Which mesh a character's GLB got.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -94,42 +92,6 @@ fn load_model(set: &ResourceSet, c: &Character) -> Result<Option<(Cmdl, Cskr)>, 
     Ok(Some((cmdl, cskr)))
 }
 
-/// A note for each file of another game than the skeleton's (loose files or archives of both
-/// games side by side): the export reads each as its own game and poses it the skeleton's way,
-/// which no engine does, so what it shows is not what either game would.
-fn mixed_games(set: &ResourceSet, c: &Character, clips: &[LoadedClip]) -> Vec<String> {
-    let Some(skeleton) = set.game_of(kind::CINF, c.skeleton) else {
-        return Vec::new();
-    };
-    let on = |what: String, game: Game| {
-        format!(
-            "{what} is a {} file, the skeleton ({}) a {} one: neither game plays them together",
-            game.title(),
-            set.source_name(kind::CINF, c.skeleton),
-            skeleton.title(),
-        )
-    };
-    let mut notes: Vec<String> = clips
-        .iter()
-        .filter_map(|k| {
-            let game = set.game_of(kind::ANIM, k.clip.anim)?;
-            (game != skeleton).then(|| {
-                let source = set.source_name(kind::ANIM, k.clip.anim);
-                on(format!("{}: {source}", k.clip.name), game)
-            })
-        })
-        .collect();
-    for (fourcc, id) in [(kind::CMDL, c.model), (kind::CSKR, c.skin)] {
-        if let Some(game) = set.game_of(fourcc, id).filter(|&g| g != skeleton) {
-            notes.push(on(
-                format!("{}: {}", c.name, set.source_name(fourcc, id)),
-                game,
-            ));
-        }
-    }
-    notes
-}
-
 /// One GLB for one character: its skeleton, its model (or the bone mesh) and its clips.
 pub fn export_character_glb(
     set: &ResourceSet,
@@ -139,7 +101,7 @@ pub fn export_character_glb(
     let c = character;
     let (clips, mut failures) = load_clips(set, c, options.decode_mode, options.only.as_deref());
     let animations = clips.iter().map(AnimationInfo::of).collect();
-    let mut warnings = mixed_games(set, c, &clips);
+    let mut warnings = Vec::new();
     let mut mesh = MeshKind::Bones;
     let glb = set
         .parse(kind::CINF, c.skeleton, Cinf::parse)

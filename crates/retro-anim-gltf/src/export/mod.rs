@@ -18,7 +18,7 @@ use retro_anim::animation::Animation;
 use retro_anim::cinf::Cinf;
 use retro_anim::cskr::skin_origin_for;
 use retro_anim::evnt::Evnt;
-use retro_anim::DecodeMode;
+use retro_anim::{DecodeMode, Game};
 use retro_anim::{Quat, Vec3};
 use serde_json::{json, Value};
 use std::collections::HashSet;
@@ -168,6 +168,53 @@ struct Track {
     scales: Option<Vec<Vec3>>,
 }
 
+/// A note for each file of another game than the skeleton's (loose files of both games, say):
+/// each is read as its own game and posed the skeleton's way, which neither game does.
+fn mixed_games(
+    cinf: &Cinf,
+    model: Option<&CharacterModel<'_>>,
+    animations: &[AnimationSource<'_>],
+    options: &ExportOptions,
+) -> Vec<String> {
+    let skeleton = match &options.skeleton_source {
+        Some(s) => format!("the skeleton ({s})"),
+        None => "the skeleton".to_string(),
+    };
+    let note = |what: String, game: Game| {
+        format!(
+            "{what} is a {} file, {skeleton} a {} one: neither game plays them together",
+            game.title(),
+            cinf.game.title()
+        )
+    };
+    let mut notes: Vec<String> = animations
+        .iter()
+        .filter(|a| a.animation.game != cinf.game)
+        .map(|a| {
+            let what = if a.source.is_empty() || a.source == a.name {
+                a.name.clone()
+            } else {
+                format!("{}: {}", a.name, a.source)
+            };
+            note(what, a.animation.game)
+        })
+        .collect();
+    if let Some(m) = model {
+        for (game, source, what) in [
+            (m.cmdl.game, m.model_source, "the model"),
+            (m.cskr.game(), m.skin_source, "the skin"),
+        ] {
+            if game != cinf.game {
+                notes.push(note(
+                    format!("{}: {}", m.name, source.unwrap_or(what)),
+                    game,
+                ));
+            }
+        }
+    }
+    notes
+}
+
 /// Builds the document: one joint node per CINF bone (named from the CINF, rest translation
 /// `origin − parent origin`, identity rotation), a skin whose inverse bind matrices undo the
 /// rest positions, the bone mesh, and one animation per entry of `animations`.
@@ -202,7 +249,7 @@ pub fn export_character(
         joints: &joints,
         nodes: Vec::new(),
         options,
-        warnings: Vec::new(),
+        warnings: mixed_games(cinf, model, animations, options),
     };
     b.root.asset.generator = Some(format!("retro-anim-gltf {}", env!("CARGO_PKG_VERSION")));
     // Joint nodes first, so node i is joint i.
