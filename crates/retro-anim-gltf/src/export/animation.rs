@@ -70,12 +70,17 @@ impl Builder<'_> {
                 ));
                 continue;
             }
+            let in_place = c.bone_id == root_bone && self.options.in_place;
             if c.bone_id == root_bone {
-                if self.options.in_place {
-                    root_motion = "left out (in place): the root-motion bone keeps its rest pose";
-                    continue;
-                }
-                root_motion = "exported as the root-motion bone's own channels";
+                root_motion = if in_place {
+                    "left out (in place): the root-motion bone keeps its rest pose"
+                } else {
+                    "exported as the root-motion bone's own channels"
+                };
+            }
+            // In place the root's scale stays: the engine scales its children's offsets by it.
+            if in_place && c.scales.is_none() {
+                continue;
             }
             let Some(&joint) = index.get(&c.bone_id) else {
                 self.warnings.push(format!(
@@ -85,7 +90,13 @@ impl Builder<'_> {
                 continue;
             };
             let c = sanitize(c, &name, &mut fixes)?;
-            tracks.push(self.track(anim, &c, joint, &times, &name));
+            let mut track = self.track(anim, &c, joint, &times, &name);
+            if in_place {
+                track.rotations.clear();
+                track.translations = None;
+                track.scale_only = true;
+            }
+            tracks.push(track);
         }
         if times.is_empty() {
             self.warnings.push(format!(
@@ -116,7 +127,9 @@ impl Builder<'_> {
                     });
                 }
             }
-            t.rotations.resize(times.len(), IDENTITY);
+            if !t.scale_only {
+                t.rotations.resize(times.len(), IDENTITY);
+            }
             if let Some(tr) = &mut t.translations {
                 // The core's sampler reads a missing translation key as zero; so do we.
                 tr.resize(times.len(), [0.0; 3]);
@@ -149,6 +162,7 @@ impl Builder<'_> {
                 rotations: vec![IDENTITY; times.len()],
                 translations: None,
                 scales: None,
+                scale_only: false,
             });
         }
         let axis = self.options.up_axis;
@@ -161,24 +175,26 @@ impl Builder<'_> {
         let mut samplers = Vec::new();
         let mut channels = Vec::new();
         for t in &tracks_ok {
-            // Blends of unit keys are unit within rounding; stored keys pass through unchanged.
-            let mut q: Vec<Quat> = t
-                .rotations
-                .iter()
-                .map(|&q| normalize(q).unwrap_or(IDENTITY))
-                .collect();
-            enforce_continuity(&mut q);
-            let out: Vec<[f32; 4]> = q.iter().map(|&q| axis.rotation(q)).collect();
-            let output = self.bin.floats(&mut self.root, &out, Use::Other, false);
             let node = self.nodes[t.joint];
-            push_channel(
-                &mut samplers,
-                &mut channels,
-                input,
-                output,
-                node,
-                json::animation::Property::Rotation,
-            );
+            if !t.scale_only {
+                // Blends of unit keys are unit within rounding; stored keys pass through unchanged.
+                let mut q: Vec<Quat> = t
+                    .rotations
+                    .iter()
+                    .map(|&q| normalize(q).unwrap_or(IDENTITY))
+                    .collect();
+                enforce_continuity(&mut q);
+                let out: Vec<[f32; 4]> = q.iter().map(|&q| axis.rotation(q)).collect();
+                let output = self.bin.floats(&mut self.root, &out, Use::Other, false);
+                push_channel(
+                    &mut samplers,
+                    &mut channels,
+                    input,
+                    output,
+                    node,
+                    json::animation::Property::Rotation,
+                );
+            }
             let vectors = [
                 (
                     &t.translations,
@@ -254,10 +270,11 @@ impl Builder<'_> {
     /// Turns the engine's MP2 scales into glTF's: in glTF a child inherits its parent's scale,
     /// while the engine scales only a bone's own matrix and its children's offsets (spec §9.3).
     /// So each joint's file scale is its own over its parent's, `s_i ⊘ s_p` (joints under a
-    /// scaled parent get a scale channel even without one of their own), which reproduces the
-    /// engine's bones exactly when a scaled parent's scale is uniform. Returns the extras note,
-    /// or `None` when the animation has no scale.
-    fn file_scales(&mut self, tracks: &mut [Track], keys: usize, name: &str) -> Option<String> {
+    /// scaled parent get a scale channel even without one of their own, and bones the file
+    /// does not animate a scale-only one), which reproduces the engine's bones exactly when a
+    /// scaled parent's scale is uniform. Returns the extras note, or `None` when the animation
+    /// has no scale.
+    fn file_scales(&mut self, tracks: &mut Vec<Track>, keys: usize, name: &str) -> Option<String> {
         if tracks.iter().all(|t| t.scales.is_none()) {
             return None;
         }
@@ -286,6 +303,27 @@ impl Builder<'_> {
                     .map(|(s, p)| [s[0] / p[0], s[1] / p[1], s[2] / p[2]])
                     .collect(),
             );
+        }
+        // A bone the file does not animate has scale 1 under its scaled parent: in glTF it needs
+        // the parent's inverse, on a scale-only track.
+        let tracked: HashSet<usize> = tracks.iter().map(|t| t.joint).collect();
+        for (j, joint) in self.joints.iter().enumerate() {
+            let Some(ps) = joint.parent.and_then(|p| by_joint.get(&p)) else {
+                continue;
+            };
+            if !tracked.contains(&j) {
+                tracks.push(Track {
+                    joint: j,
+                    rotations: Vec::new(),
+                    translations: None,
+                    scales: Some(
+                        ps.iter()
+                            .map(|p| [1.0 / p[0], 1.0 / p[1], 1.0 / p[2]])
+                            .collect(),
+                    ),
+                    scale_only: true,
+                });
+            }
         }
         if !sheared.is_empty() {
             self.warnings.push(format!(
@@ -320,6 +358,7 @@ impl Builder<'_> {
                     .scales
                     .as_ref()
                     .map(|t| t.iter().take(times.len()).copied().collect()),
+                scale_only: false,
             },
             Sampling::EveryFrame => {
                 let mut undefined = 0usize;
@@ -359,6 +398,7 @@ impl Builder<'_> {
                             .map(|s| s.scale.unwrap_or([1.0; 3]))
                             .collect()
                     }),
+                    scale_only: false,
                 }
             }
         }

@@ -166,6 +166,9 @@ struct Track {
     translations: Option<Vec<Vec3>>,
     /// The engine's local scale of the bone (MP2), one per key.
     scales: Option<Vec<Vec3>>,
+    /// Only the scale is exported (an in-place root, or a bone the file leaves alone under a
+    /// scaled parent); `rotations` is empty.
+    scale_only: bool,
 }
 
 /// A note for each file of another game than the skeleton's (loose files of both games, say):

@@ -1,0 +1,211 @@
+//! Random animations of both games through glTF: every channel the file animates comes back
+//! from a default export, rotations bit for bit (up to sign), translations exactly, Echoes
+//! scales to float rounding, and bones it leaves alone stay unanimated; and at the keys the
+//! file's joints sit where the engine's pose puts them, Echoes' uniform scales included.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+use proptest::prelude::*;
+use retro_anim::animation::{Animation, Channel};
+use retro_anim::cinf::Cinf;
+use retro_anim::pose::{PoseMode, PoseOptions, Rig};
+use retro_anim::{DecodeMode, Game, Quat, Vec3};
+use retro_anim_gltf::import::{import, ImportOptions};
+use retro_anim_gltf::{export, AnimationSource, ExportOptions, UpAxis};
+use std::sync::OnceLock;
+
+/// The Metroid Prime humanoid and the Echoes Warden.
+fn skeleton(game: Game) -> &'static Cinf {
+    static CINFS: OnceLock<[Cinf; 2]> = OnceLock::new();
+    let [mp1, mp2] = CINFS.get_or_init(|| {
+        let read =
+            |set, name, game| Cinf::parse(&test_support::vector_bytes(set, name), game).unwrap();
+        [
+            read("vectors-character", "humanoid.cinf", Game::Mp1),
+            read("vectors-echoes-character", "warden.cinf", Game::Mp2),
+        ]
+    });
+    match game {
+        Game::Mp1 => mp1,
+        Game::Mp2 => mp2,
+    }
+}
+
+fn unit_quat() -> impl Strategy<Value = Quat> {
+    // Near 180° (w ≈ 0) and near the identity as well as anywhere.
+    prop_oneof![
+        prop::array::uniform4(-1.0f32..1.0),
+        (prop::array::uniform3(-1.0f32..1.0), -1e-3f32..1e-3)
+            .prop_map(|(v, w)| [w, v[0], v[1], v[2]]),
+        prop::array::uniform3(-1e-2f32..1e-2).prop_map(|v| [1.0, v[0], v[1], v[2]]),
+    ]
+    .prop_filter_map("zero", |q| {
+        let n = q.iter().map(|c| c * c).sum::<f32>().sqrt();
+        (n > 1e-3).then(|| q.map(|c| c / n))
+    })
+}
+
+/// One channel's tracks over `keys` keys: a translation track and (Echoes) a scale track when
+/// asked, a uniform scale per key.
+fn channel(keys: usize, translated: bool, scaled: bool) -> impl Strategy<Value = Channel> {
+    let rotations = prop::collection::vec(unit_quat(), keys);
+    let translations = prop::collection::vec(prop::array::uniform3(-50.0f32..50.0), keys);
+    let scales = prop::collection::vec(0.25f32..4.0, keys);
+    (rotations, translations, scales).prop_map(move |(r, t, s)| Channel {
+        rotations: r,
+        translations: translated.then_some(t),
+        scales: scaled.then(|| s.iter().map(|&v| [v; 3]).collect::<Vec<Vec3>>()),
+        ..Channel::default()
+    })
+}
+
+/// A version 0 animation of `game` on a random set of its skeleton's bones (Echoes: the first
+/// C joints, as its channels are), every frame keyed.
+fn animation() -> impl Strategy<Value = Animation> {
+    (
+        prop_oneof![Just(Game::Mp1), Just(Game::Mp2)],
+        2usize..10,
+        prop_oneof![
+            Just(1.0f32 / 30.0),
+            Just(1.0f32 / 60.0),
+            Just(1.0f32 / 24.0)
+        ],
+        any::<u64>(),
+    )
+        .prop_flat_map(|(game, keys, interval, pick)| {
+            let cinf = skeleton(game);
+            let ids: Vec<u32> = match game {
+                Game::Mp1 => cinf
+                    .build_order
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| pick >> (i % 64) & 1 == 1 || *i == 0)
+                    .map(|(_, &id)| id)
+                    .collect(),
+                Game::Mp2 => (0..=(pick % cinf.bones.len() as u64) as u32).collect(),
+            };
+            let channels: Vec<_> = ids
+                .iter()
+                .enumerate()
+                .map(|(n, _)| {
+                    let bits = pick.rotate_left(n as u32 * 2);
+                    channel(keys, bits & 1 == 1, game == Game::Mp2 && bits & 2 == 2)
+                })
+                .collect();
+            (Just((game, keys, interval, ids)), channels)
+        })
+        .prop_map(|((game, keys, interval, ids), channels)| Animation {
+            game,
+            format_version: 0,
+            duration: interval * (keys - 1) as f32,
+            interval,
+            root_bone_id: game.root_bone(),
+            frames: (0..keys as u32).collect(),
+            channels: ids
+                .into_iter()
+                .zip(channels)
+                .map(|(bone_id, c)| Channel { bone_id, ..c })
+                .collect(),
+            ..Animation::default()
+        })
+}
+
+fn glb(anim: &Animation, in_place: bool) -> Vec<u8> {
+    let src = AnimationSource {
+        name: "clip".into(),
+        source: "clip.anim".into(),
+        animation: anim,
+        decode_mode: DecodeMode::Engine,
+        events: None,
+    };
+    let options = ExportOptions {
+        in_place,
+        ..ExportOptions::default()
+    };
+    export(skeleton(anim.game), &[src], &options)
+        .unwrap()
+        .to_glb()
+        .unwrap()
+}
+
+fn no_files(uri: &str) -> Result<Vec<u8>, String> {
+    Err(format!("{uri}: no files in this test"))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: test_support::proptest_cases(96),
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn every_channel_comes_back_from_a_default_export(anim in animation()) {
+        let cinf = skeleton(anim.game);
+        let glb = glb(&anim, false);
+        let back = import(&glb, &no_files, cinf, &ImportOptions::default()).unwrap().remove(0);
+        let back = back.animation;
+        prop_assert_eq!(back.game, anim.game);
+        prop_assert_eq!(&back.frames, &anim.frames);
+        for ch in &anim.channels {
+            let got = back.channel(ch.bone_id);
+            prop_assert!(got.is_some(), "bone {} lost", ch.bone_id);
+            let got = got.unwrap();
+            for (k, (q, want)) in got.rotations.iter().zip(&ch.rotations).enumerate() {
+                prop_assert!(
+                    q == want || *q == want.map(|c| -c),
+                    "bone {} key {}: {:?} vs {:?}", ch.bone_id, k, q, want
+                );
+            }
+            prop_assert_eq!(&got.translations, &ch.translations, "bone {}", ch.bone_id);
+            match (&ch.scales, &got.scales) {
+                (None, None) => {}
+                (Some(want), Some(have)) => {
+                    for (k, (w, h)) in want.iter().zip(have).enumerate() {
+                        for j in 0..3 {
+                            prop_assert!(
+                                (w[j] - h[j]).abs() <= 2.0 * f32::EPSILON * w[j].abs(),
+                                "bone {} key {}: scale {:?} vs {:?}", ch.bone_id, k, h, w
+                            );
+                        }
+                    }
+                }
+                (w, h) => prop_assert!(false, "bone {}: scale {:?} came back as {:?}", ch.bone_id, w, h),
+            }
+        }
+        // Bones the file leaves alone come back unanimated: identity, no translation or scale.
+        for got in back.channels.iter().filter(|c| anim.channel(c.bone_id).is_none()) {
+            prop_assert!(
+                got.rotations.iter().all(|q| *q == [1.0, 0.0, 0.0, 0.0]),
+                "bone {} gained a rotation", got.bone_id
+            );
+            prop_assert!(got.translations.is_none(), "bone {} gained a translation", got.bone_id);
+            prop_assert!(got.scales.is_none(), "bone {} gained a scale", got.bone_id);
+        }
+    }
+
+    #[test]
+    fn joints_sit_where_the_engine_puts_them_at_the_keys(anim in animation(), in_place: bool) {
+        let path = test_support::out_dir("roundtrip-random").join("clip.glb");
+        std::fs::write(&path, glb(&anim, in_place)).unwrap();
+        let times: Vec<f32> = anim.frames.iter().map(|&f| f as f32 * anim.interval).collect();
+        let file = test_support::gltf_skin::joint_positions(&path, "clip", &times);
+        let rig = Rig::new(skeleton(anim.game));
+        // In place, the root-motion bone stays where the engine poses it; else it moves.
+        let mode = if in_place { PoseMode::Engine } else { PoseMode::Baked };
+        let options = PoseOptions { mode, ..PoseOptions::default() };
+        for (&t, joints) in times.iter().zip(&file) {
+            let pose = rig.pose(&anim, t, &options);
+            prop_assert_eq!(pose.len(), joints.len());
+            for (b, (_, p)) in pose.iter().zip(joints) {
+                let p = UpAxis::Y.position_to_model([p[0] as f32, p[1] as f32, p[2] as f32]);
+                let want = b.model_translation_scaled;
+                let reach = want.iter().fold(1.0f32, |m, c| m.max(c.abs()));
+                for k in 0..3 {
+                    prop_assert!(
+                        (p[k] - want[k]).abs() <= 2e-5 * reach,
+                        "t={} bone {}: {:?} vs {:?}", t, b.id, p, want
+                    );
+                }
+            }
+        }
+    }
+}
