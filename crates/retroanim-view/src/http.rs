@@ -19,7 +19,7 @@ use crate::NamedFile;
 use base64::Engine as _;
 use bytes::Bytes;
 use http_body_util::{BodyExt, Full, LengthLimitError, Limited};
-use hyper::body::Incoming;
+use hyper::body::Body;
 use hyper::header::{HeaderValue, CONTENT_LENGTH, HOST};
 use hyper::http::request::Parts;
 use hyper::{Method, Request, Response, StatusCode};
@@ -225,7 +225,11 @@ type Work = Box<dyn FnOnce(&Shared) -> Reply + Send>;
 
 /// Answers one request. Real work (listing, GLBs, parsing uploads) runs on the blocking pool;
 /// a panic there becomes a 500 and the server goes on.
-pub(crate) async fn handle(shared: Arc<Shared>, req: Request<Incoming>) -> Reply {
+pub(crate) async fn handle<B>(shared: Arc<Shared>, req: Request<B>) -> Reply
+where
+    B: Body<Data = Bytes>,
+    B::Error: std::error::Error + Send + Sync + 'static,
+{
     let (parts, body) = req.into_parts();
     let work: Work = match route(&shared, &parts) {
         Route::Refuse(r) => return r,

@@ -25,6 +25,8 @@
 #![warn(missing_docs)]
 
 mod assets;
+#[cfg(feature = "fuzzing")]
+pub mod fuzzing;
 mod http;
 mod library;
 
