@@ -1,16 +1,21 @@
 //! Random animations of both games through glTF: every channel the file animates comes back
 //! from a default export, rotations bit for bit (up to sign), translations exactly, Echoes
 //! scales to float rounding, and bones it leaves alone stay unanimated; and at the keys the
-//! file's joints sit where the engine's pose puts them, Echoes' uniform scales included.
+//! file's joints sit where the engine's pose puts them, Echoes' uniform scales included, and
+//! the character's own mesh is skinned where the engine skins it.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
 use proptest::prelude::*;
 use retro_anim::animation::{Animation, Channel};
 use retro_anim::cinf::Cinf;
+use retro_anim::cmdl::Cmdl;
+use retro_anim::cskr::{bone_transforms, Cskr};
 use retro_anim::pose::{PoseMode, PoseOptions, Rig};
 use retro_anim::{DecodeMode, Game, Quat, Vec3};
 use retro_anim_gltf::import::{import, ImportOptions};
-use retro_anim_gltf::{export, AnimationSource, ExportOptions, UpAxis};
+use retro_anim_gltf::{
+    export, export_character, AnimationSource, CharacterModel, ExportOptions, UpAxis,
+};
 use std::sync::OnceLock;
 
 /// The Metroid Prime humanoid and the Echoes Warden.
@@ -22,6 +27,32 @@ fn skeleton(game: Game) -> &'static Cinf {
         [
             read("vectors-character", "humanoid.cinf", Game::Mp1),
             read("vectors-echoes-character", "warden.cinf", Game::Mp2),
+        ]
+    });
+    match game {
+        Game::Mp1 => mp1,
+        Game::Mp2 => mp2,
+    }
+}
+
+/// The humanoid's and the Warden's model and skin.
+fn model(game: Game) -> &'static (Cmdl, Cskr) {
+    static MODELS: OnceLock<[(Cmdl, Cskr); 2]> = OnceLock::new();
+    let [mp1, mp2] = MODELS.get_or_init(|| {
+        let read = |set, name: &str, game| {
+            let cmdl = Cmdl::parse(
+                &test_support::vector_bytes(set, &format!("{name}.cmdl")),
+                game,
+            );
+            let cskr = Cskr::parse(
+                &test_support::vector_bytes(set, &format!("{name}.cskr")),
+                game,
+            );
+            (cmdl.unwrap(), cskr.unwrap())
+        };
+        [
+            read("vectors-character", "humanoid", Game::Mp1),
+            read("vectors-echoes-character", "warden", Game::Mp2),
         ]
     });
     match game {
@@ -204,6 +235,62 @@ proptest! {
                         (p[k] - want[k]).abs() <= 2e-5 * reach,
                         "t={} bone {}: {:?} vs {:?}", t, b.id, p, want
                     );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_model_is_skinned_where_the_engine_skins_it_at_the_keys(
+        mut anim in animation(),
+        in_place: bool,
+    ) {
+        // The engine's skinning reference (`Cskr::skin_positions`) has no animated scale.
+        for c in &mut anim.channels {
+            c.scales = None;
+        }
+        let cinf = skeleton(anim.game);
+        let (cmdl, cskr) = model(anim.game);
+        let character = CharacterModel {
+            cmdl,
+            cskr,
+            name: "model",
+            model_source: None,
+            skin_source: None,
+        };
+        let src = AnimationSource {
+            name: "clip".into(),
+            source: "clip.anim".into(),
+            animation: &anim,
+            decode_mode: DecodeMode::Engine,
+            events: None,
+        };
+        let options = ExportOptions { in_place, ..ExportOptions::default() };
+        let doc = export_character(cinf, Some(&character), &[src], &options).unwrap();
+        let path = test_support::out_dir("roundtrip-random-skin").join("skinned.glb");
+        std::fs::write(&path, doc.to_glb().unwrap()).unwrap();
+        let times: Vec<f32> = anim.frames.iter().map(|&f| f as f32 * anim.interval).collect();
+        let skinned = test_support::gltf_skin::skin_glb(&path, "clip", &times);
+        let surfaces = test_support::gltf_skin::drawn_surfaces(cmdl);
+        prop_assert!(!surfaces.is_empty() && skinned.len() == surfaces.len());
+        let rig = Rig::new(cinf);
+        let mode = if in_place { PoseMode::Engine } else { PoseMode::Baked };
+        let options = PoseOptions { mode, ..PoseOptions::default() };
+        for (ti, &t) in times.iter().enumerate() {
+            let bones = bone_transforms(&rig.pose(&anim, t, &options));
+            let engine = cskr.skin_positions(&cmdl.positions, cinf, &bones);
+            for (prim, surface) in skinned.iter().zip(&surfaces) {
+                for (v, sv) in prim.iter().zip(&surface.vertices) {
+                    let p = &v.posed[ti];
+                    let got = UpAxis::Y.position_to_model([p[0] as f32, p[1] as f32, p[2] as f32]);
+                    let want = engine[sv.position_index as usize];
+                    let reach = want.iter().fold(1.0f32, |m, c| m.max(c.abs()));
+                    for k in 0..3 {
+                        prop_assert!(
+                            (got[k] - want[k]).abs() <= 2e-5 * reach,
+                            "t={} vertex {}: {:?} vs {:?}", t, sv.position_index, got, want
+                        );
+                    }
                 }
             }
         }
