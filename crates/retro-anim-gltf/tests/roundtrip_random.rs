@@ -2,14 +2,15 @@
 //! from a default export, rotations bit for bit (up to sign), translations exactly, Echoes
 //! scales to float rounding, and bones it leaves alone stay unanimated; and at the keys the
 //! file's joints sit where the engine's pose puts them, Echoes' uniform scales included, and
-//! the character's own mesh is skinned where the engine skins it.
+//! the character's own mesh is skinned where the engine skins it (Echoes' scale included, but
+//! for the root's own).
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
 use proptest::prelude::*;
 use retro_anim::animation::{Animation, Channel};
 use retro_anim::cinf::Cinf;
 use retro_anim::cmdl::Cmdl;
-use retro_anim::cskr::{bone_transforms, Cskr};
+use retro_anim::cskr::{bone_transforms_scaled, Cskr};
 use retro_anim::pose::{PoseMode, PoseOptions, Rig};
 use retro_anim::{DecodeMode, Game, Quat, Vec3};
 use retro_anim_gltf::import::{import, ImportOptions};
@@ -245,8 +246,9 @@ proptest! {
         mut anim in animation(),
         in_place: bool,
     ) {
-        // The engine's skinning reference (`Cskr::skin_positions`) has no animated scale.
-        for c in &mut anim.channels {
+        // glTF scales the vertices skinned to the root by the root's scale, where the engine
+        // leaves the root's matrix unscaled (spec §9.3): a known difference, left out here.
+        for c in anim.channels.iter_mut().filter(|c| c.bone_id == anim.root_bone_id) {
             c.scales = None;
         }
         let cinf = skeleton(anim.game);
@@ -277,8 +279,8 @@ proptest! {
         let mode = if in_place { PoseMode::Engine } else { PoseMode::Baked };
         let options = PoseOptions { mode, ..PoseOptions::default() };
         for (ti, &t) in times.iter().enumerate() {
-            let bones = bone_transforms(&rig.pose(&anim, t, &options));
-            let engine = cskr.skin_positions(&cmdl.positions, cinf, &bones);
+            let bones = bone_transforms_scaled(&rig.pose(&anim, t, &options));
+            let engine = cskr.skin_positions_scaled(&cmdl.positions, cinf, &bones);
             for (prim, surface) in skinned.iter().zip(&surfaces) {
                 for (v, sv) in prim.iter().zip(&surface.vertices) {
                     let p = &v.posed[ti];

@@ -570,6 +570,30 @@ impl Cskr {
         cinf: &Cinf,
         bones: &HashMap<u32, (Quat, Vec3)>,
     ) -> Vec<Vec3> {
+        self.skin(positions, cinf, |id| {
+            bones.get(&id).map(|&(r, t)| (r, t, [1.0; 3]))
+        })
+    }
+
+    /// [`Cskr::skin_positions`] with MP2's animated scale (spec §9.3): each bone's matrix is
+    /// `R_b · diag(s_b)`, so `v` becomes `Σ w·(R_b·(s_b ⊙ (v − origin_b)) + P_b)`. `bones` maps
+    /// a bone id to (model rotation, model position, own scale), as [`bone_transforms_scaled`]
+    /// makes it; with every scale 1 this is exactly [`Cskr::skin_positions`].
+    pub fn skin_positions_scaled(
+        &self,
+        positions: &[Vec3],
+        cinf: &Cinf,
+        bones: &HashMap<u32, (Quat, Vec3, Vec3)>,
+    ) -> Vec<Vec3> {
+        self.skin(positions, cinf, |id| bones.get(&id).copied())
+    }
+
+    fn skin(
+        &self,
+        positions: &[Vec3],
+        cinf: &Cinf,
+        bone: impl Fn(u32) -> Option<(Quat, Vec3, Vec3)>,
+    ) -> Vec<Vec3> {
         let game = self.game();
         positions
             .iter()
@@ -586,11 +610,12 @@ impl Cskr {
                 let mut acc = [0.0f32; 3];
                 for wt in w {
                     let origin = skin_origin_for(game, cinf, wt.bone_id);
-                    let (r, t) = bones
-                        .get(&wt.bone_id)
-                        .copied()
-                        .unwrap_or((IDENTITY, origin));
-                    let local = [v[0] - origin[0], v[1] - origin[1], v[2] - origin[2]];
+                    let (r, t, sc) = bone(wt.bone_id).unwrap_or((IDENTITY, origin, [1.0; 3]));
+                    let local = [
+                        (v[0] - origin[0]) * sc[0],
+                        (v[1] - origin[1]) * sc[1],
+                        (v[2] - origin[2]) * sc[2],
+                    ];
                     let moved = quat_rotate(r, local);
                     let weight = if single { 1.0 } else { wt.weight };
                     for ((a, m), t) in acc.iter_mut().zip(moved).zip(t) {
@@ -730,6 +755,18 @@ pub fn bone_transforms(poses: &[BonePose]) -> HashMap<u32, (Quat, Vec3)> {
     poses
         .iter()
         .map(|p| (p.id, (p.model_rotation, p.model_translation)))
+        .collect()
+}
+
+/// The bone map [`Cskr::skin_positions_scaled`] takes, from a posed skeleton: bone id →
+/// (model rotation, model position with the parents' scales applied, the bone's own scale).
+pub fn bone_transforms_scaled(poses: &[BonePose]) -> HashMap<u32, (Quat, Vec3, Vec3)> {
+    poses
+        .iter()
+        .map(|p| {
+            let own = (p.model_rotation, p.model_translation_scaled, p.model_scale);
+            (p.id, own)
+        })
         .collect()
 }
 
