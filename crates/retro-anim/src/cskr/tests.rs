@@ -167,4 +167,25 @@ fn skinning_blends_weighted_bones() {
     }
     // No rule covers position 2.
     assert_eq!(out[2], [7.0; 3]);
+
+    // With scale: bone 4's matrix is R·diag(s), so (1,0,0) from its origin becomes (0,3,0)
+    // before the move, (0,3,2) after; scale 1 is skin_positions exactly.
+    let scaled: HashMap<u32, (Quat, Vec3, Vec3)> = bones
+        .iter()
+        .map(|(&id, &(r, t))| (id, (r, t, [3.0, 5.0, 7.0])))
+        .collect();
+    let out = c.skin_positions_scaled(&[[1.0, 0.0, 0.0], [1.0, 0.0, 1.0]], &cinf, &scaled);
+    let want = [0.5, 1.5, 1.5];
+    for k in 0..3 {
+        assert!((out[1][k] - want[k]).abs() < 1e-6, "{:?}", out[1]);
+    }
+    let unit: HashMap<u32, (Quat, Vec3, Vec3)> = bones
+        .iter()
+        .map(|(&id, &(r, t))| (id, (r, t, [1.0; 3])))
+        .collect();
+    let points = [[1.0, 0.0, 1.0], [0.3, -2.0, 5.5], [7.0; 3]];
+    assert_eq!(
+        c.skin_positions_scaled(&points, &cinf, &unit),
+        c.skin_positions(&points, &cinf, &bones)
+    );
 }
