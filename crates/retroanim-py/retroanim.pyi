@@ -401,6 +401,8 @@ class Pose:
     def model_translations_scaled(self) -> Optional[F32]: ...
     def to_json(self) -> str:
         """The pose document ``retroanim pose`` prints."""
+    def skinned_positions(self, model: Cmdl, skin: Cskr, skeleton: Cinf) -> F32:
+        """(times, positions, 3): the model's positions skinned as the engine skins them."""
 
 class Disc:
     """A GameCube disc image: its header, its files and the PAKs on it."""

@@ -8,7 +8,7 @@ use proptest::prelude::*;
 use retro_anim::cinf::{Bone, Cinf};
 use retro_anim::cmdl::{Attribute, Cmdl};
 use retro_anim::cskr::{self, bone_transforms, Cskr, Footer, TrailerCount};
-use retro_anim::pose::{pose, PoseMode};
+use retro_anim::pose::{pose, pose_document, PoseMode, PoseRequest, Rig};
 use retro_anim::sample::Interpolation;
 use retro_anim::{Anim, DecodeMode, Error, Game};
 use serde_json::Value;
@@ -301,6 +301,23 @@ mod mp1 {
                 let got = cskr.skin_positions(positions, &cinf, &bone_transforms(&posed));
                 close(&format!("{label} (posed)"), &got, &expected["vertices"][i]);
             }
+            // A pose document at all the vector's times skins the same way.
+            let request = PoseRequest {
+                times: times.clone(),
+                ..PoseRequest::default()
+            };
+            let doc = pose_document(&anim, Some(&Rig::new(&cinf)), &request).unwrap();
+            let all = doc.skinned_positions(&cskr, positions, &cinf).unwrap();
+            assert_eq!(all.len(), times.len());
+            for (i, got) in all.iter().enumerate() {
+                close(
+                    &format!("{name} document {i}"),
+                    got,
+                    &expected["vertices"][i],
+                );
+            }
+            let unposed = pose_document(&anim, None, &request).unwrap();
+            assert!(unposed.skinned_positions(&cskr, positions, &cinf).is_none());
         }
     }
 

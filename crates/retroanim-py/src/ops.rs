@@ -185,6 +185,27 @@ impl PyPose {
         self.doc.to_json()
     }
 
+    /// ``float32`` (times, positions, 3): the model's positions skinned by ``skin`` at each
+    /// time, as the engine skins them (Echoes' animated scale included), in the model's
+    /// position order. ``skeleton`` is the one the pose was made on.
+    fn skinned_positions(
+        &self,
+        py: Python<'_>,
+        model: PyRef<'_, PyCmdl>,
+        skin: PyRef<'_, PyCskr>,
+        skeleton: PyRef<'_, PyCinf>,
+    ) -> PyResult<Py<PyArray3<f32>>> {
+        let (cmdl, cskr, cinf) = (&model.inner, &skin.inner, &skeleton.inner);
+        let skinned = guarded(py, || {
+            self.doc.skinned_positions(cskr, &cmdl.positions, cinf)
+        })?
+        .ok_or_else(|| {
+            value_error("the pose has no skeleton: pose(anim, skeleton, ...) gives model space")
+        })?;
+        let shape = (skinned.len(), cmdl.positions.len(), 3);
+        arr3(py, skinned.into_iter().flatten().flatten().collect(), shape)
+    }
+
     fn __repr__(&self, py: Python<'_>) -> String {
         format!(
             "<retroanim.Pose of {} bones at {} times{}>",

@@ -518,6 +518,24 @@ def test_export_names_files_of_another_game_than_the_skeleton():
         ra.export_gltf(ra.Anim.from_bytes(read(s, "humanoid_walk.anim")), humanoid)
 
 
+@pytest.mark.parametrize(
+    "set_name,clip", [("vectors-character", "humanoid_walk"), ("vectors-character", "humanoid_wave"), ("vectors-echoes-character", "warden_walk")]
+)
+def test_poses_skin_the_model_like_the_skin_vectors(set_name, clip):
+    want = json.loads(read(set_name, f"{clip}.skin.json"))
+    model = ra.Cmdl.from_bytes(read(set_name, want["cmdl"]))
+    skin = ra.Cskr.from_bytes(read(set_name, want["cskr"]))
+    skeleton = ra.Cinf.from_bytes(read(set_name, want["cinf"]))
+    anim = ra.Anim.from_bytes(read(set_name, want["anim"]))
+    pose = ra.pose(anim, skeleton, np.array(want["times"], dtype=np.float32))
+    got = pose.skinned_positions(model, skin, skeleton)
+    n = want["vertex_count"]
+    assert got.shape == (len(want["times"]), model.positions.shape[0], 3)
+    np.testing.assert_allclose(got[:, :n], np.array(want["vertices"], dtype=np.float32), rtol=0, atol=1e-5)
+    with pytest.raises(ValueError, match="no skeleton"):
+        ra.pose(anim, None, 0.0).skinned_positions(model, skin, skeleton)
+
+
 def test_arguments_and_errors():
     data = read("vectors", "v2_spec_example.anim")
     with pytest.raises(ValueError, match="game"):
@@ -658,4 +676,4 @@ def test_the_readme_example_runs(capsys):
     pak = DATA / "vectors-character" / "characters.pak"
     exec(compile(code.replace('"Metroid1.pak"', repr(str(pak))), "README.md", "exec"), {})
     out = capsys.readouterr().out.split("\n")
-    assert out[:2] == ["(4, 6, 4)", "(6, 8, 3)"]
+    assert out[:3] == ["(4, 6, 4)", "(6, 8, 3)", "(6, 29, 3)"]

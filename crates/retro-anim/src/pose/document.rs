@@ -5,9 +5,11 @@ use super::rig::{BonePose, Rig};
 use super::sample::sample;
 use super::{PoseMode, PoseOptions};
 use crate::animation::Animation;
+use crate::cinf::Cinf;
+use crate::cskr::{bone_transforms_scaled, Cskr};
 use crate::error::{Error, Result};
 use crate::game::Game;
-use crate::math::IDENTITY;
+use crate::math::{Vec3, IDENTITY};
 
 /// What to pose: times, and how.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -39,6 +41,25 @@ pub struct PoseDocument {
     pub samples: Vec<(f32, Vec<BonePose>)>,
     /// What a front end should warn about: animated bones the skeleton lacks (not in the JSON).
     pub notes: Vec<String>,
+}
+
+impl PoseDocument {
+    /// The model's `positions` skinned by `cskr` at every sample, as the engine skins them
+    /// ([`Cskr::skin_positions_scaled`], so Echoes' animated scale counts): one list per time,
+    /// in the model's position order. `None` when the document was not posed on a skeleton
+    /// (`cinf`, the one it was posed on, gives the bones' rest origins).
+    pub fn skinned_positions(
+        &self,
+        cskr: &Cskr,
+        positions: &[Vec3],
+        cinf: &Cinf,
+    ) -> Option<Vec<Vec<Vec3>>> {
+        self.mode?;
+        let skin = |bones: &[BonePose]| {
+            cskr.skin_positions_scaled(positions, cinf, &bone_transforms_scaled(bones))
+        };
+        Some(self.samples.iter().map(|(_, bones)| skin(bones)).collect())
+    }
 }
 
 /// Samples `anim` at the requested times: model space on `rig` when given, local values in
