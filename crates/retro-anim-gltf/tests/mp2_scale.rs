@@ -122,3 +122,51 @@ fn scale_channels_come_back_as_the_engine_scales() {
         }
     }
 }
+
+#[test]
+fn an_in_place_root_keeps_only_its_scale() {
+    let (anim, cinf) = load("v2_scale");
+    // Only the root's channel, scaled.
+    let mut root = anim.clone();
+    root.channels.retain(|c| c.bone_id == 0);
+    let c = &mut root.channels[0];
+    c.scales = Some(vec![[0.5; 3]; c.rotations.len()]);
+    let channels = |keep_scale: bool| {
+        let src = AnimationSource {
+            name: "clip".into(),
+            source: "clip.anim".into(),
+            animation: &root,
+            decode_mode: DecodeMode::Engine,
+            events: None,
+        };
+        let options = ExportOptions {
+            in_place: true,
+            keep_scale,
+            ..ExportOptions::default()
+        };
+        let glb = export(&cinf, &[src], &options).unwrap().to_glb().unwrap();
+        let g = gltf::Gltf::from_slice(&glb).unwrap();
+        let a = g.animations().next().unwrap();
+        a.channels()
+            .map(|ch| {
+                let node = ch.target().node().name().unwrap_or("").to_string();
+                (node, format!("{:?}", ch.target().property()))
+            })
+            .collect::<Vec<_>>()
+    };
+    let names = retro_anim_gltf::joint_names(&cinf);
+    let root_name = names.iter().find(|(id, _)| *id == 0).unwrap().1.clone();
+    // The engine scales the root's children's offsets by its scale: that is all that stays.
+    let kept = channels(true);
+    let on_root: Vec<_> = kept.iter().filter(|(n, _)| *n == root_name).collect();
+    assert_eq!(
+        on_root,
+        [&(root_name.clone(), "Scale".to_string())],
+        "{kept:?}"
+    );
+    // Without animated scale nothing of the root stays, and the animation is still valid (a
+    // static pose on another joint).
+    let none = channels(false);
+    assert!(!none.is_empty());
+    assert!(none.iter().all(|(n, _)| *n != root_name), "{none:?}");
+}

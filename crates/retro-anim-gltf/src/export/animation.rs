@@ -146,6 +146,8 @@ impl Builder<'_> {
             self.warnings.push(format!(
                 "{name}: scale channels left out (the character's animated scale is off, so the engine ignores them)"
             ));
+            // An in-place root kept only for its scale has nothing left.
+            tracks_ok.retain(|t| !t.scale_only);
         }
         let scale_note = self.file_scales(&mut tracks_ok, times.len(), &name);
         // glTF needs at least one channel per animation: a pose with nothing animated keeps the
