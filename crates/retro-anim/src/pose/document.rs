@@ -129,6 +129,17 @@ mod json_form {
         ///
         /// Needs the `json` feature (on by default).
         pub fn to_json(&self) -> String {
+            self.render(None)
+        }
+
+        /// [`PoseDocument::to_json`] with each sample's skinned model positions (as
+        /// [`PoseDocument::skinned_positions`] gives them, one list per sample) as its
+        /// `vertices` member, as in the skin vectors.
+        pub fn to_json_with_vertices(&self, vertices: &[Vec<Vec3>]) -> String {
+            self.render(Some(vertices))
+        }
+
+        fn render(&self, vertices: Option<&[Vec<Vec3>]>) -> String {
             let mp2 = self.game == Game::Mp2;
             let model_space = self.mode.map(|m| match (self.game, m) {
                 (Game::Mp1, PoseMode::Engine) => "engine (bone 3 not posed)",
@@ -147,8 +158,10 @@ mod json_form {
                 samples: self
                     .samples
                     .iter()
-                    .map(|(t, bones)| SampleJson {
+                    .enumerate()
+                    .map(|(i, (t, bones))| SampleJson {
                         time: *t,
+                        vertices: vertices.and_then(|v| v.get(i)).map(Vec::as_slice),
                         bones: bones
                             .iter()
                             .map(|b| BoneJson {
@@ -177,13 +190,15 @@ mod json_form {
         model_space: Option<&'static str>,
         #[serde(skip_serializing_if = "Option::is_none")]
         animated_scale: Option<Option<&'static str>>,
-        samples: Vec<SampleJson>,
+        samples: Vec<SampleJson<'a>>,
     }
 
     #[derive(Serialize)]
-    struct SampleJson {
+    struct SampleJson<'a> {
         time: f32,
         bones: Vec<BoneJson>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        vertices: Option<&'a [Vec3]>,
     }
 
     #[derive(Serialize)]

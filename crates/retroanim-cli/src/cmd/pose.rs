@@ -1,7 +1,8 @@
-//! `retroanim pose`: local and model-space transforms at given times, as JSON.
+//! `retroanim pose`: local and model-space transforms at given times, as JSON (with a model
+//! and its skin, the skinned positions too).
 
 use crate::cli::{GameFlag, InterpArg, ModeArg};
-use crate::io::{emit, file_name, load_cinf, load_decoded};
+use crate::io::{emit, file_name, load_cinf, load_cmdl, load_cskr, load_decoded};
 use anyhow::Result;
 use retro_anim::pose::{pose_document, PoseOptions, PoseRequest, Rig};
 use retro_anim::DecodeMode;
@@ -16,6 +17,13 @@ pub struct PoseArgs {
     /// The skeleton to pose on (without it, only local channel values are printed).
     #[arg(long)]
     skeleton: Option<PathBuf>,
+    /// The character's model (CMDL): each sample also lists its positions skinned as the
+    /// engine skins them (`vertices`, in the model's position order).
+    #[arg(long, requires_all = ["skin", "skeleton"])]
+    model: Option<PathBuf>,
+    /// The model's skin rules (CSKR).
+    #[arg(long, requires = "model")]
+    skin: Option<PathBuf>,
     /// A time in seconds (repeatable).
     #[arg(long, allow_negative_numbers = true)]
     time: Vec<f32>,
@@ -58,6 +66,17 @@ pub fn run(args: &PoseArgs) -> Result<ExitCode> {
     for n in &doc.notes {
         crate::io::warn(format_args!("{}: {n}", args.anim.display()));
     }
-    emit(&doc.to_json())?;
+    let skinned = match (&args.model, &args.skin, &cinf) {
+        (Some(m), Some(k), Some(cinf)) => {
+            let cmdl = load_cmdl(m, Some(anim.game))?;
+            let cskr = load_cskr(k, Some(anim.game))?;
+            doc.skinned_positions(&cskr, &cmdl.positions, cinf)
+        }
+        _ => None,
+    };
+    match skinned {
+        Some(v) => emit(&doc.to_json_with_vertices(&v))?,
+        None => emit(&doc.to_json())?,
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -112,3 +112,56 @@ fn pose_and_preview_warn_of_bones_the_skeleton_lacks() {
     ]);
     assert_eq!(err, "");
 }
+
+#[test]
+fn pose_with_a_model_lists_its_skinned_positions_like_the_skin_vectors() {
+    for (set, clip) in [
+        ("vectors-character", "humanoid_walk"),
+        ("vectors-character", "humanoid_wave"),
+        ("vectors-echoes-character", "warden_walk"),
+    ] {
+        let file = |name: &str| test_support::vector(set, name).display().to_string();
+        let want = test_support::vector_json(set, &format!("{clip}.skin.json"));
+        let name = |k: &str| want[k].as_str().unwrap().to_string();
+        let mut args = vec![
+            "pose".to_string(),
+            file(&name("anim")),
+            "--skeleton".into(),
+            file(&name("cinf")),
+            "--model".into(),
+            file(&name("cmdl")),
+            "--skin".into(),
+            file(&name("cskr")),
+        ];
+        for t in want["times"].as_array().unwrap() {
+            args.push("--time".into());
+            args.push(t.to_string());
+        }
+        let got = ok_json(&args);
+        let n = want["vertex_count"].as_u64().unwrap() as usize;
+        let samples = got["samples"].as_array().unwrap();
+        assert_eq!(samples.len(), want["times"].as_array().unwrap().len());
+        for (s, w) in samples.iter().zip(want["vertices"].as_array().unwrap()) {
+            let v = s["vertices"].as_array().unwrap();
+            assert!(v.len() >= n, "{clip}");
+            for (g, w) in v.iter().zip(w.as_array().unwrap()) {
+                for k in 0..3 {
+                    let d = (g[k].as_f64().unwrap() - w[k].as_f64().unwrap()).abs();
+                    assert!(d <= 1e-5, "{clip}: {g} vs {w}");
+                }
+            }
+        }
+    }
+    // A model needs its skin and a skeleton: a usage error otherwise.
+    let walk = chars("humanoid_walk.anim");
+    let cmdl = chars("humanoid.cmdl");
+    let out = run(&[
+        "pose".as_ref(),
+        walk.as_os_str(),
+        "--model".as_ref(),
+        cmdl.as_os_str(),
+        "--time".as_ref(),
+        "0".as_ref(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+}
