@@ -141,14 +141,19 @@ fn animation() -> impl Strategy<Value = Animation> {
         })
 }
 
-fn glb(anim: &Animation, in_place: bool) -> Vec<u8> {
-    let src = AnimationSource {
+/// `anim` as the document's one animation, named `clip`.
+fn source(anim: &Animation) -> AnimationSource<'_> {
+    AnimationSource {
         name: "clip".into(),
         source: "clip.anim".into(),
         animation: anim,
         decode_mode: DecodeMode::Engine,
         events: None,
-    };
+    }
+}
+
+fn glb(anim: &Animation, in_place: bool) -> Vec<u8> {
+    let src = source(anim);
     let options = ExportOptions {
         in_place,
         ..ExportOptions::default()
@@ -260,13 +265,7 @@ proptest! {
             model_source: None,
             skin_source: None,
         };
-        let src = AnimationSource {
-            name: "clip".into(),
-            source: "clip.anim".into(),
-            animation: &anim,
-            decode_mode: DecodeMode::Engine,
-            events: None,
-        };
+        let src = source(&anim);
         let options = ExportOptions { in_place, ..ExportOptions::default() };
         let doc = export_character(cinf, Some(&character), &[src], &options).unwrap();
         let path = test_support::out_dir("roundtrip-random-skin").join("skinned.glb");
