@@ -3,7 +3,7 @@
 //! character vector archives (MP1 or MP2, by the first byte) with one resource (by the second
 //! byte: ANCS, CINF, CSKR, CMDL, ANIM or EVNT) replaced by the rest of the input. Listing the
 //! characters, exporting every GLB and writing `index.json` must not panic, whatever that
-//! resource holds; every GLB made must start with the GLB magic.
+//! resource holds; every GLB made must start with the GLB magic and parse as glTF.
 use libfuzzer_sys::fuzz_target;
 use retro_anim::pak::{Compression, Pak};
 use retro_anim::Game;
@@ -40,6 +40,7 @@ fuzz_target!(|data: &[u8]| {
     };
     let sink = |_: &_, glb: &[u8]| {
         assert!(glb.starts_with(b"glTF"));
+        assert!(gltf::Gltf::from_slice(glb).is_ok(), "not a glTF file");
         Ok(())
     };
     let report = extract_characters(&set, characters, &options, &|| {}, &sink);

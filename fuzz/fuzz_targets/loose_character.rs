@@ -2,8 +2,9 @@
 //! The viewer's loose files (`retroanim view ANIM... --skeleton CINF --model CMDL --skin CSKR`
 //! and files dropped on its page): a skeleton, a model, a skin and two animations, each read as
 //! the game its bytes tell, so the games may be mixed. The first byte picks, two bits per file,
-//! the Metroid Prime vector, the Echoes one, the input (after that byte), or no file. Listing
-//! the clips and exporting the GLB must not panic; a GLB made starts with the GLB magic.
+//! the Metroid Prime vector, the Echoes one, the input (after that byte), or no file; the
+//! input's first byte also picks in place or not, and animated scale on or off. Listing the
+//! clips and exporting the GLB must not panic; a GLB made starts with the GLB magic and parses.
 use libfuzzer_sys::fuzz_target;
 use retro_anim::pak::FourCC;
 use retro_anim::DecodeMode;
@@ -55,7 +56,9 @@ fuzz_target!(|data: &[u8]| {
             .filter_map(|(n, id)| id.map(|id| (id, format!("clip{n}"))))
             .collect(),
     };
-    let character = Character::from_loose(&files, "skeleton.glb".into());
+    let mut character = Character::from_loose(&files, "skeleton.glb".into());
+    // As an ANCS that turns Echoes' animated scale off would have it.
+    character.animated_scale = input.first().is_some_and(|b| b & 2 == 0);
     let _ = load_clips(&set, &character, DecodeMode::Engine, None);
     let options = CharacterExportOptions {
         in_place: input.first().is_some_and(|b| b & 1 != 0),
@@ -64,5 +67,6 @@ fuzz_target!(|data: &[u8]| {
     let export = export_character_glb(&set, &character, &options);
     if let Ok(glb) = &export.glb {
         assert!(glb.starts_with(b"glTF"));
+        assert!(gltf::Gltf::from_slice(glb).is_ok(), "not a glTF file");
     }
 });
