@@ -3,7 +3,8 @@
 //! scales to float rounding, and bones it leaves alone stay unanimated; and at the keys the
 //! file's joints sit where the engine's pose puts them, Echoes' uniform scales included, and
 //! the character's own mesh is skinned where the engine skins it (Echoes' scale included, but
-//! for the root's own).
+//! for the root's own); a file whose joints have other rest frames (as Blender's bones do)
+//! imports as ours does.
 #![allow(clippy::unwrap_used)] // tests report failures by panicking
 
 use proptest::prelude::*;
@@ -195,11 +196,13 @@ proptest! {
             prop_assert_eq!(&got.translations, &ch.translations, "bone {}", ch.bone_id);
             match (&ch.scales, &got.scales) {
                 (None, None) => {}
+                // The file holds each scale over its parent's and the import multiplies back
+                // down the chain: an f32 division and product per level, so a few ulps.
                 (Some(want), Some(have)) => {
                     for (k, (w, h)) in want.iter().zip(have).enumerate() {
                         for j in 0..3 {
                             prop_assert!(
-                                (w[j] - h[j]).abs() <= 2.0 * f32::EPSILON * w[j].abs(),
+                                (w[j] - h[j]).abs() <= 8.0 * f32::EPSILON * w[j].abs(),
                                 "bone {} key {}: scale {:?} vs {:?}", ch.bone_id, k, h, w
                             );
                         }
@@ -296,4 +299,180 @@ proptest! {
             }
         }
     }
+
+    #[test]
+    fn joints_with_other_rest_frames_import_the_same(
+        anim in animation(),
+        frames in prop::collection::vec(unit_quat(), 64),
+    ) {
+        let glb = glb(&anim, false);
+        let turned = turn_joint_frames(&glb, &frames);
+        let cinf = skeleton(anim.game);
+        let read = |bytes: &[u8]| {
+            import(bytes, &no_files, cinf, &ImportOptions::default()).unwrap().remove(0).animation
+        };
+        let (want, got) = (read(&glb), read(&turned));
+        prop_assert_eq!(&got.frames, &want.frames);
+        for w in &want.channels {
+            let g = got.channel(w.bone_id);
+            prop_assert!(g.is_some(), "bone {} lost", w.bone_id);
+            let g = g.unwrap();
+            for (k, (a, b)) in g.rotations.iter().zip(&w.rotations).enumerate() {
+                let dot: f32 = (0..4).map(|i| a[i] * b[i]).sum();
+                prop_assert!(dot.abs() >= 1.0 - 1e-5, "bone {} key {}: {:?} vs {:?}", w.bone_id, k, a, b);
+            }
+            match (&w.translations, &g.translations) {
+                (None, None) => {}
+                (Some(wt), Some(gt)) => {
+                    for (a, b) in gt.iter().zip(wt) {
+                        let reach = b.iter().fold(1.0f32, |m, c| m.max(c.abs()));
+                        for i in 0..3 {
+                            prop_assert!((a[i] - b[i]).abs() <= 1e-4 * reach, "bone {}: {:?} vs {:?}", w.bone_id, a, b);
+                        }
+                    }
+                }
+                (w2, g2) => prop_assert!(false, "bone {}: translation {:?} came back as {:?}", w.bone_id, w2.is_some(), g2.is_some()),
+            }
+            match (&w.scales, &g.scales) {
+                (None, None) => {}
+                (Some(ws), Some(gs)) => {
+                    for (a, b) in gs.iter().zip(ws) {
+                        for i in 0..3 {
+                            prop_assert!((a[i] - b[i]).abs() <= 1e-5 * b[i].abs(), "bone {}: scale {:?} vs {:?}", w.bone_id, a, b);
+                        }
+                    }
+                }
+                (w2, g2) => prop_assert!(false, "bone {}: scale {:?} came back as {:?}", w.bone_id, w2.is_some(), g2.is_some()),
+            }
+        }
+    }
+}
+
+/// `glb` with each joint's frame turned by `frames[joint]` (a rotation about the joint, as a
+/// bone's roll in Blender): the rest rotations, every rotation and translation key and the
+/// inverse bind matrices change, the world pose does not.
+fn turn_joint_frames(glb: &[u8], frames: &[Quat]) -> Vec<u8> {
+    use glam::{DMat4, DQuat, DVec3};
+    let parsed = gltf::binary::Glb::from_slice(glb).unwrap();
+    let mut root: retro_anim_gltf::gltf_json::Root = serde_json::from_slice(&parsed.json).unwrap();
+    let mut bin = parsed.bin.unwrap().into_owned();
+    let joints: Vec<usize> = root.skins[0].joints.iter().map(|j| j.value()).collect();
+    let mut turn: Vec<DQuat> = vec![DQuat::IDENTITY; root.nodes.len()];
+    for (n, &j) in joints.iter().enumerate() {
+        let [w, x, y, z] = frames[n % frames.len()].map(f64::from);
+        turn[j] = DQuat::from_xyzw(x, y, z, w).normalize();
+    }
+    let mut parent = vec![None; root.nodes.len()];
+    for (i, node) in root.nodes.iter().enumerate() {
+        for c in node.children.iter().flatten() {
+            parent[c.value()] = Some(i);
+        }
+    }
+    let up = |i: usize| parent[i].map_or(DQuat::IDENTITY, |p| turn[p]);
+    // The floats an accessor holds: (start in the bin, count × components).
+    let span = |root: &retro_anim_gltf::gltf_json::Root, a: usize, n: usize| {
+        let acc = &root.accessors[a];
+        let view = &root.buffer_views[acc.buffer_view.unwrap().value()];
+        let start = view.byte_offset.map_or(0, |o| o.0 as usize)
+            + acc.byte_offset.map_or(0, |o| o.0 as usize);
+        (start, acc.count.0 as usize * n)
+    };
+    let get =
+        |bin: &[u8], at: usize| f64::from(f32::from_le_bytes(bin[at..at + 4].try_into().unwrap()));
+    let put = |bin: &mut [u8], at: usize, v: f64| {
+        bin[at..at + 4].copy_from_slice(&(v as f32).to_le_bytes())
+    };
+    for &j in &joints {
+        let (c, p) = (turn[j], up(j));
+        let node = &mut root.nodes[j];
+        let r = node.rotation.map_or(DQuat::IDENTITY, |r| {
+            DQuat::from_xyzw(
+                f64::from(r.0[0]),
+                f64::from(r.0[1]),
+                f64::from(r.0[2]),
+                f64::from(r.0[3]),
+            )
+        });
+        let r = p.inverse() * r * c;
+        node.rotation = Some(retro_anim_gltf::gltf_json::scene::UnitQuaternion([
+            r.x as f32, r.y as f32, r.z as f32, r.w as f32,
+        ]));
+        if let Some(t) = node.translation {
+            let t = p.inverse() * DVec3::new(f64::from(t[0]), f64::from(t[1]), f64::from(t[2]));
+            node.translation = Some([t.x as f32, t.y as f32, t.z as f32]);
+        }
+    }
+    use retro_anim_gltf::gltf_json::animation::Property;
+    use retro_anim_gltf::gltf_json::validation::Checked;
+    let targets: Vec<(usize, Property, usize)> = root
+        .animations
+        .iter()
+        .flat_map(|a| {
+            a.channels.iter().filter_map(|ch| match &ch.target.path {
+                Checked::Valid(p) => Some((
+                    ch.target.node.value(),
+                    *p,
+                    a.samplers[ch.sampler.value()].output.value(),
+                )),
+                Checked::Invalid => None,
+            })
+        })
+        .collect();
+    for (node, property, output) in targets {
+        let (c, p) = (turn[node], up(node));
+        match property {
+            Property::Rotation => {
+                let (start, n) = span(&root, output, 4);
+                for k in (0..n).step_by(4) {
+                    let at = |i: usize| start + 4 * (k + i);
+                    let q = DQuat::from_xyzw(
+                        get(&bin, at(0)),
+                        get(&bin, at(1)),
+                        get(&bin, at(2)),
+                        get(&bin, at(3)),
+                    );
+                    let q = p.inverse() * q * c;
+                    for (i, v) in [q.x, q.y, q.z, q.w].into_iter().enumerate() {
+                        put(&mut bin, at(i), v);
+                    }
+                }
+            }
+            Property::Translation => {
+                let (start, n) = span(&root, output, 3);
+                for k in (0..n).step_by(3) {
+                    let at = |i: usize| start + 4 * (k + i);
+                    let t = p.inverse()
+                        * DVec3::new(get(&bin, at(0)), get(&bin, at(1)), get(&bin, at(2)));
+                    for (i, v) in [t.x, t.y, t.z].into_iter().enumerate() {
+                        put(&mut bin, at(i), v);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    let ibm = root.skins[0].inverse_bind_matrices.unwrap().value();
+    let (start, _) = span(&root, ibm, 16);
+    for (n, &j) in joints.iter().enumerate() {
+        let at = |i: usize| start + 4 * (16 * n + i);
+        let m: Vec<f64> = (0..16).map(|i| get(&bin, at(i))).collect();
+        let m = DMat4::from_quat(turn[j].inverse()) * DMat4::from_cols_slice(&m);
+        for (i, v) in m.to_cols_array().into_iter().enumerate() {
+            put(&mut bin, at(i), v);
+        }
+    }
+    let json = serde_json::to_vec(&root).unwrap();
+    let pad = |n: usize| n.div_ceil(4) * 4;
+    let length = (12 + 8 + pad(json.len()) + 8 + pad(bin.len())) as u32;
+    gltf::binary::Glb {
+        header: gltf::binary::Header {
+            magic: *b"glTF",
+            version: 2,
+            length,
+        },
+        json: json.into(),
+        bin: Some(bin.into()),
+    }
+    .to_vec()
+    .unwrap()
 }

@@ -139,10 +139,19 @@ impl Rig<'_> {
     /// (`R = W · W_rest⁻¹`, `P` = the joint's world position), turned into engine locals down
     /// the CINF tree; bones no joint drives follow their parent. Callers check
     /// [`Rig::check_model_space_work`] first.
-    pub(super) fn model_space_keys(&self, tracks: &Tracks, times: &[f32]) -> Keys {
+    ///
+    /// On MP2 (`mp2`) each joint's world scale over its rest one is the bone's engine scale:
+    /// the engine scales a bone's own matrix and its children's offsets (spec §9.3), so an
+    /// offset is divided by its parent's scale.
+    pub(super) fn model_space_keys(&self, tracks: &Tracks, times: &[f32], mp2: bool) -> Keys {
         let c = super::tracks::basis(self.axis);
         let c_inv = c.transpose();
         let (rest_world, rest_chain) = self.world(tracks, None);
+        let scale_of = |m: &DMat4| {
+            let (sc, _, _) = m.to_scale_rotation_translation();
+            // Into Retro axes: the axes are permuted (and signed), so the magnitudes follow.
+            (c * sc).abs()
+        };
         let rot_of = |m: &DMat4, chain: DQuat| {
             let (sc, r, _) = m.to_scale_rotation_translation();
             if sc.abs().min_element() > 1e-9 && r.is_finite() {
@@ -152,6 +161,7 @@ impl Rig<'_> {
             }
         };
         let mut model: HashMap<u32, (Vec<DQuat>, Vec<DVec3>)> = HashMap::new();
+        let mut scales: HashMap<u32, Vec<DVec3>> = HashMap::new();
         for &x in times {
             let (w, chain) = self.world(tracks, Some(x));
             for (&id, &n) in &self.mapped {
@@ -162,8 +172,19 @@ impl Rig<'_> {
                 let e = model.entry(id).or_default();
                 e.0.push(DQuat::from_mat3(&rm).normalize());
                 e.1.push(c * p);
+                if mp2 {
+                    let rest = scale_of(&rest_world[n]);
+                    let s = scale_of(&w[n]) / rest.max(DVec3::splat(1e-12));
+                    scales.entry(id).or_default().push(s);
+                }
             }
         }
+        // A scale that stays 1 is no scale channel (and divides no offset).
+        let unit = f64::from(UNIT_SCALE_TOLERANCE);
+        scales.retain(|_, v| {
+            v.iter()
+                .any(|s| (*s - DVec3::ONE).abs().max_element() > unit)
+        });
         let mut keys = Keys::default();
         let mut engine: HashMap<u32, (Vec<DQuat>, Vec<DVec3>)> = HashMap::new();
         let k = times.len();
@@ -181,6 +202,7 @@ impl Rig<'_> {
                     (0..k).map(|i| pp[i] + pr[i] * rest_off).collect(),
                 ),
             };
+            let parent_scale = self.cinf.parent_of(id).and_then(|p| scales.get(&p));
             if let Some(&node) = self.mapped.get(&id) {
                 let mut q = Vec::with_capacity(k);
                 let mut off = Vec::with_capacity(k);
@@ -189,7 +211,10 @@ impl Rig<'_> {
                     let inv = pr[i].inverse();
                     let l = (inv * mr[i]).normalize();
                     q.push([l.w as f32, l.x as f32, l.y as f32, l.z as f32]);
-                    let o = inv * (mp[i] - pp[i]);
+                    let mut o = inv * (mp[i] - pp[i]);
+                    if let Some(ps) = parent_scale {
+                        o /= ps[i].max(DVec3::splat(1e-12));
+                    }
                     moved |= (o - rest_off).length() > 1e-5;
                     off.push([o.x as f32, o.y as f32, o.z as f32]);
                 }
@@ -199,6 +224,10 @@ impl Rig<'_> {
                 }
             }
             engine.insert(id, (mr, mp));
+        }
+        for (id, v) in scales {
+            let v = v.iter().map(|s| [s.x as f32, s.y as f32, s.z as f32]);
+            keys.scales.insert(id, v.collect());
         }
         keys
     }

@@ -333,7 +333,7 @@ fn import_one(
             "joints have their own rest pose: transforms taken relative to it in model space"
                 .into(),
         );
-        rig.model_space_keys(&tracks, &times)
+        rig.model_space_keys(&tracks, &times, mp2)
     };
     let animated: Vec<u32> = rig
         .order
