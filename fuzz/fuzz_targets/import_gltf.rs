@@ -1,7 +1,8 @@
 #![no_main]
-//! Any bytes as a glTF file imported onto a fixed skeleton (`samples/v2_mf_smooth.cinf`): as
-//! given (a `.glb` when they start with `glTF`, else `.gltf` JSON), and as the JSON chunk of a
-//! GLB whose BIN chunk is the same bytes. External buffers are the input itself. Nothing may
+//! Any bytes as a glTF file imported onto two fixed skeletons, Metroid Prime's
+//! (`samples/v2_mf_smooth.cinf`) and Echoes' (the Warden, whose import reads scale): as given
+//! (a `.glb` when they start with `glTF`, else `.gltf` JSON), and as the JSON chunk of a GLB
+//! whose BIN chunk is the same bytes. External buffers are the input itself. Nothing may
 //! panic.
 use libfuzzer_sys::fuzz_target;
 use retro_anim::cinf::Cinf;
@@ -9,11 +10,15 @@ use retro_anim::Game;
 use retro_anim_gltf::import::{animation_names, import, ImportOptions, Pick};
 use std::sync::OnceLock;
 
-fn skeleton() -> &'static Cinf {
-    static CINF: OnceLock<Cinf> = OnceLock::new();
+fn skeletons() -> &'static [Cinf; 2] {
+    static CINF: OnceLock<[Cinf; 2]> = OnceLock::new();
     CINF.get_or_init(|| {
-        Cinf::parse(include_bytes!("../../samples/v2_mf_smooth.cinf"), Game::Mp1)
-            .expect("the sample skeleton parses")
+        let mp1 = include_bytes!("../../samples/v2_mf_smooth.cinf");
+        let mp2 = include_bytes!("../../tests-data/vectors-echoes-character/warden.cinf");
+        [
+            Cinf::parse(mp1, Game::Mp1).expect("the sample skeleton parses"),
+            Cinf::parse(mp2, Game::Mp2).expect("the Warden's skeleton parses"),
+        ]
     })
 }
 
@@ -45,6 +50,8 @@ fuzz_target!(|data: &[u8]| {
     let framed = (!data.starts_with(b"glTF")).then(|| glb(data, data));
     for bytes in std::iter::once(data).chain(framed.as_deref()) {
         let _ = animation_names(bytes);
-        let _ = import(bytes, &load, skeleton(), &opts);
+        for cinf in skeletons() {
+            let _ = import(bytes, &load, cinf, &opts);
+        }
     }
 });
