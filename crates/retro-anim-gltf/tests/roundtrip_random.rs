@@ -13,6 +13,7 @@ use retro_anim::cinf::Cinf;
 use retro_anim::cmdl::Cmdl;
 use retro_anim::cskr::{bone_transforms_scaled, Cskr};
 use retro_anim::pose::{PoseMode, PoseOptions, Rig};
+use retro_anim::sample::key_times;
 use retro_anim::{DecodeMode, Game, Quat, Vec3};
 use retro_anim_gltf::import::{import, ImportOptions};
 use retro_anim_gltf::{
@@ -165,6 +166,16 @@ fn glb(anim: &Animation, in_place: bool) -> Vec<u8> {
         .unwrap()
 }
 
+/// A point of the file (Y up) in Retro axes, when it is further than 2e-5 of the engine's
+/// point's size from it.
+fn far_from(file: [f64; 3], engine: Vec3) -> Option<Vec3> {
+    let got = UpAxis::Y.position_to_model(file.map(|c| c as f32));
+    let reach = engine.iter().fold(1.0f32, |m, c| m.max(c.abs()));
+    (0..3)
+        .any(|k| (got[k] - engine[k]).abs() > 2e-5 * reach)
+        .then_some(got)
+}
+
 fn no_files(uri: &str) -> Result<Vec<u8>, String> {
     Err(format!("{uri}: no files in this test"))
 }
@@ -226,7 +237,7 @@ proptest! {
     fn joints_sit_where_the_engine_puts_them_at_the_keys(anim in animation(), in_place: bool) {
         let path = test_support::out_dir("roundtrip-random").join("clip.glb");
         std::fs::write(&path, glb(&anim, in_place)).unwrap();
-        let times: Vec<f32> = anim.frames.iter().map(|&f| f as f32 * anim.interval).collect();
+        let times = key_times(&anim);
         let file = test_support::gltf_skin::joint_positions(&path, "clip", &times);
         let rig = Rig::new(skeleton(anim.game));
         // In place, the root-motion bone stays where the engine poses it; else it moves.
@@ -236,15 +247,9 @@ proptest! {
             let pose = rig.pose(&anim, t, &options);
             prop_assert_eq!(pose.len(), joints.len());
             for (b, (_, p)) in pose.iter().zip(joints) {
-                let p = UpAxis::Y.position_to_model([p[0] as f32, p[1] as f32, p[2] as f32]);
                 let want = b.model_translation_scaled;
-                let reach = want.iter().fold(1.0f32, |m, c| m.max(c.abs()));
-                for k in 0..3 {
-                    prop_assert!(
-                        (p[k] - want[k]).abs() <= 2e-5 * reach,
-                        "t={} bone {}: {:?} vs {:?}", t, b.id, p, want
-                    );
-                }
+                let got = far_from(*p, want);
+                prop_assert!(got.is_none(), "t={} bone {}: {:?} vs {:?}", t, b.id, got, want);
             }
         }
     }
@@ -273,7 +278,7 @@ proptest! {
         let doc = export_character(cinf, Some(&character), &[src], &options).unwrap();
         let path = test_support::out_dir("roundtrip-random-skin").join("skinned.glb");
         std::fs::write(&path, doc.to_glb().unwrap()).unwrap();
-        let times: Vec<f32> = anim.frames.iter().map(|&f| f as f32 * anim.interval).collect();
+        let times = key_times(&anim);
         let skinned = test_support::gltf_skin::skin_glb(&path, "clip", &times);
         let surfaces = test_support::gltf_skin::drawn_surfaces(cmdl);
         prop_assert!(!surfaces.is_empty() && skinned.len() == surfaces.len());
@@ -285,16 +290,12 @@ proptest! {
             let engine = cskr.skin_positions_scaled(&cmdl.positions, cinf, &bones);
             for (prim, surface) in skinned.iter().zip(&surfaces) {
                 for (v, sv) in prim.iter().zip(&surface.vertices) {
-                    let p = &v.posed[ti];
-                    let got = UpAxis::Y.position_to_model([p[0] as f32, p[1] as f32, p[2] as f32]);
                     let want = engine[sv.position_index as usize];
-                    let reach = want.iter().fold(1.0f32, |m, c| m.max(c.abs()));
-                    for k in 0..3 {
-                        prop_assert!(
-                            (got[k] - want[k]).abs() <= 2e-5 * reach,
-                            "t={} vertex {}: {:?} vs {:?}", t, sv.position_index, got, want
-                        );
-                    }
+                    let got = far_from(v.posed[ti], want);
+                    prop_assert!(
+                        got.is_none(),
+                        "t={} vertex {}: {:?} vs {:?}", t, sv.position_index, got, want
+                    );
                 }
             }
         }
