@@ -19,6 +19,7 @@ use retro_anim_gltf::import::{import, ImportOptions};
 use retro_anim_gltf::{
     export, export_character, AnimationSource, CharacterModel, ExportOptions, UpAxis,
 };
+use std::collections::HashSet;
 use std::sync::OnceLock;
 
 /// The Metroid Prime humanoid and the Echoes Warden.
@@ -80,14 +81,26 @@ fn unit_quat() -> impl Strategy<Value = Quat> {
 
 /// One channel's tracks over `keys` keys: a translation track and (Echoes) a scale track when
 /// asked, a uniform scale per key.
-fn channel(keys: usize, translated: bool, scaled: bool) -> impl Strategy<Value = Channel> {
+/// A channel with every key; its scale (if `scaled`) is uniform unless `uneven`, which only
+/// bones without children take: glTF's inherited scale shears a rotated child of a
+/// non-uniformly scaled joint, which no export can avoid.
+fn channel(
+    keys: usize,
+    translated: bool,
+    scaled: bool,
+    uneven: bool,
+) -> impl Strategy<Value = Channel> {
     let rotations = prop::collection::vec(unit_quat(), keys);
     let translations = prop::collection::vec(prop::array::uniform3(-50.0f32..50.0), keys);
-    let scales = prop::collection::vec(0.25f32..4.0, keys);
+    let scales = prop::collection::vec(prop::array::uniform3(0.25f32..4.0), keys);
     (rotations, translations, scales).prop_map(move |(r, t, s)| Channel {
         rotations: r,
         translations: translated.then_some(t),
-        scales: scaled.then(|| s.iter().map(|&v| [v; 3]).collect::<Vec<Vec3>>()),
+        scales: scaled.then(|| {
+            s.iter()
+                .map(|&v| if uneven { v } else { [v[0]; 3] })
+                .collect::<Vec<Vec3>>()
+        }),
         ..Channel::default()
     })
 }
@@ -117,12 +130,23 @@ fn animation() -> impl Strategy<Value = Animation> {
                     .collect(),
                 Game::Mp2 => (0..=(pick % cinf.bones.len() as u64) as u32).collect(),
             };
+            let parents: HashSet<u32> = cinf
+                .bones
+                .iter()
+                .filter_map(|b| cinf.parent_of(b.id))
+                .collect();
             let channels: Vec<_> = ids
                 .iter()
                 .enumerate()
-                .map(|(n, _)| {
-                    let bits = pick.rotate_left(n as u32 * 2);
-                    channel(keys, bits & 1 == 1, game == Game::Mp2 && bits & 2 == 2)
+                .map(|(n, id)| {
+                    let bits = pick.rotate_left(n as u32 * 3);
+                    let scaled = game == Game::Mp2 && bits & 2 == 2;
+                    channel(
+                        keys,
+                        bits & 1 == 1,
+                        scaled,
+                        bits & 4 == 4 && !parents.contains(id),
+                    )
                 })
                 .collect();
             (Just((game, keys, interval, ids)), channels)
@@ -353,23 +377,27 @@ proptest! {
 /// bone's roll in Blender): the rest rotations, every rotation and translation key and the
 /// inverse bind matrices change, the world pose does not.
 fn turn_joint_frames(glb: &[u8], frames: &[Quat]) -> Vec<u8> {
-    use glam::{DMat4, DQuat, DVec3};
+    use glam::{DMat3, DMat4, DQuat, DVec3};
     let parsed = gltf::binary::Glb::from_slice(glb).unwrap();
     let mut root: retro_anim_gltf::gltf_json::Root = serde_json::from_slice(&parsed.json).unwrap();
     let mut bin = parsed.bin.unwrap().into_owned();
     let joints: Vec<usize> = root.skins[0].joints.iter().map(|j| j.value()).collect();
-    let mut turn: Vec<DQuat> = vec![DQuat::IDENTITY; root.nodes.len()];
-    for (n, &j) in joints.iter().enumerate() {
-        let [w, x, y, z] = frames[n % frames.len()].map(f64::from);
-        turn[j] = DQuat::from_xyzw(x, y, z, w).normalize();
-    }
-    let mut parent = vec![None; root.nodes.len()];
-    for (i, node) in root.nodes.iter().enumerate() {
-        for c in node.children.iter().flatten() {
-            parent[c.value()] = Some(i);
-        }
-    }
-    let up = |i: usize| parent[i].map_or(DQuat::IDENTITY, |p| turn[p]);
+    use retro_anim_gltf::gltf_json::animation::Property;
+    use retro_anim_gltf::gltf_json::validation::Checked;
+    let targets: Vec<(usize, Property, usize)> = root
+        .animations
+        .iter()
+        .flat_map(|a| {
+            a.channels.iter().filter_map(|ch| match &ch.target.path {
+                Checked::Valid(p) => Some((
+                    ch.target.node.value(),
+                    *p,
+                    a.samplers[ch.sampler.value()].output.value(),
+                )),
+                Checked::Invalid => None,
+            })
+        })
+        .collect();
     // The floats an accessor holds: (start in the bin, count × components).
     let span = |root: &retro_anim_gltf::gltf_json::Root, a: usize, n: usize| {
         let acc = &root.accessors[a];
@@ -383,6 +411,35 @@ fn turn_joint_frames(glb: &[u8], frames: &[Quat]) -> Vec<u8> {
     let put = |bin: &mut [u8], at: usize, v: f64| {
         bin[at..at + 4].copy_from_slice(&(v as f32).to_le_bytes())
     };
+    // A non-uniform scale stays a scale (diagonal) only in a frame turned by an axis
+    // permutation, as Blender's bones are (the joint's local matrix becomes C⁻¹ · S · C).
+    let mut non_uniform = vec![false; root.nodes.len()];
+    for &(node, property, output) in &targets {
+        if property == Property::Scale {
+            let (start, n) = span(&root, output, 3);
+            non_uniform[node] |= (0..n).step_by(3).any(|k| {
+                let v: Vec<f64> = (0..3).map(|i| get(&bin, start + 4 * (k + i))).collect();
+                (v[0] - v[1]).abs() > 1e-6 * v[0].abs() || (v[1] - v[2]).abs() > 1e-6 * v[1].abs()
+            });
+        }
+    }
+    let mut turn: Vec<DQuat> = vec![DQuat::IDENTITY; root.nodes.len()];
+    for (n, &j) in joints.iter().enumerate() {
+        let [w, x, y, z] = frames[n % frames.len()].map(f64::from);
+        let q = DQuat::from_xyzw(x, y, z, w).normalize();
+        turn[j] = if non_uniform[j] {
+            nearest_axis_turn(q)
+        } else {
+            q
+        };
+    }
+    let mut parent = vec![None; root.nodes.len()];
+    for (i, node) in root.nodes.iter().enumerate() {
+        for c in node.children.iter().flatten() {
+            parent[c.value()] = Some(i);
+        }
+    }
+    let up = |i: usize| parent[i].map_or(DQuat::IDENTITY, |p| turn[p]);
     for &j in &joints {
         let (c, p) = (turn[j], up(j));
         let node = &mut root.nodes[j];
@@ -403,22 +460,6 @@ fn turn_joint_frames(glb: &[u8], frames: &[Quat]) -> Vec<u8> {
             node.translation = Some([t.x as f32, t.y as f32, t.z as f32]);
         }
     }
-    use retro_anim_gltf::gltf_json::animation::Property;
-    use retro_anim_gltf::gltf_json::validation::Checked;
-    let targets: Vec<(usize, Property, usize)> = root
-        .animations
-        .iter()
-        .flat_map(|a| {
-            a.channels.iter().filter_map(|ch| match &ch.target.path {
-                Checked::Valid(p) => Some((
-                    ch.target.node.value(),
-                    *p,
-                    a.samplers[ch.sampler.value()].output.value(),
-                )),
-                Checked::Invalid => None,
-            })
-        })
-        .collect();
     for (node, property, output) in targets {
         let (c, p) = (turn[node], up(node));
         match property {
@@ -445,6 +486,19 @@ fn turn_joint_frames(glb: &[u8], frames: &[Quat]) -> Vec<u8> {
                     let t = p.inverse()
                         * DVec3::new(get(&bin, at(0)), get(&bin, at(1)), get(&bin, at(2)));
                     for (i, v) in [t.x, t.y, t.z].into_iter().enumerate() {
+                        put(&mut bin, at(i), v);
+                    }
+                }
+            }
+            Property::Scale => {
+                let (start, n) = span(&root, output, 3);
+                for k in (0..n).step_by(3) {
+                    let at = |i: usize| start + 4 * (k + i);
+                    let s = DVec3::new(get(&bin, at(0)), get(&bin, at(1)), get(&bin, at(2)));
+                    let m = DMat3::from_quat(c.inverse())
+                        * DMat3::from_diagonal(s)
+                        * DMat3::from_quat(c);
+                    for (i, v) in [m.x_axis.x, m.y_axis.y, m.z_axis.z].into_iter().enumerate() {
                         put(&mut bin, at(i), v);
                     }
                 }
@@ -476,4 +530,31 @@ fn turn_joint_frames(glb: &[u8], frames: &[Quat]) -> Vec<u8> {
     }
     .to_vec()
     .unwrap()
+}
+
+/// The rotation among the 24 that permute the axes (with signs) nearest to `q`.
+fn nearest_axis_turn(q: glam::DQuat) -> glam::DQuat {
+    use glam::{DMat3, DQuat, DVec3};
+    let axes = [
+        DVec3::X,
+        DVec3::Y,
+        DVec3::Z,
+        -DVec3::X,
+        -DVec3::Y,
+        -DVec3::Z,
+    ];
+    let mut best = (f64::NEG_INFINITY, DQuat::IDENTITY);
+    for &x in &axes {
+        for &y in &axes {
+            if x.dot(y) != 0.0 {
+                continue;
+            }
+            let r = DQuat::from_mat3(&DMat3::from_cols(x, y, x.cross(y)));
+            let d = r.dot(q).abs();
+            if d > best.0 {
+                best = (d, r);
+            }
+        }
+    }
+    best.1
 }

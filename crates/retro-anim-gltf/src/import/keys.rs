@@ -136,46 +136,44 @@ impl Rig<'_> {
     }
 
     /// Keys from the joints' model-space transforms relative to the glTF rest pose
-    /// (`R = W · W_rest⁻¹`, `P` = the joint's world position), turned into engine locals down
-    /// the CINF tree; bones no joint drives follow their parent. Callers check
+    /// (`A = W · W_rest⁻¹`, in Retro axes; `P` = the joint's world position), turned into engine
+    /// locals down the CINF tree; bones no joint drives follow their parent. Callers check
     /// [`Rig::check_model_space_work`] first.
     ///
-    /// On MP2 (`mp2`) each joint's world scale over its rest one is the bone's engine scale:
-    /// the engine scales a bone's own matrix and its children's offsets (spec §9.3), so an
-    /// offset is divided by its parent's scale.
+    /// An engine bone's matrix is `U · diag(s)` with an identity rest rotation, so `A` is that
+    /// whatever frame the joint itself uses (Blender's bones): `s` is the length of A's columns
+    /// and `U` the columns normalised. On MP2 (`mp2`) `s` is the bone's engine scale: the engine
+    /// scales a bone's own matrix and its children's offsets (spec §9.3), so an offset is
+    /// divided by its parent's scale.
     pub(super) fn model_space_keys(&self, tracks: &Tracks, times: &[f32], mp2: bool) -> Keys {
         let c = super::tracks::basis(self.axis);
         let c_inv = c.transpose();
         let (rest_world, rest_chain) = self.world(tracks, None);
-        let scale_of = |m: &DMat4| {
-            let (sc, _, _) = m.to_scale_rotation_translation();
-            // Into Retro axes: the axes are permuted (and signed), so the magnitudes follow.
-            (c * sc).abs()
-        };
-        let rot_of = |m: &DMat4, chain: DQuat| {
-            let (sc, r, _) = m.to_scale_rotation_translation();
-            if sc.abs().min_element() > 1e-9 && r.is_finite() {
-                r
-            } else {
-                chain
-            }
-        };
+        let rest_inv: Vec<Option<DMat3>> = rest_world
+            .iter()
+            .map(|m| {
+                let m = DMat3::from_mat4(*m);
+                (m.determinant().abs() > 1e-18).then(|| m.inverse())
+            })
+            .collect();
         let mut model: HashMap<u32, (Vec<DQuat>, Vec<DVec3>)> = HashMap::new();
         let mut scales: HashMap<u32, Vec<DVec3>> = HashMap::new();
         for &x in times {
             let (w, chain) = self.world(tracks, Some(x));
             for (&id, &n) in &self.mapped {
-                let r = rot_of(&w[n], chain[n]) * rot_of(&rest_world[n], rest_chain[n]).inverse();
+                let rel = rest_inv[n].map(|ri| c * (DMat3::from_mat4(w[n]) * ri) * c_inv);
+                let (rotation, scale) = rel.and_then(rotation_and_scale).unwrap_or_else(|| {
+                    // A zero scale leaves no rotation in the matrix: the chain of local ones.
+                    let r = chain[n] * rest_chain[n].inverse();
+                    let rm = c * DMat3::from_quat(r) * c_inv;
+                    (DQuat::from_mat3(&rm).normalize(), DVec3::ZERO)
+                });
                 let p = w[n].w_axis.truncate();
-                // Into Retro axes: R_r = C R_g Cᵀ, p_r = C p_g.
-                let rm = c * DMat3::from_quat(r) * c_inv;
                 let e = model.entry(id).or_default();
-                e.0.push(DQuat::from_mat3(&rm).normalize());
+                e.0.push(rotation);
                 e.1.push(c * p);
                 if mp2 {
-                    let rest = scale_of(&rest_world[n]);
-                    let s = scale_of(&w[n]) / rest.max(DVec3::splat(1e-12));
-                    scales.entry(id).or_default().push(s);
+                    scales.entry(id).or_default().push(scale);
                 }
             }
         }
@@ -230,5 +228,74 @@ impl Rig<'_> {
             keys.scales.insert(id, v.collect());
         }
         keys
+    }
+}
+
+/// `U` and `s` of `m = U · diag(s)`, or of the nearest such when `m` is not one (glTF's
+/// inherited non-uniform scale shears; Blender keeps a joint's scale along its own axes): `U`
+/// is the rotation of m's polar decomposition `m = U · P` and `s` the diagonal of `P`. A
+/// mirroring matrix gets a negative x scale, as glam's decomposition does. `None` when m is
+/// singular.
+fn rotation_and_scale(m: DMat3) -> Option<(DQuat, DVec3)> {
+    let det = m.determinant();
+    if !det.is_finite() || det.abs() <= 1e-18 {
+        return None;
+    }
+    let flip = if det < 0.0 {
+        DMat3::from_diagonal(DVec3::new(-1.0, 1.0, 1.0))
+    } else {
+        DMat3::IDENTITY
+    };
+    let a = m * flip;
+    // Newton's iteration for the polar factor, scaled so that ill-conditioned matrices (scales
+    // far apart) converge as fast as even ones.
+    let norm = |x: &DMat3| {
+        (x.x_axis.length_squared() + x.y_axis.length_squared() + x.z_axis.length_squared()).sqrt()
+    };
+    let mut u = a;
+    for _ in 0..64 {
+        let inv_t = u.inverse().transpose();
+        let gamma = (norm(&inv_t) / norm(&u)).sqrt();
+        let next = (u * gamma + inv_t * (1.0 / gamma)) * 0.5;
+        let step = norm(&(next - u));
+        u = next;
+        if step <= 1e-13 * norm(&u) {
+            break;
+        }
+    }
+    let p = u.transpose() * a;
+    let s = DVec3::new(p.x_axis.x, p.y_axis.y, p.z_axis.z) * DVec3::new(flip.x_axis.x, 1.0, 1.0);
+    let q = DQuat::from_mat3(&u).normalize();
+    (q.is_finite() && s.is_finite()).then_some((q, s))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::rotation_and_scale;
+    use glam::{DMat3, DQuat, DVec3};
+
+    #[test]
+    fn a_bone_matrix_gives_its_rotation_and_scale_back() {
+        let u = DQuat::from_axis_angle(DVec3::new(1.0, 2.0, -0.5).normalize(), 2.1);
+        for s in [DVec3::new(0.3, 1.0, 4.0), DVec3::new(-2.0, 0.5, 1.5)] {
+            let (q, got) =
+                rotation_and_scale(DMat3::from_quat(u) * DMat3::from_diagonal(s)).unwrap();
+            assert!(q.dot(u).abs() > 1.0 - 1e-12, "{q:?} vs {u:?}");
+            assert!((got - s).abs().max_element() < 1e-12, "{got:?} vs {s:?}");
+        }
+        assert!(rotation_and_scale(DMat3::from_diagonal(DVec3::new(1.0, 0.0, 1.0))).is_none());
+    }
+
+    #[test]
+    fn a_scale_along_turned_axes_keeps_the_rotation() {
+        // U · (C · S · Cᵀ): a scale along other axes than the bone's; the rotation is still U.
+        let u = DQuat::from_axis_angle(DVec3::Z, 0.7);
+        let c = DMat3::from_quat(DQuat::from_axis_angle(
+            DVec3::new(1.0, 1.0, 0.0).normalize(),
+            0.4,
+        ));
+        let p = c * DMat3::from_diagonal(DVec3::new(0.5, 1.0, 3.0)) * c.transpose();
+        let (q, _) = rotation_and_scale(DMat3::from_quat(u) * p).unwrap();
+        assert!(q.dot(u).abs() > 1.0 - 1e-12, "{q:?} vs {u:?}");
     }
 }

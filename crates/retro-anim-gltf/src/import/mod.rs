@@ -4,8 +4,9 @@
 //! case-insensitively). Samplers (LINEAR, STEP, CUBICSPLINE) are evaluated on the key interval.
 //! The engine's convention is identity rest rotations and translations as absolute offsets from
 //! the parent joint (spec §7), so joint transforms are taken relative to the glTF rest pose in
-//! model space: `R = W · W_rest⁻¹`, `P` = the joint's world position; engine locals follow from
-//! the CINF hierarchy. Files whose joints already follow that convention (ours) are read
+//! model space: `W · W_rest⁻¹ = R · diag(s)` (Echoes' scale `s` along the bone's axes, whatever
+//! frame the joint uses), `P` = the joint's world position; engine locals follow from the CINF
+//! hierarchy. Files whose joints already follow that convention (ours) are read
 //! directly, which keeps keys bit-exact.
 //!
 //! What Blender's exporter adds is handled there too: joints with Blender's rest rotations

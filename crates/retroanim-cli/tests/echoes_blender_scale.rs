@@ -1,0 +1,178 @@
+//! Echoes scale channels through Blender: `retroanim export-gltf` of a clip with non-uniform
+//! animated scale, imported and re-exported by headless Blender (`tests/blender/roundtrip.py`
+//! with no edit) under each of its bone heuristics, then `retroanim import-gltf` as version 0:
+//! every channel comes back at the original's keys (rotation, translation, and each scale axis
+//! on its own axis), and scales under an unscaled parent at every frame.
+//!
+//! FORTUNE turns the armature by an angle that is no quarter turn, and Blender keeps a bone's
+//! scale along the bone's own axes without turning it: an uneven scale then scales other axes
+//! in Blender itself, so under FORTUNE only even scales are compared (and the rotations, which
+//! the import takes from the nearest rotation of each joint's matrix).
+//!
+//! Blender gives its bones their own rest frames, so this runs the import's model-space path,
+//! which once read a joint's scale along the joint's axes and so swapped the axes of the scale
+//! of every bone whose Blender frame is turned.
+#![allow(clippy::unwrap_used)] // tests report failures by panicking
+
+use retro_anim::encode::encode_v0;
+use retro_anim::sample::{locate, sample_channel, Interpolation};
+use retro_anim::{Anim, Animation, Cinf, DecodeMode, Game};
+use std::collections::HashSet;
+use std::path::Path;
+use test_support::{repo, vector, vector_bytes};
+
+mod common;
+
+use common::{ok, out_dir};
+
+const SET: &str = "vectors-echoes";
+/// Blender's f32 matrix decompositions, relative to the value.
+const TOLERANCE: f32 = 1e-4;
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn read(path: &Path) -> Animation {
+    Anim::parse(&std::fs::read(path).unwrap(), Game::Mp2)
+        .unwrap()
+        .decode(DecodeMode::Engine)
+        .unwrap()
+}
+
+fn near(a: [f32; 3], b: [f32; 3]) -> bool {
+    (0..3).all(|i| (a[i] - b[i]).abs() <= TOLERANCE * b[i].abs().max(1.0))
+}
+
+#[test]
+fn blender_keeps_every_echoes_scale_axis() {
+    let dir = out_dir("echoes-scale");
+    let cinf_path = vector(SET, "v2_scale.cinf");
+    let cinf = Cinf::parse(&vector_bytes(SET, "v2_scale.cinf"), Game::Mp2).unwrap();
+    // v2_scale scales bones 1 to 5, each unevenly. Bone 1 is the parent of 3 and 4, which
+    // rotate, and glTF's inherited scale would shear them under an uneven parent (the export
+    // warns), so bone 1's scale is made even; the others keep theirs.
+    let mut anim = Anim::parse(&vector_bytes(SET, "v2_scale.anim"), Game::Mp2)
+        .unwrap()
+        .decode(DecodeMode::Engine)
+        .unwrap();
+    for c in anim.channels.iter_mut().filter(|c| c.bone_id == 1) {
+        for v in c.scales.iter_mut().flatten() {
+            *v = [v[0]; 3];
+        }
+    }
+    let uneven: HashSet<u32> = anim
+        .channels
+        .iter()
+        .filter(|c| {
+            c.scales
+                .iter()
+                .flatten()
+                .any(|v| (v[0] - v[1]).abs() > 0.01 || (v[1] - v[2]).abs() > 0.01)
+        })
+        .map(|c| c.bone_id)
+        .collect();
+    assert!(uneven.len() >= 3, "{uneven:?}: bones with uneven scale");
+    let src = dir.join("scaled.anim");
+    std::fs::write(&src, encode_v0(&anim, Some(&cinf)).unwrap().bytes).unwrap();
+    let anim = read(&src);
+    let ours = dir.join("scaled.ours.glb");
+    ok(&[
+        "export-gltf",
+        s(&src),
+        "--skeleton",
+        s(&cinf_path),
+        "-o",
+        s(&ours),
+    ]);
+
+    let Some(blender) = test_support::clients::blender("Blender Echoes scale round trip") else {
+        return;
+    };
+    let heuristics = ["TEMPERANCE", "BLENDER", "FORTUNE"];
+    let mut args: Vec<std::ffi::OsString> = Vec::new();
+    for h in heuristics {
+        args.extend([
+            ours.clone().into(),
+            dir.join(format!("{h}.glb")).into(),
+            dir.join(format!("{h}.report.json")).into(),
+        ]);
+        args.extend(["--heuristic", h, "--angle", "0", "--offset", "0,0,0"].map(Into::into));
+    }
+    test_support::clients::run_blender(&blender, &repo().join("tests/blender/roundtrip.py"), &args);
+
+    let scaled: HashSet<u32> = anim
+        .channels
+        .iter()
+        .filter(|c| c.scales.is_some())
+        .map(|c| c.bone_id)
+        .collect();
+    let keys: HashSet<u32> = anim.frames.iter().copied().collect();
+    let last = *anim.frames.last().unwrap();
+    for h in heuristics {
+        let back_path = dir.join(format!("{h}.anim"));
+        let glb = dir.join(format!("{h}.glb"));
+        ok(&[
+            "import-gltf",
+            s(&glb),
+            "--skeleton",
+            s(&cinf_path),
+            "-o",
+            s(&back_path),
+            "--version",
+            "0",
+        ]);
+        ok(&["verify", s(&back_path), "--skeleton", s(&cinf_path)]);
+        let back = read(&back_path);
+        assert_eq!(back.frames, (0..=last).collect::<Vec<_>>(), "{h}: frames");
+        let mut compared = 0;
+        for c in &anim.channels {
+            let b = back.channel(c.bone_id).unwrap();
+            let parent_scaled = cinf
+                .parent_of(c.bone_id)
+                .is_some_and(|p| scaled.contains(&p));
+            let scale_kept = h != "FORTUNE" || !uneven.contains(&c.bone_id);
+            for f in 0..=last {
+                let want = sample_channel(
+                    anim.format_version,
+                    c,
+                    locate(&anim, f as f32 * anim.interval),
+                    Interpolation::Engine,
+                );
+                let got = sample_channel(
+                    back.format_version,
+                    b,
+                    locate(&back, f as f32 * back.interval),
+                    Interpolation::Engine,
+                );
+                let at = format!("{h} bone {} frame {f}", c.bone_id);
+                // Between keys glTF blends a scale over its parent's, not the engine's scale.
+                let compare = scale_kept && (keys.contains(&f) || !parent_scaled);
+                if let Some(w) = want.scale.filter(|_| compare) {
+                    let g = got.scale.unwrap_or([1.0; 3]);
+                    assert!(near(g, w), "{at}: scale {g:?} vs {w:?}");
+                    compared += 1;
+                }
+                if !keys.contains(&f) {
+                    continue;
+                }
+                let (w, g) = (want.rotation, got.rotation);
+                let dot: f32 = (0..4).map(|i| w[i] * g[i]).sum();
+                assert!(
+                    dot.abs() >= 1.0 - TOLERANCE,
+                    "{at}: rotation {g:?} vs {w:?}"
+                );
+                if let Some(w) = want.translation {
+                    let g = got.translation.unwrap();
+                    assert!(near(g, w), "{at}: translation {g:?} vs {w:?}");
+                }
+            }
+        }
+        // Every scaled bone at every key at least (under FORTUNE only the even bone 1).
+        let bones = if h == "FORTUNE" { 1 } else { scaled.len() };
+        assert!(
+            compared >= bones * keys.len(),
+            "{h}: {compared} scales compared"
+        );
+    }
+}
