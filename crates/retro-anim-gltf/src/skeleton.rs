@@ -8,6 +8,12 @@ use retro_anim::pose::bone_order;
 use retro_anim::Vec3;
 use std::collections::{HashMap, HashSet};
 
+/// The name suffix of the helper joint that carries the vertices of a scaled Echoes root
+/// (see the export); an import skips joints named `<bone name><suffix>`.
+pub(crate) const UNSCALED_SUFFIX: &str = " (unscaled)";
+/// The helper joint's extras key, whose value is the root's bone id.
+pub(crate) const UNSCALED_KEY: &str = "unscaled_joint_of";
+
 /// One joint of the exported skeleton.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {

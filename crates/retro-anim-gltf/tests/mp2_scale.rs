@@ -170,3 +170,80 @@ fn an_in_place_root_keeps_only_its_scale() {
     assert!(!none.is_empty());
     assert!(none.iter().all(|(n, _)| *n != root_name), "{none:?}");
 }
+
+#[test]
+fn a_scaled_root_gets_a_helper_joint_for_its_own_vertices() {
+    let (anim, cinf) = load("v2_scale");
+    let mut scaled = anim.clone();
+    let keys = scaled.frames.len();
+    let root = scaled.channels.iter_mut().find(|c| c.bone_id == 0).unwrap();
+    root.scales = Some(
+        (0..keys)
+            .map(|k| [0.5 + 0.1 * k as f32, 2.0, 1.0])
+            .collect(),
+    );
+    let (path, bytes) = glb(&scaled, &cinf, "mp2-scale-root-helper");
+    validator::assert_valid(std::slice::from_ref(&path), &[]);
+    let g = gltf::Gltf::from_slice(&bytes).unwrap();
+    let skin = g.skins().next().unwrap();
+    let joints: Vec<_> = skin.joints().collect();
+    assert_eq!(joints.len(), cinf.build_order.len() + 1);
+    let helper = joints.last().unwrap();
+    let root_name = retro_anim_gltf::joint_names(&cinf)[0].1.clone();
+    assert_eq!(
+        helper.name(),
+        Some(format!("{root_name} (unscaled)").as_str())
+    );
+    // Below the root, keyed with the inverse of the root's scale (in glTF's Y-up axes).
+    let root_node = joints
+        .iter()
+        .find(|j| j.name() == Some(&root_name))
+        .unwrap();
+    assert!(root_node.children().any(|c| c.index() == helper.index()));
+    let a = g.animations().next().unwrap();
+    let ch = a
+        .channels()
+        .find(|c| c.target().node().index() == helper.index())
+        .expect("the helper is keyed");
+    let reader = ch.reader(|_| Some(&g.blob.as_ref().unwrap()[..]));
+    let Some(gltf::animation::util::ReadOutputs::Scales(out)) = reader.read_outputs() else {
+        panic!("a scale channel");
+    };
+    let out: Vec<[f32; 3]> = out.collect();
+    assert_eq!(out.len(), keys);
+    for (k, s) in out.iter().enumerate() {
+        let want = UpAxis::Y.scale([1.0 / (0.5 + 0.1 * k as f32), 0.5, 1.0]);
+        assert!(
+            (0..3).all(|i| (s[i] - want[i]).abs() < 1e-6),
+            "key {k}: {s:?}"
+        );
+    }
+    // The import skips the helper and reads the root's scale from the root.
+    let back = import(
+        &bytes,
+        &|_| Err("no buffers".into()),
+        &cinf,
+        &ImportOptions::default(),
+    )
+    .unwrap()
+    .remove(0);
+    assert!(
+        back.unmapped_joints.is_empty(),
+        "{:?}",
+        back.unmapped_joints
+    );
+    let got = back.animation.channel(0).unwrap().scales.as_ref().unwrap();
+    for (k, &f) in scaled.frames.iter().enumerate() {
+        let want = [0.5 + 0.1 * k as f32, 2.0, 1.0];
+        assert!(
+            (0..3).all(|i| (got[f as usize][i] - want[i]).abs() < 1e-5),
+            "key {k}"
+        );
+    }
+    // Without the root's scale there is no helper.
+    let g = gltf::Gltf::from_slice(&glb(&anim, &cinf, "mp2-scale-no-helper").1).unwrap();
+    assert_eq!(
+        g.skins().next().unwrap().joints().count(),
+        cinf.build_order.len()
+    );
+}

@@ -269,25 +269,28 @@ proptest! {
         let options = PoseOptions { mode, ..PoseOptions::default() };
         for (&t, joints) in times.iter().zip(&file) {
             let pose = rig.pose(&anim, t, &options);
-            prop_assert_eq!(pose.len(), joints.len());
             for (b, (_, p)) in pose.iter().zip(joints) {
                 let want = b.model_translation_scaled;
                 let got = far_from(*p, want);
                 prop_assert!(got.is_none(), "t={} bone {}: {:?} vs {:?}", t, b.id, got, want);
+            }
+            // A scaled Echoes root has its helper joint (the skin's last), at the root.
+            let root_scaled = anim.channel(anim.root_bone_id).is_some_and(|c| c.scales.is_some());
+            prop_assert_eq!(joints.len(), pose.len() + usize::from(root_scaled));
+            if let (true, Some((name, p))) = (root_scaled, joints.last()) {
+                prop_assert!(name.ends_with(" (unscaled)"), "{}", name);
+                let root = pose.iter().find(|b| b.id == anim.root_bone_id).unwrap();
+                let got = far_from(*p, root.model_translation_scaled);
+                prop_assert!(got.is_none(), "t={} helper: {:?}", t, got);
             }
         }
     }
 
     #[test]
     fn the_model_is_skinned_where_the_engine_skins_it_at_the_keys(
-        mut anim in animation(),
+        anim in animation(),
         in_place: bool,
     ) {
-        // glTF scales the vertices skinned to the root by the root's scale, where the engine
-        // leaves the root's matrix unscaled (spec §9.3): a known difference, left out here.
-        for c in anim.channels.iter_mut().filter(|c| c.bone_id == anim.root_bone_id) {
-            c.scales = None;
-        }
         let cinf = skeleton(anim.game);
         let (cmdl, cskr) = model(anim.game);
         let character = CharacterModel {

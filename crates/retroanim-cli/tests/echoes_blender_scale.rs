@@ -23,7 +23,7 @@ use test_support::{repo, vector, vector_bytes};
 
 mod common;
 
-use common::{ok, out_dir};
+use common::{ok, ok_with_stderr, out_dir};
 
 const SET: &str = "vectors-echoes";
 /// Blender's f32 matrix decompositions, relative to the value.
@@ -61,6 +61,11 @@ fn blender_keeps_every_echoes_scale_axis() {
             *v = [v[0]; 3];
         }
     }
+    // The root scales evenly too, which gives the export its helper joint for the root's own
+    // vertices (the engine leaves them unscaled); Blender makes it a bone, the import skips it.
+    let keys = anim.frames.len();
+    let root = anim.channels.iter_mut().find(|c| c.bone_id == 0).unwrap();
+    root.scales = Some((0..keys).map(|k| [1.0 + 0.02 * k as f32; 3]).collect());
     let uneven: HashSet<u32> = anim
         .channels
         .iter()
@@ -112,7 +117,7 @@ fn blender_keeps_every_echoes_scale_axis() {
     for h in heuristics {
         let back_path = dir.join(format!("{h}.anim"));
         let glb = dir.join(format!("{h}.glb"));
-        ok(&[
+        let (_, stderr) = ok_with_stderr(&[
             "import-gltf",
             s(&glb),
             "--skeleton",
@@ -122,6 +127,10 @@ fn blender_keeps_every_echoes_scale_axis() {
             "--version",
             "0",
         ]);
+        assert!(
+            !stderr.contains("warning"),
+            "{h}: import-gltf warned:\n{stderr}"
+        );
         ok(&["verify", s(&back_path), "--skeleton", s(&cinf_path)]);
         let back = read(&back_path);
         assert_eq!(back.frames, (0..=last).collect::<Vec<_>>(), "{h}: frames");

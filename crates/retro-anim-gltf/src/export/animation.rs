@@ -212,6 +212,39 @@ impl Builder<'_> {
                 push_channel(&mut samplers, &mut channels, input, output, node, property);
             }
         }
+        if let Some((root, helper)) = self.unscaled {
+            // The root's helper joint undoes the root's scale for the vertices skinned to it
+            // (every animation keys it, so switching animations never leaves it scaled).
+            let root_scales = tracks_ok
+                .iter()
+                .find(|t| t.joint == root)
+                .and_then(|t| t.scales.as_ref());
+            let out: Vec<[f32; 3]> = (0..times.len())
+                .map(|k| {
+                    let s = root_scales
+                        .and_then(|s| s.get(k))
+                        .copied()
+                        .unwrap_or([1.0; 3]);
+                    // A zero scale cannot be undone: those vertices collapse onto the root.
+                    axis.scale(s.map(|c| {
+                        if c != 0.0 && (1.0 / c).is_finite() {
+                            1.0 / c
+                        } else {
+                            1.0
+                        }
+                    }))
+                })
+                .collect();
+            let output = self.bin.floats(&mut self.root, &out, Use::Other, false);
+            push_channel(
+                &mut samplers,
+                &mut channels,
+                input,
+                output,
+                helper,
+                json::animation::Property::Scale,
+            );
+        }
         if fixes.zero > 0 {
             self.warnings.push(format!(
                 "{name}: {} rotation keys are zero quaternions; exported as identity",

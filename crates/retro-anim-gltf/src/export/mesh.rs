@@ -26,13 +26,15 @@ impl Builder<'_> {
         // asks (no duplicate used joints, no non-zero joint with zero weight).
         let joints: Vec<[u16; 4]> = m.joint.iter().map(|&j| [j, 0, 0, 0]).collect();
         let weights: Vec<[f32; 4]> = m.joint.iter().map(|_| [1.0, 0.0, 0.0, 0.0]).collect();
+        let joints = self.skin_joints(&joints, &weights);
         let pos = self
             .bin
             .floats(&mut self.root, &positions, Use::Vertex, true);
         let nor = self
             .bin
             .floats(&mut self.root, &normals, Use::Vertex, false);
-        let joi = self.bin.joints(&mut self.root, &joints, self.joints.len());
+        let count = self.skin_joint_count();
+        let joi = self.bin.joints(&mut self.root, &joints, count);
         let wei = self
             .bin
             .floats(&mut self.root, &weights, Use::Vertex, false);
@@ -134,9 +136,9 @@ impl Builder<'_> {
                 let acc = self.bin.floats(&mut self.root, uv, Use::Vertex, false);
                 attributes.insert(Checked::Valid(Semantic::TexCoords(set)), acc);
             }
-            let joi = self
-                .bin
-                .joints(&mut self.root, &p.joints, self.joints.len());
+            let joints = self.skin_joints(&p.joints, &p.weights);
+            let count = self.skin_joint_count();
+            let joi = self.bin.joints(&mut self.root, &joints, count);
             attributes.insert(Checked::Valid(Semantic::Joints(0)), joi);
             let wei = self
                 .bin

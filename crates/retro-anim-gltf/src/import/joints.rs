@@ -4,6 +4,7 @@ use super::tracks::to_dquat;
 use super::{ImportError, ImportOptions};
 
 use crate::axis::UpAxis;
+use crate::skeleton::{UNSCALED_KEY, UNSCALED_SUFFIX};
 use glam::{DQuat, DVec3};
 use retro_anim::cinf::Cinf;
 use retro_anim::pose::bone_order;
@@ -71,14 +72,27 @@ fn map_joints(
     let mut unmapped = Vec::new();
     for node in candidates {
         let name = node.name().unwrap_or("").to_string();
-        let from_extras = node
+        let extras = node
             .extras()
             .as_ref()
-            .and_then(|e| serde_json::from_str::<serde_json::Value>(e.get()).ok())
+            .and_then(|e| serde_json::from_str::<serde_json::Value>(e.get()).ok());
+        // Our export's helper joint of a scaled Echoes root holds vertices, no bone.
+        let lower = name.to_lowercase();
+        let helper = extras
+            .as_ref()
+            .is_some_and(|v| v.get(UNSCALED_KEY).is_some())
+            || (!by_name.contains_key(&lower)
+                && lower
+                    .strip_suffix(UNSCALED_SUFFIX)
+                    .is_some_and(|bone| by_name.contains_key(bone)));
+        if helper {
+            continue;
+        }
+        let from_extras = extras
+            .as_ref()
             .and_then(|v| v["bone_id"].as_u64())
             .and_then(|id| u32::try_from(id).ok())
             .filter(|id| cinf.bone(*id).is_some());
-        let lower = name.to_lowercase();
         let from_map = renames.get(&lower).and_then(|target| {
             target
                 .parse::<u32>()

@@ -271,8 +271,10 @@ impl Rig {
                 let (rotation, translation, scale) = s.map_or((IDENTITY, None, None), |s| {
                     (s.rotation, s.translation, s.scale)
                 });
+                // The root's own matrix stays unscaled (spec §9.3), whether or not its root
+                // motion is applied: its scale only reaches its children's offsets.
                 let model_scale = match scale {
-                    Some(v) if !(opts.mode == PoseMode::Engine && j.id == root) => v,
+                    Some(v) if j.id != root => v,
                     _ => [1.0; 3],
                 };
                 BonePose {
