@@ -247,8 +247,22 @@ fn rotation_and_scale(m: DMat3) -> Option<(DQuat, DVec3)> {
         DMat3::IDENTITY
     };
     let a = m * flip;
-    // Newton's iteration for the polar factor, scaled so that ill-conditioned matrices (scales
-    // far apart) converge as fast as even ones.
+    let (x, y, z) = (a.x_axis, a.y_axis, a.z_axis);
+    let lengths = DVec3::new(x.length(), y.length(), z.length());
+    let skew = [(x, y), (y, z), (z, x)]
+        .iter()
+        .map(|(p, q)| p.dot(*q).abs() / (p.length() * q.length()))
+        .fold(0.0, f64::max);
+    // Orthogonal columns (a bone's U · diag(s), the usual case, to f32 rounding): U is them
+    // normalised, within 1e-6 radians of the polar factor.
+    if skew <= 1e-6 {
+        let u = DMat3::from_cols(x / lengths.x, y / lengths.y, z / lengths.z);
+        let q = DQuat::from_mat3(&u).normalize();
+        let s = lengths * DVec3::new(flip.x_axis.x, 1.0, 1.0);
+        return (q.is_finite() && s.is_finite()).then_some((q, s));
+    }
+    // Else Newton's iteration for the polar factor, scaled so that ill-conditioned matrices
+    // (scales far apart) converge as fast as even ones.
     let norm = |x: &DMat3| {
         (x.x_axis.length_squared() + x.y_axis.length_squared() + x.z_axis.length_squared()).sqrt()
     };
