@@ -258,7 +258,8 @@ function show(gltf, buf, problems, play) {
   clearModel();
   const root = gltf.scene;
   const bones = [];
-  root.traverse((o) => { if (o.isBone) bones.push(o); });
+  // CINF bones only: a scaled Echoes root's helper joint (extras unscaled_joint_of) is no bone.
+  root.traverse((o) => { if (o.isBone && o.userData.bone_id !== undefined) bones.push(o); });
   const mixer = new THREE.AnimationMixer(root);
   const clip = gltf.animations[0];
   const action = clip ? mixer.clipAction(clip) : null;
