@@ -226,13 +226,7 @@ impl Builder<'_> {
                         .copied()
                         .unwrap_or([1.0; 3]);
                     // A zero scale cannot be undone: those vertices collapse onto the root.
-                    axis.scale(s.map(|c| {
-                        if c != 0.0 && (1.0 / c).is_finite() {
-                            1.0 / c
-                        } else {
-                            1.0
-                        }
-                    }))
+                    axis.scale(s.map(|c| Some(1.0 / c).filter(|v| v.is_finite()).unwrap_or(1.0)))
                 })
                 .collect();
             let output = self.bin.floats(&mut self.root, &out, Use::Other, false);
