@@ -13,6 +13,11 @@ use std::collections::{HashMap, HashSet};
 pub(crate) const UNSCALED_SUFFIX: &str = " (unscaled)";
 /// The helper joint's extras key, whose value is the root's bone id.
 pub(crate) const UNSCALED_KEY: &str = "unscaled_joint_of";
+/// The name suffix of the helper joint that carries an Echoes bone's scale (and vertices) when
+/// the bone's own node cannot (see the export); an import reads it as that bone's scale.
+pub(crate) const SCALED_SUFFIX: &str = " (scaled)";
+/// That helper's extras key, whose value is the bone id.
+pub(crate) const SCALED_KEY: &str = "scaled_joint_of";
 
 /// One joint of the exported skeleton.
 #[derive(Debug, Clone, PartialEq)]

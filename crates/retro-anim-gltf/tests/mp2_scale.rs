@@ -171,35 +171,14 @@ fn an_in_place_root_keeps_only_its_scale() {
     assert!(none.iter().all(|(n, _)| *n != root_name), "{none:?}");
 }
 
-#[test]
-fn a_scaled_root_gets_a_helper_joint_for_its_own_vertices() {
-    let (anim, cinf) = load("v2_scale");
-    let mut scaled = anim.clone();
-    let keys = scaled.frames.len();
-    let root = scaled.channels.iter_mut().find(|c| c.bone_id == 0).unwrap();
-    root.scales = Some(
-        (0..keys)
-            .map(|k| [0.5 + 0.1 * k as f32, 2.0, 1.0])
-            .collect(),
-    );
-    let (path, bytes) = glb(&scaled, &cinf, "mp2-scale-root-helper");
-    validator::assert_valid(std::slice::from_ref(&path), &[]);
-    let g = gltf::Gltf::from_slice(&bytes).unwrap();
+/// The skin's joint names and the scale keys (glTF axes) the animation gives `node`.
+fn helper_keys(bytes: &[u8], name: &str) -> Vec<[f32; 3]> {
+    let g = gltf::Gltf::from_slice(bytes).unwrap();
     let skin = g.skins().next().unwrap();
-    let joints: Vec<_> = skin.joints().collect();
-    assert_eq!(joints.len(), cinf.build_order.len() + 1);
-    let helper = joints.last().unwrap();
-    let root_name = retro_anim_gltf::joint_names(&cinf)[0].1.clone();
-    assert_eq!(
-        helper.name(),
-        Some(format!("{root_name} (unscaled)").as_str())
-    );
-    // Below the root, keyed with the inverse of the root's scale (in glTF's Y-up axes).
-    let root_node = joints
-        .iter()
-        .find(|j| j.name() == Some(&root_name))
-        .unwrap();
-    assert!(root_node.children().any(|c| c.index() == helper.index()));
+    let helper = skin
+        .joints()
+        .find(|j| j.name() == Some(name))
+        .unwrap_or_else(|| panic!("no joint {name}"));
     let a = g.animations().next().unwrap();
     let ch = a
         .channels()
@@ -209,41 +188,136 @@ fn a_scaled_root_gets_a_helper_joint_for_its_own_vertices() {
     let Some(gltf::animation::util::ReadOutputs::Scales(out)) = reader.read_outputs() else {
         panic!("a scale channel");
     };
-    let out: Vec<[f32; 3]> = out.collect();
-    assert_eq!(out.len(), keys);
-    for (k, s) in out.iter().enumerate() {
-        let want = UpAxis::Y.scale([1.0 / (0.5 + 0.1 * k as f32), 0.5, 1.0]);
+    out.collect()
+}
+
+fn skin_joint_names(bytes: &[u8]) -> Vec<String> {
+    let g = gltf::Gltf::from_slice(bytes).unwrap();
+    let skin = g.skins().next().unwrap();
+    skin.joints()
+        .map(|j| j.name().unwrap_or("").to_string())
+        .collect()
+}
+
+#[test]
+fn scale_helpers_carry_what_a_node_cannot() {
+    let (anim, cinf) = load("v2_scale");
+    let names = retro_anim_gltf::joint_names(&cinf);
+    let name = |id: u32| names.iter().find(|(i, _)| *i == id).unwrap().1.clone();
+    let bones = cinf.build_order.len();
+    let keys = anim.frames.len();
+    let even = |k: usize| [0.5 + 0.1 * k as f32; 3];
+    let uneven = |k: usize| [0.5 + 0.1 * k as f32, 2.0, 1.0];
+    for (label, root_scale) in [
+        ("even", &even as &dyn Fn(usize) -> [f32; 3]),
+        ("uneven", &uneven),
+    ] {
+        let mut scaled = anim.clone();
+        let root = scaled.channels.iter_mut().find(|c| c.bone_id == 0).unwrap();
+        root.scales = Some((0..keys).map(root_scale).collect());
+        let (path, bytes) = glb(&scaled, &cinf, &format!("mp2-scale-helpers-{label}"));
+        validator::assert_valid(std::slice::from_ref(&path), &[]);
+        // The CINF's joints, then the helpers: bone 1 has uneven scale and children (3, 4),
+        // so its node carries no scale and `(scaled)` holds it; the root's kind follows its
+        // scale (its own vertices are never scaled).
+        let joints = skin_joint_names(&bytes);
+        assert_eq!(joints.len(), bones + 2, "{label}: {joints:?}");
+        let root_helper = if label == "even" {
+            " (unscaled)"
+        } else {
+            " (scaled)"
+        };
         assert!(
-            (0..3).all(|i| (s[i] - want[i]).abs() < 1e-6),
-            "key {k}: {s:?}"
+            joints.contains(&format!("{}{root_helper}", name(0))),
+            "{label}: {joints:?}"
         );
-    }
-    // The import skips the helper and reads the root's scale from the root.
-    let back = import(
-        &bytes,
-        &|_| Err("no buffers".into()),
-        &cinf,
-        &ImportOptions::default(),
-    )
-    .unwrap()
-    .remove(0);
-    assert!(
-        back.unmapped_joints.is_empty(),
-        "{:?}",
-        back.unmapped_joints
-    );
-    let got = back.animation.channel(0).unwrap().scales.as_ref().unwrap();
-    for (k, &f) in scaled.frames.iter().enumerate() {
-        let want = [0.5 + 0.1 * k as f32, 2.0, 1.0];
         assert!(
-            (0..3).all(|i| (got[f as usize][i] - want[i]).abs() < 1e-5),
-            "key {k}"
+            joints.contains(&format!("{} (scaled)", name(1))),
+            "{label}: {joints:?}"
         );
+        let got = helper_keys(&bytes, &format!("{}{root_helper}", name(0)));
+        for (k, s) in got.iter().enumerate() {
+            let r = root_scale(k);
+            let want = if label == "even" {
+                UpAxis::Y.scale(r.map(|c| 1.0 / c))
+            } else {
+                UpAxis::Y.scale(r)
+            };
+            assert!(
+                (0..3).all(|i| (s[i] - want[i]).abs() < 1e-6),
+                "{label} key {k}: {s:?}"
+            );
+        }
+        // The import skips the helpers and reads every scale back.
+        let back = import(
+            &bytes,
+            &|_| Err("no buffers".into()),
+            &cinf,
+            &ImportOptions::default(),
+        )
+        .unwrap()
+        .remove(0);
+        assert!(
+            back.unmapped_joints.is_empty(),
+            "{:?}",
+            back.unmapped_joints
+        );
+        for c in scaled.channels.iter().filter(|c| c.scales.is_some()) {
+            let want = c.scales.as_ref().unwrap();
+            let have = back
+                .animation
+                .channel(c.bone_id)
+                .unwrap()
+                .scales
+                .as_ref()
+                .unwrap();
+            for (k, &f) in scaled.frames.iter().enumerate() {
+                let (w, h) = (want[k], have[f as usize]);
+                assert!(
+                    (0..3).all(|i| (h[i] - w[i]).abs() < 1e-5 * w[i].abs().max(1.0)),
+                    "{label} bone {} key {k}: {h:?} vs {w:?}",
+                    c.bone_id
+                );
+            }
+        }
     }
-    // Without the root's scale there is no helper.
-    let g = gltf::Gltf::from_slice(&glb(&anim, &cinf, "mp2-scale-no-helper").1).unwrap();
-    assert_eq!(
-        g.skins().next().unwrap().joints().count(),
-        cinf.build_order.len()
-    );
+    // Even scales need no helper below the root.
+    let mut even_only = anim.clone();
+    for c in &mut even_only.channels {
+        for v in c.scales.iter_mut().flatten() {
+            *v = [v[0]; 3];
+        }
+    }
+    let (_, bytes) = glb(&even_only, &cinf, "mp2-scale-no-helper");
+    assert_eq!(skin_joint_names(&bytes).len(), bones);
+}
+
+#[test]
+fn unevenly_scaled_joints_sit_where_the_engine_puts_them() {
+    let (anim, cinf) = load("v2_scale");
+    let (path, _) = glb(&anim, &cinf, "mp2-scale-uneven");
+    let times = key_times(&anim);
+    let rig = Rig::new(&cinf);
+    let opts = PoseOptions {
+        mode: PoseMode::Baked,
+        ..PoseOptions::default()
+    };
+    let file = joint_positions(&path, "clip", &times);
+    let mut checked = 0;
+    for (&t, joints) in times.iter().zip(&file) {
+        for (b, (_, p)) in rig.pose(&anim, t, &opts).iter().zip(joints) {
+            let p = UpAxis::Y.position_to_model([p[0] as f32, p[1] as f32, p[2] as f32]);
+            let d = (0..3)
+                .map(|k| (p[k] - b.model_translation_scaled[k]).abs())
+                .fold(0.0, f32::max);
+            assert!(
+                d < 1e-5,
+                "t={t} bone {}: {p:?} vs {:?}",
+                b.id,
+                b.model_translation_scaled
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, times.len() * cinf.build_order.len());
 }

@@ -19,7 +19,6 @@ use retro_anim_gltf::import::{import, ImportOptions};
 use retro_anim_gltf::{
     export, export_character, AnimationSource, CharacterModel, ExportOptions, UpAxis,
 };
-use std::collections::HashSet;
 use std::sync::OnceLock;
 
 /// The Metroid Prime humanoid and the Echoes Warden.
@@ -80,10 +79,7 @@ fn unit_quat() -> impl Strategy<Value = Quat> {
 }
 
 /// One channel's tracks over `keys` keys: a translation track and (Echoes) a scale track when
-/// asked, a uniform scale per key.
-/// A channel with every key; its scale (if `scaled`) is uniform unless `uneven`, which only
-/// bones without children take: glTF's inherited scale shears a rotated child of a
-/// non-uniformly scaled joint, which no export can avoid.
+/// asked, the same on every axis unless `uneven`.
 fn channel(
     keys: usize,
     translated: bool,
@@ -130,23 +126,13 @@ fn animation() -> impl Strategy<Value = Animation> {
                     .collect(),
                 Game::Mp2 => (0..=(pick % cinf.bones.len() as u64) as u32).collect(),
             };
-            let parents: HashSet<u32> = cinf
-                .bones
-                .iter()
-                .filter_map(|b| cinf.parent_of(b.id))
-                .collect();
             let channels: Vec<_> = ids
                 .iter()
                 .enumerate()
-                .map(|(n, id)| {
+                .map(|(n, _)| {
                     let bits = pick.rotate_left(n as u32 * 3);
                     let scaled = game == Game::Mp2 && bits & 2 == 2;
-                    channel(
-                        keys,
-                        bits & 1 == 1,
-                        scaled,
-                        bits & 4 == 4 && !parents.contains(id),
-                    )
+                    channel(keys, bits & 1 == 1, scaled, bits & 4 == 4)
                 })
                 .collect();
             (Just((game, keys, interval, ids)), channels)
@@ -228,7 +214,21 @@ proptest! {
                     "bone {} key {}: {:?} vs {:?}", ch.bone_id, k, q, want
                 );
             }
-            prop_assert_eq!(&got.translations, &ch.translations, "bone {}", ch.bone_id);
+            // Below a bone with uneven scale (and so a helper) the file keys each offset
+            // times the parent's scale and the import divides it back: an ulp at most.
+            let uneven_parent = skeleton(anim.game)
+                .parent_of(ch.bone_id)
+                .and_then(|p| anim.channel(p))
+                .and_then(|p| p.scales.as_ref())
+                .is_some_and(|s| s.iter().any(|v| v[0] != v[1] || v[1] != v[2]));
+            match (&got.translations, &ch.translations) {
+                (Some(g), Some(w)) if uneven_parent => {
+                    for (a, b) in g.iter().flatten().zip(w.iter().flatten()) {
+                        prop_assert!((a - b).abs() <= 2.0 * f32::EPSILON * b.abs(), "bone {}: {} vs {}", ch.bone_id, a, b);
+                    }
+                }
+                (g, w) => prop_assert_eq!(g, w, "bone {}", ch.bone_id),
+            }
             match (&ch.scales, &got.scales) {
                 (None, None) => {}
                 // The file holds each scale over its parent's and the import multiplies back
@@ -274,15 +274,23 @@ proptest! {
                 let got = far_from(*p, want);
                 prop_assert!(got.is_none(), "t={} bone {}: {:?} vs {:?}", t, b.id, got, want);
             }
-            // A scaled Echoes root has its helper joint (the skin's last), at the root.
-            let root_scaled = anim.channel(anim.root_bone_id).is_some_and(|c| c.scales.is_some());
-            prop_assert_eq!(joints.len(), pose.len() + usize::from(root_scaled));
-            if let (true, Some((name, p))) = (root_scaled, joints.last()) {
-                prop_assert!(name.ends_with(" (unscaled)"), "{}", name);
-                let root = pose.iter().find(|b| b.id == anim.root_bone_id).unwrap();
-                let got = far_from(*p, root.model_translation_scaled);
-                prop_assert!(got.is_none(), "t={} helper: {:?}", t, got);
+            // Echoes' scale helper joints follow the CINF's in the skin, each at its bone; a
+            // scaled root always has one.
+            prop_assert!(joints.len() >= pose.len());
+            let mut root_helper = false;
+            for (name, p) in &joints[pose.len()..] {
+                let bone = name
+                    .strip_suffix(" (unscaled)")
+                    .or_else(|| name.strip_suffix(" (scaled)"));
+                let k = joints.iter().position(|(n, _)| Some(n.as_str()) == bone);
+                prop_assert!(k.is_some(), "{} is no helper", name);
+                let b = &pose[k.unwrap()];
+                root_helper |= b.id == anim.root_bone_id;
+                let got = far_from(*p, b.model_translation_scaled);
+                prop_assert!(got.is_none(), "t={} {}: {:?}", t, name, got);
             }
+            let root_scaled = anim.channel(anim.root_bone_id).is_some_and(|c| c.scales.is_some());
+            prop_assert_eq!(root_helper, root_scaled);
         }
     }
 

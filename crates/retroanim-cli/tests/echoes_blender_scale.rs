@@ -6,8 +6,9 @@
 //!
 //! FORTUNE turns the armature by an angle that is no quarter turn, and Blender keeps a bone's
 //! scale along the bone's own axes without turning it: an uneven scale then scales other axes
-//! in Blender itself, so under FORTUNE only even scales are compared (and the rotations, which
-//! the import takes from the nearest rotation of each joint's matrix).
+//! in Blender itself, so under FORTUNE only even scales, and offsets below them, are compared
+//! (and the rotations, which the import takes from the nearest rotation of each joint's
+//! matrix).
 //!
 //! Blender gives its bones their own rest frames, so this runs the import's model-space path,
 //! which once read a joint's scale along the joint's axes and so swapped the axes of the scale
@@ -50,17 +51,12 @@ fn blender_keeps_every_echoes_scale_axis() {
     let cinf_path = vector(SET, "v2_scale.cinf");
     let cinf = Cinf::parse(&vector_bytes(SET, "v2_scale.cinf"), Game::Mp2).unwrap();
     // v2_scale scales bones 1 to 5, each unevenly. Bone 1 is the parent of 3 and 4, which
-    // rotate, and glTF's inherited scale would shear them under an uneven parent (the export
-    // warns), so bone 1's scale is made even; the others keep theirs.
+    // rotate: glTF's inherited scale would shear them, so the export keeps bone 1's node
+    // unscaled and puts its scale on a helper joint `bone_1 (scaled)`.
     let mut anim = Anim::parse(&vector_bytes(SET, "v2_scale.anim"), Game::Mp2)
         .unwrap()
         .decode(DecodeMode::Engine)
         .unwrap();
-    for c in anim.channels.iter_mut().filter(|c| c.bone_id == 1) {
-        for v in c.scales.iter_mut().flatten() {
-            *v = [v[0]; 3];
-        }
-    }
     // The root scales evenly too, which gives the export its helper joint for the root's own
     // vertices (the engine leaves them unscaled); Blender makes it a bone, the import skips it.
     let keys = anim.frames.len();
@@ -141,6 +137,11 @@ fn blender_keeps_every_echoes_scale_axis() {
                 .parent_of(c.bone_id)
                 .is_some_and(|p| scaled.contains(&p));
             let scale_kept = h != "FORTUNE" || !uneven.contains(&c.bone_id);
+            // An offset below an uneven scale comes back divided by that scale.
+            let offset_kept = h != "FORTUNE"
+                || !cinf
+                    .parent_of(c.bone_id)
+                    .is_some_and(|p| uneven.contains(&p));
             for f in 0..=last {
                 let want = sample_channel(
                     anim.format_version,
@@ -171,7 +172,7 @@ fn blender_keeps_every_echoes_scale_axis() {
                     dot.abs() >= 1.0 - TOLERANCE,
                     "{at}: rotation {g:?} vs {w:?}"
                 );
-                if let Some(w) = want.translation {
+                if let Some(w) = want.translation.filter(|_| offset_kept) {
                     let g = got.translation.unwrap();
                     assert!(near(g, w), "{at}: translation {g:?} vs {w:?}");
                 }

@@ -149,7 +149,7 @@ impl Builder<'_> {
             // An in-place root kept only for its scale has nothing left.
             tracks_ok.retain(|t| !t.scale_only);
         }
-        let scale_note = self.file_scales(&mut tracks_ok, times.len(), &name);
+        let (scale_note, helper_keys) = self.file_scales(&mut tracks_ok, times.len());
         // glTF needs at least one channel per animation: a pose with nothing animated keeps the
         // first joint at its (identity) rest rotation.
         let static_pose = tracks_ok.is_empty();
@@ -212,30 +212,17 @@ impl Builder<'_> {
                 push_channel(&mut samplers, &mut channels, input, output, node, property);
             }
         }
-        if let Some((root, helper)) = self.unscaled {
-            // The root's helper joint undoes the root's scale for the vertices skinned to it
-            // (every animation keys it, so switching animations never leaves it scaled).
-            let root_scales = tracks_ok
-                .iter()
-                .find(|t| t.joint == root)
-                .and_then(|t| t.scales.as_ref());
-            let out: Vec<[f32; 3]> = (0..times.len())
-                .map(|k| {
-                    let s = root_scales
-                        .and_then(|s| s.get(k))
-                        .copied()
-                        .unwrap_or([1.0; 3]);
-                    // A zero scale cannot be undone: those vertices collapse onto the root.
-                    axis.scale(s.map(|c| Some(1.0 / c).filter(|v| v.is_finite()).unwrap_or(1.0)))
-                })
-                .collect();
+        // Echoes' scale helper joints (see `scale.rs`), keyed in every animation so that
+        // switching animations never leaves one scaled.
+        for (node, keys) in helper_keys {
+            let out: Vec<[f32; 3]> = keys.iter().map(|&v| axis.scale(v)).collect();
             let output = self.bin.floats(&mut self.root, &out, Use::Other, false);
             push_channel(
                 &mut samplers,
                 &mut channels,
                 input,
                 output,
-                helper,
+                node,
                 json::animation::Property::Scale,
             );
         }
@@ -294,75 +281,6 @@ impl Builder<'_> {
             samplers,
         });
         Ok(())
-    }
-
-    /// Turns the engine's MP2 scales into glTF's: in glTF a child inherits its parent's scale,
-    /// while the engine scales only a bone's own matrix and its children's offsets (spec §9.3).
-    /// So each joint's file scale is its own over its parent's, `s_i ⊘ s_p` (joints under a
-    /// scaled parent get a scale channel even without one of their own, and bones the file
-    /// does not animate a scale-only one), which reproduces the engine's bones exactly when a
-    /// scaled parent's scale is uniform. Returns the extras note, or `None` when the animation
-    /// has no scale.
-    fn file_scales(&mut self, tracks: &mut Vec<Track>, keys: usize, name: &str) -> Option<String> {
-        if tracks.iter().all(|t| t.scales.is_none()) {
-            return None;
-        }
-        let by_joint: HashMap<usize, Vec<Vec3>> = tracks
-            .iter()
-            .filter_map(|t| t.scales.clone().map(|s| (t.joint, s)))
-            .collect();
-        let mut sheared = Vec::new();
-        for t in tracks.iter_mut() {
-            let parent = self.joints[t.joint].parent.and_then(|p| by_joint.get(&p));
-            let Some(ps) = parent else { continue };
-            let own = t.scales.take().unwrap_or_else(|| vec![[1.0; 3]; keys]);
-            let non_uniform = ps
-                .iter()
-                .any(|s| (s[0] - s[1]).abs() > 1e-6 || (s[1] - s[2]).abs() > 1e-6);
-            if non_uniform
-                && t.rotations
-                    .iter()
-                    .any(|q| q[1..].iter().any(|c| c.abs() > 1e-6))
-            {
-                sheared.push(self.joints[t.joint].id);
-            }
-            t.scales = Some(
-                own.iter()
-                    .zip(ps)
-                    .map(|(s, p)| [s[0] / p[0], s[1] / p[1], s[2] / p[2]])
-                    .collect(),
-            );
-        }
-        // A bone the file does not animate has scale 1 under its scaled parent: in glTF it needs
-        // the parent's inverse, on a scale-only track.
-        let tracked: HashSet<usize> = tracks.iter().map(|t| t.joint).collect();
-        for (j, joint) in self.joints.iter().enumerate() {
-            let Some(ps) = joint.parent.and_then(|p| by_joint.get(&p)) else {
-                continue;
-            };
-            if !tracked.contains(&j) {
-                tracks.push(Track {
-                    joint: j,
-                    rotations: Vec::new(),
-                    translations: None,
-                    scales: Some(
-                        ps.iter()
-                            .map(|p| [1.0 / p[0], 1.0 / p[1], 1.0 / p[2]])
-                            .collect(),
-                    ),
-                    scale_only: true,
-                });
-            }
-        }
-        if !sheared.is_empty() {
-            self.warnings.push(format!(
-                "{name}: bones {sheared:?} rotate under a parent with non-uniform scale; glTF's inherited scale shears them, so the bones below them differ from the engine's"
-            ));
-        }
-        Some(
-            "each joint's scale is its own over its parent's (the engine does not inherit scale)"
-                .into(),
-        )
     }
 
     /// One channel's local values at `times`: the stored keys, or the engine's blend at every

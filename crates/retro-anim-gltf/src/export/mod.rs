@@ -4,13 +4,14 @@
 mod animation;
 mod keys;
 mod mesh;
+mod scale;
 
 pub use keys::enforce_continuity;
 
 use crate::axis::UpAxis;
 use crate::buffer::{Bin, Use};
 use crate::character::CharacterModel;
-use crate::skeleton::{joints, Joint, UNSCALED_KEY, UNSCALED_SUFFIX};
+use crate::skeleton::{joints, Joint};
 use crate::ExportError;
 use gltf_json as json;
 use json::validation::USize64;
@@ -155,68 +156,10 @@ struct Builder<'a> {
     bin: Bin,
     joints: &'a [Joint],
     nodes: Vec<json::Index<json::Node>>,
-    /// The Echoes root's helper joint (see [`unscaled_root`]): the root's joint index and the
-    /// helper's node, which is the skin's last joint.
-    unscaled: Option<(usize, json::Index<json::Node>)>,
+    /// Echoes' scale helper joints (see `scale.rs`), the skin's last joints in this order.
+    helpers: Vec<scale::Helper>,
     options: &'a ExportOptions,
     warnings: Vec<String>,
-}
-
-impl Builder<'_> {
-    /// How many joints the skin has: the CINF's, and the root's helper.
-    fn skin_joint_count(&self) -> usize {
-        self.joints.len() + usize::from(self.unscaled.is_some())
-    }
-
-    /// `joints` of skinned vertices with the root's influences moved to its helper joint.
-    fn skin_joints(&self, joints: &[[u16; 4]], weights: &[[f32; 4]]) -> Vec<[u16; 4]> {
-        let Some((root, _)) = self.unscaled else {
-            return joints.to_vec();
-        };
-        // `unscaled_root` only picks a helper when its index fits the u16 joints.
-        let (root, helper) = (root as u16, self.joints.len() as u16);
-        joints
-            .iter()
-            .zip(weights)
-            .map(|(j, w)| {
-                std::array::from_fn(|k| {
-                    if j[k] == root && w[k] != 0.0 {
-                        helper
-                    } else {
-                        j[k]
-                    }
-                })
-            })
-            .collect()
-    }
-}
-
-/// The joint of the Echoes root (bone 0) when an animation scales it and scale is exported:
-/// the engine scales the root's children's offsets by it but not the root's own matrix (spec
-/// §9.3), while a glTF joint's scale scales both. The vertices skinned to the root then go to
-/// a helper joint below it, named `<root> (unscaled)`, whose scale undoes the root's.
-fn unscaled_root(
-    cinf: &Cinf,
-    joints: &[Joint],
-    animations: &[AnimationSource<'_>],
-    options: &ExportOptions,
-) -> Option<usize> {
-    if cinf.game != Game::Mp2 || !options.keep_scale || joints.len() > usize::from(u16::MAX) {
-        return None;
-    }
-    let root = cinf.game.root_bone();
-    let j = joints
-        .iter()
-        .position(|j| j.id == root && j.parent.is_none())?;
-    let scaled = animations.iter().any(|a| {
-        // The engine reads a bone's first channel only, as the export does.
-        a.animation
-            .channels
-            .iter()
-            .find(|c| c.bone_id == root)
-            .is_some_and(|c| c.scales.is_some())
-    });
-    scaled.then_some(j)
 }
 
 /// The local values of one exported channel at every sampler time, in Retro axes.
@@ -311,7 +254,7 @@ pub fn export_character(
         bin: Bin::default(),
         joints: &joints,
         nodes: Vec::new(),
-        unscaled: None,
+        helpers: Vec::new(),
         options,
         warnings: mixed_games(cinf, model, animations, options),
     };
@@ -336,23 +279,7 @@ pub fn export_character(
                 .push(child);
         }
     }
-    if let Some(r) = unscaled_root(cinf, &joints, animations, options) {
-        let names: HashSet<&str> = joints.iter().map(|j| j.name.as_str()).collect();
-        let mut name = format!("{}{UNSCALED_SUFFIX}", joints[r].name);
-        while names.contains(name.as_str()) {
-            name.push('_');
-        }
-        let node = b.root.push(json::Node {
-            name: Some(name),
-            extras: extras(&json!({ UNSCALED_KEY: joints[r].id }))?,
-            ..Default::default()
-        });
-        b.root.nodes[b.nodes[r].value()]
-            .children
-            .get_or_insert_with(Vec::new)
-            .push(node);
-        b.unscaled = Some((r, node));
-    }
+    b.add_scale_helpers(cinf, animations)?;
     let roots: Vec<json::Index<json::Node>> = joints
         .iter()
         .enumerate()
@@ -370,7 +297,9 @@ pub fn export_character(
         });
         (vec![top], top)
     };
-    let skin_joints = joints.iter().chain(b.unscaled.map(|(r, _)| &joints[r]));
+    let skin_joints = joints
+        .iter()
+        .chain(b.helpers.iter().map(|h| &joints[h.joint]));
     let ibms: Vec<[f32; 16]> = skin_joints
         .map(|j| {
             // The character's skin subtracts the engine's skin origin (0 for bone 3); the bone
@@ -396,7 +325,7 @@ pub fn export_character(
             .nodes
             .iter()
             .copied()
-            .chain(b.unscaled.map(|(_, n)| n))
+            .chain(b.helpers.iter().map(|h| h.node))
             .collect(),
         name: Some("skeleton".into()),
         skeleton: Some(skeleton),

@@ -4,7 +4,7 @@ use super::tracks::to_dquat;
 use super::{ImportError, ImportOptions};
 
 use crate::axis::UpAxis;
-use crate::skeleton::{UNSCALED_KEY, UNSCALED_SUFFIX};
+use crate::skeleton::{SCALED_KEY, SCALED_SUFFIX, UNSCALED_KEY, UNSCALED_SUFFIX};
 use glam::{DQuat, DVec3};
 use retro_anim::cinf::Cinf;
 use retro_anim::pose::bone_order;
@@ -24,11 +24,14 @@ fn blender_truncated(name: &str) -> &str {
 }
 
 /// Matches glTF nodes to CINF bones.
+/// Returns the matched joints (bone id → node), the `(scaled)` helpers of our export (bone id
+/// → node; see `export/scale.rs`) and the names of the joints that match nothing.
+#[allow(clippy::type_complexity)]
 fn map_joints(
     doc: &gltf::Gltf,
     cinf: &Cinf,
     opts: &ImportOptions,
-) -> (HashMap<u32, usize>, Vec<String>) {
+) -> (HashMap<u32, usize>, HashMap<u32, usize>, Vec<String>) {
     // CINF names, then our exporter's joint names (which win where they differ).
     let names: Vec<(String, u32)> = cinf
         .names
@@ -69,6 +72,7 @@ fn map_joints(
         None => doc.nodes().collect(),
     };
     let mut mapped: HashMap<u32, usize> = HashMap::new();
+    let mut scaled: HashMap<u32, usize> = HashMap::new();
     let mut unmapped = Vec::new();
     for node in candidates {
         let name = node.name().unwrap_or("").to_string();
@@ -76,16 +80,27 @@ fn map_joints(
             .extras()
             .as_ref()
             .and_then(|e| serde_json::from_str::<serde_json::Value>(e.get()).ok());
-        // Our export's helper joint of a scaled Echoes root holds vertices, no bone.
+        // Our export's helper joints for Echoes scale (by extras, or by name from Blender):
+        // `(unscaled)` holds a root's vertices, `(scaled)` a bone's scale.
         let lower = name.to_lowercase();
-        let helper = extras
-            .as_ref()
-            .is_some_and(|v| v.get(UNSCALED_KEY).is_some())
-            || (!by_name.contains_key(&lower)
-                && lower
-                    .strip_suffix(UNSCALED_SUFFIX)
-                    .is_some_and(|bone| by_name.contains_key(bone)));
-        if helper {
+        let helper_of = |key: &str, suffix: &str| -> Option<u32> {
+            let by_extras = extras
+                .as_ref()
+                .and_then(|v| v.get(key)?.as_u64())
+                .and_then(|id| u32::try_from(id).ok());
+            let by_suffix = || {
+                let bone = lower.strip_suffix(suffix)?;
+                (!by_name.contains_key(&lower)).then(|| by_name.get(bone).copied())?
+            };
+            by_extras.or_else(by_suffix)
+        };
+        if helper_of(UNSCALED_KEY, UNSCALED_SUFFIX).is_some() {
+            continue;
+        }
+        if let Some(id) = helper_of(SCALED_KEY, SCALED_SUFFIX) {
+            if cinf.bone(id).is_some() {
+                scaled.entry(id).or_insert(node.index());
+            }
             continue;
         }
         let from_extras = extras
@@ -115,7 +130,7 @@ fn map_joints(
             }),
         }
     }
-    (mapped, unmapped)
+    (mapped, scaled, unmapped)
 }
 
 /// Each node's depth below its root, every node walked once. glTF validation does not rule out
@@ -166,6 +181,8 @@ pub(super) struct Rig<'a> {
     pub(super) order: Vec<u32>,
     /// Bone id → the glTF node that drives it.
     pub(super) mapped: HashMap<u32, usize>,
+    /// Bone id → its `(scaled)` helper node, which carries the bone's Echoes scale.
+    pub(super) scaled: HashMap<u32, usize>,
     pub(super) unmapped_joints: Vec<String>,
     pub(super) unmapped_bones: Vec<(u32, String)>,
     /// Each node's parent.
@@ -187,7 +204,7 @@ impl<'a> Rig<'a> {
         opts: &ImportOptions,
         axis: UpAxis,
     ) -> Result<Self, ImportError> {
-        let (mapped, unmapped_joints) = map_joints(doc, cinf, opts);
+        let (mapped, scaled, unmapped_joints) = map_joints(doc, cinf, opts);
         if mapped.is_empty() {
             return Err(ImportError::NoMatchingJoints(format!(
                 "none of the file's joints ({}) matches a bone of the skeleton; use --map to rename",
@@ -211,7 +228,7 @@ impl<'a> Rig<'a> {
         }
         let depth = depths(&parent);
         let mut relevant = vec![false; nodes.len()];
-        for &n in mapped.values() {
+        for &n in mapped.values().chain(scaled.values()) {
             let mut at = Some(n);
             while let Some(j) = at.filter(|&j| !relevant[j]) {
                 relevant[j] = true;
@@ -242,6 +259,7 @@ impl<'a> Rig<'a> {
             axis,
             order,
             mapped,
+            scaled,
             unmapped_joints,
             unmapped_bones,
             parent,

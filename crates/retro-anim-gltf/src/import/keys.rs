@@ -31,42 +31,53 @@ impl Keys {
     }
 }
 
+fn mul(a: Vec3, b: Vec3) -> Vec3 {
+    [a[0] * b[0], a[1] * b[1], a[2] * b[2]]
+}
+
 fn dvec3(v: [f32; 3]) -> DVec3 {
     DVec3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]))
 }
 
 impl Rig<'_> {
     /// The joints' own keys, moved into Retro axes. On MP2 the scales too: glTF children
-    /// inherit their parent's scale, the engine's do not, so a joint's engine scale is its file
-    /// scale times its parent's engine scale (the export's inverse).
+    /// inherit their parent's scale, the engine's do not, so a joint's world scale `G` is its
+    /// file scale times its parent's `G` (the export's inverse), and the bone's engine scale is
+    /// `G`, times its `(scaled)` helper's scale where it has one; below such a bone the offsets
+    /// were keyed times its scale (see `export/scale.rs`), and are divided back.
     pub(super) fn direct_keys(&self, tracks: &Tracks, times: &[f32], mp2: bool) -> Keys {
         let axis = self.axis;
         let mut keys = Keys::default();
+        let sample = |n: Option<&usize>| -> Option<Vec<Vec3>> {
+            let t = tracks.scale.get(n?)?;
+            Some(
+                times
+                    .iter()
+                    .map(|&x| axis.scale_to_model(t.sample_vec(x)))
+                    .collect(),
+            )
+        };
+        let times_of = |a: Option<&Vec<Vec3>>, b: Option<Vec<Vec3>>| match (a, b) {
+            (Some(a), Some(b)) => Some(a.iter().zip(&b).map(|(a, b)| mul(*a, *b)).collect()),
+            (Some(a), None) => Some(a.clone()),
+            (None, b) => b,
+        };
+        // Each bone's G, and the ratio s ⊘ G of the bones with a helper.
+        let mut world: HashMap<u32, Vec<Vec3>> = HashMap::new();
+        let mut helper: HashMap<u32, Vec<Vec3>> = HashMap::new();
         if mp2 {
             for &id in &self.order {
-                let own: Option<Vec<Vec3>> = self
-                    .mapped
-                    .get(&id)
-                    .and_then(|n| tracks.scale.get(n))
-                    .map(|t| {
-                        times
-                            .iter()
-                            .map(|&x| axis.scale_to_model(t.sample_vec(x)))
-                            .collect()
-                    });
-                let parent = self.cinf.parent_of(id).and_then(|p| keys.scales.get(&p));
-                let engine = match (own, parent) {
-                    (Some(o), Some(p)) => Some(
-                        o.iter()
-                            .zip(p)
-                            .map(|(a, b)| [a[0] * b[0], a[1] * b[1], a[2] * b[2]])
-                            .collect(),
-                    ),
-                    (Some(o), None) => Some(o),
-                    (None, Some(p)) => Some(p.clone()),
-                    (None, None) => None,
-                };
-                if let Some(e) = engine {
+                let own = sample(self.mapped.get(&id));
+                let parent = self.cinf.parent_of(id).and_then(|p| world.get(&p));
+                if let Some(g) = times_of(parent, own) {
+                    world.insert(id, g);
+                }
+                if let Some(h) = sample(self.scaled.get(&id)) {
+                    helper.insert(id, h);
+                }
+            }
+            for &id in &self.order {
+                if let Some(e) = times_of(world.get(&id), helper.get(&id).cloned()) {
                     keys.scales.insert(id, e);
                 }
             }
@@ -86,10 +97,32 @@ impl Rig<'_> {
                 keys.rotations.insert(id, r.collect());
             }
             if let Some(t) = tracks.tra.get(&n) {
-                let p = times
+                let mut p: Vec<Vec3> = times
                     .iter()
-                    .map(|&x| axis.position_to_model(t.sample_vec(x)));
-                keys.translations.insert(id, p.collect());
+                    .map(|&x| axis.position_to_model(t.sample_vec(x)))
+                    .collect();
+                // Below a bone with a helper the offset was keyed times s ⊘ G, also where the
+                // bone had no translation of its own (then it comes back as its rest offset).
+                let mut at_rest = false;
+                if let Some(h) = self.cinf.parent_of(id).and_then(|q| helper.get(&q)) {
+                    for (p, h) in p.iter_mut().zip(h) {
+                        *p = std::array::from_fn(|k| {
+                            let v = f64::from(p[k]) / f64::from(h[k]);
+                            if v.is_finite() {
+                                v as f32
+                            } else {
+                                p[k]
+                            }
+                        });
+                    }
+                    let rest = self.cinf.rest_offset(id);
+                    at_rest = p.iter().flatten().zip(rest.iter().cycle()).all(|(v, r)| {
+                        (v - r).abs() <= 4.0 * f32::EPSILON * r.abs().max(f32::MIN_POSITIVE)
+                    });
+                }
+                if !at_rest {
+                    keys.translations.insert(id, p);
+                }
             }
         }
         keys
@@ -173,7 +206,13 @@ impl Rig<'_> {
                 e.0.push(rotation);
                 e.1.push(c * p);
                 if mp2 {
-                    scales.entry(id).or_default().push(scale);
+                    // A `(scaled)` helper's matrix is the bone's U · diag(s) where the
+                    // joint's own is U alone.
+                    let helper = self.scaled.get(&id).and_then(|&h| {
+                        let rel = c * (DMat3::from_mat4(w[h]) * rest_inv[h]?) * c_inv;
+                        rotation_and_scale(rel).map(|(_, s)| s)
+                    });
+                    scales.entry(id).or_default().push(helper.unwrap_or(scale));
                 }
             }
         }
@@ -204,7 +243,13 @@ impl Rig<'_> {
             if let Some(&node) = self.mapped.get(&id) {
                 let mut q = Vec::with_capacity(k);
                 let mut off = Vec::with_capacity(k);
-                let mut moved = tracks.tra.contains_key(&node);
+                // Our export keys every offset below a bone with a `(scaled)` helper: only
+                // one that leaves the rest offset is the bone's own.
+                let mut moved = tracks.tra.contains_key(&node)
+                    && !self
+                        .cinf
+                        .parent_of(id)
+                        .is_some_and(|p| self.scaled.contains_key(&p));
                 for i in 0..k {
                     let inv = pr[i].inverse();
                     let l = (inv * mr[i]).normalize();
