@@ -11,8 +11,7 @@ use retro_anim::pose::{pose, PoseMode};
 use retro_anim::sample::Interpolation;
 use retro_anim::{Anim, DecodeMode, Game};
 use serde_json::Value;
-use std::collections::BTreeSet;
-use test_support::gltf_skin::{closest, max_diff, xyz};
+use test_support::gltf_skin::{client_vertex_positions, closest, xyz};
 use test_support::{repo, vector, vector_bytes};
 
 mod common;
@@ -88,7 +87,6 @@ fn blender_skins_an_extracted_echoes_character_like_the_engine() {
     let cinf = Cinf::parse(&vector_bytes(SET, "warden.cinf"), Game::Mp2).unwrap();
     let cmdl = Cmdl::parse(&vector_bytes(SET, "warden.cmdl"), Game::Mp2).unwrap();
     let cskr = Cskr::parse(&vector_bytes(SET, "warden.cskr"), Game::Mp2).unwrap();
-    let used: BTreeSet<u32> = test_support::gltf_skin::used_positions(&cmdl);
     let mut worst = 0.0f64;
     let mut compared = 0usize;
     let mut vector_compared = 0usize;
@@ -108,26 +106,7 @@ fn blender_skins_an_extracted_echoes_character_like_the_engine() {
             .decode(DecodeMode::Engine)
             .unwrap();
         let label = format!("{name} {}", r["heuristic"]);
-        // Blender keeps its own vertex order: each vertex is the CMDL positions at its bind
-        // coordinates.
-        let candidates: Vec<Vec<u32>> = r["rest"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| {
-                let v = xyz(v);
-                used.iter()
-                    .copied()
-                    .filter(|&p| max_diff(v, cmdl.positions[p as usize].map(f64::from)) < 1e-5)
-                    .collect()
-            })
-            .collect();
-        let seen: BTreeSet<u32> = candidates.iter().flatten().copied().collect();
-        assert!(
-            candidates.iter().all(|c| !c.is_empty()),
-            "{label}: a vertex is no CMDL position"
-        );
-        assert_eq!(seen, used, "{label}: every used position is in Blender");
+        let candidates = client_vertex_positions(r["rest"].as_array().unwrap(), &cmdl, &label);
         let posed = r["posed"].as_array().unwrap();
         assert_eq!(posed.len(), times.len());
         for (ti, &t) in times.iter().enumerate() {

@@ -186,3 +186,134 @@ fn blender_keeps_every_echoes_scale_axis() {
         );
     }
 }
+
+/// Blender's own armature deformation of the Warden with animated scale: even on the root,
+/// uneven on bones with children (so the export's `(scaled)` and `(unscaled)` helper joints
+/// hold their vertices), puts every vertex where the engine's scaled skinning does, at every
+/// key, in place and not.
+#[test]
+fn blender_skins_a_scaled_warden_like_the_engine() {
+    use retro_anim::cmdl::Cmdl;
+    use retro_anim::cskr::{bone_transforms_scaled, Cskr};
+    use retro_anim::pose::{PoseMode, PoseOptions, Rig};
+    use test_support::gltf_skin::{client_vertex_positions, closest, xyz};
+    const SKIN: &str = "vectors-echoes-character";
+    let dir = out_dir("echoes-scale-skin");
+    let cinf = Cinf::parse(&vector_bytes(SKIN, "warden.cinf"), Game::Mp2).unwrap();
+    let cmdl = Cmdl::parse(&vector_bytes(SKIN, "warden.cmdl"), Game::Mp2).unwrap();
+    let cskr = Cskr::parse(&vector_bytes(SKIN, "warden.cskr"), Game::Mp2).unwrap();
+    let mut anim = Anim::parse(&vector_bytes(SKIN, "warden_walk.anim"), Game::Mp2)
+        .unwrap()
+        .decode(DecodeMode::Engine)
+        .unwrap();
+    let keys = anim.frames.len();
+    let has_children: HashSet<u32> = cinf
+        .bones
+        .iter()
+        .filter_map(|b| cinf.parent_of(b.id))
+        .collect();
+    for c in &mut anim.channels {
+        let id = c.bone_id;
+        let k = |k: usize| 0.04 * k as f32;
+        c.scales = match id {
+            0 => Some((0..keys).map(|i| [0.9 + k(i); 3]).collect()),
+            _ if has_children.contains(&id) && id % 2 == 1 => {
+                Some((0..keys).map(|i| [1.0 + k(i), 0.8, 1.2 - k(i)]).collect())
+            }
+            _ => c.scales.take(),
+        };
+    }
+    let src = dir.join("warden_scaled.anim");
+    std::fs::write(&src, encode_v0(&anim, Some(&cinf)).unwrap().bytes).unwrap();
+    let anim = read(&src);
+    let model = vector(SKIN, "warden.cmdl");
+    let skin = vector(SKIN, "warden.cskr");
+    let skel = vector(SKIN, "warden.cinf");
+    let times: Vec<f32> = retro_anim::sample::key_times(&anim);
+    let mut files = Vec::new();
+    for in_place in [false, true] {
+        let glb = dir.join(format!("warden_scaled_{in_place}.glb"));
+        let mut args = vec![
+            "export-gltf",
+            s(&src),
+            "--skeleton",
+            s(&skel),
+            "--model",
+            s(&model),
+            "--skin",
+            s(&skin),
+            "-o",
+            s(&glb),
+        ];
+        if in_place {
+            args.push("--in-place");
+        }
+        ok(&args);
+        let names: Vec<String> = gltf::Gltf::open(&glb)
+            .unwrap()
+            .skins()
+            .next()
+            .unwrap()
+            .joints()
+            .filter_map(|j| j.name().map(String::from))
+            .collect();
+        assert!(names.iter().any(|n| n.ends_with(" (scaled)")), "{names:?}");
+        assert!(
+            names.iter().any(|n| n.ends_with(" (unscaled)")),
+            "{names:?}"
+        );
+        files.push((glb, in_place));
+    }
+
+    let Some(blender) = test_support::clients::blender("Blender Echoes scaled skinning") else {
+        return;
+    };
+    let mut args: Vec<std::ffi::OsString> = vec!["--heuristic".into(), "TEMPERANCE,BLENDER".into()];
+    for (glb, _) in &files {
+        args.push(glb.clone().into());
+        args.extend(times.iter().map(|t| t.to_string().into()));
+    }
+    let stdout = test_support::clients::run_blender(
+        &blender,
+        &repo().join("tests/blender/check_skinned.py"),
+        &args,
+    );
+    let results = test_support::clients::result_lines(&stdout, "RETROANIM_SKIN ");
+    assert_eq!(results.len(), files.len() * 2, "{stdout}");
+    let rig = Rig::new(&cinf);
+    let mut compared = 0;
+    for r in &results {
+        let (_, in_place) = files.iter().find(|(g, _)| r["file"] == s(g)).unwrap();
+        let label = format!("in place {in_place} {}", r["heuristic"]);
+        let candidates = client_vertex_positions(r["rest"].as_array().unwrap(), &cmdl, &label);
+        let mode = if *in_place {
+            PoseMode::Engine
+        } else {
+            PoseMode::Baked
+        };
+        let options = PoseOptions {
+            mode,
+            ..PoseOptions::default()
+        };
+        let posed = r["posed"].as_array().unwrap();
+        assert_eq!(posed.len(), times.len());
+        for (ti, &t) in times.iter().enumerate() {
+            let bones = bone_transforms_scaled(&rig.pose(&anim, t, &options));
+            let engine = cskr.skin_positions_scaled(&cmdl.positions, &cinf, &bones);
+            for (k, cand) in candidates.iter().enumerate() {
+                let got = xyz(&posed[ti][k]);
+                let e = closest(got, cand, |p| engine[p].map(f64::from));
+                assert!(
+                    e < TOLERANCE as f64,
+                    "{label} t={t} vertex {k}: Blender {got:?} vs engine {:?}",
+                    engine[cand[0] as usize]
+                );
+                compared += 1;
+            }
+        }
+    }
+    assert!(
+        compared >= 4 * times.len() * 28,
+        "{compared} vertices compared"
+    );
+}

@@ -440,30 +440,11 @@ fn blender_skins_our_characters_like_the_engine() {
         let label = format!("{} {}", c.glb.display(), r["heuristic"]);
         assert_eq!(r["animation"], c.anims[0].0.as_str());
         // Which CMDL positions each Blender vertex may be: those at its bind coordinates.
-        let used: std::collections::BTreeSet<u32> =
-            test_support::gltf_skin::used_positions(&c.cmdl);
-        let candidates: Vec<Vec<u32>> = r["rest"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| {
-                let v = xyz(v);
-                used.iter()
-                    .copied()
-                    .filter(|&p| max_diff(v, c.cmdl.positions[p as usize].map(f64::from)) < 1e-5)
-                    .collect()
-            })
-            .collect();
-        let mut seen = std::collections::BTreeSet::new();
-        for (k, cand) in candidates.iter().enumerate() {
-            assert!(
-                !cand.is_empty(),
-                "{label}: Blender vertex {k} at {} is no CMDL position",
-                r["rest"][k]
-            );
-            seen.extend(cand.iter().copied());
-        }
-        assert_eq!(seen, used, "{label}: every used position is in Blender");
+        let candidates = test_support::gltf_skin::client_vertex_positions(
+            r["rest"].as_array().unwrap(),
+            &c.cmdl,
+            &label,
+        );
         let times = c.times(0);
         let posed = r["posed"].as_array().unwrap();
         assert_eq!(posed.len(), times.len());

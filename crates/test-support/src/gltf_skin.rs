@@ -192,6 +192,33 @@ pub fn closest(got: [f64; 3], candidates: &[u32], at: impl Fn(usize) -> [f64; 3]
         .fold(f64::INFINITY, f64::min)
 }
 
+/// Which CMDL positions each vertex of a client's mesh stands for, from its bind coordinates
+/// (`rest`, as `check_skinned.py` prints them): clients keep their own vertex order. Panics
+/// unless every vertex is some used position and every used position is some vertex.
+pub fn client_vertex_positions(
+    rest: &[serde_json::Value],
+    cmdl: &retro_anim::cmdl::Cmdl,
+    label: &str,
+) -> Vec<Vec<u32>> {
+    let used = used_positions(cmdl);
+    let candidates: Vec<Vec<u32>> = rest
+        .iter()
+        .map(|v| {
+            let v = xyz(v);
+            used.iter()
+                .copied()
+                .filter(|&p| max_diff(v, cmdl.positions[p as usize].map(f64::from)) < 1e-5)
+                .collect()
+        })
+        .collect();
+    if let Some(k) = candidates.iter().position(|c| c.is_empty()) {
+        panic!("{label}: vertex {k} at {} is no CMDL position", rest[k]);
+    }
+    let seen: std::collections::BTreeSet<u32> = candidates.iter().flatten().copied().collect();
+    assert_eq!(seen, used, "{label}: every used position is in the client");
+    candidates
+}
+
 /// The buffer bytes of a .glb (its BIN chunk) or a .gltf (the file its buffer names).
 pub fn buffer_of(path: &Path, g: &gltf::Gltf) -> Vec<u8> {
     if let Some(b) = &g.blob {
