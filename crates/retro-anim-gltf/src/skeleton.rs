@@ -8,11 +8,6 @@ use retro_anim::pose::bone_order;
 use retro_anim::Vec3;
 use std::collections::{HashMap, HashSet};
 
-/// The name suffix of the helper joint that carries the vertices of a scaled Echoes root
-/// (see the export); an import skips joints named `<bone name><suffix>`.
-pub(crate) const UNSCALED_SUFFIX: &str = " (unscaled)";
-/// The helper joint's extras key, whose value is the root's bone id.
-pub(crate) const UNSCALED_KEY: &str = "unscaled_joint_of";
 /// The name suffix of the helper joint that carries an Echoes bone's scale (and vertices) when
 /// the bone's own node cannot (see the export); an import reads it as that bone's scale.
 pub(crate) const SCALED_SUFFIX: &str = " (scaled)";

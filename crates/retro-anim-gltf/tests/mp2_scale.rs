@@ -156,19 +156,25 @@ fn an_in_place_root_keeps_only_its_scale() {
     };
     let names = retro_anim_gltf::joint_names(&cinf);
     let root_name = names.iter().find(|(id, _)| *id == 0).unwrap().1.clone();
-    // The engine scales the root's children's offsets by its scale: that is all that stays.
+    let helper = format!("{root_name} (scaled)");
+    // The engine scales the root's children's offsets by its scale: that is all that stays,
+    // on the root's helper (the root's own matrix is never scaled), and the offsets below it.
     let kept = channels(true);
-    let on_root: Vec<_> = kept.iter().filter(|(n, _)| *n == root_name).collect();
+    assert!(kept.iter().all(|(n, _)| *n != root_name), "{kept:?}");
+    let on_helper: Vec<_> = kept.iter().filter(|(n, _)| *n == helper).collect();
     assert_eq!(
-        on_root,
-        [&(root_name.clone(), "Scale".to_string())],
+        on_helper,
+        [&(helper.clone(), "Scale".to_string())],
         "{kept:?}"
     );
     // Without animated scale nothing of the root stays, and the animation is still valid (a
     // static pose on another joint).
     let none = channels(false);
     assert!(!none.is_empty());
-    assert!(none.iter().all(|(n, _)| *n != root_name), "{none:?}");
+    assert!(
+        none.iter().all(|(n, _)| *n != root_name && *n != helper),
+        "{none:?}"
+    );
 }
 
 /// The skin's joint names and the scale keys (glTF axes) the animation gives `node`.
@@ -218,31 +224,18 @@ fn scale_helpers_carry_what_a_node_cannot() {
         let (path, bytes) = glb(&scaled, &cinf, &format!("mp2-scale-helpers-{label}"));
         validator::assert_valid(std::slice::from_ref(&path), &[]);
         // The CINF's joints, then the helpers: bone 1 has uneven scale and children (3, 4),
-        // so its node carries no scale and `(scaled)` holds it; the root's kind follows its
-        // scale (its own vertices are never scaled).
+        // so its node carries no scale and `(scaled)` holds it; the root's own matrix is never
+        // scaled, so its scale is on a helper too, either way.
         let joints = skin_joint_names(&bytes);
         assert_eq!(joints.len(), bones + 2, "{label}: {joints:?}");
-        let root_helper = if label == "even" {
-            " (unscaled)"
-        } else {
-            " (scaled)"
-        };
-        assert!(
-            joints.contains(&format!("{}{root_helper}", name(0))),
-            "{label}: {joints:?}"
-        );
         assert!(
             joints.contains(&format!("{} (scaled)", name(1))),
             "{label}: {joints:?}"
         );
-        let got = helper_keys(&bytes, &format!("{}{root_helper}", name(0)));
+        let got = helper_keys(&bytes, &format!("{} (scaled)", name(0)));
+        assert_eq!(got.len(), keys);
         for (k, s) in got.iter().enumerate() {
-            let r = root_scale(k);
-            let want = if label == "even" {
-                UpAxis::Y.scale(r.map(|c| 1.0 / c))
-            } else {
-                UpAxis::Y.scale(r)
-            };
+            let want = UpAxis::Y.scale(root_scale(k));
             assert!(
                 (0..3).all(|i| (s[i] - want[i]).abs() < 1e-6),
                 "{label} key {k}: {s:?}"
@@ -292,12 +285,13 @@ fn scale_helpers_carry_what_a_node_cannot() {
     assert_eq!(skin_joint_names(&bytes).len(), bones);
 }
 
-#[test]
-fn unevenly_scaled_joints_sit_where_the_engine_puts_them() {
-    let (anim, cinf) = load("v2_scale");
-    let (path, _) = glb(&anim, &cinf, "mp2-scale-uneven");
-    let times = key_times(&anim);
-    let rig = Rig::new(&cinf);
+/// Every joint of `anim`'s export (named `test`) sits where the engine's animated-scale pose
+/// puts it, at every key; the file is valid glTF.
+fn assert_joints_at_engine(anim: &Animation, cinf: &Cinf, test: &str) {
+    let (path, _) = glb(anim, cinf, test);
+    validator::assert_valid(std::slice::from_ref(&path), &[]);
+    let times = key_times(anim);
+    let rig = Rig::new(cinf);
     let opts = PoseOptions {
         mode: PoseMode::Baked,
         ..PoseOptions::default()
@@ -305,14 +299,14 @@ fn unevenly_scaled_joints_sit_where_the_engine_puts_them() {
     let file = joint_positions(&path, "clip", &times);
     let mut checked = 0;
     for (&t, joints) in times.iter().zip(&file) {
-        for (b, (_, p)) in rig.pose(&anim, t, &opts).iter().zip(joints) {
+        for (b, (_, p)) in rig.pose(anim, t, &opts).iter().zip(joints) {
             let p = UpAxis::Y.position_to_model([p[0] as f32, p[1] as f32, p[2] as f32]);
             let d = (0..3)
                 .map(|k| (p[k] - b.model_translation_scaled[k]).abs())
                 .fold(0.0, f32::max);
             assert!(
                 d < 1e-5,
-                "t={t} bone {}: {p:?} vs {:?}",
+                "{test} t={t} bone {}: {p:?} vs {:?}",
                 b.id,
                 b.model_translation_scaled
             );
@@ -320,4 +314,50 @@ fn unevenly_scaled_joints_sit_where_the_engine_puts_them() {
         }
     }
     assert_eq!(checked, times.len() * cinf.build_order.len());
+}
+
+#[test]
+fn unevenly_scaled_joints_sit_where_the_engine_puts_them() {
+    let (anim, cinf) = load("v2_scale");
+    assert_joints_at_engine(&anim, &cinf, "mp2-scale-uneven");
+}
+
+#[test]
+fn a_zero_scale_collapses_only_the_offsets() {
+    // Bone 1 (parent of 3 and 4) at scale 0 on one key: the engine puts its children on it
+    // there, and keeps their own matrices; a glTF node at scale 0 would collapse everything
+    // below it, so the scale goes to bone 1's helper.
+    let (mut anim, cinf) = load("v2_scale");
+    let c = anim.channels.iter_mut().find(|c| c.bone_id == 1).unwrap();
+    let s = c.scales.as_mut().unwrap();
+    for v in s.iter_mut() {
+        *v = [v[0]; 3];
+    }
+    s[2] = [0.0; 3];
+    assert_joints_at_engine(&anim, &cinf, "mp2-scale-zero");
+    let (_, bytes) = glb(&anim, &cinf, "mp2-scale-zero-names");
+    let name = retro_anim_gltf::joint_names(&cinf)[1].1.clone();
+    assert!(skin_joint_names(&bytes).contains(&format!("{name} (scaled)")));
+    // The import gets the zero back; bone 3's offset there is gone from the file (any offset
+    // poses alike at scale 0) and comes back as its rest offset.
+    let back = import(
+        &bytes,
+        &|_| Err("no buffers".into()),
+        &cinf,
+        &ImportOptions::default(),
+    )
+    .unwrap()
+    .remove(0)
+    .animation;
+    let frame = anim.frames[2] as usize;
+    assert_eq!(
+        back.channel(1).unwrap().scales.as_ref().unwrap()[frame],
+        [0.0; 3]
+    );
+    let t3 = back.channel(3).unwrap().translations.as_ref().unwrap()[frame];
+    let rest = cinf.rest_offset(3);
+    assert!(
+        (0..3).all(|k| (t3[k] - rest[k]).abs() < 1e-6),
+        "{t3:?} vs {rest:?}"
+    );
 }

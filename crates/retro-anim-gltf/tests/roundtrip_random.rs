@@ -214,15 +214,14 @@ proptest! {
                     "bone {} key {}: {:?} vs {:?}", ch.bone_id, k, q, want
                 );
             }
-            // Below a bone with uneven scale (and so a helper) the file keys each offset
-            // times the parent's scale and the import divides it back: an ulp at most.
-            let uneven_parent = skeleton(anim.game)
+            // Below a bone whose scale is on a helper (uneven, or the root) the file keys each
+            // offset times the parent's scale and the import divides it back: an ulp at most.
+            let helper_parent = skeleton(anim.game)
                 .parent_of(ch.bone_id)
                 .and_then(|p| anim.channel(p))
-                .and_then(|p| p.scales.as_ref())
-                .is_some_and(|s| s.iter().any(|v| v[0] != v[1] || v[1] != v[2]));
+                .is_some_and(|p| p.scales.is_some());
             match (&got.translations, &ch.translations) {
-                (Some(g), Some(w)) if uneven_parent => {
+                (Some(g), Some(w)) if helper_parent => {
                     for (a, b) in g.iter().flatten().zip(w.iter().flatten()) {
                         prop_assert!((a - b).abs() <= 2.0 * f32::EPSILON * b.abs(), "bone {}: {} vs {}", ch.bone_id, a, b);
                     }
@@ -279,9 +278,7 @@ proptest! {
             prop_assert!(joints.len() >= pose.len());
             let mut root_helper = false;
             for (name, p) in &joints[pose.len()..] {
-                let bone = name
-                    .strip_suffix(" (unscaled)")
-                    .or_else(|| name.strip_suffix(" (scaled)"));
+                let bone = name.strip_suffix(" (scaled)");
                 let k = joints.iter().position(|(n, _)| Some(n.as_str()) == bone);
                 prop_assert!(k.is_some(), "{} is no helper", name);
                 let b = &pose[k.unwrap()];

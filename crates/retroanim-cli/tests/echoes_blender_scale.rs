@@ -57,8 +57,8 @@ fn blender_keeps_every_echoes_scale_axis() {
         .unwrap()
         .decode(DecodeMode::Engine)
         .unwrap();
-    // The root scales evenly too, which gives the export its helper joint for the root's own
-    // vertices (the engine leaves them unscaled); Blender makes it a bone, the import skips it.
+    // The root scales evenly too: the engine never scales the root's own matrix, so its scale
+    // goes on a helper as well; Blender makes it a bone, the import reads it as the root's.
     let keys = anim.frames.len();
     let root = anim.channels.iter_mut().find(|c| c.bone_id == 0).unwrap();
     root.scales = Some((0..keys).map(|k| [1.0 + 0.02 * k as f32; 3]).collect());
@@ -188,8 +188,8 @@ fn blender_keeps_every_echoes_scale_axis() {
 }
 
 /// Blender's own armature deformation of the Warden with animated scale: even on the root,
-/// uneven on bones with children (so the export's `(scaled)` and `(unscaled)` helper joints
-/// hold their vertices), puts every vertex where the engine's scaled skinning does, at every
+/// uneven on bones with children (so the export's `(scaled)` helper joints hold their
+/// vertices, and the root's its scale), puts every vertex where the engine's scaled skinning does, at every
 /// key, in place and not.
 #[test]
 fn blender_skins_a_scaled_warden_like_the_engine() {
@@ -258,10 +258,6 @@ fn blender_skins_a_scaled_warden_like_the_engine() {
             .filter_map(|j| j.name().map(String::from))
             .collect();
         assert!(names.iter().any(|n| n.ends_with(" (scaled)")), "{names:?}");
-        assert!(
-            names.iter().any(|n| n.ends_with(" (unscaled)")),
-            "{names:?}"
-        );
         files.push((glb, in_place));
     }
 

@@ -64,11 +64,8 @@ pub(super) fn sanitize(c: &Channel, name: &str, fixes: &mut Fixes) -> Result<Cha
         }
     }
     if let Some(t) = &c.scales {
-        if let Some(k) = t
-            .iter()
-            .position(|v| v.iter().any(|x| !x.is_finite() || *x == 0.0))
-        {
-            return Err(bad(k, "scale (zero or not finite)"));
+        if let Some(k) = t.iter().position(|v| v.iter().any(|x| !x.is_finite())) {
+            return Err(bad(k, "scale"));
         }
     }
     let mut out = c.clone();

@@ -1,23 +1,21 @@
 //! Echoes' animated scale in glTF. The engine scales a bone's own matrix (its vertices) and its
 //! children's offsets, and nothing inherits it (spec §9.3); glTF's node scale scales
 //! everything below the node. So each joint's node carries a world scale `G` that the export
-//! chooses, as the ratio `G_i ⊘ G_parent`:
+//! chooses, written as the ratio `G_i ⊘ G_parent`:
 //!
 //! - usually `G = s`, the bone's engine scale: its vertices and its children's offsets scale
-//!   with the node, as in the engine, and a rotated child of a node with even scale does not
-//!   shear;
-//! - `G = 1` for a bone with uneven scale and children (which would shear): its scale goes to a
-//!   helper joint `<bone> (scaled)` below it that holds the bone's vertices, and its children's
-//!   offsets are keyed as `t ⊙ s`;
-//! - the root (bone 0), whose own matrix the engine never scales: with `G = s` its vertices go
-//!   to a helper `<root> (unscaled)` keyed with `1 ⊘ s`; with `G = 1` (uneven, with children)
-//!   they stay on the root and a `(scaled)` helper only carries its scale.
+//!   with the node, as in the engine, and a rotated child of a node with an even scale does
+//!   not shear;
+//! - `G = 1` for a bone with children whose scale is uneven or zero somewhere (glTF would shear
+//!   or collapse them), and for the root (bone 0), whose own matrix the engine never scales:
+//!   the bone's scale goes to a helper joint `<bone> (scaled)` below it, which holds the bone's
+//!   vertices (the root's stay on the root), and its children's offsets are keyed as `t ⊙ s`.
 //!
 //! Every joint then sits where the engine puts it at the keys, and every vertex too. Imports
-//! skip the helpers, reading a `(scaled)` one as its bone's scale.
+//! read a helper as its bone's scale.
 
 use super::{AnimationSource, Builder, ExportOptions, Track};
-use crate::skeleton::{Joint, SCALED_KEY, SCALED_SUFFIX, UNSCALED_KEY, UNSCALED_SUFFIX};
+use crate::skeleton::{Joint, SCALED_KEY, SCALED_SUFFIX};
 use crate::ExportError;
 use gltf_json as json;
 use retro_anim::cinf::Cinf;
@@ -28,45 +26,36 @@ use std::collections::{HashMap, HashSet};
 /// Scale factors further apart than this are an uneven scale.
 const UNEVEN: f32 = 1e-6;
 
-/// What a helper joint does.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum HelperKind {
-    /// Below a root whose node carries its scale: undoes it for the root's own vertices.
-    Unscaled,
-    /// Below a bone whose node carries no scale: carries the bone's scale (and, but for the
-    /// root, its vertices).
-    Scaled,
-}
-
 /// A helper joint of the skin (after the CINF's joints, in this order).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Helper {
     /// The joint it belongs to.
     pub(super) joint: usize,
-    pub(super) kind: HelperKind,
     /// Whether the bone's vertices are skinned to the helper instead of the joint.
     pub(super) vertices: bool,
     pub(super) node: json::Index<json::Node>,
 }
 
-fn uneven(s: &Vec3) -> bool {
-    (s[0] - s[1]).abs() > UNEVEN || (s[1] - s[2]).abs() > UNEVEN
+/// Whether a glTF node could not carry `s` for children: uneven (a rotated child would shear)
+/// or zero on some axis (every child would collapse, where the engine keeps their matrices).
+fn not_for_children(s: &Vec3) -> bool {
+    (s[0] - s[1]).abs() > UNEVEN || (s[1] - s[2]).abs() > UNEVEN || s.contains(&0.0)
 }
 
-/// The helpers the document needs, as (joint, kind, takes the vertices): none unless the
-/// skeleton is Echoes' and scale is exported.
+/// The helpers the document needs, as (joint, takes its vertices): none unless the skeleton is
+/// Echoes' and scale is exported.
 fn needed(
     cinf: &Cinf,
     joints: &[Joint],
     animations: &[AnimationSource<'_>],
     options: &ExportOptions,
-) -> Vec<(usize, HelperKind, bool)> {
+) -> Vec<(usize, bool)> {
     if cinf.game != Game::Mp2 || !options.keep_scale {
         return Vec::new();
     }
     let index: HashMap<u32, usize> = joints.iter().enumerate().map(|(i, j)| (j.id, i)).collect();
     let mut scaled = vec![false; joints.len()];
-    let mut uneven_scale = vec![false; joints.len()];
+    let mut awkward = vec![false; joints.len()];
     for a in animations {
         let mut seen = HashSet::new();
         for c in &a.animation.channels {
@@ -78,7 +67,7 @@ fn needed(
                 continue;
             };
             scaled[j] = true;
-            uneven_scale[j] |= s.iter().any(uneven);
+            awkward[j] |= s.iter().any(not_for_children);
         }
     }
     let mut parents = vec![false; joints.len()];
@@ -88,19 +77,13 @@ fn needed(
         }
     }
     let root = cinf.game.root_bone();
-    let mut out = Vec::new();
-    for (i, j) in joints.iter().enumerate() {
-        let unscaled_node = uneven_scale[i] && parents[i];
-        if j.id == root && j.parent.is_none() && scaled[i] {
-            out.push(if unscaled_node {
-                (i, HelperKind::Scaled, false)
-            } else {
-                (i, HelperKind::Unscaled, true)
-            });
-        } else if unscaled_node {
-            out.push((i, HelperKind::Scaled, true));
-        }
-    }
+    let out: Vec<(usize, bool)> = (0..joints.len())
+        .filter_map(|i| {
+            let is_root = joints[i].id == root && joints[i].parent.is_none();
+            let helper = scaled[i] && (is_root || (awkward[i] && parents[i]));
+            helper.then_some((i, !is_root))
+        })
+        .collect();
     // Skin joints are 16-bit indices; a skeleton that full gets no helpers.
     if joints.len() + out.len() > usize::from(u16::MAX) + 1 {
         return Vec::new();
@@ -117,19 +100,15 @@ impl Builder<'_> {
         animations: &[AnimationSource<'_>],
     ) -> Result<(), ExportError> {
         let names: HashSet<String> = self.joints.iter().map(|j| j.name.clone()).collect();
-        for (joint, kind, vertices) in needed(cinf, self.joints, animations, self.options) {
+        for (joint, vertices) in needed(cinf, self.joints, animations, self.options) {
             let j = &self.joints[joint];
-            let (suffix, key) = match kind {
-                HelperKind::Unscaled => (UNSCALED_SUFFIX, UNSCALED_KEY),
-                HelperKind::Scaled => (SCALED_SUFFIX, SCALED_KEY),
-            };
-            let mut name = format!("{}{suffix}", j.name);
+            let mut name = format!("{}{SCALED_SUFFIX}", j.name);
             while names.contains(&name) {
                 name.push('_');
             }
             let node = self.root.push(json::Node {
                 name: Some(name),
-                extras: super::extras(&json!({ key: j.id }))?,
+                extras: super::extras(&json!({ SCALED_KEY: j.id }))?,
                 ..Default::default()
             });
             self.root.nodes[self.nodes[joint].value()]
@@ -138,7 +117,6 @@ impl Builder<'_> {
                 .push(node);
             self.helpers.push(Helper {
                 joint,
-                kind,
                 vertices,
                 node,
             });
@@ -196,28 +174,12 @@ impl Builder<'_> {
         let helper_keys = self
             .helpers
             .iter()
-            .map(|h| {
-                let s = engine.get(&h.joint).unwrap_or(&ones);
-                let v = match h.kind {
-                    HelperKind::Scaled => s.clone(),
-                    // A zero scale cannot be undone: those vertices collapse onto the root.
-                    HelperKind::Unscaled => s
-                        .iter()
-                        .map(|v| v.map(|c| Some(1.0 / c).filter(|x| x.is_finite()).unwrap_or(1.0)))
-                        .collect(),
-                };
-                (h.node, v)
-            })
+            .map(|h| (h.node, engine.get(&h.joint).unwrap_or(&ones).clone()))
             .collect();
         if engine.is_empty() {
             return (None, helper_keys);
         }
-        let unscaled: HashSet<usize> = self
-            .helpers
-            .iter()
-            .filter(|h| h.kind == HelperKind::Scaled)
-            .map(|h| h.joint)
-            .collect();
+        let unscaled: HashSet<usize> = self.helpers.iter().map(|h| h.joint).collect();
         let world = |j: usize| (!unscaled.contains(&j)).then(|| engine.get(&j)).flatten();
         let mut at: HashMap<usize, usize> = tracks
             .iter()
@@ -282,12 +244,7 @@ impl Builder<'_> {
         );
         if !unscaled.is_empty() {
             note.push_str(
-                "; a bone with uneven scale and children has its scale on its helper joint '<bone> (scaled)' (which holds its vertices) and its children's offsets keyed times that scale",
-            );
-        }
-        if self.helpers.iter().any(|h| h.kind == HelperKind::Unscaled) {
-            note.push_str(
-                "; the root's own vertices are on '<root> (unscaled)', which undoes its scale",
+                "; the root, and a bone with children whose scale is uneven or zero, have their scale on a helper joint '<bone> (scaled)' (which holds the bone's vertices, but for the root's), and their children's offsets keyed times that scale",
             );
         }
         (Some(note), helper_keys)

@@ -4,7 +4,7 @@ use super::tracks::to_dquat;
 use super::{ImportError, ImportOptions};
 
 use crate::axis::UpAxis;
-use crate::skeleton::{SCALED_KEY, SCALED_SUFFIX, UNSCALED_KEY, UNSCALED_SUFFIX};
+use crate::skeleton::{SCALED_KEY, SCALED_SUFFIX};
 use glam::{DQuat, DVec3};
 use retro_anim::cinf::Cinf;
 use retro_anim::pose::bone_order;
@@ -81,7 +81,7 @@ fn map_joints(
             .as_ref()
             .and_then(|e| serde_json::from_str::<serde_json::Value>(e.get()).ok());
         // Our export's helper joints for Echoes scale (by extras, or by name from Blender):
-        // `(unscaled)` holds a root's vertices, `(scaled)` a bone's scale.
+        // `<bone> (scaled)` carries the bone's scale.
         let lower = name.to_lowercase();
         let helper_of = |key: &str, suffix: &str| -> Option<u32> {
             let by_extras = extras
@@ -94,9 +94,6 @@ fn map_joints(
             };
             by_extras.or_else(by_suffix)
         };
-        if helper_of(UNSCALED_KEY, UNSCALED_SUFFIX).is_some() {
-            continue;
-        }
         if let Some(id) = helper_of(SCALED_KEY, SCALED_SUFFIX) {
             if cinf.bone(id).is_some() {
                 scaled.entry(id).or_insert(node.index());

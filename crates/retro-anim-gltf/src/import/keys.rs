@@ -35,6 +35,17 @@ fn mul(a: Vec3, b: Vec3) -> Vec3 {
     [a[0] * b[0], a[1] * b[1], a[2] * b[2]]
 }
 
+/// An offset `o` that was scaled by its parent's scale `s`, divided back; on an axis where the
+/// scale is zero the offset is gone (every value poses alike) and the rest offset stands in.
+fn unscale(o: DVec3, s: DVec3, rest: DVec3) -> DVec3 {
+    let axis = |o: f64, s: f64, r: f64| if s.abs() > 1e-12 { o / s } else { r };
+    DVec3::new(
+        axis(o.x, s.x, rest.x),
+        axis(o.y, s.y, rest.y),
+        axis(o.z, s.z, rest.z),
+    )
+}
+
 fn dvec3(v: [f32; 3]) -> DVec3 {
     DVec3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]))
 }
@@ -105,17 +116,11 @@ impl Rig<'_> {
                 // bone had no translation of its own (then it comes back as its rest offset).
                 let mut at_rest = false;
                 if let Some(h) = self.cinf.parent_of(id).and_then(|q| helper.get(&q)) {
-                    for (p, h) in p.iter_mut().zip(h) {
-                        *p = std::array::from_fn(|k| {
-                            let v = f64::from(p[k]) / f64::from(h[k]);
-                            if v.is_finite() {
-                                v as f32
-                            } else {
-                                p[k]
-                            }
-                        });
-                    }
                     let rest = self.cinf.rest_offset(id);
+                    for (p, h) in p.iter_mut().zip(h) {
+                        let o = unscale(dvec3(*p), dvec3(*h), dvec3(rest));
+                        *p = [o.x as f32, o.y as f32, o.z as f32];
+                    }
                     at_rest = p.iter().flatten().zip(rest.iter().cycle()).all(|(v, r)| {
                         (v - r).abs() <= 4.0 * f32::EPSILON * r.abs().max(f32::MIN_POSITIVE)
                     });
@@ -256,7 +261,7 @@ impl Rig<'_> {
                     q.push([l.w as f32, l.x as f32, l.y as f32, l.z as f32]);
                     let mut o = inv * (mp[i] - pp[i]);
                     if let Some(ps) = parent_scale {
-                        o /= ps[i].max(DVec3::splat(1e-12));
+                        o = unscale(o, ps[i], rest_off);
                     }
                     moved |= (o - rest_off).length() > 1e-5;
                     off.push([o.x as f32, o.y as f32, o.z as f32]);
