@@ -6,8 +6,10 @@ use gltf_json as json;
 /// Sizes of an exported document.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct DocumentCounts {
-    /// Joints of the (first) skin.
+    /// Joints of the (first) skin, Echoes' scale helpers included.
     pub joints: usize,
+    /// Of those, the helper joints that carry Echoes scale (`<bone> (scaled)`).
+    pub scale_helpers: usize,
     /// Animations.
     pub animations: usize,
     /// Key times over every animation (each animation's first sampler).
@@ -28,6 +30,13 @@ impl GltfDocument {
         };
         let mut c = DocumentCounts {
             joints: root.skins.first().map_or(0, |s| s.joints.len()),
+            scale_helpers: root.skins.first().map_or(0, |s| {
+                let helper = |j: &json::Index<json::Node>| {
+                    let extras = root.nodes.get(j.value()).and_then(|n| n.extras.as_ref());
+                    extras.is_some_and(|e| e.get().contains(crate::skeleton::SCALED_KEY))
+                };
+                s.joints.iter().filter(|j| helper(j)).count()
+            }),
             animations: root.animations.len(),
             key_times: root
                 .animations

@@ -78,7 +78,7 @@ fn blender_keeps_every_echoes_scale_axis() {
     std::fs::write(&src, encode_v0(&anim, Some(&cinf)).unwrap().bytes).unwrap();
     let anim = read(&src);
     let ours = dir.join("scaled.ours.glb");
-    ok(&[
+    let said = ok(&[
         "export-gltf",
         s(&src),
         "--skeleton",
@@ -86,6 +86,11 @@ fn blender_keeps_every_echoes_scale_axis() {
         "-o",
         s(&ours),
     ]);
+    // The root's and bone 1's scales are on helper joints.
+    assert!(
+        said.contains(": 6 joints (+2 holding Echoes scale),"),
+        "{said}"
+    );
 
     let Some(blender) = test_support::clients::blender("Blender Echoes scale round trip") else {
         return;

@@ -194,10 +194,13 @@ pub fn run(args: &ExportArgs) -> Result<ExitCode> {
     } else {
         String::new()
     };
+    let joints = match counts.scale_helpers {
+        0 => format!("{} joints", counts.joints),
+        n => format!("{} joints (+{n} holding Echoes scale)", counts.joints - n),
+    };
     crate::io::emit(&format!(
-        "{}: {} joints, {} animation(s), {} key times{}{}\n",
+        "{}: {joints}, {} animation(s), {} key times{}{}\n",
         args.output.display(),
-        counts.joints,
         counts.animations,
         counts.key_times,
         mesh,
