@@ -566,3 +566,62 @@ fn nearest_axis_turn(q: glam::DQuat) -> glam::DQuat {
     }
     best.1
 }
+
+/// A zero scale through the model-space path (joints with their own rest frames, as Blender
+/// writes them): the bone's matrix has no rotation there, but the zero comes back, and so do
+/// the other keys.
+#[test]
+fn a_zero_scale_comes_back_through_turned_joint_frames() {
+    let cinf = skeleton(Game::Mp2);
+    let keys = 3;
+    let ids: Vec<u32> = (0..4).collect();
+    let turn = |k: usize, a: f32| {
+        let (s, c) = (a * (k + 1) as f32).sin_cos();
+        [c, s * 0.6, 0.0, s * 0.8]
+    };
+    let channels = ids
+        .iter()
+        .map(|&id| Channel {
+            bone_id: id,
+            rotations: (0..keys).map(|k| turn(k, 0.1 * id as f32 + 0.2)).collect(),
+            translations: None,
+            scales: (id == 1).then(|| vec![[1.5, 0.5, 1.0], [0.0; 3], [1.0, 2.0, 0.75]]),
+            ..Channel::default()
+        })
+        .collect();
+    let anim = Animation {
+        game: Game::Mp2,
+        format_version: 0,
+        duration: 2.0 / 30.0,
+        interval: 1.0 / 30.0,
+        root_bone_id: 0,
+        frames: (0..keys as u32).collect(),
+        channels,
+        ..Animation::default()
+    };
+    let glb = glb(&anim, false);
+    // Quarter turns: an uneven scale stays a scale in a frame turned that way.
+    let frames = [
+        [0.0, 0.0, 0.0, 1.0],
+        [0.5f32.sqrt(), 0.5f32.sqrt(), 0.0, 0.0],
+    ];
+    let turned = turn_joint_frames(&glb, &frames);
+    let read = |bytes: &[u8]| {
+        import(bytes, &no_files, cinf, &ImportOptions::default())
+            .unwrap()
+            .remove(0)
+            .animation
+    };
+    let (want, got) = (read(&glb), read(&turned));
+    let (w, g) = (
+        want.channel(1).unwrap().scales.as_ref().unwrap(),
+        got.channel(1).unwrap().scales.as_ref().unwrap(),
+    );
+    assert_eq!(w[1], [0.0; 3]);
+    for (k, (a, b)) in g.iter().zip(w).enumerate() {
+        assert!(
+            (0..3).all(|i| (a[i] - b[i]).abs() <= 1e-5 * b[i].abs().max(1.0)),
+            "key {k}: {a:?} vs {b:?}"
+        );
+    }
+}

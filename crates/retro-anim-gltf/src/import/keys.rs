@@ -201,10 +201,12 @@ impl Rig<'_> {
             for (&id, &n) in &self.mapped {
                 let rel = rest_inv[n].map(|ri| c * (DMat3::from_mat4(w[n]) * ri) * c_inv);
                 let (rotation, scale) = rel.and_then(rotation_and_scale).unwrap_or_else(|| {
-                    // A zero scale leaves no rotation in the matrix: the chain of local ones.
+                    // A zero scale leaves no rotation in the matrix: the chain of local ones,
+                    // and the scale the columns still show (zero on a collapsed axis).
                     let r = chain[n] * rest_chain[n].inverse();
                     let rm = c * DMat3::from_quat(r) * c_inv;
-                    (DQuat::from_mat3(&rm).normalize(), DVec3::ZERO)
+                    let s = rel.map_or(DVec3::ZERO, column_lengths);
+                    (DQuat::from_mat3(&rm).normalize(), s)
                 });
                 let p = w[n].w_axis.truncate();
                 let e = model.entry(id).or_default();
@@ -215,7 +217,9 @@ impl Rig<'_> {
                     // joint's own is U alone.
                     let helper = self.scaled.get(&id).and_then(|&h| {
                         let rel = c * (DMat3::from_mat4(w[h]) * rest_inv[h]?) * c_inv;
-                        rotation_and_scale(rel).map(|(_, s)| s)
+                        Some(
+                            rotation_and_scale(rel).map_or_else(|| column_lengths(rel), |(_, s)| s),
+                        )
                     });
                     scales.entry(id).or_default().push(helper.unwrap_or(scale));
                 }
@@ -279,6 +283,12 @@ impl Rig<'_> {
         }
         keys
     }
+}
+
+/// The lengths of `m`'s columns: the scale of `U · diag(s)` up to sign, also when an axis has
+/// collapsed (a zero scale) and no rotation can be read.
+fn column_lengths(m: DMat3) -> DVec3 {
+    DVec3::new(m.x_axis.length(), m.y_axis.length(), m.z_axis.length())
 }
 
 /// `U` and `s` of `m = U · diag(s)`, or of the nearest such when `m` is not one (glTF's
@@ -348,6 +358,18 @@ mod tests {
             assert!((got - s).abs().max_element() < 1e-12, "{got:?} vs {s:?}");
         }
         assert!(rotation_and_scale(DMat3::from_diagonal(DVec3::new(1.0, 0.0, 1.0))).is_none());
+    }
+
+    #[test]
+    fn a_collapsed_axis_still_shows_the_other_scales() {
+        let u = DMat3::from_quat(DQuat::from_axis_angle(DVec3::Y, 0.9));
+        let m = u * DMat3::from_diagonal(DVec3::new(0.0, 2.0, 0.5));
+        assert!(rotation_and_scale(m).is_none());
+        let s = super::column_lengths(m);
+        assert!(
+            (s - DVec3::new(0.0, 2.0, 0.5)).abs().max_element() < 1e-12,
+            "{s:?}"
+        );
     }
 
     #[test]
