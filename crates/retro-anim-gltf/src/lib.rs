@@ -17,6 +17,9 @@
 //! * Z-up → Y-up the way Blender's exporter swizzles ([`UpAxis`]);
 //! * the root-motion bone (MP1 bone 3) exported as its own channels, so the character moves as
 //!   in the game, or left out with [`ExportOptions::in_place`];
+//! * Echoes' scale channels as each joint's scale over its parent's, with a helper joint
+//!   `<bone> (scaled)` where a node cannot carry the bone's scale (the root, and bones with
+//!   children whose scale is uneven or zero): exact at the keys for joints and vertices;
 //! * the loop flag, key interval, EVNT id and events in `extras`.
 //!
 //! Quaternions are renormalised on export (glTF requires unit length; decoded v2 keys are unit

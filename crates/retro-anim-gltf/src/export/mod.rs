@@ -222,8 +222,9 @@ fn mixed_games(
 }
 
 /// Builds the document: one joint node per CINF bone (named from the CINF, rest translation
-/// `origin − parent origin`, identity rotation), a skin whose inverse bind matrices undo the
-/// rest positions, the bone mesh, and one animation per entry of `animations`.
+/// `origin − parent origin`, identity rotation), Echoes' scale helper joints where the
+/// animations need them (after the CINF's in the skin), a skin whose inverse bind matrices
+/// undo the rest positions, the bone mesh, and one animation per entry of `animations`.
 pub fn export(
     cinf: &Cinf,
     animations: &[AnimationSource<'_>],
