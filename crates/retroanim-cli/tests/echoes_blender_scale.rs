@@ -318,3 +318,107 @@ fn blender_skins_a_scaled_warden_like_the_engine() {
         "{compared} vertices compared"
     );
 }
+
+/// Zero and mirrored Echoes scales through Blender (default and BLENDER heuristics): a zero
+/// scale comes back as zero (Blender writes about 1e-7), offsets below it as their rest offset
+/// at that frame (the file keeps none; any offset poses alike there) and as they were at every
+/// other frame, and a negative scale keeps its sign on its axis.
+#[test]
+fn blender_keeps_zero_and_negative_echoes_scales() {
+    let dir = out_dir("echoes-scale-zero");
+    let cinf_path = vector(SET, "v2_scale.cinf");
+    let cinf = Cinf::parse(&vector_bytes(SET, "v2_scale.cinf"), Game::Mp2).unwrap();
+    let mut anim = Anim::parse(&vector_bytes(SET, "v2_scale.anim"), Game::Mp2)
+        .unwrap()
+        .decode(DecodeMode::Engine)
+        .unwrap();
+    // Bone 1 (parent of 3 and 4) at zero on its fourth key, bone 2 (a leaf) mirrored on its
+    // sixth, bone 5 (a leaf) collapsed on one axis on its third.
+    let set = |anim: &mut Animation, id: u32, k: usize, v: [f32; 3]| {
+        let c = anim.channels.iter_mut().find(|c| c.bone_id == id).unwrap();
+        c.scales.as_mut().unwrap()[k] = v;
+    };
+    set(&mut anim, 1, 3, [0.0; 3]);
+    set(&mut anim, 2, 5, [-0.9, 0.8, 0.95]);
+    set(&mut anim, 5, 2, [0.0, 1.0, 1.0]);
+    let zero_frame = anim.frames[3];
+    let src = dir.join("zero.anim");
+    std::fs::write(&src, encode_v0(&anim, Some(&cinf)).unwrap().bytes).unwrap();
+    let anim = read(&src);
+    let ours = dir.join("zero.ours.glb");
+    ok(&[
+        "export-gltf",
+        s(&src),
+        "--skeleton",
+        s(&cinf_path),
+        "-o",
+        s(&ours),
+    ]);
+
+    let Some(blender) = test_support::clients::blender("Blender zero-scale round trip") else {
+        return;
+    };
+    let heuristics = ["TEMPERANCE", "BLENDER"];
+    let mut args: Vec<std::ffi::OsString> = Vec::new();
+    for h in heuristics {
+        args.extend([
+            ours.clone().into(),
+            dir.join(format!("{h}.glb")).into(),
+            dir.join(format!("{h}.report.json")).into(),
+        ]);
+        args.extend(["--heuristic", h, "--angle", "0", "--offset", "0,0,0"].map(Into::into));
+    }
+    test_support::clients::run_blender(&blender, &repo().join("tests/blender/roundtrip.py"), &args);
+    for h in heuristics {
+        let back_path = dir.join(format!("{h}.anim"));
+        let (_, stderr) = ok_with_stderr(&[
+            "import-gltf",
+            s(&dir.join(format!("{h}.glb"))),
+            "--skeleton",
+            s(&cinf_path),
+            "-o",
+            s(&back_path),
+            "--version",
+            "0",
+        ]);
+        assert!(
+            !stderr.contains("warning"),
+            "{h}: import-gltf warned:\n{stderr}"
+        );
+        let back = read(&back_path);
+        let last = *anim.frames.last().unwrap();
+        for c in &anim.channels {
+            let b = back.channel(c.bone_id).unwrap();
+            let below_zero = cinf.parent_of(c.bone_id) == Some(1);
+            for f in 0..=last {
+                let at = |a: &Animation, ch| {
+                    sample_channel(
+                        a.format_version,
+                        ch,
+                        locate(a, f as f32 * a.interval),
+                        Interpolation::Engine,
+                    )
+                };
+                let (want, got) = (at(&anim, c), at(&back, b));
+                let label = format!("{h} bone {} frame {f}", c.bone_id);
+                if let (Some(w), true) = (want.scale, anim.frames.contains(&f)) {
+                    let g = got.scale.unwrap();
+                    assert!(
+                        (0..3).all(|i| (g[i] - w[i]).abs() <= TOLERANCE * w[i].abs().max(1.0)),
+                        "{label}: scale {g:?} vs {w:?}"
+                    );
+                }
+                let Some(w) = want.translation.filter(|_| anim.frames.contains(&f)) else {
+                    continue;
+                };
+                let w = if below_zero && f == zero_frame {
+                    cinf.rest_offset(c.bone_id)
+                } else {
+                    w
+                };
+                let g = got.translation.unwrap();
+                assert!(near(g, w), "{label}: translation {g:?} vs {w:?}");
+            }
+        }
+    }
+}

@@ -35,10 +35,12 @@ fn mul(a: Vec3, b: Vec3) -> Vec3 {
     [a[0] * b[0], a[1] * b[1], a[2] * b[2]]
 }
 
-/// An offset `o` that was scaled by its parent's scale `s`, divided back; on an axis where the
-/// scale is zero the offset is gone (every value poses alike) and the rest offset stands in.
+/// An offset `o` that was scaled by its parent's scale `s`, divided back. On an axis where the
+/// scale is zero the offset is gone (every value poses alike) and the rest offset stands in; a
+/// scale within 1e-5 of zero counts as zero, since f32 files (Blender writes about 1e-7 for a
+/// zero) keep no offset worth dividing out there.
 fn unscale(o: DVec3, s: DVec3, rest: DVec3) -> DVec3 {
-    let axis = |o: f64, s: f64, r: f64| if s.abs() > 1e-12 { o / s } else { r };
+    let axis = |o: f64, s: f64, r: f64| if s.abs() > 1e-5 { o / s } else { r };
     DVec3::new(
         axis(o.x, s.x, rest.x),
         axis(o.y, s.y, rest.y),
