@@ -39,7 +39,7 @@ fn glb(anim: &Animation, cinf: &Cinf, test: &str) -> (std::path::PathBuf, Vec<u8
 #[test]
 fn uniformly_scaled_joints_sit_where_the_engine_puts_them() {
     let (mut anim, cinf) = load("v2_scale");
-    // glTF's inherited scale equals the engine's rule exactly when scales are uniform.
+    // Even scales: each joint's scale over its parent's, no helper below the root.
     for c in &mut anim.channels {
         if let Some(s) = &mut c.scales {
             for v in s.iter_mut() {
@@ -48,33 +48,7 @@ fn uniformly_scaled_joints_sit_where_the_engine_puts_them() {
         }
     }
     assert!(anim.channels.iter().filter(|c| c.scales.is_some()).count() >= 3);
-    let (path, _) = glb(&anim, &cinf, "mp2-scale-uniform");
-    validator::assert_valid(std::slice::from_ref(&path), &[]);
-    let times = key_times(&anim);
-    let rig = Rig::new(&cinf);
-    let opts = PoseOptions {
-        mode: PoseMode::Baked,
-        ..PoseOptions::default()
-    };
-    let file = joint_positions(&path, "clip", &times);
-    let mut checked = 0;
-    for (&t, joints) in times.iter().zip(&file) {
-        let pose = rig.pose(&anim, t, &opts);
-        for (b, (_, p)) in pose.iter().zip(joints) {
-            let p = UpAxis::Y.position_to_model([p[0] as f32, p[1] as f32, p[2] as f32]);
-            for k in 0..3 {
-                let d = (p[k] - b.model_translation_scaled[k]).abs();
-                assert!(
-                    d < 1e-5,
-                    "t={t} bone {}: {p:?} vs {:?}",
-                    b.id,
-                    b.model_translation_scaled
-                );
-            }
-            checked += 1;
-        }
-    }
-    assert_eq!(checked, times.len() * cinf.build_order.len());
+    assert_joints_at_engine(&anim, &cinf, "mp2-scale-uniform");
 }
 
 #[test]

@@ -19,7 +19,7 @@ use retro_anim::encode::encode_v0;
 use retro_anim::sample::{locate, sample_channel, Interpolation};
 use retro_anim::{Anim, Animation, Cinf, DecodeMode, Game};
 use std::collections::HashSet;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use test_support::{repo, vector, vector_bytes};
 
 mod common;
@@ -45,18 +45,87 @@ fn near(a: [f32; 3], b: [f32; 3]) -> bool {
     (0..3).all(|i| (a[i] - b[i]).abs() <= TOLERANCE * b[i].abs().max(1.0))
 }
 
-#[test]
-fn blender_keeps_every_echoes_scale_axis() {
-    let dir = out_dir("echoes-scale");
-    let cinf_path = vector(SET, "v2_scale.cinf");
+/// v2_scale's skeleton (its path, parsed) and animation, decoded as the engine does.
+fn v2_scale() -> (PathBuf, Cinf, Animation) {
     let cinf = Cinf::parse(&vector_bytes(SET, "v2_scale.cinf"), Game::Mp2).unwrap();
-    // v2_scale scales bones 1 to 5, each unevenly. Bone 1 is the parent of 3 and 4, which
-    // rotate: glTF's inherited scale would shear them, so the export keeps bone 1's node
-    // unscaled and puts its scale on a helper joint `bone_1 (scaled)`.
-    let mut anim = Anim::parse(&vector_bytes(SET, "v2_scale.anim"), Game::Mp2)
+    let anim = Anim::parse(&vector_bytes(SET, "v2_scale.anim"), Game::Mp2)
         .unwrap()
         .decode(DecodeMode::Engine)
         .unwrap();
+    (vector(SET, "v2_scale.cinf"), cinf, anim)
+}
+
+/// The source a Blender round trip starts from: `anim` written as version 0 into `dir`, and
+/// exported there by `retroanim export-gltf`. Returns the file as read back, the export's
+/// GLB and what the export printed.
+fn source(
+    dir: &Path,
+    anim: &Animation,
+    cinf: &Cinf,
+    cinf_path: &Path,
+) -> (Animation, PathBuf, String) {
+    let src = dir.join("source.anim");
+    std::fs::write(&src, encode_v0(anim, Some(cinf)).unwrap().bytes).unwrap();
+    let glb = dir.join("source.glb");
+    let said = ok(&[
+        "export-gltf",
+        s(&src),
+        "--skeleton",
+        s(cinf_path),
+        "-o",
+        s(&glb),
+    ]);
+    (read(&src), glb, said)
+}
+
+/// Blender imports `glb` and exports it again, unedited, under each of `heuristics`; each
+/// result is imported as version 0 (with no warning) and verified. `None` without Blender.
+fn through_blender(
+    dir: &Path,
+    glb: &Path,
+    cinf_path: &Path,
+    heuristics: &[&'static str],
+) -> Option<Vec<(&'static str, Animation)>> {
+    let blender = test_support::clients::blender("Blender Echoes scale round trip")?;
+    let mut args: Vec<std::ffi::OsString> = Vec::new();
+    for h in heuristics {
+        args.extend([
+            glb.into(),
+            dir.join(format!("{h}.glb")).into(),
+            dir.join(format!("{h}.report.json")).into(),
+        ]);
+        args.extend(["--heuristic", h, "--angle", "0", "--offset", "0,0,0"].map(Into::into));
+    }
+    test_support::clients::run_blender(&blender, &repo().join("tests/blender/roundtrip.py"), &args);
+    let back = heuristics.iter().map(|&h| {
+        let anim = dir.join(format!("{h}.anim"));
+        let (_, stderr) = ok_with_stderr(&[
+            "import-gltf",
+            s(&dir.join(format!("{h}.glb"))),
+            "--skeleton",
+            s(cinf_path),
+            "-o",
+            s(&anim),
+            "--version",
+            "0",
+        ]);
+        assert!(
+            !stderr.contains("warning"),
+            "{h}: import-gltf warned:\n{stderr}"
+        );
+        ok(&["verify", s(&anim), "--skeleton", s(cinf_path)]);
+        (h, read(&anim))
+    });
+    Some(back.collect())
+}
+
+#[test]
+fn blender_keeps_every_echoes_scale_axis() {
+    let dir = out_dir("echoes-scale");
+    // v2_scale scales bones 1 to 5, each unevenly. Bone 1 is the parent of 3 and 4, which
+    // rotate: glTF's inherited scale would shear them, so the export keeps bone 1's node
+    // unscaled and puts its scale on a helper joint `bone_1 (scaled)`.
+    let (cinf_path, cinf, mut anim) = v2_scale();
     // The root scales evenly too: the engine never scales the root's own matrix, so its scale
     // goes on a helper as well; Blender makes it a bone, the import reads it as the root's.
     let keys = anim.frames.len();
@@ -74,38 +143,16 @@ fn blender_keeps_every_echoes_scale_axis() {
         .map(|c| c.bone_id)
         .collect();
     assert!(uneven.len() >= 3, "{uneven:?}: bones with uneven scale");
-    let src = dir.join("scaled.anim");
-    std::fs::write(&src, encode_v0(&anim, Some(&cinf)).unwrap().bytes).unwrap();
-    let anim = read(&src);
-    let ours = dir.join("scaled.ours.glb");
-    let said = ok(&[
-        "export-gltf",
-        s(&src),
-        "--skeleton",
-        s(&cinf_path),
-        "-o",
-        s(&ours),
-    ]);
+    let (anim, glb, said) = source(&dir, &anim, &cinf, &cinf_path);
     // The root's and bone 1's scales are on helper joints.
     assert!(
         said.contains(": 6 joints (+2 holding Echoes scale),"),
         "{said}"
     );
-
-    let Some(blender) = test_support::clients::blender("Blender Echoes scale round trip") else {
+    let heuristics = ["TEMPERANCE", "BLENDER", "FORTUNE"];
+    let Some(results) = through_blender(&dir, &glb, &cinf_path, &heuristics) else {
         return;
     };
-    let heuristics = ["TEMPERANCE", "BLENDER", "FORTUNE"];
-    let mut args: Vec<std::ffi::OsString> = Vec::new();
-    for h in heuristics {
-        args.extend([
-            ours.clone().into(),
-            dir.join(format!("{h}.glb")).into(),
-            dir.join(format!("{h}.report.json")).into(),
-        ]);
-        args.extend(["--heuristic", h, "--angle", "0", "--offset", "0,0,0"].map(Into::into));
-    }
-    test_support::clients::run_blender(&blender, &repo().join("tests/blender/roundtrip.py"), &args);
 
     let scaled: HashSet<u32> = anim
         .channels
@@ -115,25 +162,7 @@ fn blender_keeps_every_echoes_scale_axis() {
         .collect();
     let keys: HashSet<u32> = anim.frames.iter().copied().collect();
     let last = *anim.frames.last().unwrap();
-    for h in heuristics {
-        let back_path = dir.join(format!("{h}.anim"));
-        let glb = dir.join(format!("{h}.glb"));
-        let (_, stderr) = ok_with_stderr(&[
-            "import-gltf",
-            s(&glb),
-            "--skeleton",
-            s(&cinf_path),
-            "-o",
-            s(&back_path),
-            "--version",
-            "0",
-        ]);
-        assert!(
-            !stderr.contains("warning"),
-            "{h}: import-gltf warned:\n{stderr}"
-        );
-        ok(&["verify", s(&back_path), "--skeleton", s(&cinf_path)]);
-        let back = read(&back_path);
+    for (h, back) in results {
         assert_eq!(back.frames, (0..=last).collect::<Vec<_>>(), "{h}: frames");
         let mut compared = 0;
         for c in &anim.channels {
@@ -326,12 +355,7 @@ fn blender_skins_a_scaled_warden_like_the_engine() {
 #[test]
 fn blender_keeps_zero_and_negative_echoes_scales() {
     let dir = out_dir("echoes-scale-zero");
-    let cinf_path = vector(SET, "v2_scale.cinf");
-    let cinf = Cinf::parse(&vector_bytes(SET, "v2_scale.cinf"), Game::Mp2).unwrap();
-    let mut anim = Anim::parse(&vector_bytes(SET, "v2_scale.anim"), Game::Mp2)
-        .unwrap()
-        .decode(DecodeMode::Engine)
-        .unwrap();
+    let (cinf_path, cinf, mut anim) = v2_scale();
     // Bone 1 (parent of 3 and 4) at zero on its fourth key, bone 2 (a leaf) mirrored on its
     // sixth, bone 5 (a leaf) collapsed on one axis on its third.
     let set = |anim: &mut Animation, id: u32, k: usize, v: [f32; 3]| {
@@ -342,50 +366,11 @@ fn blender_keeps_zero_and_negative_echoes_scales() {
     set(&mut anim, 2, 5, [-0.9, 0.8, 0.95]);
     set(&mut anim, 5, 2, [0.0, 1.0, 1.0]);
     let zero_frame = anim.frames[3];
-    let src = dir.join("zero.anim");
-    std::fs::write(&src, encode_v0(&anim, Some(&cinf)).unwrap().bytes).unwrap();
-    let anim = read(&src);
-    let ours = dir.join("zero.ours.glb");
-    ok(&[
-        "export-gltf",
-        s(&src),
-        "--skeleton",
-        s(&cinf_path),
-        "-o",
-        s(&ours),
-    ]);
-
-    let Some(blender) = test_support::clients::blender("Blender zero-scale round trip") else {
+    let (anim, glb, _) = source(&dir, &anim, &cinf, &cinf_path);
+    let Some(results) = through_blender(&dir, &glb, &cinf_path, &["TEMPERANCE", "BLENDER"]) else {
         return;
     };
-    let heuristics = ["TEMPERANCE", "BLENDER"];
-    let mut args: Vec<std::ffi::OsString> = Vec::new();
-    for h in heuristics {
-        args.extend([
-            ours.clone().into(),
-            dir.join(format!("{h}.glb")).into(),
-            dir.join(format!("{h}.report.json")).into(),
-        ]);
-        args.extend(["--heuristic", h, "--angle", "0", "--offset", "0,0,0"].map(Into::into));
-    }
-    test_support::clients::run_blender(&blender, &repo().join("tests/blender/roundtrip.py"), &args);
-    for h in heuristics {
-        let back_path = dir.join(format!("{h}.anim"));
-        let (_, stderr) = ok_with_stderr(&[
-            "import-gltf",
-            s(&dir.join(format!("{h}.glb"))),
-            "--skeleton",
-            s(&cinf_path),
-            "-o",
-            s(&back_path),
-            "--version",
-            "0",
-        ]);
-        assert!(
-            !stderr.contains("warning"),
-            "{h}: import-gltf warned:\n{stderr}"
-        );
-        let back = read(&back_path);
+    for (h, back) in results {
         let last = *anim.frames.last().unwrap();
         for c in &anim.channels {
             let b = back.channel(c.bone_id).unwrap();
