@@ -36,6 +36,18 @@ fn glb(anim: &Animation, cinf: &Cinf, test: &str) -> (std::path::PathBuf, Vec<u8
     (path, bytes)
 }
 
+/// The file's first animation, imported onto `cinf`.
+fn read_back(bytes: &[u8], cinf: &Cinf) -> retro_anim_gltf::import::ImportedAnimation {
+    import(
+        bytes,
+        &|_| Err("no buffers".into()),
+        cinf,
+        &ImportOptions::default(),
+    )
+    .unwrap()
+    .remove(0)
+}
+
 #[test]
 fn uniformly_scaled_joints_sit_where_the_engine_puts_them() {
     let (mut anim, cinf) = load("v2_scale");
@@ -56,14 +68,7 @@ fn scale_channels_come_back_as_the_engine_scales() {
     let (anim, cinf) = load("v2_scale");
     let (path, bytes) = glb(&anim, &cinf, "mp2-scale-roundtrip");
     validator::assert_valid(std::slice::from_ref(&path), &[]);
-    let back = import(
-        &bytes,
-        &|_| Err("no buffers".into()),
-        &cinf,
-        &ImportOptions::default(),
-    )
-    .unwrap()
-    .remove(0);
+    let back = read_back(&bytes, &cinf);
     assert_eq!(back.animation.game, Game::Mp2);
     assert_eq!(back.animation.root_bone_id, 0);
     let mut compared = 0;
@@ -216,14 +221,7 @@ fn scale_helpers_carry_what_a_node_cannot() {
             );
         }
         // The import skips the helpers and reads every scale back.
-        let back = import(
-            &bytes,
-            &|_| Err("no buffers".into()),
-            &cinf,
-            &ImportOptions::default(),
-        )
-        .unwrap()
-        .remove(0);
+        let back = read_back(&bytes, &cinf);
         assert!(
             back.unmapped_joints.is_empty(),
             "{:?}",
@@ -314,15 +312,7 @@ fn a_zero_scale_collapses_only_the_offsets() {
     assert!(skin_joint_names(&bytes).contains(&format!("{name} (scaled)")));
     // The import gets the zero back; bone 3's offset there is gone from the file (any offset
     // poses alike at scale 0) and comes back as its rest offset.
-    let back = import(
-        &bytes,
-        &|_| Err("no buffers".into()),
-        &cinf,
-        &ImportOptions::default(),
-    )
-    .unwrap()
-    .remove(0)
-    .animation;
+    let back = read_back(&bytes, &cinf).animation;
     let frame = anim.frames[2] as usize;
     assert_eq!(
         back.channel(1).unwrap().scales.as_ref().unwrap()[frame],

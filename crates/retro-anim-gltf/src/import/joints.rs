@@ -83,18 +83,15 @@ fn map_joints(
         // Our export's helper joints for Echoes scale (by extras, or by name from Blender):
         // `<bone> (scaled)` carries the bone's scale.
         let lower = name.to_lowercase();
-        let helper_of = |key: &str, suffix: &str| -> Option<u32> {
-            let by_extras = extras
-                .as_ref()
-                .and_then(|v| v.get(key)?.as_u64())
-                .and_then(|id| u32::try_from(id).ok());
-            let by_suffix = || {
-                let bone = lower.strip_suffix(suffix)?;
-                (!by_name.contains_key(&lower)).then(|| by_name.get(bone).copied())?
-            };
-            by_extras.or_else(by_suffix)
+        let helper_by_extras = extras
+            .as_ref()
+            .and_then(|v| v.get(SCALED_KEY)?.as_u64())
+            .and_then(|id| u32::try_from(id).ok());
+        let helper_by_name = || {
+            let bone = lower.strip_suffix(SCALED_SUFFIX)?;
+            (!by_name.contains_key(&lower)).then(|| by_name.get(bone).copied())?
         };
-        if let Some(id) = helper_of(SCALED_KEY, SCALED_SUFFIX) {
+        if let Some(id) = helper_by_extras.or_else(helper_by_name) {
             if cinf.bone(id).is_some() {
                 scaled.entry(id).or_insert(node.index());
             }
