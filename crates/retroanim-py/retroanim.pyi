@@ -451,6 +451,21 @@ class Stats:
     def to_json(self) -> str: ...
     def to_dict(self) -> dict[str, Any]: ...
 
+class Conversion:
+    cinf: Cinf
+    anims: list[Anim]
+    bone_map: dict[int, int]
+    notes: list[str]
+    anim_notes: list[list[str]]
+
+def convert(
+    skeleton: Cinf,
+    anims: Sequence[Anim],
+    to: Game,
+    *,
+    drop_scale: bool = False,
+    evnt_id: int = 0,
+) -> Conversion: ...
 def parse(
     data: Buffer, format: Optional[FormatName] = None, game: Optional[Game] = None
 ) -> AnyFile: ...

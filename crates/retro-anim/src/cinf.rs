@@ -362,7 +362,9 @@ impl Cinf {
         }
         for (b, &off) in self.bones.iter().zip(&layout.bones) {
             for (j, &l) in b.linked_ids.iter().enumerate() {
-                if !resolves(l) {
+                // A root lists its parent, the sentinel, among its links (spec §8.1).
+                let root_link = l == sentinel && b.parent_id == sentinel;
+                if !resolves(l) && !root_link {
                     push(
                         "linked-id-missing",
                         off + b.linked_count_offset() + 4 + 4 * j,
@@ -582,6 +584,16 @@ mod tests {
         c.bones[2].parent_id = 77;
         assert_eq!(c.parent_of(5), None);
         assert_eq!(c.rest_offset(5), [0.5, 0.0, 1.5]);
+    }
+
+    #[test]
+    fn a_root_may_link_its_sentinel_parent() {
+        let mut c = sample();
+        c.bones[0].linked_ids = vec![2, 4];
+        assert!(c.validate().is_empty(), "{:?}", c.validate());
+        c.bones[1].linked_ids = vec![2, 3, 5];
+        let rules: Vec<&str> = c.validate().iter().map(|f| f.rule).collect();
+        assert_eq!(rules, vec!["linked-id-missing"]);
     }
 
     #[test]

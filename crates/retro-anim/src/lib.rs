@@ -49,6 +49,7 @@ pub mod check;
 pub mod cinf;
 pub mod cmdl;
 mod compat;
+pub mod convert;
 pub mod cskr;
 pub mod detect;
 /// Encoders: float curves → game-safe version 2 and version 0 files (spec §4, §6, §14). The

@@ -39,6 +39,8 @@ enum Command {
     Encode(cmd::encode::EncodeArgs),
     /// Re-encode an existing ANIM under an error budget.
     Recompress(cmd::encode::RecompressArgs),
+    /// Carry a skeleton and its animations to the other game (Metroid Prime ↔ Echoes).
+    Convert(cmd::convert::ConvertArgs),
     /// Game archives: list, extract and replace resources.
     #[command(subcommand)]
     Pak(cmd::pak::PakCommand),
@@ -85,6 +87,7 @@ pub fn run() -> ExitCode {
         Command::Pose(a) => cmd::pose::run(a),
         Command::Encode(a) => cmd::encode::encode(a),
         Command::Recompress(a) => cmd::encode::recompress(a),
+        Command::Convert(a) => cmd::convert::run(a),
         Command::Pak(c) => cmd::pak::run(c),
         Command::Extract(a) => cmd::extract::run(a),
         Command::Stats(a) => cmd::stats::run(a),

@@ -5,6 +5,7 @@
 
 mod anim;
 mod args;
+mod convert;
 mod disc;
 mod errors;
 mod extract;
@@ -43,6 +44,7 @@ fn retroanim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<extract::PyExtraction>()?;
     m.add_function(wrap_pyfunction!(extract::extract_characters, m)?)?;
     m.add_function(wrap_pyfunction!(stats::stats, m)?)?;
+    convert::register(m)?;
     ops::register(m)?;
     Ok(())
 }

@@ -677,3 +677,30 @@ def test_the_readme_example_runs(capsys):
     exec(compile(code.replace('"Metroid1.pak"', repr(str(pak))), "README.md", "exec"), {})
     out = capsys.readouterr().out.split("\n")
     assert out[:3] == ["(4, 6, 4)", "(6, 8, 3)", "(6, 29, 3)"]
+
+
+def test_convert_is_the_clis_and_refuses_scale_unless_dropped(cli, tmp_path):
+    chars = DATA / "vectors-echoes-character"
+    cinf = ra.Cinf.from_bytes(read("vectors-echoes-character", "warden.cinf"))
+    walk = ra.Anim.from_bytes(read("vectors-echoes-character", "warden_walk.anim"))
+    turn = ra.Anim.from_bytes(read("vectors-echoes-character", "warden_turn.anim"))
+    with pytest.raises(ValueError, match=r"animation 1: .*bone 3 is scaled"):
+        ra.convert(cinf, [walk, turn], "mp1")
+    c = ra.convert(cinf, [walk, turn], "mp1", drop_scale=True, evnt_id=0x1234ABCD)
+    assert c.bone_map == {i: i + 3 for i in range(8)}
+    assert [a.game for a in c.anims] == ["mp1", "mp1"]
+    assert any("bone 3 is scaled" in n for n in c.anim_notes[1])
+    cli(
+        "convert", "--to", "mp1", "--drop-scale", "--evnt", "0x1234ABCD", "--skeleton",
+        chars / "warden.cinf", chars / "warden_walk.anim", chars / "warden_turn.anim", "-o", tmp_path,
+    )
+    assert c.cinf.to_bytes() == (tmp_path / "warden.cinf").read_bytes()
+    assert c.anims[0].to_bytes() == (tmp_path / "warden_walk.anim").read_bytes()
+    assert c.anims[1].to_bytes() == (tmp_path / "warden_turn.anim").read_bytes()
+    # Back to Echoes: the keys the original decodes to, bone for bone.
+    back = ra.convert(c.cinf, [c.anims[0]], "mp2")
+    assert back.anims[0].to_json() == walk.to_json()
+    with pytest.raises(ValueError, match="already a Metroid Prime 2: Echoes skeleton"):
+        ra.convert(cinf, [], "mp2")
+    with pytest.raises(ValueError):
+        ra.convert(cinf, [], "mp3")

@@ -1,5 +1,6 @@
 //! One module per command: each reads its inputs, makes one library call and prints.
 
+pub mod convert;
 pub mod dump;
 pub mod encode;
 pub mod export_gltf;

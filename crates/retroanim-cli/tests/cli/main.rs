@@ -5,6 +5,7 @@
 mod common;
 
 mod archives;
+mod convert;
 mod encode;
 mod formats;
 mod pose;

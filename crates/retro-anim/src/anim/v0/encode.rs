@@ -4,7 +4,7 @@ use crate::anim::v0::AnimV0;
 use crate::anim::v2::encode::prepare::{continuous_hemispheres, prepare};
 use crate::anim::v2::encode::{finish, Encoded, VectorNorm};
 use crate::anim::{Anim, CharAnimTime};
-use crate::animation::Animation;
+use crate::animation::{Animation, Channel};
 use crate::cinf::Cinf;
 use crate::error::{Error, Result};
 use crate::game::Game;
@@ -57,13 +57,35 @@ pub fn encode_v0(input: &Animation, skeleton: Option<&Cinf>) -> Result<Encoded> 
         ));
     }
     let k = a.frames.len();
+    let v0 = layout_v0(
+        a.game,
+        &a.channels,
+        k,
+        // Keys cover 0..K−1; the engine blends the last key back to key 0 after that.
+        CharAnimTime::from_seconds((k - 1) as f32 * a.interval),
+        CharAnimTime::from_seconds(a.interval),
+        a.evnt_id,
+    );
+    finish(&a, Anim::V0(v0), notes, skeleton, VectorNorm::Euclidean)
+}
+
+/// Lays out `k` keys of `channels` as a version 0 file of `game` in the canonical form
+/// [`encode_v0`] describes (channel order kept; MP2 needs channel i to animate bone i).
+pub(crate) fn layout_v0(
+    game: Game,
+    channels: &[Channel],
+    k: usize,
+    duration: CharAnimTime,
+    interval: CharAnimTime,
+    evnt_id: u32,
+) -> AnimV0 {
     let mut bone_map = vec![0xFFu8; 100];
-    let mut translation_map = Vec::with_capacity(a.channels.len());
-    let mut scale_map = Vec::with_capacity(a.channels.len());
-    let mut rotation_keys = Vec::with_capacity(a.channels.len() * k);
+    let mut translation_map = Vec::with_capacity(channels.len());
+    let mut scale_map = Vec::with_capacity(channels.len());
+    let mut rotation_keys = Vec::with_capacity(channels.len() * k);
     let mut translation_keys = Vec::new();
     let mut scaled: Vec<&[crate::math::Vec3]> = Vec::new();
-    for (ci, c) in a.channels.iter().enumerate() {
+    for (ci, c) in channels.iter().enumerate() {
         bone_map[c.bone_id as usize] = ci as u8;
         rotation_keys.extend_from_slice(&c.rotations);
         match &c.translations {
@@ -81,32 +103,30 @@ pub fn encode_v0(input: &Animation, skeleton: Option<&Cinf>) -> Result<Encoded> 
             None => scale_map.push(0xFF),
         }
     }
-    let mp2 = a.game == Game::Mp2;
+    let mp2 = game == Game::Mp2;
     // MP2 scale keys are frame-major: key f of track s at f·S + s.
     let scale_keys = (0..k)
         .flat_map(|f| scaled.iter().map(move |t| t[f]))
         .collect();
-    let evnt_id = if mp2 || a.evnt_id == 0xFFFF_FFFF {
+    let evnt_id = if mp2 || evnt_id == 0xFFFF_FFFF {
         0
     } else {
-        a.evnt_id
+        evnt_id
     };
-    let v0 = AnimV0 {
-        game: a.game,
-        rotation_map: mp2.then(|| (0..a.channels.len() as u8).collect()),
+    AnimV0 {
+        game,
+        rotation_map: mp2.then(|| (0..channels.len() as u8).collect()),
         scale_map: mp2.then_some(scale_map),
         scale_keys: if mp2 { scale_keys } else { Vec::new() },
-        // Keys cover 0..K−1; the engine blends the last key back to key 0 after that.
-        duration: CharAnimTime::from_seconds((k - 1) as f32 * a.interval),
-        interval: CharAnimTime::from_seconds(a.interval),
+        duration,
+        interval,
         key_count: k as u32,
-        root_bone_id: a.game.root_bone(),
+        root_bone_id: game.root_bone(),
         bone_map,
         translation_map,
         rotation_keys,
         translation_keys,
         evnt_id,
         trailing: Vec::new(),
-    };
-    finish(&a, Anim::V0(v0), notes, skeleton, VectorNorm::Euclidean)
+    }
 }

@@ -17,12 +17,12 @@
 //! is the identity).
 
 mod baseline;
-mod build;
+pub(crate) mod build;
 mod frames;
 mod limits;
 mod measure;
 pub(crate) mod prepare;
-mod quantise;
+pub(crate) mod quantise;
 mod search;
 mod solve;
 mod tube;
