@@ -424,3 +424,116 @@ fn event_ids_follow_the_target_game() {
         b.notes
     );
 }
+
+mod random {
+    use super::*;
+    use proptest::prelude::*;
+    use retro_anim::encode::{encode_v0, encode_v2, EncodeOptions};
+    use retro_anim::Channel;
+    use test_support::axis_angle;
+
+    /// A Metroid Prime skeleton: bone 3 the root, the others' ids drawn from 4..100 (gaps, and
+    /// parents with larger ids than their children), each hung on an earlier bone.
+    fn mp1_skeleton() -> impl Strategy<Value = Cinf> {
+        (
+            prop::sample::subsequence((4u32..100).collect::<Vec<_>>(), 1..12).prop_shuffle(),
+            prop::collection::vec(
+                (
+                    any::<prop::sample::Index>(),
+                    prop::array::uniform3(-1.0f32..1.0),
+                ),
+                12,
+            ),
+        )
+            .prop_map(|(ids, shape)| {
+                let mut bones = vec![(3u32, 2u32, [0.0f32; 3])];
+                for (i, &id) in ids.iter().enumerate() {
+                    let (parent, o) = &shape[i];
+                    bones.push((id, bones[parent.index(bones.len())].0, *o));
+                }
+                let mut c = skeleton(
+                    Game::Mp1,
+                    &bones.iter().map(|b| (b.0, b.1)).collect::<Vec<_>>(),
+                );
+                for (b, src) in c.bones.iter_mut().zip(&bones) {
+                    b.origin = src.2;
+                }
+                c
+            })
+    }
+
+    /// Per bone: animated, translated, turning axis, degrees per frame, translation.
+    type BoneSeed = (bool, bool, [f64; 3], f64, [f32; 3]);
+
+    /// An animation of some of the skeleton's bones (bone 3 among them or not), keys at every
+    /// frame, turning up to 40° between frames, some bones translated.
+    fn animation(cinf: &Cinf, seed: &[BoneSeed], frames: usize) -> Animation {
+        let channels = cinf
+            .bones
+            .iter()
+            .zip(seed)
+            .enumerate()
+            .filter(|(i, (_, s))| s.0 || *i == 1) // at least one channel
+            .map(|(_, (b, &(_, moves, axis, speed, t)))| Channel {
+                bone_id: b.id,
+                rotations: (0..frames)
+                    .map(|f| axis_angle(axis, speed * f as f64))
+                    .collect(),
+                translations: moves.then(|| {
+                    (0..frames)
+                        .map(|f| t.map(|x| x * (1.0 + 0.1 * f as f32)))
+                        .collect()
+                }),
+                ..Channel::default()
+            })
+            .collect();
+        Animation {
+            game: Game::Mp1,
+            format_version: 0,
+            duration: (frames - 1) as f32 / 30.0,
+            interval: 1.0 / 30.0,
+            frames: (0..frames as u32).collect(),
+            channels,
+            ..Animation::default()
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: test_support::proptest_cases(48), ..ProptestConfig::default() })]
+
+        /// Random skeletons and animations, version 0 and 2: converted to Echoes they pose the
+        /// same joints, follow its rules and keep every key; converted back they are the
+        /// original skeleton and keys again.
+        #[test]
+        fn random_characters_pose_the_same_in_echoes_and_back(
+            cinf in mp1_skeleton(),
+            seed in prop::collection::vec((any::<bool>(), any::<bool>(), prop::array::uniform3(-1.0f64..1.0), -40.0f64..40.0, prop::array::uniform3(-0.5f32..0.5)), 12),
+            frames in 2usize..8,
+            v2 in any::<bool>(),
+        ) {
+            let a = animation(&cinf, &seed, frames);
+            let encoded = if v2 {
+                let opts = EncodeOptions { max_rotation_error_deg: 0.5, max_translation_error: 0.005, ..EncodeOptions::default() };
+                encode_v2(&a, &opts, Some(&cinf)).unwrap()
+            } else {
+                encode_v0(&a, Some(&cinf)).unwrap()
+            };
+            let anim = encoded.anim;
+            let (c, out) = convert(&cinf, std::slice::from_ref(&anim), &ConvertOptions::default());
+            let echoes = &c.cinf.value;
+            assert_target_rules("random", (&cinf, &anim), echoes, &out[0]);
+            let (da, db) = (anim.decode(DecodeMode::Engine).unwrap(), out[0].decode(DecodeMode::Engine).unwrap());
+            assert_same_keys("random", &da, &db, &c.bone_map);
+            assert_same_pose("random", (&cinf, &da), (echoes, &db), &c.bone_map);
+            let (back, again) = convert(echoes, &out, &ConvertOptions::default());
+            let both = BoneMap {
+                from: Game::Mp1,
+                to: Game::Mp1,
+                pairs: c.bone_map.pairs.iter().map(|&(s, m)| (s, back.bone_map.target_of(m).unwrap())).collect(),
+            };
+            let dc = again[0].decode(DecodeMode::Engine).unwrap();
+            assert_same_keys("random back", &da, &dc, &both);
+            assert_same_pose("random back", (&cinf, &da), (&back.cinf.value, &dc), &both);
+        }
+    }
+}
