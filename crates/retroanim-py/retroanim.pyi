@@ -455,6 +455,7 @@ class Conversion:
     cinf: Cinf
     anims: list[Anim]
     bone_map: dict[int, int]
+    skin: Optional[Cskr]
     notes: list[str]
     anim_notes: list[list[str]]
 
@@ -463,6 +464,7 @@ def convert(
     anims: Sequence[Anim],
     to: Game,
     *,
+    skin: Optional[Cskr] = None,
     drop_scale: bool = False,
     evnt_id: int = 0,
 ) -> Conversion: ...

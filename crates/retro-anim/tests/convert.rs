@@ -537,3 +537,72 @@ mod random {
         }
     }
 }
+
+/// The characters with a model whose root rests at the origin (where both engines put the
+/// root-bound vertices alike), their skins converted with them: every vertex is skinned to
+/// the same place in the other game at every frame.
+#[test]
+fn converted_skins_put_every_vertex_where_the_source_does() {
+    use retro_anim::convert::convert_cskr;
+    use retro_anim::cskr::{bone_transforms, Cskr};
+    use retro_anim::Cmdl;
+    let characters: &[(&str, &str, &[&str])] = &[
+        (
+            "vectors-character",
+            "humanoid",
+            &["humanoid_walk.anim", "humanoid_wave.anim"],
+        ),
+        ("vectors-echoes-character", "warden", &["warden_walk.anim"]),
+        ("vectors-echoes-character", "mote", &["mote_float.anim"]),
+    ];
+    for &(set, name, anim_names) in characters {
+        let game = game_of(set);
+        let (cinf, anims) = load(set, &format!("{name}.cinf"), anim_names);
+        let cskr = Cskr::parse(&vector_bytes(set, &format!("{name}.cskr")), game).unwrap();
+        let cmdl = Cmdl::parse(&vector_bytes(set, &format!("{name}.cmdl")), game).unwrap();
+        let positions = &cmdl.positions[..cmdl.counts().positions];
+        let (c, out) = convert(&cinf, &anims, &ConvertOptions::default());
+        let skin = convert_cskr(&cskr, &c.bone_map).unwrap().value;
+        let dst_cinf = &c.cinf.value;
+        assert_eq!(skin.game(), dst_cinf.game);
+        assert!(
+            skin.validate(Some(dst_cinf), Some(positions.len()), None)
+                .iter()
+                .all(|f| f.severity != Severity::Error),
+            "{name}: {:?}",
+            skin.validate(Some(dst_cinf), Some(positions.len()), None)
+        );
+        assert_eq!(
+            Cskr::parse(&skin.write(), dst_cinf.game).unwrap().write(),
+            skin.write()
+        );
+        let (rs, rd) = (Rig::new(&cinf), Rig::new(dst_cinf));
+        for (a, b) in anims.iter().zip(&out) {
+            let (da, db) = (
+                a.decode(DecodeMode::Engine).unwrap(),
+                b.decode(DecodeMode::Engine).unwrap(),
+            );
+            for t in times(&da) {
+                let opts = PoseOptions::default();
+                let want = cskr.skin_positions(
+                    positions,
+                    &cinf,
+                    &bone_transforms(&rs.pose(&da, t, &opts)),
+                );
+                let got = skin.skin_positions(
+                    positions,
+                    dst_cinf,
+                    &bone_transforms(&rd.pose(&db, t, &opts)),
+                );
+                for (i, (w, g)) in want.iter().zip(&got).enumerate() {
+                    let d = w
+                        .iter()
+                        .zip(g)
+                        .map(|(x, y)| (x - y).abs())
+                        .fold(0.0, f32::max);
+                    assert!(d <= 1e-5, "{name} t={t} vertex {i}: {w:?} vs {g:?}");
+                }
+            }
+        }
+    }
+}

@@ -686,14 +686,18 @@ def test_convert_is_the_clis_and_refuses_scale_unless_dropped(cli, tmp_path):
     turn = ra.Anim.from_bytes(read("vectors-echoes-character", "warden_turn.anim"))
     with pytest.raises(ValueError, match=r"animation 1: .*bone 3 is scaled"):
         ra.convert(cinf, [walk, turn], "mp1")
-    c = ra.convert(cinf, [walk, turn], "mp1", drop_scale=True, evnt_id=0x1234ABCD)
+    skin = ra.Cskr.from_bytes(read("vectors-echoes-character", "warden.cskr"))
+    c = ra.convert(cinf, [walk, turn], "mp1", skin=skin, drop_scale=True, evnt_id=0x1234ABCD)
     assert c.bone_map == {i: i + 3 for i in range(8)}
     assert [a.game for a in c.anims] == ["mp1", "mp1"]
     assert any("bone 3 is scaled" in n for n in c.anim_notes[1])
     cli(
         "convert", "--to", "mp1", "--drop-scale", "--evnt", "0x1234ABCD", "--skeleton",
-        chars / "warden.cinf", chars / "warden_walk.anim", chars / "warden_turn.anim", "-o", tmp_path,
+        chars / "warden.cinf", "--skin", chars / "warden.cskr", chars / "warden_walk.anim",
+        chars / "warden_turn.anim", "-o", tmp_path,
     )
+    assert c.skin.to_bytes() == (tmp_path / "warden.cskr").read_bytes()
+    assert ra.convert(cinf, [], "mp1").skin is None
     assert c.cinf.to_bytes() == (tmp_path / "warden.cinf").read_bytes()
     assert c.anims[0].to_bytes() == (tmp_path / "warden_walk.anim").read_bytes()
     assert c.anims[1].to_bytes() == (tmp_path / "warden_turn.anim").read_bytes()

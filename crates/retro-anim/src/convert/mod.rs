@@ -18,9 +18,11 @@
 
 mod anim;
 mod skeleton;
+mod skin;
 
 pub use anim::convert_anim;
 pub use skeleton::{convert_cinf, BoneMap};
+pub use skin::convert_cskr;
 
 use crate::anim::Anim;
 use crate::cinf::Cinf;

@@ -2,9 +2,11 @@
 
 use crate::cli::{ForceFlag, GameFlag};
 use crate::exit::status;
-use crate::io::{chain, check_not_input, emit, file_name, load_anim, load_cinf, write_atomic};
+use crate::io::{
+    chain, check_not_input, emit, file_name, load_anim, load_cinf, load_cskr, write_atomic,
+};
 use anyhow::{bail, Context, Result};
-use retro_anim::convert::{convert_character, ConvertOptions};
+use retro_anim::convert::{convert_character, convert_cskr, ConvertOptions};
 use retro_anim::Game;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -26,6 +28,9 @@ pub struct ConvertArgs {
     /// The skeleton the animations play on; it sets the bone numbering and is converted too.
     #[arg(long)]
     pub skeleton: PathBuf,
+    /// The character's skin rules (CSKR), converted too (the model, CMDL, is not).
+    #[arg(long)]
+    pub skin: Option<PathBuf>,
     /// The game to convert to.
     #[arg(long, value_enum)]
     pub to: TargetGame,
@@ -62,12 +67,24 @@ pub fn run(args: &ConvertArgs) -> Result<ExitCode> {
         drop_scale: args.drop_scale,
         evnt_id: args.evnt.unwrap_or(0),
     };
+    let skin = match &args.skin {
+        Some(p) => Some(load_cskr(p, Some(cinf.game))?),
+        None => None,
+    };
     let converted = convert_character(&cinf, &anims, to, &opts)
         .with_context(|| format!("{}", args.skeleton.display()))?;
+    let skin = match (&args.skin, &skin) {
+        (Some(p), Some(s)) => {
+            Some(convert_cskr(s, &converted.bone_map).with_context(|| format!("{}", p.display()))?)
+        }
+        _ => None,
+    };
     let mut inputs: Vec<&Path> = vec![&args.skeleton];
+    inputs.extend(args.skin.as_deref());
     inputs.extend(args.anims.iter().map(PathBuf::as_path));
-    let outputs: Vec<PathBuf> = std::iter::once(&args.skeleton)
-        .chain(&args.anims)
+    // The skeleton, the skin if any, then the animations.
+    let outputs: Vec<PathBuf> = inputs
+        .iter()
         .map(|p| args.output.join(file_name(p)))
         .collect();
     for (i, out) in outputs.iter().enumerate() {
@@ -95,8 +112,16 @@ pub fn run(args: &ConvertArgs) -> Result<ExitCode> {
     for n in &converted.cinf.notes {
         text.push_str(&format!("  note: {n}\n"));
     }
+    let mut rest = outputs[1..].iter();
+    if let (Some(s), Some(out)) = (&skin, args.skin.as_ref().and_then(|_| rest.next())) {
+        write_atomic(out, &s.value.write())?;
+        text.push_str(&format!("{}: skin rules\n", out.display()));
+        for n in &s.notes {
+            text.push_str(&format!("  note: {n}\n"));
+        }
+    }
     let mut failed = 0;
-    for ((path, out), result) in args.anims.iter().zip(&outputs[1..]).zip(&converted.anims) {
+    for ((path, out), result) in args.anims.iter().zip(rest).zip(&converted.anims) {
         match result {
             Ok(c) => {
                 write_atomic(out, &c.value.write())?;

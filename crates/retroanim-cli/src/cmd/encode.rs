@@ -189,6 +189,15 @@ pub fn encode(args: &EncodeArgs) -> Result<ExitCode> {
     };
     // `--game` picks the layout to write; without it the JSON's own "game" does.
     if let Some(game) = args.flags.game.game() {
+        if game != anim.game {
+            crate::io::warn(format_args!(
+                "{}: a {} animation written in the {} layout keeps its bone ids; \
+                 `retroanim convert` renumbers them for the other game's skeleton",
+                args.input.display(),
+                anim.game.title(),
+                game.title()
+            ));
+        }
         anim.game = game;
     }
     if anim.channels.is_empty() {

@@ -21,12 +21,24 @@ fn an_echoes_character_becomes_a_metroid_prime_one() {
         "0x1234ABCD",
         "--skeleton",
         &echoes("warden.cinf"),
+        "--skin",
+        &echoes("warden.cskr"),
         &echoes("warden_walk.anim"),
         &echoes("warden_turn.anim"),
         "-o",
         dir.to_str().unwrap(),
     ]);
     let cinf = dir.join("warden.cinf");
+    let skin = dir.join("warden.cskr");
+    assert!(
+        out.contains(&format!("{}: skin rules\n", skin.display())),
+        "{out}"
+    );
+    let skin_info = ok(&["info", skin.to_str().unwrap()]);
+    assert!(
+        skin_info.contains("rule 0: 4 vertices, bone 4 × 1"),
+        "{skin_info}"
+    );
     assert!(
         out.starts_with(&format!(
             "{}: Metroid Prime 2: Echoes → Metroid Prime, bones 0→3 1→4 2→5",
