@@ -606,3 +606,35 @@ fn converted_skins_put_every_vertex_where_the_source_does() {
         }
     }
 }
+
+/// Echoes poses channel i as bone i whatever id the channel stores; the conversion carries
+/// what the engine shows, and says so.
+#[test]
+fn an_echoes_channel_is_the_bone_of_its_place() {
+    let (cinf, mut anims) = load("vectors-echoes", "v2_gaps.cinf", &["v2_gaps.anim"]);
+    let Anim::V2(v2) = &mut anims[0] else {
+        panic!("v2_gaps is version 2")
+    };
+    // The root stays first; channels 1 and 2 swap their stored ids.
+    let (a, b) = (v2.channels[1].bone_id, v2.channels[2].bone_id);
+    v2.channels[1].bone_id = b;
+    v2.channels[2].bone_id = a;
+    let c = convert_character(&cinf, &anims, Game::Mp1, &dropping_scale()).unwrap();
+    let out = c.anims[0].as_ref().unwrap();
+    let (da, db) = (
+        decode_unscaled(&anims[0]),
+        out.value.decode(DecodeMode::Engine).unwrap(),
+    );
+    assert_same_pose(
+        "swapped ids",
+        (&cinf, &da),
+        (&c.cinf.value, &db),
+        &c.bone_map,
+    );
+    assert!(
+        out.notes.iter().any(|n| n
+            == "channel 1 stores bone id 2; Echoes poses it as bone 1, and so it is converted"),
+        "{:?}",
+        out.notes
+    );
+}

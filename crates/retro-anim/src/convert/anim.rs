@@ -14,7 +14,8 @@ use std::collections::BTreeMap;
 
 /// Rewrites `anim` for `map.to` through the skeleton's bone map.
 ///
-/// - Channels are renumbered; a channel for a bone the skeleton lacks is left out (noted).
+/// - Channels are renumbered; a channel for a bone the skeleton lacks is left out (noted). An
+///   Echoes channel is bone i by its place, as the engine poses it, whatever id it stores.
 /// - Echoes: channel i animates bone i, so bones without data get empty channels; Metroid
 ///   Prime: channels in id order, each with a rotation (the identity where Echoes had none).
 /// - The target's root (MP1 bone 3, Echoes bone 0) always has a channel with rotation and
@@ -35,11 +36,21 @@ pub fn convert_anim(anim: &Anim, map: &BoneMap, opts: &ConvertOptions) -> Result
     let decoded = anim.decode(DecodeMode::Engine)?;
     let mut notes = Vec::new();
     let mut channels: BTreeMap<u32, Channel> = BTreeMap::new();
-    for c in &decoded.channels {
-        let Some(id) = map.target_of(c.bone_id) else {
+    for (i, c) in decoded.channels.iter().enumerate() {
+        // Echoes poses channel i as bone i whatever id it stores (spec §9.1, §9.3).
+        let bone = match map.from {
+            Game::Mp1 => c.bone_id,
+            Game::Mp2 => i as u32,
+        };
+        if bone != c.bone_id {
             notes.push(format!(
-                "the channel of bone {} left out: the skeleton has no such bone",
+                "channel {i} stores bone id {}; Echoes poses it as bone {i}, and so it is converted",
                 c.bone_id
+            ));
+        }
+        let Some(id) = map.target_of(bone) else {
+            notes.push(format!(
+                "the channel of bone {bone} left out: the skeleton has no such bone"
             ));
             continue;
         };
