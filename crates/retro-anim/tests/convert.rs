@@ -638,3 +638,27 @@ fn an_echoes_channel_is_the_bone_of_its_place() {
         out.notes
     );
 }
+
+/// Where the two engines put a root that does not rest at the origin differs; the conversion
+/// says so, in either direction (the drone's and Echoes' v0_small's roots are off the origin).
+#[test]
+fn a_root_off_the_origin_is_noted() {
+    for (set, cinf_name, root) in [
+        ("vectors-character", "drone.cinf", 3),
+        ("vectors-echoes", "v0_small.cinf", 0),
+    ] {
+        let (cinf, _) = load(set, cinf_name, &[]);
+        let c =
+            convert_character(&cinf, &[], other(cinf.game), &ConvertOptions::default()).unwrap();
+        let want = format!("root bone {root} rests at (");
+        assert!(
+            c.cinf.notes.iter().any(|n| n.starts_with(&want)
+                && n.contains("Metroid Prime poses its root there, Echoes at the origin")),
+            "{set}/{cinf_name}: {:?}",
+            c.cinf.notes
+        );
+    }
+    let (humanoid, _) = load("vectors-character", "humanoid.cinf", &[]);
+    let c = convert_character(&humanoid, &[], Game::Mp2, &ConvertOptions::default()).unwrap();
+    assert!(c.cinf.notes.is_empty(), "{:?}", c.cinf.notes);
+}

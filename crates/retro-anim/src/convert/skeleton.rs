@@ -202,8 +202,8 @@ pub fn convert_cinf(cinf: &Cinf, map: &BoneMap) -> Result<Converted<Cinf>> {
     let root = map.from.root_bone();
     if let Some(o) = cinf.bone(root).map(|b| b.origin).filter(|o| *o != [0.0; 3]) {
         notes.push(format!(
-            "root bone {root} rests at ({}, {}, {}), not the origin: {} keeps it there, {} poses the root at the origin, so the character moves by that much",
-            o[0], o[1], o[2], map.from.title(), map.to.title()
+            "root bone {root} rests at ({}, {}, {}), not the origin: Metroid Prime poses its root there, Echoes at the origin, so the converted character is drawn elsewhere (retail roots rest at the origin)",
+            o[0], o[1], o[2]
         ));
     }
     let build_order = match map.to {
