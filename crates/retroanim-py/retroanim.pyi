@@ -452,12 +452,20 @@ class Stats:
     def to_dict(self) -> dict[str, Any]: ...
 
 class Conversion:
-    cinf: Cinf
-    anims: list[Anim]
-    bone_map: dict[int, int]
-    skin: Optional[Cskr]
-    notes: list[str]
-    anim_notes: list[list[str]]
+    """What :func:`convert` made, for the other game."""
+
+    @property
+    def cinf(self) -> Cinf: ...
+    @property
+    def anims(self) -> list[Anim]: ...
+    @property
+    def bone_map(self) -> dict[int, int]: ...
+    @property
+    def skin(self) -> Optional[Cskr]: ...
+    @property
+    def notes(self) -> list[str]: ...
+    @property
+    def anim_notes(self) -> list[list[str]]: ...
 
 def convert(
     skeleton: Cinf,
