@@ -109,16 +109,12 @@ pub fn run(args: &ConvertArgs) -> Result<ExitCode> {
         pairs.join(" ")
     );
     write_atomic(&outputs[0], &converted.cinf.value.write())?;
-    for n in &converted.cinf.notes {
-        text.push_str(&format!("  note: {n}\n"));
-    }
+    push_notes(&mut text, &converted.cinf.notes);
     let mut rest = outputs[1..].iter();
     if let (Some(s), Some(out)) = (&skin, args.skin.as_ref().and_then(|_| rest.next())) {
         write_atomic(out, &s.value.write())?;
         text.push_str(&format!("{}: skin rules\n", out.display()));
-        for n in &s.notes {
-            text.push_str(&format!("  note: {n}\n"));
-        }
+        push_notes(&mut text, &s.notes);
     }
     let mut failed = 0;
     for ((path, out), result) in args.anims.iter().zip(rest).zip(&converted.anims) {
@@ -126,9 +122,7 @@ pub fn run(args: &ConvertArgs) -> Result<ExitCode> {
             Ok(c) => {
                 write_atomic(out, &c.value.write())?;
                 text.push_str(&format!("{}: from {}\n", out.display(), path.display()));
-                for n in &c.notes {
-                    text.push_str(&format!("  note: {n}\n"));
-                }
+                push_notes(&mut text, &c.notes);
             }
             Err(e) => {
                 failed += 1;
@@ -138,4 +132,11 @@ pub fn run(args: &ConvertArgs) -> Result<ExitCode> {
     }
     emit(&text)?;
     Ok(status(failed))
+}
+
+/// One indented line per note, under the file it is about.
+fn push_notes(text: &mut String, notes: &[String]) {
+    for n in notes {
+        text.push_str(&format!("  note: {n}\n"));
+    }
 }
