@@ -64,12 +64,14 @@ pub fn convert_anim(anim: &Anim, map: &BoneMap, opts: &ConvertOptions) -> Result
                 c.rotation_ints = Some(vec![[0; 4]; decoded.frames.len()]);
             }
         }
-        if channels.insert(id, c).is_some() {
-            return Err(Error::InvalidInput(format!(
-                "two channels animate bone {}",
-                map.source_of(id).unwrap_or(id)
-            )));
+        if channels.contains_key(&id) {
+            // Ids should be unique (spec §14.2); the pose reads the first, as `Rig` does.
+            notes.push(format!(
+                "a second channel of bone {bone} left out: posing reads the first"
+            ));
+            continue;
         }
+        channels.insert(id, c);
     }
     let k = decoded.frames.len();
     let v2 = matches!(anim, Anim::V2(_));
@@ -96,7 +98,8 @@ pub fn convert_anim(anim: &Anim, map: &BoneMap, opts: &ConvertOptions) -> Result
         for id in 0..=last {
             channels.entry(id).or_insert_with(|| Channel {
                 bone_id: id,
-                rotations: vec![IDENTITY; k],
+                // Version 2 writes no block for it; version 0 stores the identity.
+                rotations: if v2 { Vec::new() } else { vec![IDENTITY; k] },
                 ..Channel::default()
             });
         }
