@@ -39,7 +39,7 @@ enum Command {
     Encode(cmd::encode::EncodeArgs),
     /// Re-encode an existing ANIM under an error budget.
     Recompress(cmd::encode::RecompressArgs),
-    /// Carry a skeleton and its animations to the other game (Metroid Prime ↔ Echoes).
+    /// Carry a skeleton, its skin and its animations to the other game (Metroid Prime ↔ Echoes).
     Convert(cmd::convert::ConvertArgs),
     /// Game archives: list, extract and replace resources.
     #[command(subcommand)]

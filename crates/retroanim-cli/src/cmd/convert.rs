@@ -1,4 +1,4 @@
-//! `retroanim convert`: a skeleton and its animations carried to the other game.
+//! `retroanim convert`: a skeleton, its skin and its animations carried to the other game.
 
 use crate::cli::{ForceFlag, GameFlag};
 use crate::exit::status;
