@@ -662,3 +662,26 @@ fn a_root_off_the_origin_is_noted() {
     let c = convert_character(&humanoid, &[], Game::Mp2, &ConvertOptions::default()).unwrap();
     assert!(c.cinf.notes.is_empty(), "{:?}", c.cinf.notes);
 }
+
+/// Found by fuzzing: a version 0 file with no keys and a translated channel became an Echoes
+/// file whose two translation tracks both claimed track 0 (the track number came from the keys
+/// laid out so far), which no reader accepts. Tracks now count up whatever the key count.
+#[test]
+fn a_version_0_file_without_keys_converts_to_a_readable_one() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fuzz-regressions/v0_no_keys.anim");
+    let anim = Anim::parse(&std::fs::read(path).unwrap(), Game::Mp1).unwrap();
+    let (cinf, _) = load("vectors", "v0_small.cinf", &[]);
+    let c = convert_character(&cinf, &[anim], Game::Mp2, &ConvertOptions::default()).unwrap();
+    let out = &c.anims[0].as_ref().unwrap().value;
+    let again = Anim::parse(&out.write(), Game::Mp2).unwrap();
+    let d = again.decode(DecodeMode::Engine).unwrap();
+    assert_eq!(d.key_count(), 0);
+    assert_eq!(
+        d.channels
+            .iter()
+            .filter(|c| c.translations.is_some())
+            .count(),
+        2
+    );
+}

@@ -85,12 +85,15 @@ pub(crate) fn layout_v0(
     let mut rotation_keys = Vec::with_capacity(channels.len() * k);
     let mut translation_keys = Vec::new();
     let mut scaled: Vec<&[crate::math::Vec3]> = Vec::new();
+    let mut translated = 0u8;
     for (ci, c) in channels.iter().enumerate() {
         bone_map[c.bone_id as usize] = ci as u8;
         rotation_keys.extend_from_slice(&c.rotations);
         match &c.translations {
             Some(t) => {
-                translation_map.push(translation_keys.len().div_ceil(k.max(1)) as u8);
+                // Tracks count up in channel order (spec §9.2), whatever the key count.
+                translation_map.push(translated);
+                translated += 1;
                 translation_keys.extend_from_slice(t);
             }
             None => translation_map.push(0xFF),
