@@ -29,6 +29,7 @@ const CHARACTERS: &[(&str, &str, &[&str])] = &[
     ("vectors-echoes", "v0_small.cinf", &["v0_small.anim"]),
     ("vectors-echoes", "v2_gaps.cinf", &["v2_gaps.anim"]),
     ("vectors-echoes", "v2_rotless.cinf", &["v2_rotless.anim"]),
+    ("vectors-echoes", "v2_scale.cinf", &["v2_scale.anim"]),
     (
         "vectors-echoes",
         "v2_spec_example.cinf",
