@@ -34,6 +34,8 @@ pub fn convert_anim(anim: &Anim, map: &BoneMap, opts: &ConvertOptions) -> Result
         )));
     }
     let decoded = anim.decode(DecodeMode::Engine)?;
+    let k = decoded.frames.len();
+    let v2 = matches!(anim, Anim::V2(_));
     let mut notes = Vec::new();
     let mut channels: BTreeMap<u32, Channel> = BTreeMap::new();
     for (i, c) in decoded.channels.iter().enumerate() {
@@ -60,8 +62,8 @@ pub fn convert_anim(anim: &Anim, map: &BoneMap, opts: &ConvertOptions) -> Result
             if !drop_scale(&mut c, map, opts, &mut notes)? {
                 continue;
             }
-            if c.rotation_ints.is_none() && matches!(anim, Anim::V2(_)) {
-                c.rotation_ints = Some(vec![[0; 4]; decoded.frames.len()]);
+            if c.rotation_ints.is_none() && v2 {
+                c.rotation_ints = Some(vec![[0; 4]; k]);
             }
         }
         if channels.contains_key(&id) {
@@ -73,8 +75,6 @@ pub fn convert_anim(anim: &Anim, map: &BoneMap, opts: &ConvertOptions) -> Result
         }
         channels.insert(id, c);
     }
-    let k = decoded.frames.len();
-    let v2 = matches!(anim, Anim::V2(_));
     let root = map.to.root_bone();
     let rc = channels.entry(root).or_insert_with(|| Channel {
         bone_id: root,
