@@ -67,25 +67,26 @@ pub fn run(args: &ConvertArgs) -> Result<ExitCode> {
         drop_scale: args.drop_scale,
         evnt_id: args.evnt.unwrap_or(0),
     };
-    let skin = match &args.skin {
-        Some(p) => Some(load_cskr(p, Some(cinf.game))?),
-        None => None,
-    };
     let converted = convert_character(&cinf, &anims, to, &opts)
         .with_context(|| format!("{}", args.skeleton.display()))?;
-    let skin = match (&args.skin, &skin) {
-        (Some(p), Some(s)) => {
-            Some(convert_cskr(s, &converted.bone_map).with_context(|| format!("{}", p.display()))?)
-        }
-        _ => None,
-    };
+    let skin = args
+        .skin
+        .as_ref()
+        .map(|p| {
+            let s = load_cskr(p, Some(cinf.game))?;
+            convert_cskr(&s, &converted.bone_map).with_context(|| format!("{}", p.display()))
+        })
+        .transpose()?;
     let mut inputs: Vec<&Path> = vec![&args.skeleton];
     inputs.extend(args.skin.as_deref());
     inputs.extend(args.anims.iter().map(PathBuf::as_path));
-    // The skeleton, the skin if any, then the animations.
-    let outputs: Vec<PathBuf> = inputs
-        .iter()
-        .map(|p| args.output.join(file_name(p)))
+    let out_of = |p: &Path| args.output.join(file_name(p));
+    let cinf_out = out_of(&args.skeleton);
+    let skin_out = args.skin.as_deref().map(out_of);
+    let anim_outs: Vec<PathBuf> = args.anims.iter().map(|p| out_of(p)).collect();
+    let outputs: Vec<&PathBuf> = std::iter::once(&cinf_out)
+        .chain(&skin_out)
+        .chain(&anim_outs)
         .collect();
     for (i, out) in outputs.iter().enumerate() {
         check_not_input(out, &inputs, args.force.force)?;
@@ -103,21 +104,20 @@ pub fn run(args: &ConvertArgs) -> Result<ExitCode> {
         .collect();
     let mut text = format!(
         "{}: {} → {}, bones {}\n",
-        outputs[0].display(),
+        cinf_out.display(),
         cinf.game.title(),
         to.title(),
         pairs.join(" ")
     );
-    write_atomic(&outputs[0], &converted.cinf.value.write())?;
+    write_atomic(&cinf_out, &converted.cinf.value.write())?;
     push_notes(&mut text, &converted.cinf.notes);
-    let mut rest = outputs[1..].iter();
-    if let (Some(s), Some(out)) = (&skin, args.skin.as_ref().and_then(|_| rest.next())) {
+    if let (Some(s), Some(out)) = (&skin, &skin_out) {
         write_atomic(out, &s.value.write())?;
         text.push_str(&format!("{}: skin rules\n", out.display()));
         push_notes(&mut text, &s.notes);
     }
     let mut failed = 0;
-    for ((path, out), result) in args.anims.iter().zip(rest).zip(&converted.anims) {
+    for ((path, out), result) in args.anims.iter().zip(&anim_outs).zip(&converted.anims) {
         match result {
             Ok(c) => {
                 write_atomic(out, &c.value.write())?;

@@ -154,4 +154,24 @@ fn inputs_are_not_overwritten_and_games_not_mixed() {
         out_dir("convert-same").to_str().unwrap(),
     ]);
     assert!(err.contains("already a Metroid Prime skeleton"), "{err}");
+    // Two inputs of one file name would write one output twice.
+    let twin = out_dir("convert-twin").join("humanoid_walk.anim");
+    std::fs::copy(chars("humanoid_walk.anim"), &twin).unwrap();
+    let out = out_dir("convert-twins");
+    let err = error_line(&[
+        "convert",
+        "--to",
+        "mp2",
+        "--skeleton",
+        chars("humanoid.cinf").to_str().unwrap(),
+        chars("humanoid_walk.anim").to_str().unwrap(),
+        twin.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("humanoid_walk.anim: two inputs have this file name"),
+        "{err}"
+    );
+    assert!(!out.join("humanoid.cinf").exists(), "nothing is written");
 }
