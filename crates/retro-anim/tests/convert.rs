@@ -282,7 +282,6 @@ fn converted_back_every_character_is_the_original() {
             assert_same_keys(&name, &da, &db, &both);
             assert_same_pose(&name, (&cinf, &da), (&back.cinf.value, &db), &both);
         }
-        let _ = back;
     }
 }
 

@@ -145,7 +145,7 @@ fn drop_scale(
         notes.push(format!("{what}: left out"));
     }
     let had_motion = c.rotation_ints.is_some() || c.translations.is_some();
-    // An MP2 v0 channel has no ints: its rotation is there when a v0 rotation track was.
+    // A version 0 channel has no ints; an identity rotation at every key does nothing either.
     let rotated_v0 = c.rotation_ints.is_none() && c.rotations.iter().any(|q| *q != IDENTITY);
     c.scales = None;
     c.scale_ints = None;
